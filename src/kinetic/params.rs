@@ -1,0 +1,345 @@
+//! Parameters of the kinetic model, their defaults (`../shared/design/interface.md`) and their
+//! validation. Every check names the parameter, the offending value and the valid range.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Which set of rate functions drives Eqs. 5–7.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Variant {
+    /// Rates re-derived from the appendix's definitions with the paper's defects corrected
+    /// (see `docs/kinetic-*.md`). The default.
+    #[default]
+    Integrals,
+    /// Table I as printed, with only the sign of g4 reversed so a neutral start can run.
+    Table,
+}
+
+/// Which restitution law ε(g) the model uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Restitution {
+    /// `Exact` for the `integrals` variant, `Series` for `table` (the only law Table I knows).
+    #[default]
+    Auto,
+    /// The exact viscoelastic ε(g) of the Hertz pair equation for the contact constants E, D.
+    Exact,
+    /// The leading term of the series, ε = 1 − C_ε g^{1/5}, with C_ε computed from E and D.
+    Series,
+}
+
+/// All parameters of the reduced kinetic model (names as in the FMU contract).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct KineticParams {
+    /// Monomer filling fraction φ; n*(0) = 6φ/π.
+    pub phi: f64,
+    /// Coulomb strength 𝒦.
+    pub coulomb_strength: f64,
+    /// Elastic strength ℰ of the Hertz contact.
+    pub elastic_strength: f64,
+    /// Dissipative strength 𝒟 of the contact.
+    pub dissipative_strength: f64,
+    /// Charge-exchange coefficient C_Δq (q_ref per v_ref^η).
+    pub charge_exchange: f64,
+    /// Charge-exchange exponent η.
+    pub charge_exchange_exponent: f64,
+    /// Initial temperature T*(0) in m0·v_ref².
+    pub initial_temperature: f64,
+    pub variant: Variant,
+    /// `false`: restitution only (no aggregation; n and d stay fixed).
+    pub aggregation: bool,
+    pub restitution: Restitution,
+    /// Relative tolerance of the integrator.
+    pub rtol: f64,
+}
+
+/// Default charge-exchange coefficient; see `docs/kinetic-charge-exchange-default.md`.
+pub const DEFAULT_CHARGE_EXCHANGE: f64 = 0.1;
+
+impl Default for KineticParams {
+    fn default() -> Self {
+        Self {
+            phi: 0.076,
+            coulomb_strength: 1.0,
+            elastic_strength: 278.0,
+            dissipative_strength: 27.8,
+            charge_exchange: DEFAULT_CHARGE_EXCHANGE,
+            charge_exchange_exponent: 0.8,
+            initial_temperature: 1.0 / 3.0,
+            variant: Variant::Integrals,
+            aggregation: true,
+            restitution: Restitution::Auto,
+            rtol: 1e-8,
+        }
+    }
+}
+
+/// A parameter outside its valid range (or a combination that cannot run).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamError {
+    /// The parameter's name in the FMU contract (`phi`, `K`, …).
+    pub name: &'static str,
+    /// The offending value, as text (numbers, or an enumeration literal).
+    pub value: String,
+    /// What is valid, in words (`0 < phi <= 0.5`).
+    pub valid: String,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "parameter {} = {} is invalid; valid: {}",
+            self.name, self.value, self.valid
+        )
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// Checks `lo < x <= hi` style ranges and finiteness in one place.
+pub(crate) struct Range {
+    pub name: &'static str,
+    pub lo: f64,
+    pub lo_inclusive: bool,
+    pub hi: f64,
+    pub hi_inclusive: bool,
+}
+
+impl Range {
+    pub const fn positive(name: &'static str) -> Self {
+        Self {
+            name,
+            lo: 0.0,
+            lo_inclusive: false,
+            hi: f64::INFINITY,
+            hi_inclusive: false,
+        }
+    }
+    pub const fn non_negative(name: &'static str) -> Self {
+        Self {
+            name,
+            lo: 0.0,
+            lo_inclusive: true,
+            hi: f64::INFINITY,
+            hi_inclusive: false,
+        }
+    }
+
+    pub fn describe(&self) -> String {
+        let lo = if self.lo_inclusive { "<=" } else { "<" };
+        let hi = if self.hi_inclusive { "<=" } else { "<" };
+        if self.hi.is_infinite() {
+            format!("{} {lo} {} (finite)", self.lo, self.name)
+        } else {
+            format!("{} {lo} {} {hi} {}", self.lo, self.name, self.hi)
+        }
+    }
+
+    pub fn check(&self, x: f64) -> Result<(), ParamError> {
+        let above = if self.lo_inclusive {
+            x >= self.lo
+        } else {
+            x > self.lo
+        };
+        let below = if self.hi_inclusive {
+            x <= self.hi
+        } else {
+            x < self.hi
+        };
+        if x.is_finite() && above && below {
+            Ok(())
+        } else {
+            Err(ParamError {
+                name: self.name,
+                value: format!("{x}"),
+                valid: self.describe(),
+            })
+        }
+    }
+}
+
+/// Valid ranges, shared by validation and by the FMU variable table's documentation.
+pub const PHI_RANGE: Range = Range {
+    name: "phi",
+    lo: 0.0,
+    lo_inclusive: false,
+    hi: 0.5,
+    hi_inclusive: true,
+};
+pub const RTOL_RANGE: Range = Range {
+    name: "rtol",
+    lo: 1e-14,
+    lo_inclusive: true,
+    hi: 0.1,
+    hi_inclusive: true,
+};
+
+impl KineticParams {
+    /// Checks every parameter and the combinations; the first violation is returned.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        PHI_RANGE.check(self.phi)?;
+        Range::non_negative("K").check(self.coulomb_strength)?;
+        Range::positive("E").check(self.elastic_strength)?;
+        Range::non_negative("D").check(self.dissipative_strength)?;
+        Range::non_negative("C_dq").check(self.charge_exchange)?;
+        Range::non_negative("eta").check(self.charge_exchange_exponent)?;
+        Range::positive("T0_star").check(self.initial_temperature)?;
+        RTOL_RANGE.check(self.rtol)?;
+        if self.variant == Variant::Table && self.restitution == Restitution::Exact {
+            return Err(ParamError {
+                name: "restitution",
+                value: "exact".into(),
+                valid: "auto or series with variant = table (Table I is built on the series \
+                        ε = 1 − C_ε g^{1/5})"
+                    .into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The restitution law actually used once `Auto` is resolved for the variant.
+    pub fn effective_restitution(&self) -> Restitution {
+        match (self.restitution, self.variant) {
+            (Restitution::Auto, Variant::Integrals) => Restitution::Exact,
+            (Restitution::Auto, Variant::Table) => Restitution::Series,
+            (r, _) => r,
+        }
+    }
+
+    /// Initial number density n*(0) = 6φ/π (monomers of unit diameter).
+    pub fn initial_number_density(&self) -> f64 {
+        6.0 * self.phi / std::f64::consts::PI
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid() {
+        KineticParams::default().validate().unwrap();
+    }
+
+    #[test]
+    fn each_bad_value_names_its_parameter_and_range() {
+        let cases: Vec<(KineticParams, &str)> = vec![
+            (
+                KineticParams {
+                    phi: 0.0,
+                    ..Default::default()
+                },
+                "phi",
+            ),
+            (
+                KineticParams {
+                    phi: 0.51,
+                    ..Default::default()
+                },
+                "phi",
+            ),
+            (
+                KineticParams {
+                    phi: f64::NAN,
+                    ..Default::default()
+                },
+                "phi",
+            ),
+            (
+                KineticParams {
+                    coulomb_strength: -1.0,
+                    ..Default::default()
+                },
+                "K",
+            ),
+            (
+                KineticParams {
+                    coulomb_strength: f64::INFINITY,
+                    ..Default::default()
+                },
+                "K",
+            ),
+            (
+                KineticParams {
+                    elastic_strength: 0.0,
+                    ..Default::default()
+                },
+                "E",
+            ),
+            (
+                KineticParams {
+                    dissipative_strength: -0.1,
+                    ..Default::default()
+                },
+                "D",
+            ),
+            (
+                KineticParams {
+                    charge_exchange: -1.0,
+                    ..Default::default()
+                },
+                "C_dq",
+            ),
+            (
+                KineticParams {
+                    charge_exchange_exponent: f64::NAN,
+                    ..Default::default()
+                },
+                "eta",
+            ),
+            (
+                KineticParams {
+                    initial_temperature: 0.0,
+                    ..Default::default()
+                },
+                "T0_star",
+            ),
+            (
+                KineticParams {
+                    initial_temperature: -1.0,
+                    ..Default::default()
+                },
+                "T0_star",
+            ),
+            (
+                KineticParams {
+                    rtol: 0.0,
+                    ..Default::default()
+                },
+                "rtol",
+            ),
+            (
+                KineticParams {
+                    rtol: -1e-6,
+                    ..Default::default()
+                },
+                "rtol",
+            ),
+            (
+                KineticParams {
+                    variant: Variant::Table,
+                    restitution: Restitution::Exact,
+                    ..Default::default()
+                },
+                "restitution",
+            ),
+        ];
+        for (p, name) in cases {
+            let e = p.validate().expect_err(name);
+            assert_eq!(e.name, name);
+            let msg = e.to_string();
+            assert!(msg.contains(name) && msg.contains("valid"), "{msg}");
+        }
+    }
+
+    #[test]
+    fn auto_restitution_resolves_per_variant() {
+        let p = KineticParams::default();
+        assert_eq!(p.effective_restitution(), Restitution::Exact);
+        let t = KineticParams {
+            variant: Variant::Table,
+            ..p
+        };
+        assert_eq!(t.effective_restitution(), Restitution::Series);
+    }
+}

@@ -1,0 +1,14 @@
+//! chargedgas — the charged, aggregating granular gas of Singh & Mazza
+//! ("Electrification in granular gases leads to constrained fractal growth"), as a library and as
+//! FMI co-simulation units.
+//!
+//! Layers (arrows point one way):
+//! - physics: [`units`], [`kinetic`] (reduced kinetic model, paper Eqs. 5–8), [`md`] (molecular
+//!   dynamics), [`analysis`] (clusters and observables of an MD snapshot). None of them knows FMI.
+//! - [`fmi`]: the FMI 2.0 co-simulation C ABI as one generic state machine over a model trait and
+//!   a variable table. It knows no physics.
+//! - [`fmus`]: one adapter per FMU (variable table + model trait impl), joining the two.
+
+pub mod kinetic;
+pub mod ode;
+pub mod units;
