@@ -10,5 +10,6 @@
 //! - [`fmus`]: one adapter per FMU (variable table + model trait impl), joining the two.
 
 pub mod kinetic;
+pub mod md;
 pub mod ode;
 pub mod units;
