@@ -1,0 +1,152 @@
+//! Periodic geometry of the cubic box: minimum image, wrapping, and a cubic cell grid whose cells
+//! are at least one interaction range wide (so that a sphere's partners lie in its own or the 26
+//! adjacent cells).
+
+/// Minimum-image component of a separation `d` in a periodic box of edge `l` (`inv_l` = 1/l).
+/// Antisymmetric bit for bit: `min_image(-d) == -min_image(d)` (round() is half-away-from-zero).
+#[inline]
+pub fn min_image(d: f64, l: f64, inv_l: f64) -> f64 {
+    d - l * (d * inv_l).round()
+}
+
+/// Wraps a coordinate into [0, l).
+#[inline]
+pub fn wrap(x: f64, l: f64) -> f64 {
+    let w = x - l * (x / l).floor();
+    if w >= l {
+        w - l
+    } else {
+        w.max(0.0)
+    }
+}
+
+/// A cubic grid of `per_side³` cells over the periodic box.
+#[derive(Clone, Debug)]
+pub struct CellGrid {
+    per_side: usize,
+    /// per_side / L.
+    scale: f64,
+}
+
+impl CellGrid {
+    /// The finest grid with cells at least `range` wide, or `None` when fewer than 3 cells fit
+    /// per side (the 27-cell stencil would then visit a cell twice; callers fall back to all
+    /// pairs, which is cheap for such small boxes).
+    pub fn new(box_length: f64, range: f64) -> Option<Self> {
+        let per_side = (box_length / range).floor();
+        if per_side < 3.0 || !per_side.is_finite() {
+            return None;
+        }
+        // Cap the cell count so memory stays O(N) even for absurd ranges.
+        let per_side = per_side.min(1024.0) as usize;
+        Some(Self {
+            per_side,
+            scale: per_side as f64 / box_length,
+        })
+    }
+
+    pub fn n_cells(&self) -> usize {
+        self.per_side * self.per_side * self.per_side
+    }
+
+    fn axis(&self, x: f64) -> usize {
+        ((x * self.scale) as usize).min(self.per_side - 1)
+    }
+
+    /// Cell of a wrapped position.
+    pub fn cell_of(&self, x: f64, y: f64, z: f64) -> usize {
+        (self.axis(x) * self.per_side + self.axis(y)) * self.per_side + self.axis(z)
+    }
+
+    /// The cell and its 26 periodic neighbours (27 distinct cells, since per_side ≥ 3).
+    pub fn stencil(&self, cell: usize) -> [usize; 27] {
+        let p = self.per_side;
+        let (cx, cy, cz) = (cell / (p * p), (cell / p) % p, cell % p);
+        let mut out = [0; 27];
+        let mut k = 0;
+        for dx in [p - 1, 0, 1] {
+            for dy in [p - 1, 0, 1] {
+                for dz in [p - 1, 0, 1] {
+                    out[k] = (((cx + dx) % p) * p + (cy + dy) % p) * p + (cz + dz) % p;
+                    k += 1;
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Particles sorted by cell (counting sort, ascending index within a cell), for read-only
+/// neighbour queries.
+#[derive(Clone, Debug)]
+pub struct CellIndex {
+    pub grid: CellGrid,
+    start: Vec<u32>,
+    members: Vec<u32>,
+}
+
+impl CellIndex {
+    pub fn build(grid: CellGrid, x: &[f64], y: &[f64], z: &[f64]) -> Self {
+        let n_cells = grid.n_cells();
+        let cells: Vec<usize> = (0..x.len())
+            .map(|i| grid.cell_of(x[i], y[i], z[i]))
+            .collect();
+        let mut start = vec![0u32; n_cells + 1];
+        for &c in &cells {
+            start[c + 1] += 1;
+        }
+        for c in 0..n_cells {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut members = vec![0u32; x.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            members[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+        Self {
+            grid,
+            start,
+            members,
+        }
+    }
+
+    /// Particles in one cell.
+    pub fn members(&self, cell: usize) -> &[u32] {
+        &self.members[self.start[cell] as usize..self.start[cell + 1] as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn min_image_is_antisymmetric_and_short() {
+        let (l, inv) = (7.3, 1.0 / 7.3);
+        for d in [-7.0, -3.65, -3.6, -1e-17, 0.3, 3.65, 6.9, 14.0] {
+            let m = min_image(d, l, inv);
+            assert_eq!(min_image(-d, l, inv), -m);
+            assert!(m.abs() <= l / 2.0 + 1e-12, "{d} -> {m}");
+        }
+    }
+
+    #[test]
+    fn wrap_lands_in_the_box() {
+        let l = 5.0;
+        for x in [-1e-17, -5.0, 5.0, 4.999_999_999, 12.3, -0.1] {
+            let w = wrap(x, l);
+            assert!((0.0..l).contains(&w), "{x} -> {w}");
+        }
+    }
+
+    #[test]
+    fn stencil_cells_are_distinct() {
+        let g = CellGrid::new(10.0, 3.2).unwrap();
+        let mut s = g.stencil(0).to_vec();
+        s.sort();
+        s.dedup();
+        assert_eq!(s.len(), 27);
+        assert!(CellGrid::new(5.0, 2.0).is_none());
+    }
+}

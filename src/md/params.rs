@@ -1,0 +1,173 @@
+//! Parameters of the MD engine, their defaults (`../shared/design/interface.md`) and their
+//! validation, plus the engine's error type. Every parameter check names the parameter, the
+//! offending value and the valid range (the same [`ParamError`] the kinetic model uses).
+
+use crate::kinetic::params::{Range, DEFAULT_CHARGE_EXCHANGE, PHI_RANGE};
+use crate::kinetic::ParamError;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// All parameters of one MD run (names in the doc comments are the FMU contract's).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MdParams {
+    /// `N`: number of monomers (≥ 2).
+    pub n_particles: usize,
+    /// `phi`: monomer filling fraction φ = Nπ/(6L³), 0 < φ ≤ 0.5.
+    pub phi: f64,
+    /// `E`: elastic strength ℰ of the Hertz contact (> 0).
+    pub elastic_strength: f64,
+    /// `D`: dissipative strength 𝒟 of the contact (≥ 0).
+    pub dissipative_strength: f64,
+    /// `K`: Coulomb strength 𝒦 (≥ 0; 0 switches Coulomb off entirely).
+    pub coulomb_strength: f64,
+    /// `C_dq`: charge-exchange coefficient C_Δq (≥ 0).
+    pub charge_exchange: f64,
+    /// `eta`: charge-exchange exponent η (≥ 0).
+    pub charge_exchange_exponent: f64,
+    /// `T0_star`: initial temperature T*(0) = ⟨v²⟩/3 in m0·v_ref² (> 0).
+    pub initial_temperature: f64,
+    /// `seed`: seeds the start state and the random charge-exchange signs.
+    pub seed: u64,
+    /// Time step; `None` picks [`crate::md::default_time_step`] (docs/md-integrator.md).
+    pub time_step: Option<f64>,
+    /// `threads`: size of the simulation's own thread pool (1 ≤ threads ≤ 1024).
+    pub threads: usize,
+    /// `coulomb_accuracy`: target relative RMS Coulomb force error (1e-12 ≤ · ≤ 0.1).
+    pub coulomb_accuracy: f64,
+}
+
+impl Default for MdParams {
+    fn default() -> Self {
+        Self {
+            n_particles: 1000,
+            phi: 0.076,
+            elastic_strength: 278.0,
+            dissipative_strength: 27.8,
+            coulomb_strength: 1.0,
+            charge_exchange: DEFAULT_CHARGE_EXCHANGE,
+            charge_exchange_exponent: 0.8,
+            initial_temperature: 1.0 / 3.0,
+            seed: 1,
+            time_step: None,
+            threads: 1,
+            coulomb_accuracy: 1e-4,
+        }
+    }
+}
+
+/// Valid range of the requested Coulomb accuracy.
+pub(crate) const COULOMB_ACCURACY_RANGE: Range = Range {
+    name: "coulomb_accuracy",
+    lo: 1e-12,
+    lo_inclusive: true,
+    hi: 0.1,
+    hi_inclusive: true,
+};
+
+/// Largest thread pool a simulation may ask for.
+pub const MAX_THREADS: usize = 1024;
+
+/// Largest particle count (particle ids are stored as `u32`).
+pub const MAX_PARTICLES: usize = 100_000_000;
+
+impl MdParams {
+    /// Box edge L = (Nπ/(6φ))^{1/3} in monomer diameters.
+    pub fn box_length(&self) -> f64 {
+        (self.n_particles as f64 * std::f64::consts::PI / (6.0 * self.phi)).cbrt()
+    }
+
+    /// Checks every parameter and the combinations; the first violation is returned.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if !(2..=MAX_PARTICLES).contains(&self.n_particles) {
+            return Err(ParamError {
+                name: "N",
+                value: self.n_particles.to_string(),
+                valid: format!("2 <= N <= {MAX_PARTICLES}"),
+            });
+        }
+        PHI_RANGE.check(self.phi)?;
+        Range::positive("E").check(self.elastic_strength)?;
+        Range::non_negative("D").check(self.dissipative_strength)?;
+        Range::non_negative("K").check(self.coulomb_strength)?;
+        Range::non_negative("C_dq").check(self.charge_exchange)?;
+        Range::non_negative("eta").check(self.charge_exchange_exponent)?;
+        Range::positive("T0_star").check(self.initial_temperature)?;
+        if let Some(dt) = self.time_step {
+            Range::positive("dt").check(dt)?;
+        }
+        if !(1..=MAX_THREADS).contains(&self.threads) {
+            return Err(ParamError {
+                name: "threads",
+                value: self.threads.to_string(),
+                valid: format!("1 <= threads <= {MAX_THREADS}"),
+            });
+        }
+        COULOMB_ACCURACY_RANGE.check(self.coulomb_accuracy)?;
+        // Minimum-image contacts need L > 2 (one image of each partner within a diameter).
+        let l = self.box_length();
+        if l <= MIN_BOX_LENGTH {
+            return Err(ParamError {
+                name: "N",
+                value: format!(
+                    "{} (box edge L = (N·π/(6·phi))^(1/3) = {l})",
+                    self.n_particles
+                ),
+                valid: format!(
+                    "N > {:.3} at phi = {} (the box edge must exceed {MIN_BOX_LENGTH} diameters)",
+                    6.0 * self.phi * MIN_BOX_LENGTH.powi(3) / std::f64::consts::PI,
+                    self.phi
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Smallest admissible box edge (diameters): below it a pair may touch through two images.
+pub const MIN_BOX_LENGTH: f64 = 2.0;
+
+/// Everything that can go wrong when building or restoring a simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MdError {
+    /// A parameter outside its valid range.
+    Param(ParamError),
+    /// No non-overlapping start configuration was found for N spheres at φ.
+    Insertion {
+        n_particles: usize,
+        phi: f64,
+        reason: String,
+    },
+    /// Particle data handed in (or a restored state) does not fit the parameters.
+    State { what: String },
+    /// The Coulomb solver could not be set up for these parameters.
+    Coulomb(String),
+    /// The simulation's thread pool could not be created.
+    ThreadPool(String),
+}
+
+impl fmt::Display for MdError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            MdError::Param(e) => write!(f, "{e}"),
+            MdError::Insertion {
+                n_particles,
+                phi,
+                reason,
+            } => write!(
+                f,
+                "cannot place N = {n_particles} non-overlapping spheres at phi = {phi}: {reason}"
+            ),
+            MdError::State { what } => write!(f, "invalid particle state: {what}"),
+            MdError::Coulomb(e) => write!(f, "Coulomb solver: {e}"),
+            MdError::ThreadPool(e) => write!(f, "thread pool: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for MdError {}
+
+impl From<ParamError> for MdError {
+    fn from(e: ParamError) -> Self {
+        MdError::Param(e)
+    }
+}

@@ -1,0 +1,626 @@
+//! The simulation object: state, integrator, force evaluation, run API.
+//!
+//! Integrator (docs/md-integrator.md): velocity Verlet with a predicted velocity for the
+//! velocity-dependent damping. One step of size h:
+//! 1. v ← v + (h/2) a(t); x ← x + h v (wrapped);
+//! 2. predicted v̂(t+h) = v + (h/2) a(t);
+//! 3. a(t+h) = contacts(x(t+h), v̂) + Coulomb(x(t+h), q); charge exchange at contact onsets;
+//! 4. v ← v + (h/2) a(t+h).
+//!
+//! For velocity-independent forces this is exactly velocity Verlet (symplectic, time-reversible);
+//! with damping v̂ is off by O(h²), which keeps the scheme second order.
+
+use super::cells::{min_image, wrap};
+use super::contact::{elastic_energy, normal_force, ChargeExchange};
+use super::coulomb::{Accelerations, ChargeSet, CoulombSolver};
+use super::neighbours::{VerletList, CHUNK, DEFAULT_SKIN};
+use super::params::{MdError, MdParams};
+use super::start;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// What a Coulomb solver is built for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CoulombSetup {
+    pub box_length: f64,
+    pub n_particles: usize,
+    /// Target relative RMS force error.
+    pub accuracy: f64,
+}
+
+/// Builds the Coulomb solver of a simulation (called again on clone and restore).
+pub type CoulombFactory =
+    Arc<dyn Fn(&CoulombSetup) -> Result<Box<dyn CoulombSolver>, String> + Send + Sync>;
+
+/// The production Coulomb solver for `K > 0`.
+pub fn default_coulomb_factory() -> CoulombFactory {
+    Arc::new(|_setup: &CoulombSetup| {
+        Err(
+            "this build has no periodic Coulomb solver yet (the Ewald sum lands with the \
+             coulomb branch); use K = 0"
+                .to_string(),
+        )
+    })
+}
+
+/// Elastic Hertz contact duration at normal approach speed `v` for two unit masses
+/// (m_eff = 1/2): τ = 2 I ξ_max / v with ξ_max = (5 m_eff v²/(4E))^{2/5} and
+/// I = ∫₀¹ dx/√(1 − x^{5/2}) = (2/5) B(2/5, 1/2) = 1.471 63…
+pub fn hertz_contact_duration(elastic_strength: f64, v: f64) -> f64 {
+    const HALF_INTEGRAL: f64 = 1.471_636_098_8;
+    let xi_max = (5.0 * 0.5 * v * v / (4.0 * elastic_strength)).powf(0.4);
+    2.0 * HALF_INTEGRAL * xi_max / v
+}
+
+/// Steps per contact in the default time step.
+pub const STEPS_PER_CONTACT: f64 = 50.0;
+
+/// Default time step: 1/50 of the elastic Hertz contact duration at the initial RMS speed
+/// √(3 T0) (contacts only lengthen as the gas cools, τ ∝ v^{-1/5}). 0.00513 at the defaults.
+pub fn default_time_step(params: &MdParams) -> f64 {
+    let v_rms = (3.0 * params.initial_temperature).sqrt();
+    hertz_contact_duration(params.elastic_strength, v_rms) / STEPS_PER_CONTACT
+}
+
+/// Particle data handed to [`Simulation::with_particles`], structure of arrays.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Particles {
+    pub pos: [Vec<f64>; 3],
+    pub vel: [Vec<f64>; 3],
+    pub q: Vec<f64>,
+}
+
+/// Everything needed to continue a run bit for bit (serde; the thread pool, neighbour list and
+/// Coulomb solver are rebuilt from it). Obtain it with [`Simulation::state`], restore it with
+/// [`Simulation::from_state`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MdState {
+    params: MdParams,
+    time_step: f64,
+    step: u64,
+    pos: [Vec<f64>; 3],
+    vel: [Vec<f64>; 3],
+    acc: [Vec<f64>; 3],
+    q: Vec<f64>,
+    /// Pairs in contact after the last force evaluation, CSR, partners sorted (both directions).
+    contact_offsets: Vec<usize>,
+    contact_partners: Vec<u32>,
+    collisions: u64,
+    contact_energy: f64,
+    coulomb_energy: f64,
+}
+
+impl MdState {
+    pub fn params(&self) -> &MdParams {
+        &self.params
+    }
+}
+
+/// A running MD simulation with its own thread pool.
+pub struct Simulation {
+    state: MdState,
+    box_length: f64,
+    list: VerletList,
+    pool: rayon::ThreadPool,
+    coulomb: Option<Box<dyn CoulombSolver>>,
+    factory: CoulombFactory,
+    /// Whether any charge is non-zero (Coulomb is skipped entirely otherwise).
+    charged: bool,
+    /// Predicted velocities v̂(t+h) and per-step charge gains (scratch).
+    vel_pred: [Vec<f64>; 3],
+    dq: Vec<f64>,
+}
+
+impl std::fmt::Debug for Simulation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("params", &self.state.params)
+            .field("time", &self.time())
+            .field("coulomb", &self.coulomb)
+            .finish_non_exhaustive()
+    }
+}
+
+fn bad_state(what: String) -> MdError {
+    MdError::State { what }
+}
+
+fn check_lengths(n: usize, named: &[(&str, usize)]) -> Result<(), MdError> {
+    for &(name, len) in named {
+        if len != n {
+            return Err(bad_state(format!("{name} has {len} entries, N = {n}")));
+        }
+    }
+    Ok(())
+}
+
+fn check_finite(named: &[(&str, &[f64])]) -> Result<(), MdError> {
+    for &(name, v) in named {
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            return Err(bad_state(format!("{name}[{i}] = {} is not finite", v[i])));
+        }
+    }
+    Ok(())
+}
+
+impl Simulation {
+    /// The design note's start state: random non-overlapping positions, Maxwellian velocities
+    /// with ⟨v²⟩ = 3 T0 and zero momentum, all charges zero.
+    pub fn new(params: &MdParams) -> Result<Self, MdError> {
+        Self::new_with_coulomb(params, default_coulomb_factory())
+    }
+
+    /// As [`Simulation::new`] with another Coulomb solver.
+    pub fn new_with_coulomb(params: &MdParams, factory: CoulombFactory) -> Result<Self, MdError> {
+        params.validate()?;
+        let (n, l) = (params.n_particles, params.box_length());
+        let (x, y, z) = start::positions(n, params.phi, l, params.seed)?;
+        let (vx, vy, vz) = start::velocities(n, params.initial_temperature, params.seed);
+        let particles = Particles {
+            pos: [x, y, z],
+            vel: [vx, vy, vz],
+            q: vec![0.0; n],
+        };
+        Self::with_particles_and_coulomb(params, particles, factory)
+    }
+
+    /// A simulation from given particles (positions are wrapped into the box). Pairs that
+    /// overlap already count as collisions in progress: no charge exchange for them.
+    pub fn with_particles(params: &MdParams, particles: Particles) -> Result<Self, MdError> {
+        Self::with_particles_and_coulomb(params, particles, default_coulomb_factory())
+    }
+
+    /// As [`Simulation::with_particles`] with another Coulomb solver.
+    pub fn with_particles_and_coulomb(
+        params: &MdParams,
+        particles: Particles,
+        factory: CoulombFactory,
+    ) -> Result<Self, MdError> {
+        params.validate()?;
+        let n = params.n_particles;
+        let Particles { mut pos, vel, q } = particles;
+        let names = ["x", "y", "z"];
+        let vnames = ["vx", "vy", "vz"];
+        let mut lens: Vec<(&str, usize)> = Vec::new();
+        for c in 0..3 {
+            lens.push((names[c], pos[c].len()));
+            lens.push((vnames[c], vel[c].len()));
+        }
+        lens.push(("q", q.len()));
+        check_lengths(n, &lens)?;
+        let mut fin: Vec<(&str, &[f64])> = Vec::new();
+        for c in 0..3 {
+            fin.push((names[c], &pos[c]));
+            fin.push((vnames[c], &vel[c]));
+        }
+        fin.push(("q", &q));
+        check_finite(&fin)?;
+        let l = params.box_length();
+        for p in &mut pos {
+            p.iter_mut().for_each(|x| *x = wrap(*x, l));
+        }
+        let state = MdState {
+            params: *params,
+            time_step: params
+                .time_step
+                .unwrap_or_else(|| default_time_step(params)),
+            step: 0,
+            pos,
+            vel,
+            acc: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            q,
+            contact_offsets: vec![0; n + 1],
+            contact_partners: Vec::new(),
+            collisions: 0,
+            contact_energy: 0.0,
+            coulomb_energy: 0.0,
+        };
+        let mut sim = Self::assemble(state, factory)?;
+        // Forces at t = 0; present overlaps become the contact bookkeeping without exchange.
+        let vel_now = sim.state.vel.clone();
+        sim.evaluate_forces(&vel_now, false);
+        Ok(sim)
+    }
+
+    /// Restores a saved state (with the default Coulomb solver).
+    pub fn from_state(state: MdState) -> Result<Self, MdError> {
+        Self::from_state_with_coulomb(state, default_coulomb_factory())
+    }
+
+    /// Restores a saved state with another Coulomb solver.
+    pub fn from_state_with_coulomb(
+        state: MdState,
+        factory: CoulombFactory,
+    ) -> Result<Self, MdError> {
+        state.params.validate()?;
+        let n = state.params.n_particles;
+        let mut lens: Vec<(&str, usize)> = Vec::new();
+        let mut fin: Vec<(&str, &[f64])> = Vec::new();
+        for (c, name) in ["x", "y", "z"].iter().enumerate() {
+            lens.extend([
+                (*name, state.pos[c].len()),
+                ("velocity", state.vel[c].len()),
+                ("acceleration", state.acc[c].len()),
+            ]);
+            fin.extend([
+                (*name, &state.pos[c][..]),
+                ("velocity", &state.vel[c][..]),
+                ("acceleration", &state.acc[c][..]),
+            ]);
+        }
+        lens.push(("q", state.q.len()));
+        lens.push((
+            "contact offsets",
+            state.contact_offsets.len().saturating_sub(1),
+        ));
+        fin.push(("q", &state.q));
+        check_lengths(n, &lens)?;
+        check_finite(&fin)?;
+        let off = &state.contact_offsets;
+        let csr_ok = off[0] == 0
+            && off.windows(2).all(|w| w[0] <= w[1])
+            && off[n] == state.contact_partners.len()
+            && state.contact_partners.iter().all(|&j| (j as usize) < n);
+        if !csr_ok {
+            return Err(bad_state("contact bookkeeping is inconsistent".into()));
+        }
+        if !(state.time_step.is_finite() && state.time_step > 0.0) {
+            return Err(bad_state(format!(
+                "time step {} is not > 0",
+                state.time_step
+            )));
+        }
+        Self::assemble(state, factory)
+    }
+
+    /// Pool, Coulomb solver and neighbour list around a checked state.
+    fn assemble(state: MdState, factory: CoulombFactory) -> Result<Self, MdError> {
+        let p = state.params;
+        let (n, l) = (p.n_particles, p.box_length());
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(p.threads)
+            .build()
+            .map_err(|e| MdError::ThreadPool(e.to_string()))?;
+        let coulomb = if p.coulomb_strength > 0.0 {
+            let setup = CoulombSetup {
+                box_length: l,
+                n_particles: n,
+                accuracy: p.coulomb_accuracy,
+            };
+            Some(factory(&setup).map_err(MdError::Coulomb)?)
+        } else {
+            None
+        };
+        let mut list = VerletList::new(l, DEFAULT_SKIN);
+        list.build([&state.pos[0], &state.pos[1], &state.pos[2]], l, &pool);
+        let charged = state.q.iter().any(|&q| q != 0.0);
+        Ok(Self {
+            state,
+            box_length: l,
+            list,
+            pool,
+            coulomb,
+            factory,
+            charged,
+            vel_pred: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            dq: vec![0.0; n],
+        })
+    }
+
+    /// An independent deep copy (new thread pool and Coulomb solver, same trajectory).
+    pub fn try_clone(&self) -> Result<Self, MdError> {
+        Self::assemble(self.state.clone(), self.factory.clone())
+    }
+
+    /// Contacts (and charge exchange when `exchange`) plus Coulomb at the current positions,
+    /// with `vel` the velocities the damping sees. Overwrites the accelerations.
+    fn evaluate_forces(&mut self, vel: &[Vec<f64>; 3], exchange: bool) {
+        let s = &mut self.state;
+        let p = s.params;
+        let law = ChargeExchange {
+            coefficient: p.charge_exchange,
+            exponent: p.charge_exchange_exponent,
+            seed: p.seed,
+        };
+        let input = ContactInput {
+            pos: [&s.pos[0], &s.pos[1], &s.pos[2]],
+            vel: [&vel[0], &vel[1], &vel[2]],
+            q: &s.q,
+            list: &self.list,
+            prev_offsets: &s.contact_offsets,
+            prev_partners: &s.contact_partners,
+            l: self.box_length,
+            elastic: p.elastic_strength,
+            damping: p.dissipative_strength,
+            exchange: (exchange && p.charge_exchange > 0.0).then_some(law),
+            step: s.step,
+        };
+        let [ax, ay, az] = &mut s.acc;
+        let out = contact_pass(&input, [ax, ay, az], &mut self.dq, &self.pool);
+        s.contact_offsets = out.offsets;
+        s.contact_partners = out.partners;
+        s.contact_energy = out.energy;
+        s.collisions += out.onsets;
+        if out.exchanged {
+            s.q.iter_mut().zip(&self.dq).for_each(|(q, dq)| *q += dq);
+            self.charged = s.q.iter().any(|&q| q != 0.0);
+        }
+        s.coulomb_energy = 0.0;
+        if self.charged {
+            if let Some(solver) = self.coulomb.as_mut() {
+                let [ax, ay, az] = &mut s.acc;
+                s.coulomb_energy = solver.add_accelerations(
+                    ChargeSet {
+                        x: &s.pos[0],
+                        y: &s.pos[1],
+                        z: &s.pos[2],
+                        q: &s.q,
+                    },
+                    p.coulomb_strength,
+                    Accelerations { ax, ay, az },
+                    &self.pool,
+                );
+            }
+        }
+    }
+
+    /// One time step (see the module docs for the scheme).
+    pub fn step(&mut self) {
+        let h = self.state.time_step;
+        let half = 0.5 * h;
+        let l = self.box_length;
+        let s = &mut self.state;
+        for c in 0..3 {
+            let (x, v, a, vp) = (
+                &mut s.pos[c],
+                &mut s.vel[c],
+                &s.acc[c],
+                &mut self.vel_pred[c],
+            );
+            self.pool.install(|| {
+                x.par_chunks_mut(CHUNK)
+                    .zip(v.par_chunks_mut(CHUNK))
+                    .zip(vp.par_chunks_mut(CHUNK))
+                    .zip(a.par_chunks(CHUNK))
+                    .for_each(|(((x, v), vp), a)| {
+                        for k in 0..x.len() {
+                            v[k] += half * a[k];
+                            x[k] = wrap(x[k] + h * v[k], l);
+                            vp[k] = v[k] + half * a[k];
+                        }
+                    });
+            });
+        }
+        s.step += 1;
+        let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
+        if self.list.needs_rebuild(pos, l, &self.pool) {
+            self.list.build(pos, l, &self.pool);
+        }
+        let vel_pred = std::mem::take(&mut self.vel_pred);
+        self.evaluate_forces(&vel_pred, true);
+        self.vel_pred = vel_pred;
+        let s = &mut self.state;
+        for c in 0..3 {
+            let (v, a) = (&mut s.vel[c], &s.acc[c]);
+            self.pool.install(|| {
+                v.par_chunks_mut(CHUNK)
+                    .zip(a.par_chunks(CHUNK))
+                    .for_each(|(v, a)| v.iter_mut().zip(a).for_each(|(v, a)| *v += half * a));
+            });
+        }
+    }
+
+    /// Runs `n` steps.
+    pub fn run_steps(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    /// Advances to the time-step grid point nearest to `t` (so |time() − t| ≤ dt/2). The
+    /// trajectory does not depend on how a run is cut into calls.
+    pub fn advance_to(&mut self, t: f64) -> Result<(), MdError> {
+        let h = self.state.time_step;
+        let target = (t / h).round();
+        if !t.is_finite() || target < self.state.step as f64 || target > u64::MAX as f64 {
+            return Err(MdError::Param(crate::kinetic::ParamError {
+                name: "t",
+                value: format!("{t}"),
+                valid: format!("finite, >= current time {} - dt/2", self.time()),
+            }));
+        }
+        let target = target as u64;
+        while self.state.step < target {
+            self.step();
+        }
+        Ok(())
+    }
+
+    // ---- read-only snapshot -------------------------------------------------------------
+
+    pub fn params(&self) -> &MdParams {
+        &self.state.params
+    }
+    /// The complete state, for save/restore ([`Simulation::from_state`]).
+    pub fn state(&self) -> &MdState {
+        &self.state
+    }
+    pub fn time(&self) -> f64 {
+        self.state.step as f64 * self.state.time_step
+    }
+    pub fn time_step(&self) -> f64 {
+        self.state.time_step
+    }
+    pub fn steps_taken(&self) -> u64 {
+        self.state.step
+    }
+    pub fn box_length(&self) -> f64 {
+        self.box_length
+    }
+    pub fn n_particles(&self) -> usize {
+        self.state.params.n_particles
+    }
+    /// Positions x, y, z, wrapped into [0, L).
+    pub fn positions(&self) -> [&[f64]; 3] {
+        [&self.state.pos[0], &self.state.pos[1], &self.state.pos[2]]
+    }
+    pub fn velocities(&self) -> [&[f64]; 3] {
+        [&self.state.vel[0], &self.state.vel[1], &self.state.vel[2]]
+    }
+    pub fn charges(&self) -> &[f64] {
+        &self.state.q
+    }
+    /// Collisions (contact onsets) since the start.
+    pub fn collisions(&self) -> u64 {
+        self.state.collisions
+    }
+    /// Pairs in contact now.
+    pub fn contacts(&self) -> usize {
+        self.state.contact_partners.len() / 2
+    }
+    /// Neighbour-list builds so far (in this object; restarts at 1 after a restore).
+    pub fn neighbour_list_builds(&self) -> u64 {
+        self.list.builds()
+    }
+    pub fn kinetic_energy(&self) -> f64 {
+        0.5 * self.state.vel.iter().flatten().map(|v| v * v).sum::<f64>()
+    }
+    /// Elastic energy Σ (2/5) E ξ^{5/2} of the contacts.
+    pub fn contact_energy(&self) -> f64 {
+        self.state.contact_energy
+    }
+    /// Coulomb energy (K-weighted, tin-foil); 0 when K = 0 or all charges vanish.
+    pub fn coulomb_energy(&self) -> f64 {
+        self.state.coulomb_energy
+    }
+    pub fn total_energy(&self) -> f64 {
+        self.kinetic_energy() + self.contact_energy() + self.coulomb_energy()
+    }
+    /// Granular temperature of the monomers, T = ⟨v²⟩/3 (unit masses, no flow subtracted).
+    pub fn temperature(&self) -> f64 {
+        2.0 * self.kinetic_energy() / (3.0 * self.n_particles() as f64)
+    }
+    pub fn total_momentum(&self) -> [f64; 3] {
+        let [x, y, z] = &self.state.vel;
+        [x.iter().sum(), y.iter().sum(), z.iter().sum()]
+    }
+    pub fn total_charge(&self) -> f64 {
+        self.state.q.iter().sum()
+    }
+}
+
+/// Read-only inputs of one contact pass.
+struct ContactInput<'a> {
+    pos: [&'a [f64]; 3],
+    vel: [&'a [f64]; 3],
+    q: &'a [f64],
+    list: &'a VerletList,
+    prev_offsets: &'a [usize],
+    prev_partners: &'a [u32],
+    l: f64,
+    elastic: f64,
+    damping: f64,
+    exchange: Option<ChargeExchange>,
+    step: u64,
+}
+
+struct ContactOutput {
+    offsets: Vec<usize>,
+    partners: Vec<u32>,
+    energy: f64,
+    onsets: u64,
+    exchanged: bool,
+}
+
+/// Per chunk: partner counts, partners, energy, onsets, any non-zero charge gain.
+type ChunkResult = (Vec<u32>, Vec<u32>, f64, u64, bool);
+
+/// Contact forces (overwriting `acc`), charge gains `dq` at onsets, and the new contact
+/// bookkeeping. Each particle sums over its own sorted partner list, and chunk results are
+/// reduced in chunk order, so the result is the same bit for bit for any thread count.
+fn contact_pass(
+    inp: &ContactInput<'_>,
+    acc: [&mut [f64]; 3],
+    dq: &mut [f64],
+    pool: &rayon::ThreadPool,
+) -> ContactOutput {
+    let (l, inv_l) = (inp.l, 1.0 / inp.l);
+    let [ax, ay, az] = acc;
+    let chunks: Vec<ChunkResult> = pool.install(|| {
+        ax.par_chunks_mut(CHUNK)
+            .zip(ay.par_chunks_mut(CHUNK))
+            .zip(az.par_chunks_mut(CHUNK))
+            .zip(dq.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(chunk, (((ax, ay), az), dq))| {
+                let mut counts = Vec::with_capacity(ax.len());
+                let mut partners = Vec::new();
+                let (mut energy, mut onsets, mut exchanged) = (0.0, 0u64, false);
+                for k in 0..ax.len() {
+                    let i = chunk * CHUNK + k;
+                    let before = partners.len();
+                    let prev = &inp.prev_partners[inp.prev_offsets[i]..inp.prev_offsets[i + 1]];
+                    let (mut f, mut gain) = ([0.0; 3], 0.0);
+                    for &j in inp.list.partners(i) {
+                        let ju = j as usize;
+                        let d: [f64; 3] = std::array::from_fn(|c| {
+                            min_image(inp.pos[c][i] - inp.pos[c][ju], l, inv_l)
+                        });
+                        let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                        if r2 >= 1.0 || r2 == 0.0 {
+                            continue;
+                        }
+                        let r = r2.sqrt();
+                        let dv: [f64; 3] = std::array::from_fn(|c| inp.vel[c][i] - inp.vel[c][ju]);
+                        // ξ̇ = −dr/dt; d points from j to i (n_ji = d / r).
+                        let xi_dot = -(d[0] * dv[0] + d[1] * dv[1] + d[2] * dv[2]) / r;
+                        let xi = 1.0 - r;
+                        let fr = normal_force(inp.elastic, inp.damping, xi, xi_dot) / r;
+                        for c in 0..3 {
+                            f[c] += fr * d[c];
+                        }
+                        energy += 0.5 * elastic_energy(inp.elastic, xi);
+                        partners.push(j);
+                        if prev.binary_search(&j).is_err() {
+                            if i < ju {
+                                onsets += 1;
+                            }
+                            if let Some(law) = inp.exchange {
+                                gain +=
+                                    law.gain(inp.step, i as u32, j, inp.q[i], inp.q[ju], xi_dot);
+                            }
+                        }
+                    }
+                    ax[k] = f[0];
+                    ay[k] = f[1];
+                    az[k] = f[2];
+                    dq[k] = gain;
+                    exchanged |= gain != 0.0;
+                    counts.push((partners.len() - before) as u32);
+                }
+                (counts, partners, energy, onsets, exchanged)
+            })
+            .collect()
+    });
+    let n = inp.prev_offsets.len() - 1;
+    let mut out = ContactOutput {
+        offsets: Vec::with_capacity(n + 1),
+        partners: Vec::new(),
+        energy: 0.0,
+        onsets: 0,
+        exchanged: false,
+    };
+    out.offsets.push(0);
+    for (counts, partners, energy, onsets, exchanged) in chunks {
+        for c in counts {
+            let last = out.offsets.last().copied().unwrap_or(0);
+            out.offsets.push(last + c as usize);
+        }
+        out.partners.extend_from_slice(&partners);
+        out.energy += energy;
+        out.onsets += onsets;
+        out.exchanged |= exchanged;
+    }
+    out
+}
