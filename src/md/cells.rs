@@ -3,15 +3,31 @@
 //! adjacent cells).
 
 /// Minimum-image component of a separation `d` in a periodic box of edge `l` (`inv_l` = 1/l).
-/// Antisymmetric bit for bit: `min_image(-d) == -min_image(d)` (round() is half-away-from-zero).
+/// Antisymmetric bit for bit: `min_image(-d) == -min_image(d)`. Separations of wrapped
+/// coordinates (|d| < l) take a branch instead of a (slow, library-call) `round`.
 #[inline]
 pub fn min_image(d: f64, l: f64, inv_l: f64) -> f64 {
+    let half = 0.5 * l;
+    if d > half {
+        if d - l <= half {
+            return d - l;
+        }
+    } else if d < -half {
+        if d + l >= -half {
+            return d + l;
+        }
+    } else {
+        return d;
+    }
     d - l * (d * inv_l).round()
 }
 
 /// Wraps a coordinate into [0, l).
 #[inline]
 pub fn wrap(x: f64, l: f64) -> f64 {
+    if (0.0..l).contains(&x) {
+        return x;
+    }
     let w = x - l * (x / l).floor();
     if w >= l {
         w - l

@@ -102,7 +102,8 @@ pub struct Simulation {
     state: MdState,
     box_length: f64,
     list: VerletList,
-    pool: rayon::ThreadPool,
+    /// Shared only so a whole run can execute inside it (one `install` per call, not per pass).
+    pool: Arc<rayon::ThreadPool>,
     coulomb: Option<Box<dyn CoulombSolver>>,
     factory: CoulombFactory,
     /// Whether any charge is non-zero (Coulomb is skipped entirely otherwise).
@@ -281,7 +282,8 @@ impl Simulation {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(p.threads)
             .build()
-            .map_err(|e| MdError::ThreadPool(e.to_string()))?;
+            .map_err(|e| MdError::ThreadPool(e.to_string()))
+            .map(Arc::new)?;
         let coulomb = if p.coulomb_strength > 0.0 {
             let setup = CoulombSetup {
                 box_length: l,
@@ -367,6 +369,22 @@ impl Simulation {
 
     /// One time step (see the module docs for the scheme).
     pub fn step(&mut self) {
+        self.run_steps(1);
+    }
+
+    /// Runs `n` steps.
+    pub fn run_steps(&mut self, n: u64) {
+        // Entering the pool once per call: nested parallel passes then run without cross-thread
+        // hand-offs, which otherwise dominate the cost of small systems.
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| {
+            for _ in 0..n {
+                self.step_in_pool();
+            }
+        });
+    }
+
+    fn step_in_pool(&mut self) {
         let h = self.state.time_step;
         let half = 0.5 * h;
         let l = self.box_length;
@@ -411,13 +429,6 @@ impl Simulation {
         }
     }
 
-    /// Runs `n` steps.
-    pub fn run_steps(&mut self, n: u64) {
-        for _ in 0..n {
-            self.step();
-        }
-    }
-
     /// Advances to the time-step grid point nearest to `t` (so |time() − t| ≤ dt/2). The
     /// trajectory does not depend on how a run is cut into calls.
     pub fn advance_to(&mut self, t: f64) -> Result<(), MdError> {
@@ -430,10 +441,7 @@ impl Simulation {
                 valid: format!("finite, >= current time {} - dt/2", self.time()),
             }));
         }
-        let target = target as u64;
-        while self.state.step < target {
-            self.step();
-        }
+        self.run_steps(target as u64 - self.state.step);
         Ok(())
     }
 
