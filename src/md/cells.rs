@@ -69,21 +69,45 @@ impl CellGrid {
         ((x * self.scale) as usize).min(self.per_side - 1)
     }
 
-    /// Cell of a wrapped position.
-    pub fn cell_of(&self, x: f64, y: f64, z: f64) -> usize {
-        (self.axis(x) * self.per_side + self.axis(y)) * self.per_side + self.axis(z)
+    /// Cell coordinates of a wrapped position.
+    pub fn coords_of(&self, x: f64, y: f64, z: f64) -> [usize; 3] {
+        [self.axis(x), self.axis(y), self.axis(z)]
     }
 
-    /// The cell and its 26 periodic neighbours (27 distinct cells, since per_side ≥ 3).
+    /// Cell of a wrapped position.
+    pub fn cell_of(&self, x: f64, y: f64, z: f64) -> usize {
+        self.index(self.coords_of(x, y, z))
+    }
+
+    fn index(&self, [cx, cy, cz]: [usize; 3]) -> usize {
+        (cx * self.per_side + cy) * self.per_side + cz
+    }
+
+    /// The cell and its 26 periodic neighbours (27 distinct cells, since per_side ≥ 3), in a
+    /// fixed order. Neighbour coordinates wrap by comparison, not division.
     pub fn stencil(&self, cell: usize) -> [usize; 27] {
         let p = self.per_side;
-        let (cx, cy, cz) = (cell / (p * p), (cell / p) % p, cell % p);
+        self.stencil_at([cell / (p * p), (cell / p) % p, cell % p])
+    }
+
+    /// As [`CellGrid::stencil`], from cell coordinates.
+    pub fn stencil_at(&self, c: [usize; 3]) -> [usize; 27] {
+        let p = self.per_side;
+        let around = |k: usize| {
+            [
+                if k == 0 { p - 1 } else { k - 1 },
+                k,
+                if k + 1 == p { 0 } else { k + 1 },
+            ]
+        };
+        let (xs, ys, zs) = (around(c[0]), around(c[1]), around(c[2]));
         let mut out = [0; 27];
         let mut k = 0;
-        for dx in [p - 1, 0, 1] {
-            for dy in [p - 1, 0, 1] {
-                for dz in [p - 1, 0, 1] {
-                    out[k] = (((cx + dx) % p) * p + (cy + dy) % p) * p + (cz + dz) % p;
+        for &x in &xs {
+            for &y in &ys {
+                let row = (x * p + y) * p;
+                for &z in &zs {
+                    out[k] = row + z;
                     k += 1;
                 }
             }

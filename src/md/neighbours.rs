@@ -49,61 +49,70 @@ impl VerletList {
         self.builds
     }
 
+    /// Squared displacement beyond which the list must be rebuilt, (skin/2)².
+    pub fn rebuild_threshold2(&self) -> f64 {
+        0.25 * self.skin * self.skin
+    }
+
+    /// Positions at the last build (empty before the first).
+    pub fn reference_positions(&self) -> [&[f64]; 3] {
+        [&self.ref_pos[0], &self.ref_pos[1], &self.ref_pos[2]]
+    }
+
     /// Whether some particle moved more than skin/2 since the last build (or none was made).
     pub fn needs_rebuild(&self, pos: [&[f64]; 3], l: f64, pool: &rayon::ThreadPool) -> bool {
         if self.ref_pos[0].len() != pos[0].len() {
             return true;
         }
         let inv_l = 1.0 / l;
-        let limit = 0.25 * self.skin * self.skin;
+        let limit = self.rebuild_threshold2();
+        let [rx, ry, rz] = self.reference_positions();
+        let [x, y, z] = pos;
         let moved = |i: usize| {
-            let d: f64 = (0..3)
-                .map(|c| min_image(pos[c][i] - self.ref_pos[c][i], l, inv_l).powi(2))
-                .sum();
-            d > limit
+            let dx = min_image(x[i] - rx[i], l, inv_l);
+            let dy = min_image(y[i] - ry[i], l, inv_l);
+            let dz = min_image(z[i] - rz[i], l, inv_l);
+            dx * dx + dy * dy + dz * dz > limit
         };
-        pool.install(|| (0..pos[0].len()).into_par_iter().any(moved))
+        pool.install(|| (0..x.len()).into_par_iter().any(moved))
     }
 
     /// Rebuilds the list from wrapped positions.
-    // Structure-of-arrays code indexes several arrays by particle id.
-    #[allow(clippy::needless_range_loop)]
     pub fn build(&mut self, pos: [&[f64]; 3], l: f64, pool: &rayon::ThreadPool) {
         let n = pos[0].len();
+        let [x, y, z] = pos;
         let inv_l = 1.0 / l;
         let r2max = self.range * self.range;
-        let close = |i: usize, j: usize| {
-            let d2: f64 = (0..3)
-                .map(|c| min_image(pos[c][i] - pos[c][j], l, inv_l).powi(2))
-                .sum();
-            d2 < r2max
+        let index = CellGrid::new(l, self.range).map(|g| CellIndex::build(g, x, y, z));
+        let partners_of = |i: usize, out: &mut Vec<u32>| {
+            let (xi, yi, zi) = (x[i], y[i], z[i]);
+            let mut consider = |j: u32| {
+                let ju = j as usize;
+                let dx = min_image(xi - x[ju], l, inv_l);
+                let dy = min_image(yi - y[ju], l, inv_l);
+                let dz = min_image(zi - z[ju], l, inv_l);
+                if dx * dx + dy * dy + dz * dz < r2max && ju != i {
+                    out.push(j);
+                }
+            };
+            match &index {
+                Some(index) => {
+                    for c in index.grid.stencil_at(index.grid.coords_of(xi, yi, zi)) {
+                        index.members(c).iter().for_each(|&j| consider(j));
+                    }
+                }
+                None => (0..n as u32).for_each(consider),
+            }
         };
-        let index =
-            CellGrid::new(l, self.range).map(|g| CellIndex::build(g, pos[0], pos[1], pos[2]));
         let chunks: Vec<(Vec<u32>, Vec<u32>)> = pool.install(|| {
             (0..n.div_ceil(CHUNK))
                 .into_par_iter()
                 .map(|chunk| {
                     let mut counts = Vec::with_capacity(CHUNK);
-                    let mut list = Vec::new();
+                    let mut list = Vec::with_capacity(8 * CHUNK);
                     for i in chunk * CHUNK..((chunk + 1) * CHUNK).min(n) {
                         let before = list.len();
-                        match &index {
-                            Some(index) => {
-                                let g = &index.grid;
-                                for c in g.stencil(g.cell_of(pos[0][i], pos[1][i], pos[2][i])) {
-                                    list.extend(
-                                        index
-                                            .members(c)
-                                            .iter()
-                                            .filter(|&&j| j as usize != i && close(i, j as usize)),
-                                    );
-                                }
-                            }
-                            None => list.extend(
-                                (0..n as u32).filter(|&j| j as usize != i && close(i, j as usize)),
-                            ),
-                        }
+                        partners_of(i, &mut list);
                         list[before..].sort_unstable();
                         counts.push((list.len() - before) as u32);
                     }
@@ -114,10 +123,11 @@ impl VerletList {
         self.offsets.clear();
         self.offsets.push(0);
         self.partners.clear();
+        let mut end = 0;
         for (counts, list) in chunks {
             for c in counts {
-                let last = *self.offsets.last().unwrap_or(&0);
-                self.offsets.push(last + c as usize);
+                end += c as usize;
+                self.offsets.push(end);
             }
             self.partners.extend_from_slice(&list);
         }

@@ -388,45 +388,62 @@ impl Simulation {
         let h = self.state.time_step;
         let half = 0.5 * h;
         let l = self.box_length;
+        let inv_l = 1.0 / l;
         let s = &mut self.state;
-        for c in 0..3 {
-            let (x, v, a, vp) = (
-                &mut s.pos[c],
-                &mut s.vel[c],
-                &s.acc[c],
-                &mut self.vel_pred[c],
-            );
+        // Kick, drift, predict; and the largest squared displacement since the list was built.
+        let reference = self.list.reference_positions();
+        let moved2 = if reference[0].len() == s.pos[0].len() {
+            let work: Vec<_> = chunks3_mut(&mut s.pos)
+                .into_iter()
+                .zip(chunks3_mut(&mut s.vel))
+                .zip(chunks3_mut(&mut self.vel_pred))
+                .zip(chunks3(&s.acc))
+                .zip(chunks3_slices(reference))
+                .collect();
             self.pool.install(|| {
-                x.par_chunks_mut(CHUNK)
-                    .zip(v.par_chunks_mut(CHUNK))
-                    .zip(vp.par_chunks_mut(CHUNK))
-                    .zip(a.par_chunks(CHUNK))
-                    .for_each(|(((x, v), vp), a)| {
-                        for k in 0..x.len() {
-                            v[k] += half * a[k];
-                            x[k] = wrap(x[k] + h * v[k], l);
-                            vp[k] = v[k] + half * a[k];
+                work.into_par_iter()
+                    .map(|((((x, v), vp), a), r)| {
+                        let mut moved2: f64 = 0.0;
+                        for k in 0..x[0].len() {
+                            let mut d2 = 0.0;
+                            for c in 0..3 {
+                                v[c][k] += half * a[c][k];
+                                x[c][k] = wrap(x[c][k] + h * v[c][k], l);
+                                vp[c][k] = v[c][k] + half * a[c][k];
+                                let d = min_image(x[c][k] - r[c][k], l, inv_l);
+                                d2 += d * d;
+                            }
+                            moved2 = moved2.max(d2);
                         }
-                    });
-            });
-        }
+                        moved2
+                    })
+                    .reduce(|| 0.0, f64::max)
+            })
+        } else {
+            f64::INFINITY
+        };
         s.step += 1;
-        let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
-        if self.list.needs_rebuild(pos, l, &self.pool) {
+        if moved2 > self.list.rebuild_threshold2() {
+            let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
             self.list.build(pos, l, &self.pool);
         }
         let vel_pred = std::mem::take(&mut self.vel_pred);
         self.evaluate_forces(&vel_pred, true);
         self.vel_pred = vel_pred;
         let s = &mut self.state;
-        for c in 0..3 {
-            let (v, a) = (&mut s.vel[c], &s.acc[c]);
-            self.pool.install(|| {
-                v.par_chunks_mut(CHUNK)
-                    .zip(a.par_chunks(CHUNK))
-                    .for_each(|(v, a)| v.iter_mut().zip(a).for_each(|(v, a)| *v += half * a));
-            });
-        }
+        let work: Vec<_> = chunks3_mut(&mut s.vel)
+            .into_iter()
+            .zip(chunks3(&s.acc))
+            .collect();
+        self.pool.install(|| {
+            work.into_par_iter().for_each(|(v, a)| {
+                for c in 0..3 {
+                    v[c].iter_mut()
+                        .zip(a[c].iter())
+                        .for_each(|(v, a)| *v += half * a);
+                }
+            })
+        });
     }
 
     /// Advances to the time-step grid point nearest to `t` (so |time() − t| ≤ dt/2). The
@@ -518,6 +535,29 @@ impl Simulation {
     }
 }
 
+/// The three components of a vector field, cut into [`CHUNK`]-sized mutable pieces.
+fn chunks3_mut(a: &mut [Vec<f64>; 3]) -> Vec<[&mut [f64]; 3]> {
+    let [x, y, z] = a;
+    x.chunks_mut(CHUNK)
+        .zip(y.chunks_mut(CHUNK))
+        .zip(z.chunks_mut(CHUNK))
+        .map(|((x, y), z)| [x, y, z])
+        .collect()
+}
+
+fn chunks3(a: &[Vec<f64>; 3]) -> Vec<[&[f64]; 3]> {
+    chunks3_slices([&a[0], &a[1], &a[2]])
+}
+
+fn chunks3_slices(a: [&[f64]; 3]) -> Vec<[&[f64]; 3]> {
+    let [x, y, z] = a;
+    x.chunks(CHUNK)
+        .zip(y.chunks(CHUNK))
+        .zip(z.chunks(CHUNK))
+        .map(|((x, y), z)| [x, y, z])
+        .collect()
+}
+
 /// Read-only inputs of one contact pass.
 struct ContactInput<'a> {
     pos: [&'a [f64]; 3],
@@ -554,6 +594,8 @@ fn contact_pass(
     pool: &rayon::ThreadPool,
 ) -> ContactOutput {
     let (l, inv_l) = (inp.l, 1.0 / inp.l);
+    let [x, y, z] = inp.pos;
+    let [vx, vy, vz] = inp.vel;
     let [ax, ay, az] = acc;
     let chunks: Vec<ChunkResult> = pool.install(|| {
         ax.par_chunks_mut(CHUNK)
