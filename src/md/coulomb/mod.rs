@@ -31,3 +31,49 @@ pub trait CoulombSolver: Send + Sync + std::fmt::Debug {
         pool: &rayon::ThreadPool,
     ) -> f64;
 }
+
+pub mod estimate;
+pub mod ewald;
+pub mod real_space;
+mod reciprocal;
+pub mod special;
+
+pub use estimate::{EwaldParameters, ACCURACY_RANGE};
+pub use ewald::Ewald;
+
+/// Invalid input to a Coulomb solver: the parameter's name, its value and the valid range.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoulombError {
+    pub name: &'static str,
+    pub value: f64,
+    pub valid: &'static str,
+}
+
+impl std::fmt::Display for CoulombError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "Coulomb parameter {} = {} is invalid; valid: {}",
+            self.name, self.value, self.valid
+        )
+    }
+}
+
+impl std::error::Error for CoulombError {}
+
+impl CoulombError {
+    /// `Ok` when `lo <= value <= hi` (and finite), else the error naming `name`.
+    pub(crate) fn check(
+        name: &'static str,
+        value: f64,
+        lo: f64,
+        hi: f64,
+        valid: &'static str,
+    ) -> Result<f64, CoulombError> {
+        if value.is_finite() && value >= lo && value <= hi {
+            Ok(value)
+        } else {
+            Err(CoulombError { name, value, valid })
+        }
+    }
+}
