@@ -32,7 +32,7 @@ pub struct MdParams {
     pub time_step: Option<f64>,
     /// `threads`: size of the simulation's own thread pool (1 ≤ threads ≤ 1024).
     pub threads: usize,
-    /// `coulomb_accuracy`: target relative RMS Coulomb force error (1e-12 ≤ · ≤ 0.1).
+    /// `coulomb_accuracy`: target relative RMS Coulomb force error (1e-10 ≤ · ≤ 0.1).
     pub coulomb_accuracy: f64,
 }
 
@@ -55,12 +55,12 @@ impl Default for MdParams {
     }
 }
 
-/// Valid range of the requested Coulomb accuracy.
+/// Valid range of the requested Coulomb accuracy (the Ewald solver's range).
 pub(crate) const COULOMB_ACCURACY_RANGE: Range = Range {
     name: "coulomb_accuracy",
-    lo: 1e-12,
+    lo: crate::md::coulomb::ACCURACY_RANGE.0,
     lo_inclusive: true,
-    hi: 0.1,
+    hi: crate::md::coulomb::ACCURACY_RANGE.1,
     hi_inclusive: true,
 };
 

@@ -33,14 +33,13 @@ pub struct CoulombSetup {
 pub type CoulombFactory =
     Arc<dyn Fn(&CoulombSetup) -> Result<Box<dyn CoulombSolver>, String> + Send + Sync>;
 
-/// The production Coulomb solver for `K > 0`.
+/// The production Coulomb solver for `K > 0`: Ewald summation with parameters chosen for the
+/// requested relative RMS force error ([`super::coulomb::Ewald`]).
 pub fn default_coulomb_factory() -> CoulombFactory {
-    Arc::new(|_setup: &CoulombSetup| {
-        Err(
-            "this build has no periodic Coulomb solver yet (the Ewald sum lands with the \
-             coulomb branch); use K = 0"
-                .to_string(),
-        )
+    Arc::new(|setup: &CoulombSetup| {
+        super::coulomb::Ewald::new(setup.box_length, setup.n_particles, setup.accuracy)
+            .map(|e| Box::new(e) as Box<dyn CoulombSolver>)
+            .map_err(|e| e.to_string())
     })
 }
 
@@ -612,17 +611,20 @@ fn contact_pass(
                     let before = partners.len();
                     let prev = &inp.prev_partners[inp.prev_offsets[i]..inp.prev_offsets[i + 1]];
                     let (mut f, mut gain) = ([0.0; 3], 0.0);
+                    let (xi, yi, zi) = (x[i], y[i], z[i]);
                     for &j in inp.list.partners(i) {
                         let ju = j as usize;
-                        let d: [f64; 3] = std::array::from_fn(|c| {
-                            min_image(inp.pos[c][i] - inp.pos[c][ju], l, inv_l)
-                        });
+                        let d = [
+                            min_image(xi - x[ju], l, inv_l),
+                            min_image(yi - y[ju], l, inv_l),
+                            min_image(zi - z[ju], l, inv_l),
+                        ];
                         let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                         if r2 >= 1.0 || r2 == 0.0 {
                             continue;
                         }
                         let r = r2.sqrt();
-                        let dv: [f64; 3] = std::array::from_fn(|c| inp.vel[c][i] - inp.vel[c][ju]);
+                        let dv = [vx[i] - vx[ju], vy[i] - vy[ju], vz[i] - vz[ju]];
                         // ξ̇ = −dr/dt; d points from j to i (n_ji = d / r).
                         let xi_dot = -(d[0] * dv[0] + d[1] * dv[1] + d[2] * dv[2]) / r;
                         let xi = 1.0 - r;
