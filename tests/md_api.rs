@@ -200,7 +200,9 @@ fn bad_particle_data_and_times_are_typed_errors() {
     short.q.pop();
     let mut nan = good.clone();
     nan.vel[1][0] = f64::NAN;
-    for bad in [short, nan] {
+    let mut fast = good.clone();
+    fast.vel[0][0] = 1e9;
+    for bad in [short, nan, fast] {
         assert!(matches!(
             Simulation::with_particles(&p, bad),
             Err(MdError::State { .. })

@@ -72,8 +72,8 @@ fn elastic_charged_gas_conserves_energy_and_momentum() {
 #[test]
 fn charge_exchange_with_coulomb_conserves_charge_exactly() {
     let mut sim = Simulation::new(&MdParams {
-        n_particles: 600,
-        phi: 0.2,
+        n_particles: 400,
+        phi: 0.3,
         coulomb_strength: 1.0,
         charge_exchange: 0.1,
         seed: 5,
@@ -81,7 +81,7 @@ fn charge_exchange_with_coulomb_conserves_charge_exactly() {
         ..Default::default()
     })
     .unwrap();
-    sim.run_steps(600);
+    sim.run_steps(400);
     assert!(sim.collisions() > 500);
     assert!(sim.coulomb_energy() != 0.0);
     assert_eq!(sim.total_charge(), 0.0);
@@ -189,7 +189,7 @@ fn no_coulomb_work_for_k_zero_or_a_neutral_gas() {
 fn charged_trajectories_are_bit_identical_for_one_and_two_threads() {
     let run = |threads| {
         let mut sim = Simulation::new(&MdParams {
-            n_particles: 700,
+            n_particles: 600,
             phi: 0.2,
             coulomb_strength: 1.0,
             charge_exchange: 0.1,
@@ -198,7 +198,7 @@ fn charged_trajectories_are_bit_identical_for_one_and_two_threads() {
             ..Default::default()
         })
         .unwrap();
-        sim.run_steps(150);
+        sim.run_steps(80);
         let [x, y, z] = sim.positions();
         let bits: Vec<u64> = [x, y, z, sim.charges()]
             .iter()

@@ -2,24 +2,15 @@
 //! are at least one interaction range wide (so that a sphere's partners lie in its own or the 26
 //! adjacent cells).
 
-/// Minimum-image component of a separation `d` in a periodic box of edge `l` (`inv_l` = 1/l).
-/// Antisymmetric bit for bit: `min_image(-d) == -min_image(d)`. Separations of wrapped
-/// coordinates (|d| < l) take a branch instead of a (slow, library-call) `round`.
+/// Minimum-image component of a separation `d` in a periodic box of edge `l` (`inv_l` = 1/l):
+/// d − l·rint(d/l), with round-half-to-even done by the 1.5·2^52 trick (exact for
+/// |d/l| < 2^51; branch-free and without the libm call `round` is on baseline x86-64).
+/// Antisymmetric bit for bit: `min_image(-d) == -min_image(d)`, since rint(−u) = −rint(u).
 #[inline]
 pub fn min_image(d: f64, l: f64, inv_l: f64) -> f64 {
-    let half = 0.5 * l;
-    if d > half {
-        if d - l <= half {
-            return d - l;
-        }
-    } else if d < -half {
-        if d + l >= -half {
-            return d + l;
-        }
-    } else {
-        return d;
-    }
-    d - l * (d * inv_l).round()
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    let k = (d * inv_l + SHIFT) - SHIFT;
+    d - l * k
 }
 
 /// Wraps a coordinate into [0, l).
@@ -33,6 +24,19 @@ pub fn wrap(x: f64, l: f64) -> f64 {
         w - l
     } else {
         w.max(0.0)
+    }
+}
+
+/// Wraps a coordinate that is less than one box length outside [0, l) (a drift step), with
+/// selects instead of branches so that the integrator loops vectorise.
+#[inline]
+pub fn wrap_near(x: f64, l: f64) -> f64 {
+    let x = if x < 0.0 { x + l } else { x };
+    // Also catches x + l rounding up to l for tiny negative x.
+    if x >= l {
+        x - l
+    } else {
+        x
     }
 }
 
@@ -168,6 +172,15 @@ mod tests {
             let m = min_image(d, l, inv);
             assert_eq!(min_image(-d, l, inv), -m);
             assert!(m.abs() <= l / 2.0 + 1e-12, "{d} -> {m}");
+        }
+    }
+
+    #[test]
+    fn wrap_near_lands_in_the_box() {
+        let l = 5.0;
+        for x in [-1e-17, -4.9, 5.0, 4.999_999_999, 9.9, -0.1, 0.0] {
+            let w = wrap_near(x, l);
+            assert!((0.0..l).contains(&w), "{x} -> {w}");
         }
     }
 

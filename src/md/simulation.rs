@@ -10,7 +10,7 @@
 //! For velocity-independent forces this is exactly velocity Verlet (symplectic, time-reversible);
 //! with damping v̂ is off by O(h²), which keeps the scheme second order.
 
-use super::cells::{min_image, wrap};
+use super::cells::{min_image, wrap, wrap_near};
 use super::contact::{elastic_energy, normal_force, ChargeExchange};
 use super::coulomb::{Accelerations, ChargeSet, CoulombSolver};
 use super::neighbours::{VerletList, CHUNK, DEFAULT_SKIN};
@@ -82,9 +82,10 @@ pub struct MdState {
     vel: [Vec<f64>; 3],
     acc: [Vec<f64>; 3],
     q: Vec<f64>,
-    /// Pairs in contact after the last force evaluation, CSR, partners sorted (both directions).
-    contact_offsets: Vec<usize>,
-    contact_partners: Vec<u32>,
+    /// Pairs in contact after the last force evaluation, both directions, as sorted keys
+    /// `i << 32 | j` ([`contact_key`]). Contacts are rare at gas densities, so a sparse sorted
+    /// list beats per-particle offsets.
+    contacts: Vec<u64>,
     collisions: u64,
     contact_energy: f64,
     coulomb_energy: f64,
@@ -197,6 +198,15 @@ impl Simulation {
         fin.push(("q", &q));
         check_finite(&fin)?;
         let l = params.box_length();
+        let dt = params
+            .time_step
+            .unwrap_or_else(|| default_time_step(params));
+        let fastest = vel.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        if fastest * dt >= 0.5 * l {
+            return Err(bad_state(format!(
+                "speed {fastest} covers half the box edge {l} in one time step {dt}"
+            )));
+        }
         for p in &mut pos {
             p.iter_mut().for_each(|x| *x = wrap(*x, l));
         }
@@ -210,8 +220,7 @@ impl Simulation {
             vel,
             acc: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             q,
-            contact_offsets: vec![0; n + 1],
-            contact_partners: Vec::new(),
+            contacts: Vec::new(),
             collisions: 0,
             contact_energy: 0.0,
             coulomb_energy: 0.0,
@@ -250,19 +259,15 @@ impl Simulation {
             ]);
         }
         lens.push(("q", state.q.len()));
-        lens.push((
-            "contact offsets",
-            state.contact_offsets.len().saturating_sub(1),
-        ));
         fin.push(("q", &state.q));
         check_lengths(n, &lens)?;
         check_finite(&fin)?;
-        let off = &state.contact_offsets;
-        let csr_ok = off[0] == 0
-            && off.windows(2).all(|w| w[0] <= w[1])
-            && off[n] == state.contact_partners.len()
-            && state.contact_partners.iter().all(|&j| (j as usize) < n);
-        if !csr_ok {
+        let keys_ok = state.contacts.windows(2).all(|w| w[0] < w[1])
+            && state
+                .contacts
+                .iter()
+                .all(|&k| ((k >> 32) as usize) < n && ((k & 0xFFFF_FFFF) as usize) < n);
+        if !keys_ok {
             return Err(bad_state("contact bookkeeping is inconsistent".into()));
         }
         if !(state.time_step.is_finite() && state.time_step > 0.0) {
@@ -329,8 +334,7 @@ impl Simulation {
             vel: [&vel[0], &vel[1], &vel[2]],
             q: &s.q,
             list: &self.list,
-            prev_offsets: &s.contact_offsets,
-            prev_partners: &s.contact_partners,
+            prev_contacts: &s.contacts,
             l: self.box_length,
             elastic: p.elastic_strength,
             damping: p.dissipative_strength,
@@ -339,8 +343,7 @@ impl Simulation {
         };
         let [ax, ay, az] = &mut s.acc;
         let out = contact_pass(&input, [ax, ay, az], &mut self.dq, &self.pool);
-        s.contact_offsets = out.offsets;
-        s.contact_partners = out.partners;
+        s.contacts = out.contacts;
         s.contact_energy = out.energy;
         s.collisions += out.onsets;
         if out.exchanged {
@@ -402,19 +405,24 @@ impl Simulation {
             self.pool.install(|| {
                 work.into_par_iter()
                     .map(|((((x, v), vp), a), r)| {
-                        let mut moved2: f64 = 0.0;
-                        for k in 0..x[0].len() {
-                            let mut d2 = 0.0;
-                            for c in 0..3 {
-                                v[c][k] += half * a[c][k];
-                                x[c][k] = wrap(x[c][k] + h * v[c][k], l);
-                                vp[c][k] = v[c][k] + half * a[c][k];
-                                let d = min_image(x[c][k] - r[c][k], l, inv_l);
-                                d2 += d * d;
+                        // Component by component, so the loops vectorise.
+                        let mut d2 = [0.0; CHUNK];
+                        for c in 0..3 {
+                            for ((((x, v), vp), a), (r, d2)) in x[c]
+                                .iter_mut()
+                                .zip(v[c].iter_mut())
+                                .zip(vp[c].iter_mut())
+                                .zip(a[c])
+                                .zip(r[c].iter().zip(d2.iter_mut()))
+                            {
+                                *v += half * a;
+                                *x = wrap_near(*x + h * *v, l);
+                                *vp = *v + half * a;
+                                let d = min_image(*x - r, l, inv_l);
+                                *d2 += d * d;
                             }
-                            moved2 = moved2.max(d2);
                         }
-                        moved2
+                        d2.iter().fold(0.0, |m: f64, &d| m.max(d))
                     })
                     .reduce(|| 0.0, f64::max)
             })
@@ -501,7 +509,7 @@ impl Simulation {
     }
     /// Pairs in contact now.
     pub fn contacts(&self) -> usize {
-        self.state.contact_partners.len() / 2
+        self.state.contacts.len() / 2
     }
     /// Neighbour-list builds so far (in this object; restarts at 1 after a restore).
     pub fn neighbour_list_builds(&self) -> u64 {
@@ -563,8 +571,7 @@ struct ContactInput<'a> {
     vel: [&'a [f64]; 3],
     q: &'a [f64],
     list: &'a VerletList,
-    prev_offsets: &'a [usize],
-    prev_partners: &'a [u32],
+    prev_contacts: &'a [u64],
     l: f64,
     elastic: f64,
     damping: f64,
@@ -573,15 +580,20 @@ struct ContactInput<'a> {
 }
 
 struct ContactOutput {
-    offsets: Vec<usize>,
-    partners: Vec<u32>,
+    contacts: Vec<u64>,
     energy: f64,
     onsets: u64,
     exchanged: bool,
 }
 
-/// Per chunk: partner counts, partners, energy, onsets, any non-zero charge gain.
-type ChunkResult = (Vec<u32>, Vec<u32>, f64, u64, bool);
+/// Per chunk: contact keys, energy, onsets, any non-zero charge gain.
+type ChunkResult = (Vec<u64>, f64, u64, bool);
+
+/// Sort key of the ordered pair (i, j) in the contact bookkeeping.
+#[inline]
+pub(crate) fn contact_key(i: usize, j: u32) -> u64 {
+    ((i as u64) << 32) | u64::from(j)
+}
 
 /// Contact forces (overwriting `acc`), charge gains `dq` at onsets, and the new contact
 /// bookkeeping. Each particle sums over its own sorted partner list, and chunk results are
@@ -603,13 +615,10 @@ fn contact_pass(
             .zip(dq.par_chunks_mut(CHUNK))
             .enumerate()
             .map(|(chunk, (((ax, ay), az), dq))| {
-                let mut counts = Vec::with_capacity(ax.len());
-                let mut partners = Vec::new();
+                let mut contacts = Vec::new();
                 let (mut energy, mut onsets, mut exchanged) = (0.0, 0u64, false);
                 for k in 0..ax.len() {
                     let i = chunk * CHUNK + k;
-                    let before = partners.len();
-                    let prev = &inp.prev_partners[inp.prev_offsets[i]..inp.prev_offsets[i + 1]];
                     let (mut f, mut gain) = ([0.0; 3], 0.0);
                     let (xi, yi, zi) = (x[i], y[i], z[i]);
                     for &j in inp.list.partners(i) {
@@ -633,8 +642,9 @@ fn contact_pass(
                             f[c] += fr * d[c];
                         }
                         energy += 0.5 * elastic_energy(inp.elastic, xi);
-                        partners.push(j);
-                        if prev.binary_search(&j).is_err() {
+                        let key = contact_key(i, j);
+                        contacts.push(key);
+                        if inp.prev_contacts.binary_search(&key).is_err() {
                             if i < ju {
                                 onsets += 1;
                             }
@@ -647,29 +657,24 @@ fn contact_pass(
                     ax[k] = f[0];
                     ay[k] = f[1];
                     az[k] = f[2];
-                    dq[k] = gain;
-                    exchanged |= gain != 0.0;
-                    counts.push((partners.len() - before) as u32);
+                    if inp.exchange.is_some() {
+                        dq[k] = gain;
+                        exchanged |= gain != 0.0;
+                    }
                 }
-                (counts, partners, energy, onsets, exchanged)
+                (contacts, energy, onsets, exchanged)
             })
             .collect()
     });
-    let n = inp.prev_offsets.len() - 1;
     let mut out = ContactOutput {
-        offsets: Vec::with_capacity(n + 1),
-        partners: Vec::new(),
+        contacts: Vec::with_capacity(inp.prev_contacts.len() + 16),
         energy: 0.0,
         onsets: 0,
         exchanged: false,
     };
-    out.offsets.push(0);
-    for (counts, partners, energy, onsets, exchanged) in chunks {
-        for c in counts {
-            let last = out.offsets.last().copied().unwrap_or(0);
-            out.offsets.push(last + c as usize);
-        }
-        out.partners.extend_from_slice(&partners);
+    // Chunks hold ascending i, partners ascending j: the concatenation is sorted.
+    for (contacts, energy, onsets, exchanged) in chunks {
+        out.contacts.extend_from_slice(&contacts);
         out.energy += energy;
         out.onsets += onsets;
         out.exchanged |= exchanged;
