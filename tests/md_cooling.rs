@@ -53,7 +53,7 @@ fn weakly_damped_gas_follows_the_viscoelastic_haff_law() {
     // γ₁ = 0.02 (next order of ε changes the loss rate by ~1.1 γ₁ g^{1/5} ≈ 2 %).
     let e = 100.0 * E;
     let d = 0.02 / gamma1(e, 1.0);
-    let mut sim = gas(500, e, d, 21);
+    let mut sim = gas(1000, e, d, 21);
     let t0 = sim.temperature();
     let tau0 = haff_time(0.076, e, d, t0);
     let t_end = 1.4 * tau0 * (2f64.powf(0.6) - 1.0); // T falls by 2× at τ₀(2^{3/5} − 1)

@@ -1,7 +1,8 @@
 //! Verlet neighbour list with a skin, built from a cell grid (all pairs in tiny boxes). The list is
 //! *full* (each pair appears under both partners) and every particle's partners are sorted by
-//! index, so per-particle force sums run in a fixed order whatever the thread count. It is rebuilt
-//! only when some particle has moved more than skin/2 since the last build.
+//! index, so per-particle force sums run in a fixed order whatever the thread count. The integrator
+//! rebuilds it only when some particle has moved more than skin/2 since the last build
+//! ([`VerletList::rebuild_threshold2`], [`VerletList::reference_positions`]).
 
 use super::cells::{min_image, CellGrid, CellIndex};
 use rayon::prelude::*;
@@ -57,24 +58,6 @@ impl VerletList {
     /// Positions at the last build (empty before the first).
     pub fn reference_positions(&self) -> [&[f64]; 3] {
         [&self.ref_pos[0], &self.ref_pos[1], &self.ref_pos[2]]
-    }
-
-    /// Whether some particle moved more than skin/2 since the last build (or none was made).
-    pub fn needs_rebuild(&self, pos: [&[f64]; 3], l: f64, pool: &rayon::ThreadPool) -> bool {
-        if self.ref_pos[0].len() != pos[0].len() {
-            return true;
-        }
-        let inv_l = 1.0 / l;
-        let limit = self.rebuild_threshold2();
-        let [rx, ry, rz] = self.reference_positions();
-        let [x, y, z] = pos;
-        let moved = |i: usize| {
-            let dx = min_image(x[i] - rx[i], l, inv_l);
-            let dy = min_image(y[i] - ry[i], l, inv_l);
-            let dz = min_image(z[i] - rz[i], l, inv_l);
-            dx * dx + dy * dy + dz * dz > limit
-        };
-        pool.install(|| (0..x.len()).into_par_iter().any(moved))
     }
 
     /// Rebuilds the list from wrapped positions.
@@ -174,6 +157,6 @@ mod tests {
                 .collect();
             assert_eq!(cells.partners(i), &brute[..], "particle {i}");
         }
-        assert!(!cells.needs_rebuild(p, l, &pool));
+        assert_eq!(cells.reference_positions(), p);
     }
 }

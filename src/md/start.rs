@@ -19,21 +19,38 @@ pub const LATTICE_SHUFFLE_SWEEPS: usize = 60;
 pub type Positions = (Vec<f64>, Vec<f64>, Vec<f64>);
 
 /// Non-overlapping random positions of `n` unit spheres in a cube of edge `l`.
+/// Particles are numbered in cell order (cells ≈ 2 diameters wide), which keeps neighbours close
+/// in memory; the labels of random positions carry no physics, and in a cooling gas particles
+/// move slowly (distance ∝ t^{1/6} in Haff's regime), so the locality lasts.
 pub fn positions(n: usize, phi: f64, l: f64, seed: u64) -> Result<Positions, MdError> {
     if phi <= RSA_MAX_PHI {
         if let Some(p) = random_sequential(n, l, seed) {
-            return Ok(p);
+            return Ok(in_cell_order(p, l));
         }
     }
-    lattice_shuffled(n, l, seed).ok_or_else(|| MdError::Insertion {
-        n_particles: n,
-        phi,
-        reason: format!(
-            "random insertion ({} attempts per sphere) and simple-cubic, bcc and fcc lattices \
+    lattice_shuffled(n, l, seed)
+        .map(|p| in_cell_order(p, l))
+        .ok_or_else(|| MdError::Insertion {
+            n_particles: n,
+            phi,
+            reason: format!(
+                "random insertion ({} attempts per sphere) and simple-cubic, bcc and fcc lattices \
              in a box of edge {l} all failed",
-            RSA_ATTEMPTS_PER_SPHERE
-        ),
-    })
+                RSA_ATTEMPTS_PER_SPHERE
+            ),
+        })
+}
+
+/// Renumbers positions by cell (stable, so the order within a cell is the drawing order).
+fn in_cell_order(p: Positions, l: f64) -> Positions {
+    let Some(grid) = CellGrid::new(l, 2.0) else {
+        return p;
+    };
+    let (x, y, z) = p;
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by_key(|&i| grid.cell_of(x[i], y[i], z[i]));
+    let pick = |c: &[f64]| order.iter().map(|&i| c[i]).collect();
+    (pick(&x), pick(&y), pick(&z))
 }
 
 /// Spheres placed so far, indexed by cell for overlap queries (cells ≥ 1 wide).
