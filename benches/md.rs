@@ -51,8 +51,8 @@ fn params(n: usize, threads: usize) -> MdParams {
     }
 }
 
-/// The start state of a scene: the default start, with charges ±1 (alternating by index over
-/// random positions, i.e. random halves) and no exchange for the Coulomb scene.
+/// The start state of a scene: the default start, with charges ±1 on random halves and no
+/// exchange for the Coulomb scene.
 fn build(scene: Scene, n: usize, threads: usize) -> Simulation {
     let p = params(n, threads);
     let sim = Simulation::new(&p).expect("valid bench parameters");
@@ -70,9 +70,7 @@ fn build(scene: Scene, n: usize, threads: usize) -> Simulation {
     let particles = Particles {
         pos: [x.to_vec(), y.to_vec(), z.to_vec()],
         vel: [vx.to_vec(), vy.to_vec(), vz.to_vec()],
-        q: (0..n)
-            .map(|i| if i % 2 == 0 { 1.0 } else { -1.0 })
-            .collect(),
+        q: chargedgas::md::start::random_halves(n, 1.0, 2024),
     };
     Simulation::with_particles(&p, particles).expect("valid bench parameters")
 }

@@ -26,8 +26,7 @@ fn charged_gas(n: usize, phi: f64, d: f64, q: f64, threads: usize) -> Simulation
     .unwrap();
     let [x, y, z] = neutral.positions();
     let [vx, vy, vz] = neutral.velocities();
-    // Random halves: the start positions are random, so alternate signs by index.
-    let charges = (0..n).map(|i| if i % 2 == 0 { q } else { -q }).collect();
+    let charges = chargedgas::md::start::random_halves(n, q, 11);
     let particles = Particles {
         pos: [x.to_vec(), y.to_vec(), z.to_vec()],
         vel: [vx.to_vec(), vy.to_vec(), vz.to_vec()],

@@ -3,7 +3,7 @@
 //! by the caller). See `docs/md-start-state.md` for the insertion strategy.
 
 use super::cells::{min_image, wrap, CellGrid};
-use super::rng::{Counter, Stream};
+use super::rng::{hash, Counter, Stream};
 use super::MdError;
 
 /// Up to this φ the start is random sequential insertion (RSA jams near φ ≈ 0.38; at 0.3 it is
@@ -209,6 +209,18 @@ fn lattice_shuffled(n: usize, l: f64, seed: u64) -> Option<Positions> {
     Some((placed.x, placed.y, placed.z))
 }
 
+/// Charges +q on a random half of `n` particles and −q on the rest (the extra one of an odd `n`
+/// gets −q), e.g. for a fixed-charge benchmark scene.
+pub fn random_halves(n: usize, q: f64, seed: u64) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| hash(seed, Stream::ChargeSign, i as u64, u64::MAX));
+    let mut charges = vec![-q; n];
+    for &i in &order[..n / 2] {
+        charges[i] = q;
+    }
+    charges
+}
+
 /// Maxwellian velocities with zero total momentum and ⟨v²⟩ = 3·t0 exactly.
 pub fn velocities(n: usize, t0: f64, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut rng = Counter::new(seed, Stream::Velocity, 0);
@@ -267,6 +279,14 @@ mod tests {
                 .chain(&p.2)
                 .all(|&c| (0.0..l).contains(&c)));
         }
+    }
+
+    #[test]
+    fn random_halves_are_halves_and_depend_on_the_seed() {
+        let a = random_halves(101, 1.0, 1);
+        assert_eq!(a.iter().filter(|&&q| q > 0.0).count(), 50);
+        assert_eq!(a.iter().sum::<f64>(), -1.0);
+        assert_ne!(a, random_halves(101, 1.0, 2));
     }
 
     #[test]
