@@ -12,4 +12,5 @@
 pub mod kinetic;
 pub mod md;
 pub mod ode;
+pub mod fmi;
 pub mod units;

@@ -1,0 +1,461 @@
+//! The static description of an FMU: its variable table and metadata, and the
+//! modelDescription.xml generated from them. Value references are table positions.
+
+use std::fmt::Write as _;
+
+/// FMI variable causality.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Output,
+}
+
+/// FMI variable variability.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Tunable,
+    Continuous,
+    Discrete,
+}
+
+/// A bound of a parameter's valid range (documentation in the XML; validation is the model's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+impl Bounds {
+    pub const NONE: Bounds = Bounds {
+        min: None,
+        max: None,
+    };
+    pub const fn min(min: f64) -> Bounds {
+        Bounds {
+            min: Some(min),
+            max: None,
+        }
+    }
+    pub const fn between(min: f64, max: f64) -> Bounds {
+        Bounds {
+            min: Some(min),
+            max: Some(max),
+        }
+    }
+}
+
+/// An enumeration type: its name and its items (name, description); item values are 1, 2, ….
+#[derive(Debug)]
+pub struct EnumType {
+    pub name: &'static str,
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+/// The type of a variable and, for parameters, its start value.
+#[derive(Clone, Copy, Debug)]
+pub enum Kind {
+    Real {
+        start: Option<f64>,
+        unit: &'static str,
+        bounds: Bounds,
+    },
+    Integer {
+        start: Option<i32>,
+        bounds: Bounds,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+    Enumeration {
+        start: Option<i32>,
+        ty: &'static EnumType,
+    },
+}
+
+/// One row of the variable table.
+#[derive(Clone, Copy, Debug)]
+pub struct Variable {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub kind: Kind,
+}
+
+impl Variable {
+    pub const fn real_parameter(
+        name: &'static str,
+        start: f64,
+        unit: &'static str,
+        bounds: Bounds,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            kind: Kind::Real {
+                start: Some(start),
+                unit,
+                bounds,
+            },
+        }
+    }
+    pub const fn integer_parameter(
+        name: &'static str,
+        start: i32,
+        bounds: Bounds,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            kind: Kind::Integer {
+                start: Some(start),
+                bounds,
+            },
+        }
+    }
+    pub const fn boolean_parameter(
+        name: &'static str,
+        start: bool,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            kind: Kind::Boolean { start: Some(start) },
+        }
+    }
+    pub const fn enum_parameter(
+        name: &'static str,
+        ty: &'static EnumType,
+        start: i32,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            kind: Kind::Enumeration {
+                start: Some(start),
+                ty,
+            },
+        }
+    }
+    pub const fn calculated_real(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::CalculatedParameter,
+            variability: Variability::Fixed,
+            kind: Kind::Real {
+                start: None,
+                unit,
+                bounds: Bounds::NONE,
+            },
+        }
+    }
+    pub const fn real_output(
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            kind: Kind::Real {
+                start: None,
+                unit,
+                bounds: Bounds::NONE,
+            },
+        }
+    }
+    pub const fn integer_output(name: &'static str, description: &'static str) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::Output,
+            variability: Variability::Discrete,
+            kind: Kind::Integer {
+                start: None,
+                bounds: Bounds::NONE,
+            },
+        }
+    }
+
+    pub fn is_parameter(&self) -> bool {
+        self.causality == Causality::Parameter
+    }
+    pub fn unit(&self) -> Option<&'static str> {
+        match self.kind {
+            Kind::Real { unit, .. } if !unit.is_empty() => Some(unit),
+            _ => None,
+        }
+    }
+    pub fn type_name(&self) -> &'static str {
+        match self.kind {
+            Kind::Real { .. } => "Real",
+            Kind::Integer { .. } => "Integer",
+            Kind::Boolean { .. } => "Boolean",
+            Kind::Enumeration { .. } => "Enumeration",
+        }
+    }
+}
+
+/// An SI unit: its name as used in the table and its base-unit exponents (kg, m, s, A).
+#[derive(Clone, Copy, Debug)]
+pub struct UnitDefinition {
+    pub name: &'static str,
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub a: i32,
+}
+
+/// The default experiment written into the XML.
+#[derive(Clone, Copy, Debug)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub tolerance: f64,
+    pub step_size: f64,
+}
+
+/// Everything the XML and the C layer need to know about one FMU.
+#[derive(Debug)]
+pub struct ModelDescription {
+    pub model_name: &'static str,
+    /// Also the file name of the binary inside the .fmu.
+    pub model_identifier: &'static str,
+    pub guid: &'static str,
+    pub description: &'static str,
+    pub version: &'static str,
+    pub default_experiment: DefaultExperiment,
+    pub units: &'static [UnitDefinition],
+    pub enum_types: &'static [&'static EnumType],
+    pub variables: &'static [Variable],
+    /// Whether the FMU can get, set and serialize its state (declared only where tested).
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+}
+
+impl ModelDescription {
+    /// The variable with value reference `vr`.
+    pub fn variable(&self, vr: u32) -> Option<&'static Variable> {
+        self.variables.get(vr as usize)
+    }
+
+    /// The value reference of the variable called `name`.
+    pub fn value_reference(&self, name: &str) -> Option<u32> {
+        self.variables
+            .iter()
+            .position(|v| v.name == name)
+            .map(|i| i as u32)
+    }
+
+    /// modelDescription.xml (FMI 2.0, Co-Simulation), generated from the table.
+    pub fn to_xml(&self, generation_tool: &str) -> String {
+        let mut x = String::new();
+        let e = xml_escape;
+        let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+        let _ = writeln!(
+            x,
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" version="{}" generationTool="{}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
+            e(self.model_name),
+            e(self.guid),
+            e(self.description),
+            e(self.version),
+            e(generation_tool)
+        );
+        let _ = writeln!(
+            x,
+            r#"  <CoSimulation modelIdentifier="{}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="{}" canSerializeFMUstate="{}" providesDirectionalDerivative="false"/>"#,
+            e(self.model_identifier),
+            self.can_get_and_set_fmu_state,
+            self.can_serialize_fmu_state
+        );
+        x.push_str("  <UnitDefinitions>\n");
+        for u in self.units {
+            let mut base = String::new();
+            for (label, exp) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a)] {
+                if exp != 0 {
+                    let _ = write!(base, r#" {label}="{exp}""#);
+                }
+            }
+            let _ = writeln!(
+                x,
+                r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#,
+                e(u.name)
+            );
+        }
+        x.push_str("  </UnitDefinitions>\n");
+        if !self.enum_types.is_empty() {
+            x.push_str("  <TypeDefinitions>\n");
+            for t in self.enum_types {
+                let _ = writeln!(x, r#"    <SimpleType name="{}">"#, e(t.name));
+                x.push_str("      <Enumeration>\n");
+                for (i, (name, desc)) in t.items.iter().enumerate() {
+                    let _ = writeln!(
+                        x,
+                        r#"        <Item name="{}" value="{}" description="{}"/>"#,
+                        e(name),
+                        i + 1,
+                        e(desc)
+                    );
+                }
+                x.push_str("      </Enumeration>\n    </SimpleType>\n");
+            }
+            x.push_str("  </TypeDefinitions>\n");
+        }
+        x.push_str(r#"  <LogCategories>"#);
+        x.push('\n');
+        for (name, desc) in super::instance::LOG_CATEGORIES {
+            let _ = writeln!(
+                x,
+                r#"    <Category name="{}" description="{}"/>"#,
+                e(name),
+                e(desc)
+            );
+        }
+        x.push_str("  </LogCategories>\n");
+        let d = &self.default_experiment;
+        let _ = writeln!(
+            x,
+            r#"  <DefaultExperiment startTime="{}" stopTime="{}" tolerance="{}" stepSize="{}"/>"#,
+            fmt_real(d.start_time),
+            fmt_real(d.stop_time),
+            fmt_real(d.tolerance),
+            fmt_real(d.step_size)
+        );
+        x.push_str("  <ModelVariables>\n");
+        for (vr, v) in self.variables.iter().enumerate() {
+            let causality = match v.causality {
+                Causality::Parameter => "parameter",
+                Causality::CalculatedParameter => "calculatedParameter",
+                Causality::Output => "output",
+            };
+            let variability = match v.variability {
+                Variability::Fixed => "fixed",
+                Variability::Tunable => "tunable",
+                Variability::Continuous => "continuous",
+                Variability::Discrete => "discrete",
+            };
+            let initial = match v.causality {
+                Causality::Parameter => "exact",
+                _ => "calculated",
+            };
+            let _ = writeln!(
+                x,
+                r#"    <ScalarVariable name="{}" valueReference="{vr}" description="{}" causality="{causality}" variability="{variability}" initial="{initial}">"#,
+                e(v.name),
+                e(v.description)
+            );
+            let body = match v.kind {
+                Kind::Real {
+                    start,
+                    unit,
+                    bounds,
+                } => {
+                    let mut a = String::new();
+                    if !unit.is_empty() {
+                        let _ = write!(a, r#" unit="{}""#, e(unit));
+                    }
+                    push_bounds(&mut a, bounds);
+                    if let Some(s) = start {
+                        let _ = write!(a, r#" start="{}""#, fmt_real(s));
+                    }
+                    format!("<Real{a}/>")
+                }
+                Kind::Integer { start, bounds } => {
+                    let mut a = String::new();
+                    if let Some(min) = bounds.min {
+                        let _ = write!(a, r#" min="{}""#, min as i64);
+                    }
+                    if let Some(max) = bounds.max {
+                        let _ = write!(a, r#" max="{}""#, max as i64);
+                    }
+                    if let Some(s) = start {
+                        let _ = write!(a, r#" start="{s}""#);
+                    }
+                    format!("<Integer{a}/>")
+                }
+                Kind::Boolean { start } => match start {
+                    Some(s) => format!(r#"<Boolean start="{s}"/>"#),
+                    None => "<Boolean/>".to_string(),
+                },
+                Kind::Enumeration { start, ty } => match start {
+                    Some(s) => format!(
+                        r#"<Enumeration declaredType="{}" start="{s}"/>"#,
+                        e(ty.name)
+                    ),
+                    None => format!(r#"<Enumeration declaredType="{}"/>"#, e(ty.name)),
+                },
+            };
+            let _ = writeln!(x, "      {body}\n    </ScalarVariable>");
+        }
+        x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
+        for (i, _) in self.outputs() {
+            let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, i + 1);
+        }
+        x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+        for (i, v) in self.variables.iter().enumerate() {
+            if v.causality != Causality::Parameter {
+                let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, i + 1);
+            }
+        }
+        x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
+        x
+    }
+
+    fn outputs(&self) -> impl Iterator<Item = (usize, &Variable)> {
+        self.variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output)
+    }
+}
+
+fn push_bounds(a: &mut String, b: Bounds) {
+    if let Some(min) = b.min {
+        let _ = write!(a, r#" min="{}""#, fmt_real(min));
+    }
+    if let Some(max) = b.max {
+        let _ = write!(a, r#" max="{}""#, fmt_real(max));
+    }
+}
+
+/// Shortest round-trip representation of a real (Rust's `{:?}` for f64 is round-trip exact).
+pub fn fmt_real(x: f64) -> String {
+    let s = format!("{x:?}");
+    s.strip_suffix(".0").map(str::to_string).unwrap_or(s)
+}
+
+fn xml_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            _ => out.push(c),
+        }
+    }
+    out
+}

@@ -1,0 +1,724 @@
+//! One FMU instance: the FMI 2.0 co-simulation state machine, generic over a [`Model`], with
+//! argument checking and logging. Every failure is an `Err(Failure)` carrying the status and the
+//! message; the C entry points (`abi`) log it and return the status.
+
+use super::c_types::*;
+use super::description::{Causality, Kind};
+use super::model::{take, Model, ModelError, ParameterValues, Value};
+use std::any::Any;
+use std::ffi::CString;
+use std::os::raw::c_char;
+
+/// The log categories every FMU of this crate declares (FMI 2.0 standard names).
+pub const LOG_CATEGORIES: &[(&str, &str)] = &[
+    ("logEvents", "Calls into the FMU and their arguments (debug logging)"),
+    ("logStatusWarning", "Warnings"),
+    ("logStatusError", "Errors: the rejected call, the variable, its value and what is valid"),
+    ("logAll", "Everything"),
+];
+const CATEGORY_EVENTS: usize = 0;
+
+/// Where an instance is in the FMI 2.0 co-simulation state machine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    Instantiated,
+    Initialization,
+    StepMode,
+    Terminated,
+    /// A step failed or a panic was caught: only reads, state restore, reset and free remain.
+    Error,
+}
+
+impl Phase {
+    fn name(self) -> &'static str {
+        match self {
+            Phase::Instantiated => "instantiated",
+            Phase::Initialization => "initialization mode",
+            Phase::StepMode => "step mode",
+            Phase::Terminated => "terminated",
+            Phase::Error => "error",
+        }
+    }
+    fn code(self) -> u8 {
+        self as u8
+    }
+    fn from_code(c: u8) -> Option<Phase> {
+        [
+            Phase::Instantiated,
+            Phase::Initialization,
+            Phase::StepMode,
+            Phase::Terminated,
+            Phase::Error,
+        ]
+        .get(c as usize)
+        .copied()
+    }
+}
+
+/// A failed call: the status to return and the message to log.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Failure {
+    pub status: fmi2Status,
+    pub message: String,
+}
+
+impl Failure {
+    pub fn error(message: impl Into<String>) -> Self {
+        Self {
+            status: fmi2Status::Error,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<ModelError> for Failure {
+    fn from(e: ModelError) -> Self {
+        Failure::error(e.0)
+    }
+}
+
+pub type Outcome<T = ()> = Result<T, Failure>;
+
+/// The importer's logger and the instance's debug-logging settings.
+pub struct Logger {
+    callbacks: fmi2CallbackFunctions,
+    instance_name: CString,
+    debug: bool,
+    categories: [bool; LOG_CATEGORIES.len()],
+}
+
+impl Logger {
+    pub fn new(callbacks: fmi2CallbackFunctions, instance_name: &str, debug: bool) -> Self {
+        Self {
+            callbacks,
+            instance_name: c_string(instance_name),
+            debug,
+            categories: [true; LOG_CATEGORIES.len()],
+        }
+    }
+
+    /// Sends one message to the importer (as `"%s"` plus the text, never as a format string).
+    pub fn log(&self, status: fmi2Status, category: &str, message: &str) {
+        let Some(logger) = self.callbacks.logger else {
+            return;
+        };
+        let category = c_string(category);
+        let message = c_string(message);
+        // SAFETY: the importer supplied this callback for this instance's lifetime; every
+        // pointer passed is a valid NUL-terminated string that outlives the call.
+        unsafe {
+            logger(
+                self.callbacks.component_environment,
+                self.instance_name.as_ptr(),
+                status,
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            );
+        }
+    }
+
+    /// Errors and warnings are always logged; call traces only with debug logging on.
+    pub fn log_failure(&self, function: &str, f: &Failure) {
+        let category = if f.status >= fmi2Status::Error {
+            "logStatusError"
+        } else {
+            "logStatusWarning"
+        };
+        self.log(f.status, category, &format!("{function}: {}", f.message));
+    }
+
+    pub fn trace(&self, message: impl FnOnce() -> String) {
+        if self.debug && self.categories[CATEGORY_EVENTS] {
+            self.log(fmi2Status::OK, "logEvents", &message());
+        }
+    }
+
+    fn set_debug(&mut self, on: bool, categories: &[String]) -> Outcome {
+        if categories.is_empty() {
+            self.debug = on;
+            self.categories = [on; LOG_CATEGORIES.len()];
+            return Ok(());
+        }
+        let mut enabled = self.categories;
+        for c in categories {
+            match LOG_CATEGORIES.iter().position(|(name, _)| name == c) {
+                Some(i) => enabled[i] = on,
+                None => {
+                    return Err(Failure::error(format!(
+                        "unknown log category \"{c}\"; valid: {}",
+                        LOG_CATEGORIES
+                            .iter()
+                            .map(|(n, _)| *n)
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )))
+                }
+            }
+        }
+        if categories.iter().any(|c| c == "logAll") {
+            enabled = [on; LOG_CATEGORIES.len()];
+        }
+        self.categories = enabled;
+        self.debug = on || enabled.iter().any(|&e| e);
+        Ok(())
+    }
+}
+
+// SAFETY: the logger only hands the importer's own environment pointer back to the importer's own
+// callback; FMI lets an importer drive an instance from any thread (one at a time).
+unsafe impl Send for Logger {}
+
+fn c_string(s: &str) -> CString {
+    CString::new(s.replace('\0', "\u{FFFD}")).unwrap_or_default()
+}
+
+/// The object-safe face of an instance, used by the C entry points.
+pub trait FmuInstance: Send {
+    fn logger(&self) -> &Logger;
+    /// Puts the instance into the error phase (after a caught panic).
+    fn poison(&mut self);
+    fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Outcome;
+    fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>)
+        -> Outcome;
+    fn enter_initialization_mode(&mut self) -> Outcome;
+    fn exit_initialization_mode(&mut self) -> Outcome;
+    fn terminate(&mut self) -> Outcome;
+    fn reset(&mut self) -> Outcome;
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome;
+    fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome;
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [fmi2Boolean]) -> Outcome;
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Outcome;
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Outcome;
+    fn set_boolean(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> Outcome;
+    fn do_step(&mut self, current: f64, h: f64) -> Outcome;
+    /// The time of the last successful step (for fmi2GetRealStatus).
+    fn time(&self) -> f64;
+    fn phase(&self) -> Phase;
+    fn get_state(&mut self) -> Outcome<Box<dyn Any + Send>>;
+    fn set_state(&mut self, state: &(dyn Any + Send)) -> Outcome;
+    fn serialize_state(&self, state: &(dyn Any + Send)) -> Outcome<Vec<u8>>;
+    fn deserialize_state(&self, bytes: &[u8]) -> Outcome<Box<dyn Any + Send>>;
+}
+
+/// Everything that FMU-state save/restore covers.
+#[derive(Clone)]
+struct Snapshot<M: Model> {
+    phase: Phase,
+    params: ParameterValues,
+    start_time: f64,
+    stop_time: Option<f64>,
+    time: f64,
+    model: Option<M>,
+}
+
+/// The generic instance.
+pub struct Instance<M: Model> {
+    logger: Logger,
+    s: Snapshot<M>,
+}
+
+/// Magic bytes and layout version of serialized FMU states. Bump the version whenever the
+/// layout of the FMI part or of any model's blob changes.
+const STATE_MAGIC: &[u8; 8] = b"CGASFMU\0";
+const STATE_FORMAT_VERSION: u32 = 1;
+
+/// Relative tolerance for matching communication points and the stop time (FMPy compares
+/// times with `math.isclose`, relative 1e-9).
+const TIME_RTOL: f64 = 1e-9;
+
+fn times_match(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= TIME_RTOL * a.abs().max(b.abs()).max(scale.abs()).max(f64::MIN_POSITIVE)
+}
+
+impl<M: Model> Instance<M> {
+    pub fn new(logger: Logger) -> Self {
+        Self {
+            logger,
+            s: Self::fresh(),
+        }
+    }
+
+    fn fresh() -> Snapshot<M> {
+        Snapshot {
+            phase: Phase::Instantiated,
+            params: ParameterValues::defaults(M::description()),
+            start_time: 0.0,
+            stop_time: None,
+            time: 0.0,
+            model: None,
+        }
+    }
+
+    fn require(&self, function: &str, allowed: &[Phase]) -> Outcome {
+        if allowed.contains(&self.s.phase) {
+            Ok(())
+        } else {
+            Err(Failure::error(format!(
+                "{function} is not allowed in {}; allowed in: {}",
+                self.s.phase.name(),
+                allowed.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ")
+            )))
+        }
+    }
+
+    /// The model, built from the current parameters if it does not exist yet (initialization
+    /// mode reads outputs before the model is final).
+    fn model(&mut self) -> Outcome<&mut M> {
+        if self.s.model.is_none() {
+            self.s.model = Some(M::new(&self.s.params, self.s.start_time)?);
+        }
+        self.s
+            .model
+            .as_mut()
+            .ok_or_else(|| Failure::error("internal: model missing"))
+    }
+
+    /// Sets parameters one by one; each value is validated with all others before it is kept,
+    /// so a rejected call leaves every earlier value of the same call in place and the
+    /// offending one unchanged.
+    fn set_values(&mut self, vrs: &[u32], values: &[Value], type_name: &str) -> Outcome {
+        self.require(
+            "fmi2Set",
+            &[Phase::Instantiated, Phase::Initialization],
+        )
+        .map_err(|f| {
+            Failure::error(format!(
+                "{}; all parameters are fixed (set them before fmi2ExitInitializationMode)",
+                f.message
+            ))
+        })?;
+        let description = M::description();
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let var = description.variable(vr).ok_or_else(|| {
+                Failure::error(format!(
+                    "unknown value reference {vr} (valid: 0..{})",
+                    description.variables.len()
+                ))
+            })?;
+            if var.causality != Causality::Parameter {
+                return Err(Failure::error(format!(
+                    "variable {} (vr {vr}) is not a parameter and cannot be set",
+                    var.name
+                )));
+            }
+            let matches = matches!(
+                (var.kind, value),
+                (Kind::Real { .. }, Value::Real(_))
+                    | (Kind::Integer { .. }, Value::Integer(_))
+                    | (Kind::Enumeration { .. }, Value::Integer(_))
+                    | (Kind::Boolean { .. }, Value::Boolean(_))
+            );
+            if !matches {
+                return Err(Failure::error(format!(
+                    "variable {} (vr {vr}) is of type {}, not {type_name}",
+                    var.name,
+                    var.type_name()
+                )));
+            }
+            if let Value::Real(x) = value {
+                if !x.is_finite() {
+                    return Err(Failure::error(format!(
+                        "variable {} = {x} is not finite",
+                        var.name
+                    )));
+                }
+            }
+            if let (Kind::Enumeration { ty, .. }, Value::Integer(i)) = (var.kind, value) {
+                if i < 1 || i as usize > ty.items.len() {
+                    return Err(Failure::error(format!(
+                        "variable {} = {i} is not an item of {}; valid: {}",
+                        var.name,
+                        ty.name,
+                        ty.items
+                            .iter()
+                            .enumerate()
+                            .map(|(k, (n, _))| format!("{} ({n})", k + 1))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )));
+                }
+            }
+            let mut candidate = self.s.params.clone();
+            candidate.set(vr, value);
+            M::validate(&candidate)?;
+            self.logger
+                .trace(|| format!("set {} = {value:?}", var.name));
+            self.s.params = candidate;
+            self.s.model = None;
+        }
+        Ok(())
+    }
+
+    fn get_values<T>(
+        &mut self,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&mut Self, u32) -> Outcome<T>,
+    ) -> Outcome {
+        self.require(
+            "fmi2Get",
+            &[
+                Phase::Initialization,
+                Phase::StepMode,
+                Phase::Terminated,
+                Phase::Error,
+            ],
+        )?;
+        for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            if M::description().variable(vr).is_none() {
+                return Err(Failure::error(format!(
+                    "unknown value reference {vr} (valid: 0..{})",
+                    M::description().variables.len()
+                )));
+            }
+            *slot = read(self, vr)?;
+        }
+        Ok(())
+    }
+
+    fn read_real(&mut self, vr: u32) -> Outcome<f64> {
+        let var = M::description()
+            .variable(vr)
+            .ok_or_else(|| Failure::error(format!("unknown value reference {vr}")))?;
+        match (var.causality, var.kind) {
+            (Causality::Parameter, Kind::Real { .. }) => Ok(self.s.params.real(vr)),
+            (_, Kind::Real { .. }) => Ok(self.model()?.get_real(vr)?),
+            _ => Err(Failure::error(format!(
+                "variable {} (vr {vr}) is of type {}, not Real",
+                var.name,
+                var.type_name()
+            ))),
+        }
+    }
+
+    fn read_integer(&mut self, vr: u32) -> Outcome<i32> {
+        let var = M::description()
+            .variable(vr)
+            .ok_or_else(|| Failure::error(format!("unknown value reference {vr}")))?;
+        match (var.causality, var.kind) {
+            (Causality::Parameter, Kind::Integer { .. } | Kind::Enumeration { .. }) => {
+                Ok(self.s.params.integer(vr))
+            }
+            (_, Kind::Integer { .. } | Kind::Enumeration { .. }) => {
+                Ok(self.model()?.get_integer(vr)?)
+            }
+            _ => Err(Failure::error(format!(
+                "variable {} (vr {vr}) is of type {}, not Integer",
+                var.name,
+                var.type_name()
+            ))),
+        }
+    }
+
+    fn read_boolean(&mut self, vr: u32) -> Outcome<fmi2Boolean> {
+        let var = M::description()
+            .variable(vr)
+            .ok_or_else(|| Failure::error(format!("unknown value reference {vr}")))?;
+        match (var.causality, var.kind) {
+            (Causality::Parameter, Kind::Boolean { .. }) => {
+                Ok(fmi2Boolean::from(self.s.params.boolean(vr)))
+            }
+            _ => Err(Failure::error(format!(
+                "variable {} (vr {vr}) is of type {}, not a Boolean parameter",
+                var.name,
+                var.type_name()
+            ))),
+        }
+    }
+
+    fn snapshot_of(state: &(dyn Any + Send)) -> Outcome<&Snapshot<M>> {
+        state.downcast_ref::<Snapshot<M>>().ok_or_else(|| {
+            Failure::error(format!(
+                "the FMU state was not created by a {} instance",
+                M::description().model_name
+            ))
+        })
+    }
+}
+
+impl<M: Model> FmuInstance for Instance<M> {
+    fn logger(&self) -> &Logger {
+        &self.logger
+    }
+
+    fn poison(&mut self) {
+        self.s.phase = Phase::Error;
+    }
+
+    fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Outcome {
+        self.logger.set_debug(on, categories)
+    }
+
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Outcome {
+        self.require("fmi2SetupExperiment", &[Phase::Instantiated])?;
+        if !start.is_finite() {
+            return Err(Failure::error(format!(
+                "startTime = {start} is not finite"
+            )));
+        }
+        if let Some(stop) = stop {
+            if !stop.is_finite() || stop < start {
+                return Err(Failure::error(format!(
+                    "stopTime = {stop} is invalid; valid: finite and >= startTime = {start}"
+                )));
+            }
+        }
+        if let Some(tol) = tolerance {
+            // The model's own tolerance parameter (e.g. rtol) is authoritative; the importer's
+            // tolerance is only reported.
+            self.logger.trace(|| {
+                format!("importer tolerance {tol} noted; the FMU uses its own rtol parameter")
+            });
+        }
+        self.s.start_time = start;
+        self.s.time = start;
+        self.s.stop_time = stop;
+        self.s.model = None;
+        Ok(())
+    }
+
+    fn enter_initialization_mode(&mut self) -> Outcome {
+        self.require("fmi2EnterInitializationMode", &[Phase::Instantiated])?;
+        self.s.phase = Phase::Initialization;
+        Ok(())
+    }
+
+    fn exit_initialization_mode(&mut self) -> Outcome {
+        self.require("fmi2ExitInitializationMode", &[Phase::Initialization])?;
+        self.model()?;
+        self.s.phase = Phase::StepMode;
+        Ok(())
+    }
+
+    fn terminate(&mut self) -> Outcome {
+        self.require("fmi2Terminate", &[Phase::StepMode, Phase::Error])?;
+        self.s.phase = Phase::Terminated;
+        Ok(())
+    }
+
+    fn reset(&mut self) -> Outcome {
+        self.s = Self::fresh();
+        Ok(())
+    }
+
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
+        self.get_values(vrs, out, Self::read_real)
+    }
+
+    fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome {
+        self.get_values(vrs, out, Self::read_integer)
+    }
+
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [fmi2Boolean]) -> Outcome {
+        self.get_values(vrs, out, Self::read_boolean)
+    }
+
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
+        let v: Vec<Value> = values.iter().map(|&x| Value::Real(x)).collect();
+        self.set_values(vrs, &v, "Real")
+    }
+
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Outcome {
+        let v: Vec<Value> = values.iter().map(|&x| Value::Integer(x)).collect();
+        self.set_values(vrs, &v, "Integer")
+    }
+
+    fn set_boolean(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> Outcome {
+        let v: Vec<Value> = values.iter().map(|&x| Value::Boolean(x != 0)).collect();
+        self.set_values(vrs, &v, "Boolean")
+    }
+
+    fn do_step(&mut self, current: f64, h: f64) -> Outcome {
+        self.require("fmi2DoStep", &[Phase::StepMode])?;
+        if !current.is_finite() {
+            return Err(Failure::error(format!(
+                "currentCommunicationPoint = {current} is not finite"
+            )));
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Failure::error(format!(
+                "communicationStepSize = {h} is invalid; valid: finite and > 0"
+            )));
+        }
+        if !times_match(current, self.s.time, h) {
+            return Err(Failure::error(format!(
+                "currentCommunicationPoint = {current} does not match the instance time {} \
+                 (relative tolerance {TIME_RTOL:e})",
+                self.s.time
+            )));
+        }
+        let t_end = current + h;
+        if let Some(stop) = self.s.stop_time {
+            if t_end > stop && !times_match(t_end, stop, h) {
+                return Err(Failure::error(format!(
+                    "a step to t = {t_end} would pass the stop time {stop} set in \
+                     fmi2SetupExperiment"
+                )));
+            }
+        }
+        self.logger
+            .trace(|| format!("fmi2DoStep from t = {current} by h = {h}"));
+        let result = self.model()?.advance_to(t_end);
+        match result {
+            Ok(()) => {
+                self.s.time = t_end;
+                Ok(())
+            }
+            Err(e) => {
+                self.s.phase = Phase::Error;
+                Err(Failure::error(format!(
+                    "the step from t = {current} to {t_end} failed: {}; the instance is now in \
+                     the error phase (restore a saved FMU state or call fmi2Reset)",
+                    e.0
+                )))
+            }
+        }
+    }
+
+    fn time(&self) -> f64 {
+        self.s.time
+    }
+
+    fn phase(&self) -> Phase {
+        self.s.phase
+    }
+
+    fn get_state(&mut self) -> Outcome<Box<dyn Any + Send>> {
+        if !M::description().can_get_and_set_fmu_state {
+            return Err(Failure::error("this FMU cannot get and set its state"));
+        }
+        Ok(Box::new(self.s.clone()))
+    }
+
+    fn set_state(&mut self, state: &(dyn Any + Send)) -> Outcome {
+        if !M::description().can_get_and_set_fmu_state {
+            return Err(Failure::error("this FMU cannot get and set its state"));
+        }
+        self.s = Self::snapshot_of(state)?.clone();
+        Ok(())
+    }
+
+    fn serialize_state(&self, state: &(dyn Any + Send)) -> Outcome<Vec<u8>> {
+        if !M::description().can_serialize_fmu_state {
+            return Err(Failure::error("this FMU cannot serialize its state"));
+        }
+        let s = Self::snapshot_of(state)?;
+        let mut out = Vec::new();
+        out.extend_from_slice(STATE_MAGIC);
+        out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
+        let guid = M::description().guid.as_bytes();
+        out.extend_from_slice(&(guid.len() as u32).to_le_bytes());
+        out.extend_from_slice(guid);
+        out.push(s.phase.code());
+        out.extend_from_slice(&s.start_time.to_le_bytes());
+        out.push(u8::from(s.stop_time.is_some()));
+        out.extend_from_slice(&s.stop_time.unwrap_or(0.0).to_le_bytes());
+        out.extend_from_slice(&s.time.to_le_bytes());
+        s.params.write_bytes(&mut out);
+        match &s.model {
+            None => out.push(0),
+            Some(m) => {
+                out.push(1);
+                let blob = m.save();
+                out.extend_from_slice(&(blob.len() as u64).to_le_bytes());
+                out.extend_from_slice(&blob);
+            }
+        }
+        Ok(out)
+    }
+
+    fn deserialize_state(&self, bytes: &[u8]) -> Outcome<Box<dyn Any + Send>> {
+        if !M::description().can_serialize_fmu_state {
+            return Err(Failure::error("this FMU cannot serialize its state"));
+        }
+        let malformed = || Failure::error("the serialized FMU state is truncated or malformed");
+        let mut b = bytes;
+        if take(&mut b, 8) != Some(STATE_MAGIC.as_slice()) {
+            return Err(Failure::error(
+                "the bytes are not a serialized chargedgas FMU state (bad magic)",
+            ));
+        }
+        let version = u32::from_le_bytes(
+            take(&mut b, 4)
+                .ok_or_else(malformed)?
+                .try_into()
+                .map_err(|_| malformed())?,
+        );
+        if version != STATE_FORMAT_VERSION {
+            return Err(Failure::error(format!(
+                "serialized FMU state has format version {version}; this build reads version \
+                 {STATE_FORMAT_VERSION} only"
+            )));
+        }
+        let len = read_u32(&mut b).ok_or_else(malformed)? as usize;
+        let guid = take(&mut b, len).ok_or_else(malformed)?;
+        if guid != M::description().guid.as_bytes() {
+            return Err(Failure::error(format!(
+                "serialized FMU state belongs to GUID {}, not to this FMU ({})",
+                String::from_utf8_lossy(guid),
+                M::description().guid
+            )));
+        }
+        let phase = Phase::from_code(take(&mut b, 1).ok_or_else(malformed)?[0])
+            .ok_or_else(malformed)?;
+        let start_time = read_f64(&mut b).ok_or_else(malformed)?;
+        let has_stop = take(&mut b, 1).ok_or_else(malformed)?[0] != 0;
+        let stop = read_f64(&mut b).ok_or_else(malformed)?;
+        let time = read_f64(&mut b).ok_or_else(malformed)?;
+        let params = ParameterValues::read_bytes(&mut b).ok_or_else(malformed)?;
+        if !params.same_layout(&ParameterValues::defaults(M::description())) {
+            return Err(malformed());
+        }
+        M::validate(&params)?;
+        let model = match take(&mut b, 1).ok_or_else(malformed)?[0] {
+            0 => None,
+            _ => {
+                let len = u64::from_le_bytes(
+                    take(&mut b, 8)
+                        .ok_or_else(malformed)?
+                        .try_into()
+                        .map_err(|_| malformed())?,
+                ) as usize;
+                let blob = take(&mut b, len).ok_or_else(malformed)?;
+                Some(M::restore(&params, blob)?)
+            }
+        };
+        if !b.is_empty() {
+            return Err(malformed());
+        }
+        Ok(Box::new(Snapshot::<M> {
+            phase,
+            params,
+            start_time,
+            stop_time: has_stop.then_some(stop),
+            time,
+            model,
+        }))
+    }
+}
+
+fn read_u32(b: &mut &[u8]) -> Option<u32> {
+    Some(u32::from_le_bytes(take(b, 4)?.try_into().ok()?))
+}
+
+fn read_f64(b: &mut &[u8]) -> Option<f64> {
+    Some(f64::from_le_bytes(take(b, 8)?.try_into().ok()?))
+}
+
+/// Reads a C string argument; `None` for a null pointer.
+///
+/// # Safety
+/// `p` must be null or point to a NUL-terminated string.
+pub unsafe fn str_arg(p: *const c_char) -> Option<String> {
+    if p.is_null() {
+        None
+    } else {
+        Some(std::ffi::CStr::from_ptr(p).to_string_lossy().into_owned())
+    }
+}

@@ -1,0 +1,15 @@
+//! The FMI 2.0 co-simulation layer: C types, the static model description (variable table and
+//! generated modelDescription.xml), the [`Model`] trait a physics adapter implements, the
+//! generic instance state machine, and the exported C entry points. No physics here.
+
+pub mod abi;
+pub mod c_types;
+pub mod description;
+pub mod instance;
+pub mod model;
+
+pub use abi::FmuType;
+pub use description::{
+    Bounds, DefaultExperiment, EnumType, ModelDescription, UnitDefinition, Variable,
+};
+pub use model::{Model, ModelError, ParameterValues, Value};

@@ -1,0 +1,181 @@
+//! What the generic FMI layer needs from a model: the [`Model`] trait, parameter values, errors.
+
+use super::description::{Kind, ModelDescription};
+
+/// A scalar value of a variable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// The current values of an FMU's parameters, indexed by value reference. Entries for
+/// non-parameters are `None`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParameterValues {
+    values: Vec<Option<Value>>,
+}
+
+impl ParameterValues {
+    /// The start values of the table.
+    pub fn defaults(description: &ModelDescription) -> Self {
+        let values = description
+            .variables
+            .iter()
+            .map(|v| {
+                if !v.is_parameter() {
+                    return None;
+                }
+                match v.kind {
+                    Kind::Real { start, .. } => start.map(Value::Real),
+                    Kind::Integer { start, .. } | Kind::Enumeration { start, .. } => {
+                        start.map(Value::Integer)
+                    }
+                    Kind::Boolean { start } => start.map(Value::Boolean),
+                }
+            })
+            .collect();
+        Self { values }
+    }
+
+    pub fn get(&self, vr: u32) -> Option<Value> {
+        self.values.get(vr as usize).copied().flatten()
+    }
+
+    /// Replaces the value of an existing parameter; false if `vr` is not a parameter.
+    pub fn set(&mut self, vr: u32, value: Value) -> bool {
+        match self.values.get_mut(vr as usize) {
+            Some(slot @ Some(_)) => {
+                *slot = Some(value);
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The Real parameter `vr` (NaN if the model asks for a vr that is not a Real parameter,
+    /// which a table test rules out).
+    pub fn real(&self, vr: impl Into<u32>) -> f64 {
+        match self.get(vr.into()) {
+            Some(Value::Real(x)) => x,
+            _ => f64::NAN,
+        }
+    }
+    /// The Integer or Enumeration parameter `vr` (0 if absent).
+    pub fn integer(&self, vr: impl Into<u32>) -> i32 {
+        match self.get(vr.into()) {
+            Some(Value::Integer(x)) => x,
+            _ => 0,
+        }
+    }
+    /// The Boolean parameter `vr` (false if absent).
+    pub fn boolean(&self, vr: impl Into<u32>) -> bool {
+        matches!(self.get(vr.into()), Some(Value::Boolean(true)))
+    }
+
+    /// Whether both hold the same parameters with the same types (a blob from another table
+    /// fails this).
+    pub fn same_layout(&self, other: &Self) -> bool {
+        self.values.len() == other.values.len()
+            && self.values.iter().zip(&other.values).all(|(a, b)| match (a, b) {
+                (None, None) => true,
+                (Some(a), Some(b)) => std::mem::discriminant(a) == std::mem::discriminant(b),
+                _ => false,
+            })
+    }
+
+    /// Serialises the values (little-endian, tagged) for the FMU-state blob.
+    pub fn write_bytes(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&(self.values.len() as u32).to_le_bytes());
+        for v in &self.values {
+            match v {
+                None => out.push(0),
+                Some(Value::Real(x)) => {
+                    out.push(1);
+                    out.extend_from_slice(&x.to_le_bytes());
+                }
+                Some(Value::Integer(i)) => {
+                    out.push(2);
+                    out.extend_from_slice(&i.to_le_bytes());
+                }
+                Some(Value::Boolean(b)) => {
+                    out.push(3);
+                    out.push(u8::from(*b));
+                }
+            }
+        }
+    }
+
+    /// Reads what [`ParameterValues::write_bytes`] wrote; `None` if the bytes are malformed.
+    pub fn read_bytes(bytes: &mut &[u8]) -> Option<Self> {
+        let n = u32::from_le_bytes(take(bytes, 4)?.try_into().ok()?) as usize;
+        let mut values = Vec::with_capacity(n.min(4096));
+        for _ in 0..n {
+            let tag = take(bytes, 1)?[0];
+            values.push(match tag {
+                0 => None,
+                1 => Some(Value::Real(f64::from_le_bytes(
+                    take(bytes, 8)?.try_into().ok()?,
+                ))),
+                2 => Some(Value::Integer(i32::from_le_bytes(
+                    take(bytes, 4)?.try_into().ok()?,
+                ))),
+                3 => Some(Value::Boolean(take(bytes, 1)?[0] != 0)),
+                _ => return None,
+            });
+        }
+        Some(Self { values })
+    }
+}
+
+/// Splits the first `n` bytes off `bytes`.
+pub fn take<'a>(bytes: &mut &'a [u8], n: usize) -> Option<&'a [u8]> {
+    if bytes.len() < n {
+        return None;
+    }
+    let (head, tail) = bytes.split_at(n);
+    *bytes = tail;
+    Some(head)
+}
+
+/// An error of the model, with the message the importer's logger receives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelError(pub String);
+
+impl<E: std::fmt::Display> From<E> for ModelError {
+    fn from(e: E) -> Self {
+        ModelError(e.to_string())
+    }
+}
+
+/// A physics model seen through the FMU: built from parameter values, stepped in SI time,
+/// read through value references. Knows its own variable table.
+pub trait Model: Sized + Clone + Send + 'static {
+    /// The variable table and metadata of this FMU.
+    fn description() -> &'static ModelDescription;
+
+    /// Checks a complete set of parameter values (called on every set, before the value is
+    /// kept; the message names the variable, the value and the valid range).
+    fn validate(params: &ParameterValues) -> Result<(), ModelError>;
+
+    /// Builds the model at FMU time `start_time` (s) from valid parameters.
+    fn new(params: &ParameterValues, start_time: f64) -> Result<Self, ModelError>;
+
+    /// Advances the model to FMU time `t_end` (s), `t_end` > the current time.
+    fn advance_to(&mut self, t_end: f64) -> Result<(), ModelError>;
+
+    /// Value of a Real output or calculated parameter (computed on demand).
+    fn get_real(&mut self, vr: u32) -> Result<f64, ModelError>;
+
+    /// Value of an Integer output (none by default).
+    fn get_integer(&mut self, vr: u32) -> Result<i32, ModelError> {
+        Err(ModelError(format!("no Integer output with value reference {vr}")))
+    }
+
+    /// The model's full dynamic state as a self-contained byte blob (no pointers).
+    fn save(&self) -> Vec<u8>;
+
+    /// Rebuilds a model from `params` and a blob written by [`Model::save`].
+    fn restore(params: &ParameterValues, bytes: &[u8]) -> Result<Self, ModelError>;
+}
