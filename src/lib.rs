@@ -9,8 +9,8 @@
 //!   a variable table. It knows no physics.
 //! - [`fmus`]: one adapter per FMU (variable table + model trait impl), joining the two.
 
+pub mod fmi;
 pub mod kinetic;
 pub mod md;
 pub mod ode;
-pub mod fmi;
 pub mod units;

@@ -379,7 +379,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     with_instance(c, "fmi2FreeFMUstate", |_| {
         if state.is_null() || (*state).is_null() {
             return Ok(());
@@ -476,7 +479,9 @@ pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, _info: *mut u8) -> fmi2Status {
-    with_instance(c, "fmi2NewDiscreteStates", |_| unsupported("Model Exchange"))
+    with_instance(c, "fmi2NewDiscreteStates", |_| {
+        unsupported("Model Exchange")
+    })
 }
 
 #[no_mangle]
@@ -509,7 +514,9 @@ pub unsafe extern "C" fn fmi2SetContinuousStates(
     _x: *const fmi2Real,
     _nx: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetContinuousStates", |_| unsupported("Model Exchange"))
+    with_instance(c, "fmi2SetContinuousStates", |_| {
+        unsupported("Model Exchange")
+    })
 }
 
 #[no_mangle]
@@ -527,7 +534,9 @@ pub unsafe extern "C" fn fmi2GetEventIndicators(
     _indicators: *mut fmi2Real,
     _ni: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetEventIndicators", |_| unsupported("Model Exchange"))
+    with_instance(c, "fmi2GetEventIndicators", |_| {
+        unsupported("Model Exchange")
+    })
 }
 
 #[no_mangle]
@@ -536,7 +545,9 @@ pub unsafe extern "C" fn fmi2GetContinuousStates(
     _x: *mut fmi2Real,
     _nx: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetContinuousStates", |_| unsupported("Model Exchange"))
+    with_instance(c, "fmi2GetContinuousStates", |_| {
+        unsupported("Model Exchange")
+    })
 }
 
 #[no_mangle]

@@ -11,9 +11,15 @@ use std::os::raw::c_char;
 
 /// The log categories every FMU of this crate declares (FMI 2.0 standard names).
 pub const LOG_CATEGORIES: &[(&str, &str)] = &[
-    ("logEvents", "Calls into the FMU and their arguments (debug logging)"),
+    (
+        "logEvents",
+        "Calls into the FMU and their arguments (debug logging)",
+    ),
     ("logStatusWarning", "Warnings"),
-    ("logStatusError", "Errors: the rejected call, the variable, its value and what is valid"),
+    (
+        "logStatusError",
+        "Errors: the rejected call, the variable, its value and what is valid",
+    ),
     ("logAll", "Everything"),
 ];
 const CATEGORY_EVENTS: usize = 0;
@@ -179,8 +185,12 @@ pub trait FmuInstance: Send {
     /// Puts the instance into the error phase (after a caught panic).
     fn poison(&mut self);
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Outcome;
-    fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>)
-        -> Outcome;
+    fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Outcome;
     fn enter_initialization_mode(&mut self) -> Outcome;
     fn exit_initialization_mode(&mut self) -> Outcome;
     fn terminate(&mut self) -> Outcome;
@@ -257,7 +267,11 @@ impl<M: Model> Instance<M> {
             Err(Failure::error(format!(
                 "{function} is not allowed in {}; allowed in: {}",
                 self.s.phase.name(),
-                allowed.iter().map(|p| p.name()).collect::<Vec<_>>().join(", ")
+                allowed
+                    .iter()
+                    .map(|p| p.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )))
         }
     }
@@ -278,16 +292,13 @@ impl<M: Model> Instance<M> {
     /// so a rejected call leaves every earlier value of the same call in place and the
     /// offending one unchanged.
     fn set_values(&mut self, vrs: &[u32], values: &[Value], type_name: &str) -> Outcome {
-        self.require(
-            "fmi2Set",
-            &[Phase::Instantiated, Phase::Initialization],
-        )
-        .map_err(|f| {
-            Failure::error(format!(
-                "{}; all parameters are fixed (set them before fmi2ExitInitializationMode)",
-                f.message
-            ))
-        })?;
+        self.require("fmi2Set", &[Phase::Instantiated, Phase::Initialization])
+            .map_err(|f| {
+                Failure::error(format!(
+                    "{}; all parameters are fixed (set them before fmi2ExitInitializationMode)",
+                    f.message
+                ))
+            })?;
         let description = M::description();
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = description.variable(vr).ok_or_else(|| {
@@ -458,9 +469,7 @@ impl<M: Model> FmuInstance for Instance<M> {
     ) -> Outcome {
         self.require("fmi2SetupExperiment", &[Phase::Instantiated])?;
         if !start.is_finite() {
-            return Err(Failure::error(format!(
-                "startTime = {start} is not finite"
-            )));
+            return Err(Failure::error(format!("startTime = {start} is not finite")));
         }
         if let Some(stop) = stop {
             if !stop.is_finite() || stop < start {
@@ -665,8 +674,8 @@ impl<M: Model> FmuInstance for Instance<M> {
                 M::description().guid
             )));
         }
-        let phase = Phase::from_code(take(&mut b, 1).ok_or_else(malformed)?[0])
-            .ok_or_else(malformed)?;
+        let phase =
+            Phase::from_code(take(&mut b, 1).ok_or_else(malformed)?[0]).ok_or_else(malformed)?;
         let start_time = read_f64(&mut b).ok_or_else(malformed)?;
         let has_stop = take(&mut b, 1).ok_or_else(malformed)?[0] != 0;
         let stop = read_f64(&mut b).ok_or_else(malformed)?;

@@ -13,3 +13,5 @@ pub use description::{
     Bounds, DefaultExperiment, EnumType, ModelDescription, UnitDefinition, Variable,
 };
 pub use model::{Model, ModelError, ParameterValues, Value};
+#[cfg(test)]
+mod tests;

@@ -78,11 +78,15 @@ impl ParameterValues {
     /// fails this).
     pub fn same_layout(&self, other: &Self) -> bool {
         self.values.len() == other.values.len()
-            && self.values.iter().zip(&other.values).all(|(a, b)| match (a, b) {
-                (None, None) => true,
-                (Some(a), Some(b)) => std::mem::discriminant(a) == std::mem::discriminant(b),
-                _ => false,
-            })
+            && self
+                .values
+                .iter()
+                .zip(&other.values)
+                .all(|(a, b)| match (a, b) {
+                    (None, None) => true,
+                    (Some(a), Some(b)) => std::mem::discriminant(a) == std::mem::discriminant(b),
+                    _ => false,
+                })
     }
 
     /// Serialises the values (little-endian, tagged) for the FMU-state blob.
@@ -170,7 +174,9 @@ pub trait Model: Sized + Clone + Send + 'static {
 
     /// Value of an Integer output (none by default).
     fn get_integer(&mut self, vr: u32) -> Result<i32, ModelError> {
-        Err(ModelError(format!("no Integer output with value reference {vr}")))
+        Err(ModelError(format!(
+            "no Integer output with value reference {vr}"
+        )))
     }
 
     /// The model's full dynamic state as a self-contained byte blob (no pointers).
