@@ -252,6 +252,9 @@ pub struct ModelDescription {
     /// Whether the FMU can get, set and serialize its state (declared only where tested).
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
+    /// An HTML fragment for documentation/index.html (what the model is, its variants and
+    /// their limits); the variable table is appended to it.
+    pub documentation: &'static str,
 }
 
 impl ModelDescription {
@@ -420,6 +423,67 @@ impl ModelDescription {
         }
         x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
         x
+    }
+
+    /// documentation/index.html: the model's own text plus a table of every variable.
+    pub fn to_html(&self) -> String {
+        let e = xml_escape;
+        let mut h = String::new();
+        let _ = writeln!(
+            h,
+            "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{0}</title>\
+             <style>body{{font-family:sans-serif;max-width:60em;margin:auto}}\
+             td,th{{border:1px solid #ccc;padding:2px 6px}}table{{border-collapse:collapse}}\
+             </style></head><body><h1>{0}</h1><p>{1}</p>",
+            e(self.model_name),
+            e(self.description)
+        );
+        h.push_str(self.documentation);
+        h.push_str(
+            "<h2>Variables</h2><table><tr><th>vr</th><th>name</th><th>causality</th>\
+             <th>type</th><th>unit</th><th>start</th><th>min</th><th>max</th>\
+             <th>description</th></tr>\n",
+        );
+        for (vr, v) in self.variables.iter().enumerate() {
+            let causality = match v.causality {
+                Causality::Parameter => "parameter",
+                Causality::CalculatedParameter => "calculated parameter",
+                Causality::Output => "output",
+            };
+            let (ty, start, bounds) = match v.kind {
+                Kind::Real { start, bounds, .. } => ("Real", start.map(fmt_real), bounds),
+                Kind::Integer { start, bounds } => {
+                    ("Integer", start.map(|s| s.to_string()), bounds)
+                }
+                Kind::Boolean { start } => ("Boolean", start.map(|s| s.to_string()), Bounds::NONE),
+                Kind::Enumeration { start, ty } => {
+                    let items: Vec<String> = ty
+                        .items
+                        .iter()
+                        .enumerate()
+                        .map(|(i, (n, _))| format!("{}={n}", i + 1))
+                        .collect();
+                    let start = start.map(|s| {
+                        let name = ty.items.get((s - 1) as usize).map_or("?", |i| i.0);
+                        format!("{s} ({name}); items: {}", items.join(", "))
+                    });
+                    ("Enumeration", start, Bounds::NONE)
+                }
+            };
+            let _ = writeln!(
+                h,
+                "<tr><td>{vr}</td><td><code>{}</code></td><td>{causality}</td><td>{ty}</td>\
+                 <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                e(v.name),
+                e(v.unit().unwrap_or("1")),
+                e(&start.unwrap_or_default()),
+                bounds.min.map(fmt_real).unwrap_or_default(),
+                bounds.max.map(fmt_real).unwrap_or_default(),
+                e(v.description)
+            );
+        }
+        h.push_str("</table></body></html>\n");
+        h
     }
 
     fn outputs(&self) -> impl Iterator<Item = (usize, &Variable)> {

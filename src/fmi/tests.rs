@@ -48,6 +48,7 @@ static DESCRIPTION: ModelDescription = ModelDescription {
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
+    documentation: "<p>toy</p>",
 };
 
 impl Model for Decay {
