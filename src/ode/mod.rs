@@ -1,7 +1,25 @@
 //! Small dense ODE systems y' = f(t, y) of fixed dimension N, and the stiff, error-controlled
-//! integrator that advances them (see `solver`). Knows nothing of the physics that defines f.
+//! integrator that advances them (see [`Integrator`]). Knows nothing of the physics that defines f.
+//!
+//! - [`OdeSystem`]: the right-hand side, its Jacobian and ∂f/∂t (finite-difference defaults).
+//! - [`Integrator`]: adaptive Rosenbrock integration (Rodas5P by default, Rodas4 as an option)
+//!   that lands exactly on requested times, rejects steps whose stages leave the domain or turn
+//!   non-finite, and keeps all its state in one plain, serializable [`IntegratorState`].
+//! - [`rosenbrock_step`]: one fixed step of a method, for order checks and experiments.
+//!
+//! Design notes and measurements: `docs/solver.md`, `docs/solver-work-precision.md`.
 
 use std::fmt;
+
+mod linalg;
+mod serde_array;
+mod solver;
+mod tableau;
+
+pub use solver::{
+    rosenbrock_step, Integrator, IntegratorState, Method, Settings, SolveError, Stats, StepFailure,
+    StepResult, Tolerances,
+};
 
 /// The right-hand side left the model's domain (a rate is non-finite, a state component is
 /// outside its valid range). The integrator treats this as a rejected stage, never as a result.
@@ -17,6 +35,10 @@ impl fmt::Display for OutOfDomain {
     }
 }
 
+/// Relative finite-difference increment, √ε: balances truncation and round-off error of a
+/// one-sided difference.
+const FD_REL: f64 = 1.4901161193847656e-8;
+
 /// A system y' = f(t, y) of dimension N.
 pub trait OdeSystem<const N: usize> {
     /// dy/dt at (t, y). Returns `Err` when y is outside the domain of the model.
@@ -25,18 +47,59 @@ pub trait OdeSystem<const N: usize> {
     /// ∂f/∂y at (t, y), row-major (`jac[i][j] = ∂f_i/∂y_j`); `f0 = f(t, y)` is passed so a
     /// finite-difference default needs only N more evaluations. Override with an analytic
     /// Jacobian where one is cheap.
+    ///
+    /// The default perturbs each component by √ε·max(|y_j|, √ε) (rounded so the increment is
+    /// exactly representable). Where the forward point is outside the domain (a state at a domain
+    /// boundary), it differences backwards instead; only if both sides fail is the error returned.
     fn jacobian(&self, t: f64, y: &[f64; N], f0: &[f64; N]) -> Result<[[f64; N]; N], OutOfDomain> {
         let mut jac = [[0.0; N]; N];
         for j in 0..N {
-            let h = f64::EPSILON.sqrt() * y[j].abs().max(1e-300_f64.max(f64::EPSILON.sqrt()));
-            let mut yp = *y;
-            yp[j] += h;
-            let h = yp[j] - y[j];
-            let fp = self.rhs(t, &yp)?;
+            let delta = FD_REL * y[j].abs().max(FD_REL);
+            let (h, fp) = forward_or_backward(y[j], delta, |yj| {
+                let mut yp = *y;
+                yp[j] = yj;
+                self.rhs(t, &yp)
+            })?;
             for i in 0..N {
                 jac[i][j] = (fp[i] - f0[i]) / h;
             }
         }
         Ok(jac)
     }
+
+    /// ∂f/∂t at (t, y), needed by Rosenbrock methods for non-autonomous systems. The default is a
+    /// one-sided finite difference (one extra `rhs` call per step), which is exactly zero for an
+    /// autonomous system; an autonomous system may override it to return `[0.0; N]` and save
+    /// that call.
+    fn time_derivative(
+        &self,
+        t: f64,
+        y: &[f64; N],
+        f0: &[f64; N],
+    ) -> Result<[f64; N], OutOfDomain> {
+        let delta = FD_REL * t.abs().max(1.0);
+        let (h, fp) = forward_or_backward(t, delta, |tp| self.rhs(tp, y))?;
+        let mut dfdt = [0.0; N];
+        for i in 0..N {
+            dfdt[i] = (fp[i] - f0[i]) / h;
+        }
+        Ok(dfdt)
+    }
+}
+
+/// Evaluates `eval(x + delta)`, or `eval(x − delta)` where the forward point is rejected or
+/// non-finite; returns the increment actually taken (representable: (x ± δ) − x) and the value.
+fn forward_or_backward<const N: usize>(
+    x: f64,
+    delta: f64,
+    eval: impl Fn(f64) -> Result<[f64; N], OutOfDomain>,
+) -> Result<(f64, [f64; N]), OutOfDomain> {
+    let xp = x + delta;
+    match eval(xp) {
+        Ok(f) if f.iter().all(|v| v.is_finite()) => return Ok((xp - x, f)),
+        _ => {}
+    }
+    let xm = x - delta;
+    let f = eval(xm)?;
+    Ok((xm - x, f))
 }

@@ -1,0 +1,866 @@
+//! The adaptive Rosenbrock integrator: error control per component (rtol, atol[i]), a PI
+//! step-size controller, exact landing on requested times, rejection of steps whose stages leave
+//! the domain or turn non-finite, and all state in one plain `Copy` struct.
+//!
+//! No heap allocation happens per step: every vector is a `[f64; N]` on the stack. (An
+//! [`OutOfDomain`] reason string is only built when a right-hand side reports one.)
+
+#![allow(clippy::needless_range_loop)] // index loops read like the matrix algebra they are
+
+use super::linalg::Lu;
+use super::tableau::{Tableau, RODAS4, RODAS5P};
+use super::{serde_array, OdeSystem, OutOfDomain};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Which Rosenbrock method advances the solution.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Method {
+    /// Rodas5P (Steinebach 2023), order 5(4), 8 stages, 1 LU per step. The default: fewest
+    /// steps for rtol ≤ 1e-6 (see `docs/solver-work-precision.md`).
+    #[default]
+    Rodas5P,
+    /// Rodas4 (Hairer & Wanner), order 4(3), 6 stages, 1 LU per step.
+    Rodas4,
+}
+
+impl Method {
+    /// Classical order of the solution.
+    pub fn order(self) -> u32 {
+        match self {
+            Method::Rodas5P => 5,
+            Method::Rodas4 => 4,
+        }
+    }
+}
+
+/// Error tolerances: a step is accepted when the RMS over components of
+/// `err_i / (atol[i] + rtol·max(|y_i|, |y_new,i|))` is ≤ 1.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Tolerances<const N: usize> {
+    /// Relative tolerance, in [`Tolerances::RTOL_MIN`, `Tolerances::RTOL_MAX`].
+    pub rtol: f64,
+    /// Absolute tolerance per component, finite and > 0.
+    #[serde(with = "serde_array")]
+    pub atol: [f64; N],
+}
+
+impl<const N: usize> Tolerances<N> {
+    /// Below this, round-off in the stages dominates the error estimate.
+    pub const RTOL_MIN: f64 = 1e-14;
+    /// Above this, the error control means nothing.
+    pub const RTOL_MAX: f64 = 1.0;
+
+    /// Validated tolerances.
+    pub fn new(rtol: f64, atol: [f64; N]) -> Result<Self, SolveError> {
+        let tol = Self { rtol, atol };
+        tol.validate()?;
+        Ok(tol)
+    }
+
+    /// The same absolute tolerance for every component.
+    pub fn uniform(rtol: f64, atol: f64) -> Result<Self, SolveError> {
+        Self::new(rtol, [atol; N])
+    }
+
+    /// Checks the ranges; the error names the parameter, its value and the valid range.
+    pub fn validate(&self) -> Result<(), SolveError> {
+        if !(self.rtol >= Self::RTOL_MIN && self.rtol <= Self::RTOL_MAX) {
+            return Err(SolveError::InvalidParameter {
+                name: "rtol".into(),
+                value: self.rtol,
+                valid_range: "1e-14 <= rtol <= 1",
+            });
+        }
+        for (i, &a) in self.atol.iter().enumerate() {
+            if !(a > 0.0 && a.is_finite()) {
+                return Err(SolveError::InvalidParameter {
+                    name: format!("atol[{i}]"),
+                    value: a,
+                    valid_range: "finite and > 0",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Settings of the integrator besides the tolerances.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    pub method: Method,
+    /// Most accepted steps one call of [`Integrator::advance_to`] may take (≥ 1).
+    pub max_steps_per_call: u64,
+    /// Largest step size (> 0; `f64::MAX` for none — finite so that JSON can carry it).
+    pub h_max: f64,
+    /// First step size; 0 selects it automatically (Hairer & Wanner's starting-step algorithm).
+    pub h_init: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            method: Method::default(),
+            max_steps_per_call: 100_000,
+            h_max: f64::MAX,
+            h_init: 0.0,
+        }
+    }
+}
+
+impl Settings {
+    fn validate(&self) -> Result<(), SolveError> {
+        if self.max_steps_per_call == 0 {
+            return Err(SolveError::InvalidParameter {
+                name: "max_steps_per_call".into(),
+                value: 0.0,
+                valid_range: ">= 1",
+            });
+        }
+        if !(self.h_max > 0.0 && self.h_max.is_finite()) {
+            return Err(SolveError::InvalidParameter {
+                name: "h_max".into(),
+                value: self.h_max,
+                valid_range: "finite and > 0",
+            });
+        }
+        if !(self.h_init >= 0.0 && self.h_init.is_finite()) {
+            return Err(SolveError::InvalidParameter {
+                name: "h_init".into(),
+                value: self.h_init,
+                valid_range: "finite and >= 0 (0 = automatic)",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Work counters, cumulative over the life of the integrator.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Stats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Steps rejected by the error test.
+    pub rejected_error: u64,
+    /// Steps rejected because a stage or the end point was non-finite or out of the domain, or
+    /// the iteration matrix was singular.
+    pub rejected_domain: u64,
+    /// Calls of `OdeSystem::rhs` made by the integrator itself (the finite-difference Jacobian
+    /// and ∂f/∂t defaults make N + 1 more per Jacobian evaluation; they are not counted here).
+    pub rhs_evals: u64,
+    /// Calls of `OdeSystem::jacobian` (each accompanied by one `time_derivative`).
+    pub jac_evals: u64,
+    /// LU decompositions of the iteration matrix.
+    pub lu_decomps: u64,
+}
+
+impl Stats {
+    /// All rejected steps.
+    pub fn rejected(&self) -> u64 {
+        self.rejected_error + self.rejected_domain
+    }
+}
+
+/// Everything the integrator knows: save it, serialize it, restore it with
+/// [`Integrator::from_state`], and the run continues bit-identically.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IntegratorState<const N: usize> {
+    /// Current time.
+    pub t: f64,
+    /// Current solution.
+    #[serde(with = "serde_array")]
+    pub y: [f64; N],
+    /// Step size proposed for the next step; 0 until the first step size has been chosen.
+    pub h: f64,
+    /// Controller memory: the error norm of the last accepted step (≥ 1e-4).
+    pub err_prev: f64,
+    /// Whether the last attempt was rejected (then the next step may not grow).
+    pub last_rejected: bool,
+    pub tolerances: Tolerances<N>,
+    pub settings: Settings,
+    pub stats: Stats,
+}
+
+/// Why one step attempt failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepFailure {
+    /// The error estimate exceeded the tolerance (normalised error norm `norm` > 1).
+    ErrorTest { norm: f64 },
+    /// Stage `stage` (0-based; `stage == stages` is the step's end point) produced a non-finite
+    /// value in `component`.
+    NonFinite { stage: usize, component: usize },
+    /// The right-hand side rejected stage `stage` (`stage == stages`: the end point).
+    OutOfDomain { stage: usize, reason: OutOfDomain },
+    /// The iteration matrix I/(hγ) − J was singular or non-finite.
+    SingularMatrix,
+    /// The Jacobian or ∂f/∂t at the current state failed or was non-finite (fixed step only).
+    Jacobian { reason: String },
+}
+
+impl fmt::Display for StepFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StepFailure::ErrorTest { norm } => {
+                write!(f, "error estimate {norm:.3e} times the tolerance")
+            }
+            StepFailure::NonFinite { stage, component } => {
+                write!(f, "stage {stage} gave a non-finite y'[{component}]")
+            }
+            StepFailure::OutOfDomain { stage, reason } => {
+                write!(f, "stage {stage} left the domain: {reason}")
+            }
+            StepFailure::SingularMatrix => write!(f, "iteration matrix singular or non-finite"),
+            StepFailure::Jacobian { reason } => write!(f, "Jacobian failed: {reason}"),
+        }
+    }
+}
+
+/// Why the integrator cannot proceed. The integrator's state is left at the last accepted step.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SolveError {
+    /// A setting or tolerance is out of range.
+    InvalidParameter {
+        name: String,
+        value: f64,
+        valid_range: &'static str,
+    },
+    /// A component of the state is NaN or infinite.
+    NonFiniteState { component: usize, value: f64 },
+    /// A time (start, end, output time) is NaN or infinite.
+    NonFiniteTime { name: &'static str, value: f64 },
+    /// The requested end time lies before the current time (the integrator only goes forward).
+    EndBeforeCurrent { t: f64, t_end: f64 },
+    /// Output times must be non-decreasing; `index` is the first offending one.
+    OutputTimesNotSorted {
+        index: usize,
+        previous: f64,
+        value: f64,
+    },
+    /// The output buffer does not have one entry per output time.
+    OutputLength { times: usize, outputs: usize },
+    /// The right-hand side fails (or is non-finite) at the current state itself.
+    RhsAtCurrentState { t: f64, reason: String },
+    /// The Jacobian or ∂f/∂t at the current state failed or was non-finite.
+    JacobianFailed { t: f64, reason: String },
+    /// Rejections drove the step size below what time resolution allows at t; `last` is the
+    /// reason of the last rejection (e.g. stages keep leaving the domain: a pole or a domain
+    /// boundary just ahead).
+    StepSizeUnderflow { t: f64, h: f64, last: StepFailure },
+    /// `max_steps` accepted steps did not reach t_end.
+    TooManySteps { t: f64, t_end: f64, max_steps: u64 },
+}
+
+impl fmt::Display for SolveError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use SolveError::*;
+        match self {
+            InvalidParameter {
+                name,
+                value,
+                valid_range,
+            } => {
+                write!(f, "invalid {name} = {value}: valid range is {valid_range}")
+            }
+            NonFiniteState { component, value } => {
+                write!(f, "state component y[{component}] = {value} is not finite")
+            }
+            NonFiniteTime { name, value } => write!(f, "{name} = {value} is not finite"),
+            EndBeforeCurrent { t, t_end } => {
+                write!(f, "t_end = {t_end} lies before the current time t = {t}")
+            }
+            OutputTimesNotSorted {
+                index,
+                previous,
+                value,
+            } => write!(
+                f,
+                "output times must be non-decreasing: times[{index}] = {value} < {previous}"
+            ),
+            OutputLength { times, outputs } => {
+                write!(f, "{times} output times but {outputs} output slots")
+            }
+            RhsAtCurrentState { t, reason } => {
+                write!(
+                    f,
+                    "right-hand side fails at the current state (t = {t}): {reason}"
+                )
+            }
+            JacobianFailed { t, reason } => write!(f, "Jacobian fails at t = {t}: {reason}"),
+            StepSizeUnderflow { t, h, last } => write!(
+                f,
+                "step size underflow at t = {t} (h = {h:.3e}); last rejection: {last}"
+            ),
+            TooManySteps {
+                t,
+                t_end,
+                max_steps,
+            } => write!(
+                f,
+                "{max_steps} steps did not reach t_end = {t_end} (stopped at t = {t})"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for SolveError {}
+
+/// Result of one fixed Rosenbrock step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepResult<const N: usize> {
+    /// The solution after the step.
+    pub y: [f64; N],
+    /// The embedded local error estimate (unscaled).
+    pub error_estimate: [f64; N],
+}
+
+/// One step of size `h` of `method` from (t, y), with a fresh Jacobian: for order checks and
+/// experiments. The adaptive integrator does the same arithmetic.
+pub fn rosenbrock_step<const N: usize>(
+    method: Method,
+    sys: &impl OdeSystem<N>,
+    t: f64,
+    y: &[f64; N],
+    h: f64,
+) -> Result<StepResult<N>, StepFailure> {
+    let f0 = checked_rhs(sys, t, y, 0)?;
+    let frozen = Frozen::at(sys, t, y, f0).map_err(|reason| StepFailure::Jacobian { reason })?;
+    let mut rhs_evals = 0;
+    match method {
+        Method::Rodas5P => stages(&RODAS5P, sys, &frozen, h, &mut rhs_evals),
+        Method::Rodas4 => stages(&RODAS4, sys, &frozen, h, &mut rhs_evals),
+    }
+}
+
+/// f, J and ∂f/∂t at the start of a step: they do not depend on h, so retries reuse them.
+struct Frozen<const N: usize> {
+    t: f64,
+    y: [f64; N],
+    f0: [f64; N],
+    jac: [[f64; N]; N],
+    dfdt: [f64; N],
+}
+
+impl<const N: usize> Frozen<N> {
+    fn at(sys: &impl OdeSystem<N>, t: f64, y: &[f64; N], f0: [f64; N]) -> Result<Self, String> {
+        let jac = sys.jacobian(t, y, &f0).map_err(|e| e.reason)?;
+        if let Some((i, j)) = (0..N)
+            .flat_map(|i| (0..N).map(move |j| (i, j)))
+            .find(|&(i, j)| !jac[i][j].is_finite())
+        {
+            return Err(format!("∂f{i}/∂y{j} = {} is not finite", jac[i][j]));
+        }
+        let dfdt = sys.time_derivative(t, y, &f0).map_err(|e| e.reason)?;
+        if let Some(i) = (0..N).find(|&i| !dfdt[i].is_finite()) {
+            return Err(format!("∂f{i}/∂t = {} is not finite", dfdt[i]));
+        }
+        Ok(Self {
+            t,
+            y: *y,
+            f0,
+            jac,
+            dfdt,
+        })
+    }
+}
+
+/// f(t, y), mapping a domain error or a non-finite component to the stage's `StepFailure`.
+fn checked_rhs<const N: usize>(
+    sys: &impl OdeSystem<N>,
+    t: f64,
+    y: &[f64; N],
+    stage: usize,
+) -> Result<[f64; N], StepFailure> {
+    let f = sys
+        .rhs(t, y)
+        .map_err(|reason| StepFailure::OutOfDomain { stage, reason })?;
+    match f.iter().position(|v| !v.is_finite()) {
+        Some(component) => Err(StepFailure::NonFinite { stage, component }),
+        None => Ok(f),
+    }
+}
+
+/// The S stages of one Rosenbrock step of size h (see `tableau` for the formulation).
+fn stages<const N: usize, const S: usize>(
+    tab: &Tableau<S>,
+    sys: &impl OdeSystem<N>,
+    fr: &Frozen<N>,
+    h: f64,
+    rhs_evals: &mut u64,
+) -> Result<StepResult<N>, StepFailure> {
+    let inv_hg = 1.0 / (h * tab.gamma);
+    let mut w = [[0.0; N]; N];
+    for i in 0..N {
+        for j in 0..N {
+            w[i][j] = -fr.jac[i][j];
+        }
+        w[i][i] += inv_hg;
+    }
+    let lu = Lu::factor(w).ok_or(StepFailure::SingularMatrix)?;
+    let mut u = [[0.0; N]; S];
+    for s in 0..S {
+        let f = if s == 0 {
+            fr.f0
+        } else {
+            let mut ys = fr.y;
+            for (j, uj) in u.iter().enumerate().take(s) {
+                let a = tab.a[s][j];
+                if a != 0.0 {
+                    for k in 0..N {
+                        ys[k] += a * uj[k];
+                    }
+                }
+            }
+            *rhs_evals += 1;
+            checked_rhs(sys, fr.t + tab.c[s] * h, &ys, s)?
+        };
+        let mut r = f;
+        let hd = h * tab.d[s];
+        if hd != 0.0 {
+            for k in 0..N {
+                r[k] += hd * fr.dfdt[k];
+            }
+        }
+        for (j, uj) in u.iter().enumerate().take(s) {
+            let c = tab.c_coupling[s][j] / h;
+            for k in 0..N {
+                r[k] += c * uj[k];
+            }
+        }
+        u[s] = lu.solve(r);
+        if let Some(component) = u[s].iter().position(|v| !v.is_finite()) {
+            return Err(StepFailure::NonFinite {
+                stage: s,
+                component,
+            });
+        }
+    }
+    let mut y = fr.y;
+    let mut error_estimate = [0.0; N];
+    for (s, us) in u.iter().enumerate() {
+        for k in 0..N {
+            y[k] += tab.b[s] * us[k];
+            error_estimate[k] += tab.b_err[s] * us[k];
+        }
+    }
+    Ok(StepResult { y, error_estimate })
+}
+
+// Step-size controller constants (Hairer & Wanner I, §II.4 and IV.2; Gustafsson's PI form).
+const SAFETY: f64 = 0.9;
+const FAC_MIN: f64 = 0.2;
+const FAC_MAX: f64 = 6.0;
+/// Shrink factor after a domain/non-finite rejection.
+const FAC_DOMAIN: f64 = 0.25;
+const PI_ALPHA: f64 = 0.7;
+const PI_BETA: f64 = 0.4;
+/// A step within this fraction above the remaining interval is stretched to land on t_end.
+const STRETCH: f64 = 1.01;
+
+/// The adaptive integrator for an N-dimensional system. All of its state is an
+/// [`IntegratorState`]; it holds no reference to the system, which is passed to each call (so the
+/// caller may change the system's inputs between calls).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Integrator<const N: usize> {
+    state: IntegratorState<N>,
+}
+
+impl<const N: usize> Integrator<N> {
+    /// Starts at (t0, y0) with default [`Settings`] (Rodas5P).
+    pub fn new(t0: f64, y0: [f64; N], tolerances: Tolerances<N>) -> Result<Self, SolveError> {
+        Self::with_settings(t0, y0, tolerances, Settings::default())
+    }
+
+    /// Starts at (t0, y0) with explicit settings.
+    pub fn with_settings(
+        t0: f64,
+        y0: [f64; N],
+        tolerances: Tolerances<N>,
+        settings: Settings,
+    ) -> Result<Self, SolveError> {
+        Self::from_state(IntegratorState {
+            t: t0,
+            y: y0,
+            h: settings.h_init,
+            err_prev: 1e-4,
+            last_rejected: false,
+            tolerances,
+            settings,
+            stats: Stats::default(),
+        })
+    }
+
+    /// Restores a saved state (validated: finite t, y, h and valid tolerances and settings).
+    pub fn from_state(state: IntegratorState<N>) -> Result<Self, SolveError> {
+        if !state.t.is_finite() {
+            return Err(SolveError::NonFiniteTime {
+                name: "t",
+                value: state.t,
+            });
+        }
+        if let Some(component) = state.y.iter().position(|v| !v.is_finite()) {
+            return Err(SolveError::NonFiniteState {
+                component,
+                value: state.y[component],
+            });
+        }
+        if !(state.h >= 0.0 && state.h.is_finite()) {
+            return Err(SolveError::InvalidParameter {
+                name: "h".into(),
+                value: state.h,
+                valid_range: "finite and >= 0",
+            });
+        }
+        if !(state.err_prev > 0.0 && state.err_prev.is_finite()) {
+            return Err(SolveError::InvalidParameter {
+                name: "err_prev".into(),
+                value: state.err_prev,
+                valid_range: "finite and > 0",
+            });
+        }
+        state.tolerances.validate()?;
+        state.settings.validate()?;
+        Ok(Self { state })
+    }
+
+    /// A copy of the complete state.
+    pub fn state(&self) -> IntegratorState<N> {
+        self.state
+    }
+
+    pub fn t(&self) -> f64 {
+        self.state.t
+    }
+
+    pub fn y(&self) -> [f64; N] {
+        self.state.y
+    }
+
+    pub fn stats(&self) -> Stats {
+        self.state.stats
+    }
+
+    /// The step size the next step will try (0 before the first step).
+    pub fn step_size(&self) -> f64 {
+        self.state.h
+    }
+
+    /// Replaces the state vector at the current time (an event, a reset by the co-simulation
+    /// master). The step-size history is kept; the next step re-evaluates f and J.
+    pub fn set_y(&mut self, y: [f64; N]) -> Result<(), SolveError> {
+        if let Some(component) = y.iter().position(|v| !v.is_finite()) {
+            return Err(SolveError::NonFiniteState {
+                component,
+                value: y[component],
+            });
+        }
+        self.state.y = y;
+        Ok(())
+    }
+
+    /// Changes the tolerances from the next step on.
+    pub fn set_tolerances(&mut self, tolerances: Tolerances<N>) -> Result<(), SolveError> {
+        tolerances.validate()?;
+        self.state.tolerances = tolerances;
+        Ok(())
+    }
+
+    /// Advances to exactly `t_end` (the final step is shortened so that `t()` equals `t_end`
+    /// bit for bit); the step-size history continues across calls.
+    pub fn advance_to(&mut self, sys: &impl OdeSystem<N>, t_end: f64) -> Result<(), SolveError> {
+        self.check_end(t_end)?;
+        if t_end == self.state.t {
+            return Ok(());
+        }
+        let mut f = self.rhs_at_current(sys)?;
+        self.advance_with(sys, t_end, &mut f)
+    }
+
+    /// Advances through the non-decreasing `times` (each ≥ t()), writing y at each into
+    /// `outputs` (one slot per time). Bit-identical to calling [`Self::advance_to`] for each
+    /// time in turn. On error, the outputs reached so far are filled and the state is at the
+    /// last accepted step.
+    pub fn advance_through(
+        &mut self,
+        sys: &impl OdeSystem<N>,
+        times: &[f64],
+        outputs: &mut [[f64; N]],
+    ) -> Result<(), SolveError> {
+        if times.len() != outputs.len() {
+            return Err(SolveError::OutputLength {
+                times: times.len(),
+                outputs: outputs.len(),
+            });
+        }
+        let mut previous = self.state.t;
+        for (index, &value) in times.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(SolveError::NonFiniteTime {
+                    name: "output time",
+                    value,
+                });
+            }
+            if value < previous {
+                return Err(if index == 0 {
+                    SolveError::EndBeforeCurrent {
+                        t: previous,
+                        t_end: value,
+                    }
+                } else {
+                    SolveError::OutputTimesNotSorted {
+                        index,
+                        previous,
+                        value,
+                    }
+                });
+            }
+            previous = value;
+        }
+        let mut f = None;
+        for (&t_out, out) in times.iter().zip(outputs.iter_mut()) {
+            if t_out > self.state.t {
+                // f(t, y) is a pure function of the state, so evaluating it once and carrying
+                // it over gives the same bits as advance_to's fresh evaluation at each call.
+                let f = match f.as_mut() {
+                    Some(f) => f,
+                    None => f.insert(self.rhs_at_current(sys)?),
+                };
+                self.advance_with(sys, t_out, f)?;
+            }
+            *out = self.state.y;
+        }
+        Ok(())
+    }
+
+    /// [`Self::advance_through`] into a new vector.
+    pub fn solve_at(
+        &mut self,
+        sys: &impl OdeSystem<N>,
+        times: &[f64],
+    ) -> Result<Vec<[f64; N]>, SolveError> {
+        let mut outputs = vec![[0.0; N]; times.len()];
+        self.advance_through(sys, times, &mut outputs)?;
+        Ok(outputs)
+    }
+
+    /// Takes exactly one accepted step towards `t_end` (landing on it if within reach),
+    /// retrying with smaller steps after rejections. For callers that watch every step.
+    pub fn step(&mut self, sys: &impl OdeSystem<N>, t_end: f64) -> Result<(), SolveError> {
+        self.check_end(t_end)?;
+        if t_end == self.state.t {
+            return Ok(());
+        }
+        let mut f = self.rhs_at_current(sys)?;
+        if self.state.h == 0.0 {
+            self.state.h = self.initial_step(sys, &f, t_end);
+        }
+        self.accepted_step(sys, t_end, &mut f)
+    }
+
+    fn check_end(&self, t_end: f64) -> Result<(), SolveError> {
+        if !t_end.is_finite() {
+            return Err(SolveError::NonFiniteTime {
+                name: "t_end",
+                value: t_end,
+            });
+        }
+        if t_end < self.state.t {
+            return Err(SolveError::EndBeforeCurrent {
+                t: self.state.t,
+                t_end,
+            });
+        }
+        Ok(())
+    }
+
+    fn rhs_at_current(&mut self, sys: &impl OdeSystem<N>) -> Result<[f64; N], SolveError> {
+        self.state.stats.rhs_evals += 1;
+        checked_rhs(sys, self.state.t, &self.state.y, 0).map_err(|e| {
+            SolveError::RhsAtCurrentState {
+                t: self.state.t,
+                reason: e.to_string(),
+            }
+        })
+    }
+
+    /// Steps until t == t_end; `f` is f(t, y) on entry and on exit.
+    fn advance_with(
+        &mut self,
+        sys: &impl OdeSystem<N>,
+        t_end: f64,
+        f: &mut [f64; N],
+    ) -> Result<(), SolveError> {
+        if self.state.h == 0.0 {
+            self.state.h = self.initial_step(sys, f, t_end);
+        }
+        let max_steps = self.state.settings.max_steps_per_call;
+        let mut taken = 0;
+        while self.state.t < t_end {
+            if taken == max_steps {
+                return Err(SolveError::TooManySteps {
+                    t: self.state.t,
+                    t_end,
+                    max_steps,
+                });
+            }
+            self.accepted_step(sys, t_end, f)?;
+            taken += 1;
+        }
+        Ok(())
+    }
+
+    /// One accepted step (after as many rejected attempts as needed) from the current state
+    /// towards t_end. `f` is f(t, y) on entry and is updated to f at the new state.
+    fn accepted_step(
+        &mut self,
+        sys: &impl OdeSystem<N>,
+        t_end: f64,
+        f: &mut [f64; N],
+    ) -> Result<(), SolveError> {
+        let st = &mut self.state;
+        st.stats.jac_evals += 1;
+        let frozen = Frozen::at(sys, st.t, &st.y, *f)
+            .map_err(|reason| SolveError::JacobianFailed { t: st.t, reason })?;
+        let k = match st.settings.method {
+            Method::Rodas5P => RODAS5P.error_order,
+            Method::Rodas4 => RODAS4.error_order,
+        } as f64;
+        loop {
+            let h = st.h.min(st.settings.h_max);
+            let remaining = t_end - st.t;
+            let lands = h * STRETCH >= remaining;
+            let h_step = if lands { remaining } else { h };
+            st.stats.lu_decomps += 1;
+            let attempt = match st.settings.method {
+                Method::Rodas5P => stages(&RODAS5P, sys, &frozen, h_step, &mut st.stats.rhs_evals),
+                Method::Rodas4 => stages(&RODAS4, sys, &frozen, h_step, &mut st.stats.rhs_evals),
+            };
+            let t_new = if lands { t_end } else { st.t + h_step };
+            let failure = match attempt {
+                Ok(step) => {
+                    let norm = error_norm(&st.tolerances, &st.y, &step.y, &step.error_estimate);
+                    let end_stage = stages_of(st.settings.method);
+                    if let Some(component) = step.y.iter().position(|v| !v.is_finite()) {
+                        StepFailure::NonFinite {
+                            stage: end_stage,
+                            component,
+                        }
+                    } else if norm.is_nan() || norm > 1.0 {
+                        StepFailure::ErrorTest { norm }
+                    } else {
+                        st.stats.rhs_evals += 1;
+                        // The end point must be inside the domain too: it becomes the state.
+                        match checked_rhs(sys, t_new, &step.y, end_stage) {
+                            Ok(f_new) => {
+                                let err = norm.max(1e-10);
+                                let mut fac = SAFETY
+                                    * err.powf(-PI_ALPHA / k)
+                                    * st.err_prev.powf(PI_BETA / k);
+                                fac = fac.clamp(FAC_MIN, FAC_MAX);
+                                if st.last_rejected {
+                                    fac = fac.min(1.0);
+                                }
+                                let mut h_next = h_step * fac;
+                                if lands && h_step < h && fac >= 1.0 {
+                                    // A step shortened to land on t_end says little about the
+                                    // step size the solution allows: keep the longer one.
+                                    h_next = h_next.max(h);
+                                }
+                                st.err_prev = norm.max(1e-4);
+                                st.t = t_new;
+                                st.y = step.y;
+                                st.h = h_next;
+                                st.last_rejected = false;
+                                st.stats.steps += 1;
+                                *f = f_new;
+                                return Ok(());
+                            }
+                            Err(failure) => failure,
+                        }
+                    }
+                }
+                Err(failure) => failure,
+            };
+            let fac = match failure {
+                StepFailure::ErrorTest { norm } => {
+                    st.stats.rejected_error += 1;
+                    (SAFETY * norm.powf(-1.0 / k)).clamp(FAC_MIN, SAFETY)
+                }
+                _ => {
+                    st.stats.rejected_domain += 1;
+                    FAC_DOMAIN
+                }
+            };
+            st.h = h_step * fac;
+            st.last_rejected = true;
+            let h_min = 16.0 * f64::EPSILON * st.t.abs().max(t_end.abs()).max(f64::MIN_POSITIVE);
+            if st.h < h_min && st.h < remaining {
+                return Err(SolveError::StepSizeUnderflow {
+                    t: st.t,
+                    h: st.h,
+                    last: failure,
+                });
+            }
+        }
+    }
+
+    /// Starting step size (Hairer, Nørsett & Wanner I, §II.4): an explicit-Euler probe of the
+    /// solution's curvature, capped by the interval and h_max.
+    fn initial_step(&mut self, sys: &impl OdeSystem<N>, f0: &[f64; N], t_end: f64) -> f64 {
+        let st = self.state;
+        let span = (t_end - st.t).min(st.settings.h_max);
+        let tol = st.tolerances;
+        let rms = |v: &dyn Fn(usize) -> f64| {
+            let sum: f64 = (0..N)
+                .map(|i| (v(i) / (tol.atol[i] + tol.rtol * st.y[i].abs())).powi(2))
+                .sum();
+            (sum / N as f64).sqrt()
+        };
+        let d0 = rms(&|i| st.y[i]);
+        let d1 = rms(&|i| f0[i]);
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+            1e-6
+        } else {
+            0.01 * d0 / d1
+        }
+        .min(span);
+        let mut y1 = st.y;
+        for i in 0..N {
+            y1[i] += h0 * f0[i];
+        }
+        self.state.stats.rhs_evals += 1;
+        let f1 = match checked_rhs(sys, st.t + h0, &y1, 0) {
+            Ok(f1) => f1,
+            Err(_) => return (0.1 * h0).max(f64::MIN_POSITIVE),
+        };
+        let d2 = rms(&|i| f1[i] - f0[i]) / h0;
+        let p1 = (st.settings.method.order() + 1) as f64;
+        let h1 = if d1.max(d2) <= 1e-15 {
+            (h0 * 1e-3).max(1e-6)
+        } else {
+            (0.01 / d1.max(d2)).powf(1.0 / p1)
+        };
+        (100.0 * h0).min(h1).min(span).max(f64::MIN_POSITIVE)
+    }
+}
+
+fn stages_of(method: Method) -> usize {
+    match method {
+        Method::Rodas5P => 8,
+        Method::Rodas4 => 6,
+    }
+}
+
+/// RMS over components of err_i / (atol_i + rtol·max(|y_i|, |y_new,i|)).
+fn error_norm<const N: usize>(
+    tol: &Tolerances<N>,
+    y: &[f64; N],
+    y_new: &[f64; N],
+    err: &[f64; N],
+) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..N {
+        let sc = tol.atol[i] + tol.rtol * y[i].abs().max(y_new[i].abs());
+        sum += (err[i] / sc).powi(2);
+    }
+    (sum / N as f64).sqrt()
+}
