@@ -491,6 +491,8 @@ impl<const N: usize> Integrator<N> {
 
     /// Restores a saved state (validated: finite t, y, h and valid tolerances and settings).
     pub fn from_state(state: IntegratorState<N>) -> Result<Self, SolveError> {
+        state.tolerances.validate()?;
+        state.settings.validate()?;
         if !state.t.is_finite() {
             return Err(SolveError::NonFiniteTime {
                 name: "t",
@@ -517,8 +519,6 @@ impl<const N: usize> Integrator<N> {
                 valid_range: "finite and > 0",
             });
         }
-        state.tolerances.validate()?;
-        state.settings.validate()?;
         Ok(Self { state })
     }
 

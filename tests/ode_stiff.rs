@@ -1,0 +1,158 @@
+//! Stiff test problems with reference solutions from the literature: Robertson's chemical
+//! kinetics to t = 1e11 and the Van der Pol oscillator with ε = 1e-6 (μ = 1e3).
+//!
+//! Reference values: F. Mazzia, F. Iavernaro, C. Magherini, "Test Set for IVP Solvers",
+//! University of Bari (release 2.4, 2008), problems ROBER (§ "Problem ROBER", t = 1e11) and
+//! VDPOL (ε = 1e-6, t = 2), computed there with RADAU at rtol = atol = 1.1e-18 in quadruple
+//! precision.
+
+use chargedgas::ode::{Integrator, Method, OdeSystem, OutOfDomain, Settings, Tolerances};
+
+struct Robertson;
+
+impl OdeSystem<3> for Robertson {
+    fn rhs(&self, _t: f64, y: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
+        let a = 0.04 * y[0];
+        let b = 1e4 * y[1] * y[2];
+        let c = 3e7 * y[1] * y[1];
+        Ok([-a + b, a - b - c, c])
+    }
+
+    fn time_derivative(
+        &self,
+        _t: f64,
+        _y: &[f64; 3],
+        _f0: &[f64; 3],
+    ) -> Result<[f64; 3], OutOfDomain> {
+        Ok([0.0; 3])
+    }
+}
+
+#[allow(clippy::excessive_precision)] // the digits as published
+const ROBER_REF_1E11: [f64; 3] = [
+    0.2083340149701255e-07,
+    0.8333360770334713e-13,
+    0.9999999791665050,
+];
+
+#[test]
+fn robertson_to_1e11_matches_the_test_set_reference() {
+    for method in [Method::Rodas5P, Method::Rodas4] {
+        let settings = Settings {
+            method,
+            ..Settings::default()
+        };
+        let tol = Tolerances::new(1e-10, [1e-14, 1e-20, 1e-14]).expect("valid");
+        let mut ig = Integrator::with_settings(0.0, [1.0, 0.0, 0.0], tol, settings).expect("ok");
+        // Logarithmically spaced outputs, as the problem is usually shown.
+        let times: Vec<f64> = (0..=15).map(|k| 10f64.powi(k - 4)).collect();
+        let ys = ig.solve_at(&Robertson, &times).expect("Robertson runs");
+        let y = ys.last().expect("outputs");
+        assert_eq!(ig.t(), 1e11);
+        for i in 0..3 {
+            let rel = ((y[i] - ROBER_REF_1E11[i]) / ROBER_REF_1E11[i]).abs();
+            assert!(
+                rel < 1e-6,
+                "{method:?} y[{i}] = {:e}, rel. error {rel:.2e}",
+                y[i]
+            );
+        }
+        for y in &ys {
+            // Mass conservation holds to round-off for a linear invariant, and no component
+            // goes (noticeably) negative.
+            assert!((y[0] + y[1] + y[2] - 1.0).abs() < 1e-12, "{y:?}");
+            assert!(y.iter().all(|&v| v > -1e-18), "{y:?}");
+        }
+        let stats = ig.stats();
+        // Measured: 3282 (Rodas5P) and 19297 (Rodas4) accepted steps over 15 decades of
+        // time; bounds against a runaway.
+        let bound = if method == Method::Rodas5P {
+            5_000
+        } else {
+            30_000
+        };
+        assert!(stats.steps < bound, "{method:?}: {stats:?}");
+    }
+}
+
+/// Van der Pol in Liénard's time scale: y1' = y2, y2' = ((1 − y1²)y2 − y1)/ε.
+struct VanDerPol {
+    eps: f64,
+}
+
+impl OdeSystem<2> for VanDerPol {
+    fn rhs(&self, _t: f64, y: &[f64; 2]) -> Result<[f64; 2], OutOfDomain> {
+        Ok([y[1], ((1.0 - y[0] * y[0]) * y[1] - y[0]) / self.eps])
+    }
+
+    fn jacobian(
+        &self,
+        _t: f64,
+        y: &[f64; 2],
+        _f0: &[f64; 2],
+    ) -> Result<[[f64; 2]; 2], OutOfDomain> {
+        Ok([
+            [0.0, 1.0],
+            [
+                (-2.0 * y[0] * y[1] - 1.0) / self.eps,
+                (1.0 - y[0] * y[0]) / self.eps,
+            ],
+        ])
+    }
+}
+
+const VDPOL_REF_T2: [f64; 2] = [0.1706167732170483e+01, -0.8928097010247975e+00];
+
+#[test]
+fn van_der_pol_eps_1e_minus_6_matches_the_test_set_reference() {
+    for method in [Method::Rodas5P, Method::Rodas4] {
+        let settings = Settings {
+            method,
+            ..Settings::default()
+        };
+        let tol = Tolerances::uniform(1e-8, 1e-8).expect("valid");
+        let mut ig = Integrator::with_settings(0.0, [2.0, 0.0], tol, settings).expect("ok");
+        ig.advance_to(&VanDerPol { eps: 1e-6 }, 2.0)
+            .expect("VdP runs");
+        let y = ig.y();
+        for i in 0..2 {
+            let rel = ((y[i] - VDPOL_REF_T2[i]) / VDPOL_REF_T2[i]).abs();
+            assert!(
+                rel < 1e-6,
+                "{method:?} y[{i}] = {}, rel. error {rel:.2e}",
+                y[i]
+            );
+        }
+        let stats = ig.stats();
+        // ≈ 2700 (Rodas5P) and 7200 (Rodas4) steps; bound against a runaway.
+        assert!(stats.steps < 15_000, "{method:?}: {stats:?}");
+        // The relaxation oscillation has sharp fronts: the controller must have been busy.
+        assert!(stats.rejected() > 0, "{method:?}: {stats:?}");
+    }
+}
+
+#[test]
+fn van_der_pol_mu_1e3_through_two_periods_is_accurate_against_a_tighter_run() {
+    // The unscaled form x'' − μ(1 − x²)x' + x = 0 with μ = 1e3, t ∈ [0, 3000] (period ≈ 1614).
+    struct Unscaled;
+    impl OdeSystem<2> for Unscaled {
+        fn rhs(&self, _t: f64, y: &[f64; 2]) -> Result<[f64; 2], OutOfDomain> {
+            Ok([y[1], 1e3 * (1.0 - y[0] * y[0]) * y[1] - y[0]])
+        }
+    }
+    let run = |rtol: f64, method: Method| {
+        let settings = Settings {
+            method,
+            ..Settings::default()
+        };
+        let tol = Tolerances::uniform(rtol, rtol * 1e-2).expect("valid");
+        let mut ig = Integrator::with_settings(0.0, [2.0, 0.0], tol, settings).expect("ok");
+        let times: Vec<f64> = (1..=30).map(|k| k as f64 * 100.0).collect();
+        ig.solve_at(&Unscaled, &times).expect("VdP runs")
+    };
+    let reference = run(1e-12, Method::Rodas5P);
+    let check = run(1e-7, Method::Rodas4);
+    for (a, r) in check.iter().zip(&reference) {
+        assert!((a[0] - r[0]).abs() < 1e-3, "x: {} vs {}", a[0], r[0]);
+    }
+}
