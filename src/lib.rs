@@ -9,6 +9,7 @@
 //!   a variable table. It knows no physics.
 //! - [`fmus`]: one adapter per FMU (variable table + model trait impl), joining the two.
 
+pub mod analysis;
 pub mod kinetic;
 pub mod md;
 pub mod ode;

@@ -1,0 +1,128 @@
+//! Mean fractal dimension ⟨D_f⟩ of one snapshot's clusters from the scaling m ∼ R_g^{D_f}
+//! (paper, fractal section and Fig. 4): an ordinary least-squares line through (ln R_g, ln m) over
+//! the non-percolating clusters with m ≥ m_min. Which variable is regressed on which matters when
+//! R_g scatters at fixed m (random aggregates): see `docs/analysis-fractal-fit.md`.
+
+/// Fewest clusters for which a fit (with a standard error, n − 2 ≥ 1) is reported.
+pub const MIN_FIT_CLUSTERS: usize = 3;
+
+/// Below this variance of ln m or ln R_g over the fitted clusters there is no spread to fit.
+const MIN_LOG_VARIANCE: f64 = 1e-12;
+
+/// How the line through (ln R_g, ln m) is fitted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FitMethod {
+    /// Regress ln m on ln R_g, D_f = slope (the paper's reading of m ∼ R_g^{D_f}). Scatter of R_g
+    /// at fixed m attenuates the slope (errors in the regressor).
+    #[default]
+    MassOnRadius,
+    /// Regress ln R_g on ln m (m is exact, the scatter sits in R_g), D_f = 1/slope.
+    RadiusOnMass,
+}
+
+/// A successful fit m = k₀ R_g^{D_f}.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FractalFit {
+    /// ⟨D_f⟩.
+    pub dimension: f64,
+    /// Its standard error from the fit residuals (delta method for `RadiusOnMass`).
+    pub standard_error: f64,
+    /// The prefactor k₀.
+    pub prefactor: f64,
+    /// Number of clusters in the fit.
+    pub clusters_used: usize,
+}
+
+/// The fractal dimension, or why none is reported.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FractalDimension {
+    Fit(FractalFit),
+    /// Fewer than [`MIN_FIT_CLUSTERS`] clusters with m ≥ m_min (percolating ones excluded).
+    NotEnoughClusters {
+        eligible: usize,
+        required: usize,
+    },
+    /// The eligible clusters all have (nearly) the same m or the same R_g: no slope is defined.
+    NoSpread {
+        clusters: usize,
+    },
+}
+
+impl FractalDimension {
+    /// The fit, if there is one.
+    pub fn fit(&self) -> Option<&FractalFit> {
+        match self {
+            Self::Fit(f) => Some(f),
+            _ => None,
+        }
+    }
+}
+
+/// Fits over clusters with `mass ≥ min_mass`, finite R_g > 0.
+pub(crate) fn fit(
+    mass: &[u32],
+    radius_of_gyration: &[f64],
+    min_mass: usize,
+    method: FitMethod,
+) -> FractalDimension {
+    let eligible = |k: &usize| {
+        mass[*k] as usize >= min_mass
+            && radius_of_gyration[*k].is_finite()
+            && radius_of_gyration[*k] > 0.0
+    };
+    let points = || {
+        (0..mass.len())
+            .filter(eligible)
+            .map(|k| (radius_of_gyration[k].ln(), (mass[k] as f64).ln()))
+    };
+    // Two passes (means, then centred sums) for accuracy.
+    let (mut n, mut sum_r, mut sum_m) = (0usize, 0.0, 0.0);
+    for (r, m) in points() {
+        n += 1;
+        sum_r += r;
+        sum_m += m;
+    }
+    if n < MIN_FIT_CLUSTERS {
+        return FractalDimension::NotEnoughClusters {
+            eligible: n,
+            required: MIN_FIT_CLUSTERS,
+        };
+    }
+    let (mean_r, mean_m) = (sum_r / n as f64, sum_m / n as f64);
+    let (mut srr, mut smm, mut srm) = (0.0, 0.0, 0.0);
+    for (r, m) in points() {
+        let (dr, dm) = (r - mean_r, m - mean_m);
+        srr += dr * dr;
+        smm += dm * dm;
+        srm += dr * dm;
+    }
+    let nf = n as f64;
+    if srr <= MIN_LOG_VARIANCE * nf || smm <= MIN_LOG_VARIANCE * nf {
+        return FractalDimension::NoSpread { clusters: n };
+    }
+    let dof = nf - 2.0;
+    let (dimension, standard_error, ln_prefactor) = match method {
+        FitMethod::MassOnRadius => {
+            let slope = srm / srr;
+            let residual = (smm - slope * srm).max(0.0);
+            (
+                slope,
+                (residual / dof / srr).sqrt(),
+                mean_m - slope * mean_r,
+            )
+        }
+        FitMethod::RadiusOnMass => {
+            let slope = srm / smm;
+            let residual = (srr - slope * srm).max(0.0);
+            let slope_error = (residual / dof / smm).sqrt();
+            let d = 1.0 / slope;
+            (d, slope_error * d * d, mean_m - d * mean_r)
+        }
+    };
+    FractalDimension::Fit(FractalFit {
+        dimension,
+        standard_error,
+        prefactor: ln_prefactor.exp(),
+        clusters_used: n,
+    })
+}
