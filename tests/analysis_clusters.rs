@@ -287,7 +287,7 @@ fn one_cluster_holding_everything_is_well_defined() {
 #[test]
 fn size_distribution_counts_masses() {
     let mut shapes = Vec::new();
-    let mut expected = vec![0usize; 8];
+    let mut expected = [0usize; 8];
     for (m, count) in [(1, 5), (2, 3), (5, 2), (7, 1)] {
         for _ in 0..count {
             shapes.push(straight_chain(m, 0.99));
