@@ -10,7 +10,7 @@
 use super::c_types::*;
 use super::description::ModelDescription;
 use super::instance::{str_arg, Failure, FmuInstance, Instance, Logger, Outcome, Phase};
-use super::model::Model;
+use super::model::{Model, ModelError, ParameterValues};
 use std::any::Any;
 use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -18,6 +18,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 /// One FMU this library can instantiate, selected by its GUID.
 pub struct FmuType {
     pub description: fn() -> &'static ModelDescription,
+    /// The model's parameter validation (for tools and tests that check the table's ranges).
+    pub validate: fn(&ParameterValues) -> Result<(), ModelError>,
     pub create: fn(Logger) -> Box<dyn FmuInstance>,
 }
 
@@ -25,6 +27,7 @@ impl FmuType {
     pub const fn of<M: Model>() -> Self {
         Self {
             description: M::description,
+            validate: M::validate,
             create: |logger| Box::new(Instance::<M>::new(logger)),
         }
     }
