@@ -3,7 +3,19 @@
 //! (d0 = m0 = v_ref = 1, charge in q_ref; see [`crate::units`]).
 //!
 //! - [`params`]: the parameters, their defaults and valid ranges, typed errors.
+//! - [`table`]: Table I of the paper as printed, evaluated robustly for every B ≥ 0.
+//! - [`restitution`]: the viscoelastic restitution coefficient ε(g), exact and series.
+//! - [`integrals`]: the rates re-derived from the appendix definitions (the default variant).
+//! - [`rhs`]: Eqs. 5–8 of either variant as an [`crate::ode::OdeSystem`].
 
+mod complex;
+pub mod integrals;
 pub mod params;
+mod quad;
+pub mod restitution;
+pub mod rhs;
+mod special;
+pub mod table;
 
 pub use params::{KineticParams, ParamError, Restitution, Variant};
+
