@@ -1,1 +1,201 @@
-//! placeholder
+//! The `integrals` variant's rate functions: the appendix's moments of the collision integral
+//! (Eq. avg_rate_of_change with Δψ of Eqs. delta_psi_n … delta_psi_q_agg) re-derived over
+//! Maxwellian relative velocities and Gaussian charges, with the corrections of
+//! `docs/kinetic-*.md`: reduced mass in the barrier and focusing (b = B|xy|), the linear charging
+//! term, full relative kinetic energy lost on aggregation.
+//!
+//! Notation: u = |v_ij|/(2√(T/m)) (density (4/√π)u²e^{−u²}), x, y = q/√⟨δq²⟩ (standard normal),
+//! b = B|xy|, a = B·xy. A pair collides restitutively if u² > b, aggregates if u² < b and xy < 0,
+//! and misses otherwise; the Coulomb-focused cross-section carries (1 − a/u²). Every function is
+//! a dimensionless pair average E[·] of that kernel:
+//! - `aggregation_number`  A_n = E[u(1 + b/u²) 1_agg]
+//! - `aggregation_energy`  A_E = E[u³(1 + b/u²) 1_agg]
+//! - `aggregation_charge`  A_q = E[xy u(1 + b/u²) 1_agg]  (< 0)
+//! - `exchange_quadratic`  Q₂ = E[u^{1+2η}(1 − a/u²) 1_res]
+//! - `exchange_linear`     Q₁ = E[|x−y| u^{1+η}(1 − a/u²) 1_res]
+//! - `dissipation_series`  S_T = E[u^{3+1/5}(1 − a/u²) 1_res]
+//! - `dissipation_exact`   D_T = E[u³ J(δ u^{1/5}) (1 − a/u²) 1_res], J from [`RestitutionTable`].
+//!
+//! Reductions (docs/kinetic-integrals-reduction.md): in polar coordinates (r, θ) of (x, y) the
+//! radial integral is closed form; with p = B sin 2θ the aggregation kernels become
+//! p²(3+p)/(1+p)², p³(5+p)/(1+p)³, p³(9+7p+2p²)/(B(1+p)³) and the power-law restitution kernels
+//! Γ(s)[1 − (p/(1+p))^s] (the focusing term cancels between attractive and repulsive pairs), left
+//! as one angular average done by Gauss–Legendre on panels that resolve the 1/B scale near θ = 0.
+//! Q₁ and D_T do not reduce that far; they are one integral over u of closed-form charge averages
+//! (L(a) and P(z) of [`super::special`]).
+
+use super::quad::GaussLegendre;
+use super::restitution::RestitutionTable;
+use super::special::{abs_diff_barrier, prob_product_below};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Exponent 1/5 of the viscoelastic series.
+const SERIES_EXPONENT: f64 = 0.2;
+/// Upper end of the speed integral in s = u² (e^{−60} s³ < 1e-20).
+const S_MAX: f64 = 60.0;
+
+/// The integrals variant's pair averages for one charge-exchange exponent η.
+#[derive(Clone, Debug)]
+pub struct IntegralRates {
+    eta: f64,
+    gamma_q2: f64,
+    gamma_series: f64,
+    gamma_q1: f64,
+    first_panel: GaussLegendre,
+    panel: GaussLegendre,
+    speed: GaussLegendre,
+}
+
+impl IntegralRates {
+    pub fn new(eta: f64) -> Self {
+        Self {
+            eta,
+            gamma_q2: libm::tgamma(2.0 + eta),
+            gamma_series: libm::tgamma(3.0 + 0.5 * SERIES_EXPONENT),
+            gamma_q1: libm::tgamma(2.0 + 0.5 * eta),
+            first_panel: GaussLegendre::new(16),
+            panel: GaussLegendre::new(12),
+            speed: GaussLegendre::new(10),
+        }
+    }
+
+    /// (2/π)∫₀^{π/2} h(B sin φ, sin φ) dφ: panel [0, φ_c] (φ_c = min(π/2, 1/B)) mapped by
+    /// φ = φ_c t³ (smooths the p^s terms at φ = 0), then panels growing 4× to π/2.
+    fn angular_mean(&self, b: f64, h: impl Fn(f64, f64) -> f64) -> f64 {
+        let phi_c = if b * FRAC_PI_2 > 1.0 { 1.0 / b } else { FRAC_PI_2 };
+        let mut sum = self.first_panel.integrate(0.0, 1.0, |t| {
+            let phi = phi_c * t * t * t;
+            let w = phi.sin();
+            3.0 * phi_c * t * t * h(b * w, w)
+        });
+        let mut lo = phi_c;
+        while lo < FRAC_PI_2 {
+            let hi = (4.0 * lo).min(FRAC_PI_2);
+            sum += self.panel.integrate(lo, hi, |phi| {
+                let w = phi.sin();
+                h(b * w, w)
+            });
+            lo = hi;
+        }
+        sum / FRAC_PI_2
+    }
+
+    /// A_n = E[u(1 + b/u²) 1_agg].
+    pub fn aggregation_number(&self, b: f64) -> f64 {
+        if b == 0.0 {
+            return 0.0;
+        }
+        let k = 1.0 / PI.sqrt();
+        self.angular_mean(b, |p, _| k * p * p * (3.0 + p) / ((1.0 + p) * (1.0 + p)))
+    }
+
+    /// A_E = E[u³(1 + b/u²) 1_agg].
+    pub fn aggregation_energy(&self, b: f64) -> f64 {
+        if b == 0.0 {
+            return 0.0;
+        }
+        let k = 1.0 / PI.sqrt();
+        self.angular_mean(b, |p, _| {
+            let q = 1.0 + p;
+            k * p * p * p * (5.0 + p) / (q * q * q)
+        })
+    }
+
+    /// A_q = E[xy u(1 + b/u²) 1_agg] (negative: aggregating pairs are oppositely charged).
+    pub fn aggregation_charge(&self, b: f64) -> f64 {
+        if b == 0.0 {
+            return 0.0;
+        }
+        let k = 1.0 / PI.sqrt();
+        self.angular_mean(b, |p, w| {
+            let q = 1.0 + p;
+            -k * w * p * p * (9.0 + 7.0 * p + 2.0 * p * p) / (q * q * q)
+        })
+    }
+
+    /// (2/√π)Γ(s)[1 − ⟨(p/(1+p))^s⟩]: E[u^{2s−3}(1 − a/u²) 1_res] for the power u^{2s−3}.
+    fn power_restitution(&self, b: f64, s: f64, gamma_s: f64) -> f64 {
+        let k = 2.0 / PI.sqrt() * gamma_s;
+        if b == 0.0 {
+            return k;
+        }
+        // 1 − ρ^s = −expm1(−s ln(1 + 1/p)), accurate for small and large p.
+        k * self.angular_mean(b, |p, _| {
+            if p == 0.0 {
+                1.0
+            } else {
+                -(-s * (1.0 / p).ln_1p()).exp_m1()
+            }
+        })
+    }
+
+    /// Q₂ = E[u^{1+2η}(1 − a/u²) 1_res].
+    pub fn exchange_quadratic(&self, b: f64) -> f64 {
+        self.power_restitution(b, 2.0 + self.eta, self.gamma_q2)
+    }
+
+    /// S_T = E[u^{3+1/5}(1 − a/u²) 1_res].
+    pub fn dissipation_series(&self, b: f64) -> f64 {
+        self.power_restitution(b, 3.0 + 0.5 * SERIES_EXPONENT, self.gamma_series)
+    }
+
+    /// ∫₀^∞ (4/√π) u^k e^{−u²} f(u) du = (2/√π)∫₀^∞ s^{(k−1)/2} e^{−s} f(√s) ds on panels of s:
+    /// fixed ones for e^{−s}, geometric ones around s = B (where the barrier switches on), the
+    /// first one mapped by s = s₁t^{10} (smooths the powers s^{1/10} of J and s^{η/2}).
+    fn speed_integral(&self, b: f64, k: f64, f: impl Fn(f64) -> f64) -> f64 {
+        let mut edges = [0.0; 24];
+        let mut n = 0;
+        for e in [0.25, 1.0, 2.5, 5.0, 9.0, 15.0, 24.0, 36.0, S_MAX] {
+            edges[n] = e;
+            n += 1;
+        }
+        if b > 0.0 {
+            for f in [1.0 / 64.0, 1.0 / 16.0, 0.25, 1.0, 4.0, 16.0] {
+                let e = b * f;
+                if e > 1e-6 && e < S_MAX {
+                    edges[n] = e;
+                    n += 1;
+                }
+            }
+        }
+        let edges = &mut edges[..n];
+        edges.sort_by(|x, y| x.total_cmp(y));
+        let alpha = 0.5 * (k - 1.0);
+        let weight = |s: f64| s.powf(alpha) * (-s).exp() * f(s.sqrt());
+        let s1 = edges[0];
+        let mut sum = self.first_panel.integrate(0.0, 1.0, |t| {
+            let t9 = t.powi(9);
+            let s = s1 * t9 * t;
+            10.0 * s1 * t9 * weight(s)
+        });
+        let mut lo = s1;
+        for &hi in edges.iter().skip(1) {
+            if hi > lo * 1.05 {
+                sum += self.speed.integrate(lo, hi, weight);
+                lo = hi;
+            }
+        }
+        2.0 / PI.sqrt() * sum
+    }
+
+    /// Q₁ = E[|x−y| u^{1+η}(1 − a/u²) 1_res] = ∫ (4/√π)u^{3+η}e^{−u²} L(B/u²) du.
+    pub fn exchange_linear(&self, b: f64) -> f64 {
+        if b == 0.0 {
+            return 2.0 / PI.sqrt() * self.gamma_q1 * 2.0 / PI.sqrt();
+        }
+        self.speed_integral(b, 3.0 + self.eta, |u| abs_diff_barrier(b / (u * u)))
+    }
+
+    /// D_T = E[u³ J(δ_th u^{1/5})(1 − a/u²) 1_res] = ∫ (4/√π)u⁵e^{−u²} J(δ_th u^{1/5}) P(u²/B) du,
+    /// δ_th the scaled damping at g = 2√(T/m) (J(δ) = ∫₀¹c³(1 − ε(δc^{1/5})²)dc).
+    pub fn dissipation_exact(&self, b: f64, delta_th: f64, table: &RestitutionTable) -> f64 {
+        self.speed_integral(b, 5.0, |u| {
+            let j = table.loss_moment(delta_th * u.powf(SERIES_EXPONENT));
+            if b == 0.0 {
+                j
+            } else {
+                j * prob_product_below(u * u / b)
+            }
+        })
+    }
+}

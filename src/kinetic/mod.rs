@@ -17,5 +17,8 @@ pub mod rhs;
 mod special;
 pub mod table;
 
+pub use integrals::IntegralRates;
 pub use params::{KineticParams, ParamError, Restitution, Variant};
+pub use rhs::KineticRhs;
+pub use table::{TableFn, TableShapes};
 

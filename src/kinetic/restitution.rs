@@ -1,1 +1,306 @@
-//! placeholder
+//! The viscoelastic restitution coefficient ε(g) of the paper's contact law (section "Granular MD
+//! simulations"): the relative coordinate ξ of two unit-mass monomers obeys
+//! ξ'' = −2Eξ^{3/2} − 2Dξ^{1/2}ξ', ξ(0) = 0, ξ'(0) = g, and ε = −ξ'(t_end)/g at the first return to
+//! ξ = 0 (no clamping of the attractive end of the force; docs/kinetic-restitution-law.md).
+//!
+//! Scaling ξ = (g²/E)^{2/5} X, t = (g²/E)^{2/5} s/g gives X'' = −2X^{3/2} − 2δ X^{1/2} X' with the
+//! single parameter δ = D g^{1/5} E^{−3/5}: ε = F(δ) is universal. F is computed by integrating
+//! the scaled ODE (analytic variables at both ends, RK4 with Richardson extrapolation) and
+//! tabulated on piecewise Chebyshev panels when a [`RestitutionTable`] is built; nothing depends
+//! on E or D but the factor that turns g into δ, which the table takes from the parameters.
+//!
+//! Series: ε = 1 − C₁ A κ^{2/5} g^{1/5} + …, with A = 2D/(3E), κ = (3/2)^{5/2}E/m_eff, m_eff = ½,
+//! C₁ = √π Γ(3/5)/(2^{1/5} 5^{2/5} Γ(21/10)); A κ^{2/5} = 2^{2/5} D E^{−3/5}, so the leading
+//! coefficient is C_ε = C₁ 2^{2/5} δ/g^{1/5} (1.4453 for E = 278, D = 27.8).
+
+use super::quad::GaussLegendre;
+
+/// C₁ = √π Γ(3/5) / (2^{1/5} 5^{2/5} Γ(21/10)) of the viscoelastic series (Ramírez et al. 1999).
+pub fn series_c1() -> f64 {
+    std::f64::consts::PI.sqrt() * libm::tgamma(0.6)
+        / (2f64.powf(0.2) * 5f64.powf(0.4) * libm::tgamma(2.1))
+}
+
+/// δ/g^{1/5} = D E^{−3/5} for monomers (the scaled damping per unit g^{1/5}).
+pub fn delta_per_g15(elastic: f64, dissipative: f64) -> f64 {
+    dissipative * elastic.powf(-0.6)
+}
+
+/// C_ε of ε = 1 − C_ε g^{1/5} for monomers, from E and D.
+pub fn series_coefficient(elastic: f64, dissipative: f64) -> f64 {
+    series_c1() * 2f64.powf(0.4) * delta_per_g15(elastic, dissipative)
+}
+
+/// Result of one scaled pair collision.
+#[derive(Clone, Copy, Debug)]
+pub struct ScaledCollision {
+    /// ε = F(δ).
+    pub epsilon: f64,
+    /// G = (1 − ε)/δ, accurate also as δ → 0 (from the dissipated energy, not from 1 − ε).
+    pub loss_per_delta: f64,
+}
+
+type State = [f64; 3]; // X (or w), V, K = ∫ √X V² dt
+
+fn rk4_step(f: &impl Fn(f64, &State) -> State, x: f64, y: &State, h: f64) -> State {
+    let add = |a: &State, b: &State, s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
+    let k1 = f(x, y);
+    let k2 = f(x + 0.5 * h, &add(y, &k1, 0.5 * h));
+    let k3 = f(x + 0.5 * h, &add(y, &k2, 0.5 * h));
+    let k4 = f(x + h, &add(y, &k3, h));
+    [
+        y[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+        y[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+        y[2] + h / 6.0 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+    ]
+}
+
+fn rk4(f: &impl Fn(f64, &State) -> State, x0: f64, x1: f64, y0: State, n: usize) -> State {
+    let h = (x1 - x0) / n as f64;
+    let mut y = y0;
+    for i in 0..n {
+        y = rk4_step(f, x0 + i as f64 * h, &y, h);
+    }
+    y
+}
+
+/// RK4 with n and 2n steps, Richardson-extrapolated (error O(h⁵) for smooth problems).
+fn rk4_richardson(f: &impl Fn(f64, &State) -> State, x0: f64, x1: f64, y0: State, n: usize) -> State {
+    let a = rk4(f, x0, x1, y0, n);
+    let b = rk4(f, x0, x1, y0, 2 * n);
+    [
+        b[0] + (b[0] - a[0]) / 15.0,
+        b[1] + (b[1] - a[1]) / 15.0,
+        b[2] + (b[2] - a[2]) / 15.0,
+    ]
+}
+
+/// Integrates one scaled collision X'' = −2X^{3/2} − 2δX^{1/2}X', X(0) = 0, X'(0) = 1.
+///
+/// The right-hand side is not smooth in X at X = 0 (X^{1/2}), which would cost RK4 its order, so
+/// the contact is split in three phases whose variables keep everything analytic:
+/// A: compression from w = √X = 0 until V has fallen to ½, with w as independent variable
+///    (dV/dw = −4w⁴/V − 4δw²);
+/// B: through maximum compression until X is back below X_A, in time (X bounded away from 0);
+/// C: the end of restitution from w_B down to 0, again in w (V < 0 there).
+/// Each phase is RK4 with Richardson extrapolation; the switch points come from a coarse first
+/// pass. K = ∫ √X V² dt is carried along: ½(1 − ε²) = 2δK. If the separation velocity reaches 0
+/// before contact ends (a sticking pair, δ ≫ 1) the result is ε = 0.
+pub fn scaled_collision(delta: f64, steps: usize) -> ScaledCollision {
+    let in_w = |w: f64, y: &State| -> State {
+        let v = y[1];
+        [0.0, -4.0 * w * w * (w * w / v + delta), 2.0 * w * w * v]
+    };
+    let in_t = |_t: f64, y: &State| -> State {
+        let (x, v) = (y[0].max(0.0), y[1]);
+        let sx = x.sqrt();
+        [v, -2.0 * sx * (x + delta * v), sx * v * v]
+    };
+    let stuck = || ScaledCollision {
+        epsilon: 0.0,
+        loss_per_delta: if delta > 0.0 { 1.0 / delta } else { f64::INFINITY },
+    };
+    // Coarse pass: w_A where V falls below ½ (the elastic w_max is (5/8)^{1/5} ≈ 0.91).
+    let hw = 1.0 / steps as f64;
+    let (mut w_a, mut y) = (0.0, [0.0, 1.0, 0.0]);
+    loop {
+        let next = rk4_step(&in_w, w_a, &y, hw);
+        if next[1] < 0.5 || w_a > 10.0 {
+            break;
+        }
+        y = next;
+        w_a += hw;
+    }
+    let a = rk4_richardson(&in_w, 0.0, w_a, [0.0, 1.0, 0.0], steps);
+    let x_a = w_a * w_a;
+    // Coarse pass for t_B: X back below X_A with V < 0.
+    let ht = 4.0 / steps as f64;
+    let (mut t_b, mut y) = (0.0, [x_a, a[1], a[2]]);
+    loop {
+        let next = rk4_step(&in_t, t_b, &y, ht);
+        if (next[1] < 0.0 && next[0] < x_a) || next[0] <= 0.0 || t_b > 1e3 {
+            break;
+        }
+        y = next;
+        t_b += ht;
+    }
+    if y[1] >= 0.0 {
+        return stuck();
+    }
+    let b = rk4_richardson(&in_t, 0.0, t_b, [x_a, a[1], a[2]], steps);
+    let w_b = b[0].max(0.0).sqrt();
+    // Phase C, guarding against a sticking pair (V → 0⁻).
+    let mut probe = [0.0, b[1], b[2]];
+    let hc = w_b / steps as f64;
+    for i in 0..steps {
+        probe = rk4_step(&in_w, w_b - i as f64 * hc, &probe, -hc);
+        if probe[1] >= -1e-12 {
+            return stuck();
+        }
+    }
+    let end = rk4_richardson(&in_w, w_b, 0.0, [0.0, b[1], b[2]], steps);
+    let epsilon = -end[1];
+    // ½(1 − ε²) = 2δK  ⇒  (1 − ε)/δ = 4K/(1 + ε)
+    ScaledCollision {
+        epsilon,
+        loss_per_delta: 4.0 * end[2] / (1.0 + epsilon),
+    }
+}
+
+/// Steps per phase of the table's collisions (RK4 + Richardson; ~1e-14 in ε).
+const TABLE_STEPS: usize = 600;
+/// Chebyshev nodes per panel.
+const PANEL_NODES: usize = 20;
+/// First panel [0, FIRST_PANEL]; then panels doubling in length.
+const FIRST_PANEL: f64 = 0.5;
+
+/// Piecewise Chebyshev interpolant on [0, x_max]: panels [0, a], [a, 2a], [2a, 4a], …
+#[derive(Clone, Debug)]
+struct PiecewiseChebyshev {
+    edges: Vec<f64>,
+    coeffs: Vec<[f64; PANEL_NODES]>,
+}
+
+impl PiecewiseChebyshev {
+    fn build(x_max: f64, f: impl Fn(f64) -> f64) -> Self {
+        let mut edges = vec![0.0, FIRST_PANEL];
+        while *edges.last().unwrap_or(&0.0) < x_max {
+            let last = edges[edges.len() - 1];
+            edges.push(2.0 * last);
+        }
+        let n = PANEL_NODES;
+        let coeffs = edges
+            .windows(2)
+            .map(|e| {
+                let (a, b) = (e[0], e[1]);
+                let vals: Vec<f64> = (0..n)
+                    .map(|k| {
+                        let t = (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).cos();
+                        f(0.5 * (a + b) + 0.5 * (b - a) * t)
+                    })
+                    .collect();
+                let mut c = [0.0; PANEL_NODES];
+                for (j, cj) in c.iter_mut().enumerate() {
+                    let mut s = 0.0;
+                    for (k, v) in vals.iter().enumerate() {
+                        s += v
+                            * (std::f64::consts::PI * j as f64 * (k as f64 + 0.5) / n as f64).cos();
+                    }
+                    *cj = 2.0 * s / n as f64;
+                }
+                c[0] *= 0.5;
+                c
+            })
+            .collect();
+        Self { edges, coeffs }
+    }
+
+    fn x_max(&self) -> f64 {
+        self.edges[self.edges.len() - 1]
+    }
+
+    /// Value at 0 ≤ x ≤ x_max (Clenshaw); `None` outside.
+    #[inline]
+    fn eval(&self, x: f64) -> Option<f64> {
+        if !(x >= 0.0 && x <= self.x_max()) {
+            return None;
+        }
+        // Panel index: 0 for [0, a], k for [a 2^{k−1}, a 2^k].
+        let k = if x <= FIRST_PANEL {
+            0
+        } else {
+            ((x / FIRST_PANEL).log2().ceil() as usize).min(self.coeffs.len() - 1)
+        };
+        let (a, b) = (self.edges[k], self.edges[k + 1]);
+        let t = (2.0 * x - a - b) / (b - a);
+        let c = &self.coeffs[k];
+        let (mut b1, mut b2) = (0.0, 0.0);
+        for cj in c.iter().skip(1).rev() {
+            let b0 = 2.0 * t * b1 - b2 + cj;
+            b2 = b1;
+            b1 = b0;
+        }
+        Some(t * b1 - b2 + c[0])
+    }
+}
+
+/// ε(δ) and the hemisphere moment of the energy loss, tabulated once for δ ∈ [0, δ_max]
+/// (beyond it they are computed directly from the ODE: slow but never wrong).
+#[derive(Clone, Debug)]
+pub struct RestitutionTable {
+    /// G(δ) = (1 − ε)/δ.
+    loss: PiecewiseChebyshev,
+    /// Ĵ(δ) = J(δ)/δ with J(δ) = ∫₀¹ c³ (1 − ε(δ c^{1/5})²) dc.
+    moment: PiecewiseChebyshev,
+}
+
+impl RestitutionTable {
+    /// Tables covering 0 ≤ δ ≤ `delta_max` (rounded up to the panel edges).
+    pub fn new(delta_max: f64) -> Self {
+        let loss = PiecewiseChebyshev::build(delta_max.max(FIRST_PANEL), |d| {
+            scaled_collision(d, TABLE_STEPS).loss_per_delta
+        });
+        let gl = GaussLegendre::new(32);
+        let moment = PiecewiseChebyshev::build(loss.x_max(), |d| {
+            // Ĵ(δ) = 5 ∫₀¹ v^{20} G(δv) (2 − δv G(δv)) dv   (c = v⁵)
+            gl.integrate(0.0, 1.0, |v| {
+                let g = loss.eval(d * v).unwrap_or(0.0);
+                5.0 * v.powi(20) * g * (2.0 - d * v * g)
+            })
+        });
+        Self { loss, moment }
+    }
+
+    pub fn delta_max(&self) -> f64 {
+        self.loss.x_max()
+    }
+
+    /// ε(δ).
+    pub fn epsilon(&self, delta: f64) -> f64 {
+        match self.loss.eval(delta) {
+            Some(g) => 1.0 - delta * g,
+            None => 1.0 - delta * scaled_collision(delta, TABLE_STEPS).loss_per_delta,
+        }
+    }
+
+    /// J(δ) = ∫₀¹ c³ (1 − ε(δ c^{1/5})²) dc: the normal-impact moment of the energy loss.
+    pub fn loss_moment(&self, delta: f64) -> f64 {
+        match self.moment.eval(delta) {
+            Some(j) => delta * j,
+            None => {
+                let gl = GaussLegendre::new(32);
+                gl.integrate(0.0, 1.0, |v| {
+                    let dv = delta * v;
+                    let g = scaled_collision(dv, TABLE_STEPS).loss_per_delta;
+                    5.0 * v.powi(19) * dv * g * (2.0 - dv * g)
+                })
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn c1_and_the_paper_constants() {
+        assert!((series_c1() - 1.15344).abs() < 1e-5, "{}", series_c1());
+        let c = series_coefficient(278.0, 27.8);
+        assert!((c - 1.4453).abs() < 1e-3, "{c}");
+    }
+
+    #[test]
+    fn elastic_collision_is_elastic_and_table_matches_direct_ode() {
+        let e = scaled_collision(0.0, 800);
+        assert!((e.epsilon - 1.0).abs() < 1e-13, "{}", e.epsilon);
+        let t = RestitutionTable::new(2.0);
+        for d in [1e-3, 0.07, 0.3, 0.77, 1.3, 1.99] {
+            let direct = scaled_collision(d, 2 * TABLE_STEPS);
+            let exact = 1.0 - d * direct.loss_per_delta;
+            let tab = t.epsilon(d);
+            assert!((tab - exact).abs() < 1e-14, "δ = {d}: {tab} vs {exact}");
+            assert!((direct.epsilon - exact).abs() < 1e-13);
+        }
+    }
+}

@@ -1,1 +1,298 @@
-//! placeholder
+//! The right-hand side of Eqs. 5–7 (with Eq. 8 for d) for either variant, as an
+//! [`OdeSystem<3>`] on y = [n, T, ⟨δq²⟩] in reduced units (d0 = m0 = v_ref = 1, charge in q_ref,
+//! k_e → K). Aggregates of n0/n monomers have mass m = n0/n and diameter d = (n0/n)^{1/3}
+//! (Eq. 8, n0 = 6φ/π); B = K⟨δq²⟩/(T d) (Eq. bjerrum).
+//!
+//! `integrals` (docs/kinetic-n-normalisation.md and siblings): per unit volume the collision
+//! moments give ∂(nψ̄)/∂t = ½n²⟨Ω Δ[ψ_i + ψ_j]⟩; per aggregate
+//!   dn/dt = −R_n,  R_n = π n² d² √(T/m) A_n
+//!   dT/dt = (2/3)(ė_res + ė_agg)/n + T R_n/n,  ė_res = −2π n² d² T √(T/m) D_T,
+//!           ė_agg = −π n² d² T √(T/m) A_E
+//!   d⟨δq²⟩/dt = (Ṡ_res + Ṡ_agg)/n + ⟨δq²⟩ R_n/n,
+//!           Ṡ_res = π n² d² [2C²(2√(T/m))^{1+2η} Q₂/(2+2η) + 2C√⟨δq²⟩(2√(T/m))^{1+η} Q₁/(2+η)],
+//!           Ṡ_agg = 2π n² d² √(T/m) ⟨δq²⟩ A_q
+//! with the pair averages of [`IntegralRates`].
+//!
+//! `table`: Eqs. 5–7 as printed with Table I's prefactors, g4's sign reversed
+//! (docs/kinetic-g4-sign.md); g5's pole at B = 1 is the edge of the domain.
+
+use super::integrals::IntegralRates;
+use super::params::{KineticParams, ParamError, Restitution, Variant};
+use super::restitution::{delta_per_g15, series_coefficient, RestitutionTable};
+use super::table::{TableFn, TableShapes};
+use crate::ode::{OdeSystem, OutOfDomain};
+use std::f64::consts::PI;
+
+/// Relative slack on n ≤ n0 for round-off (integrals variant).
+const N_ROUNDOFF: f64 = 1e-9;
+
+#[derive(Clone, Debug)]
+enum Law {
+    /// ε = 1 − C_ε g^{1/5}/d, dissipation from its leading term (C_ε of monomers).
+    Series { c_eps: f64 },
+    /// Exact viscoelastic ε(δ), δ = D E^{−3/5} g^{1/5}/d.
+    Exact {
+        delta_per_g15: f64,
+        table: Box<RestitutionTable>,
+    },
+}
+
+#[derive(Clone, Debug)]
+enum Model {
+    Integrals { rates: IntegralRates, law: Law },
+    Table { shapes: TableShapes, c_eps: f64, g4_sign: f64 },
+}
+
+/// Eqs. 5–8 of the chosen variant, with everything that depends on the parameters precomputed.
+#[derive(Clone, Debug)]
+pub struct KineticRhs {
+    params: KineticParams,
+    n0: f64,
+    model: Model,
+}
+
+impl KineticRhs {
+    /// Validates `params` and precomputes C_ε or the ε(g) table from E and D.
+    pub fn new(params: &KineticParams) -> Result<Self, ParamError> {
+        Self::build(params, 1.0)
+    }
+
+    /// The `table` variant with g4 exactly as printed (negative): only to demonstrate the
+    /// paper's defect (docs/kinetic-g4-sign.md); it drives ⟨δq²⟩ below zero from a neutral start.
+    pub fn new_literal_table(params: &KineticParams) -> Result<Self, ParamError> {
+        let p = KineticParams {
+            variant: Variant::Table,
+            ..*params
+        };
+        Self::build(&p, -1.0)
+    }
+
+    fn build(params: &KineticParams, g4_sign: f64) -> Result<Self, ParamError> {
+        params.validate()?;
+        let (e, d) = (params.elastic_strength, params.dissipative_strength);
+        let model = match params.variant {
+            Variant::Table => Model::Table {
+                shapes: TableShapes::new(),
+                c_eps: series_coefficient(e, d),
+                g4_sign,
+            },
+            Variant::Integrals => {
+                let law = match params.effective_restitution() {
+                    Restitution::Series => Law::Series {
+                        c_eps: series_coefficient(e, d),
+                    },
+                    _ => {
+                        let k = delta_per_g15(e, d);
+                        // Largest δ a pair of monomers at T0 meets (u² ≤ 60), with a factor 2
+                        // of margin for aggregation heating; beyond, ε is integrated directly.
+                        let g_max = 2.0 * (params.initial_temperature * 60.0).sqrt();
+                        let delta_max = 2.0 * k * g_max.powf(0.2);
+                        Law::Exact {
+                            delta_per_g15: k,
+                            table: Box::new(RestitutionTable::new(delta_max)),
+                        }
+                    }
+                };
+                Model::Integrals {
+                    rates: IntegralRates::new(params.charge_exchange_exponent),
+                    law,
+                }
+            }
+        };
+        Ok(Self {
+            params: *params,
+            n0: params.initial_number_density(),
+            model,
+        })
+    }
+
+    pub fn params(&self) -> &KineticParams {
+        &self.params
+    }
+
+    /// n0 = 6φ/π.
+    pub fn initial_number_density(&self) -> f64 {
+        self.n0
+    }
+
+    /// [n0, T0, 0]: monomers, Maxwellian, neutral.
+    pub fn initial_state(&self) -> [f64; 3] {
+        [self.n0, self.params.initial_temperature, 0.0]
+    }
+
+    /// Aggregate mass m = n0/n in monomer masses (Eq. 8, mass conservation); 1 without
+    /// aggregation.
+    pub fn aggregate_mass(&self, n: f64) -> f64 {
+        if self.params.aggregation {
+            self.n0 / n
+        } else {
+            1.0
+        }
+    }
+
+    /// Aggregate diameter d = (n0/n)^{1/3} in d0 (Eq. 8); 1 without aggregation.
+    pub fn diameter(&self, n: f64) -> f64 {
+        self.aggregate_mass(n).cbrt()
+    }
+
+    /// Bjerrum number B = K⟨δq²⟩/(T d).
+    pub fn bjerrum(&self, y: &[f64; 3]) -> f64 {
+        self.params.coulomb_strength * y[2] / (y[1] * self.diameter(y[0]))
+    }
+
+    /// C^T_res of Table I for aggregates of mass m and diameter d (monomer C_ε).
+    fn table_c_t_res(c_eps: f64, m: f64, d: f64) -> f64 {
+        80.0 * 0.2f64.exp2() * d * d * c_eps * m / (21.0 * PI.sqrt() * m.powf(1.6))
+    }
+
+    /// Haff's law for the `table` variant at B = 0 (K = 0 or C_Δq = 0):
+    /// T(t) = [T0^{−3/5} + (π/5) C^T_res n0² t]^{−5/3}, from (3/2)dT/dt = −n0² T^{8/5} g2(0),
+    /// g2(0) = (π/2) C^T_res. `None` for the `integrals` variant.
+    pub fn haff_temperature(&self, t: f64) -> Option<f64> {
+        match &self.model {
+            Model::Table { c_eps, .. } => {
+                let c = Self::table_c_t_res(*c_eps, 1.0, 1.0);
+                let t0 = self.params.initial_temperature;
+                Some((t0.powf(-0.6) + PI / 5.0 * c * self.n0 * self.n0 * t).powf(-5.0 / 3.0))
+            }
+            Model::Integrals { .. } => None,
+        }
+    }
+
+    fn check_state(&self, y: &[f64; 3]) -> Result<(), OutOfDomain> {
+        let [n, t, s] = *y;
+        let bad = |why: &str| {
+            Err(OutOfDomain {
+                reason: format!("state [n, T, dq2] = [{n:e}, {t:e}, {s:e}]: {why}"),
+            })
+        };
+        if !(n.is_finite() && t.is_finite() && s.is_finite()) {
+            return bad("not finite");
+        }
+        if n <= 0.0 {
+            return bad("n <= 0");
+        }
+        // The printed g1 is negative for B < 0.978, so the table variant's n may exceed n0
+        // (docs/kinetic-g1-g3-sign.md); the integrals variant never increases n.
+        if matches!(self.model, Model::Integrals { .. }) && n > self.n0 * (1.0 + N_ROUNDOFF) {
+            return bad("n > n0");
+        }
+        if t <= 0.0 {
+            return bad("T <= 0");
+        }
+        if s < 0.0 {
+            return bad("dq2 < 0");
+        }
+        Ok(())
+    }
+
+    fn rhs_integrals(&self, rates: &IntegralRates, law: &Law, y: &[f64; 3]) -> [f64; 3] {
+        let p = &self.params;
+        let [n, t, s] = *y;
+        let aggregation = p.aggregation;
+        let m = self.aggregate_mass(n);
+        let d = m.cbrt();
+        let b = p.coulomb_strength * s / (t * d);
+        let vth = (t / m).sqrt();
+        let n2d2 = n * n * d * d;
+        let collision = PI * n2d2 * vth;
+        // Restitutive energy loss per volume.
+        let d_t = match law {
+            Law::Series { c_eps } => {
+                10.0 / 21.0 * c_eps / d * (2.0 * vth).powf(0.2) * rates.dissipation_series(b)
+            }
+            Law::Exact {
+                delta_per_g15,
+                table,
+            } => {
+                let delta_th = delta_per_g15 * (2.0 * vth).powf(0.2) / d;
+                rates.dissipation_exact(b, delta_th, table)
+            }
+        };
+        let e_res = -2.0 * collision * t * d_t;
+        // Charge exchange per volume.
+        let (c, eta) = (p.charge_exchange, p.charge_exchange_exponent);
+        let s_res = if c > 0.0 {
+            let g = 2.0 * vth;
+            let quad = 2.0 * c * c * g.powf(1.0 + 2.0 * eta) * rates.exchange_quadratic(b)
+                / (2.0 + 2.0 * eta);
+            let lin = if s > 0.0 {
+                2.0 * c * s.sqrt() * g.powf(1.0 + eta) * rates.exchange_linear(b) / (2.0 + eta)
+            } else {
+                0.0
+            };
+            PI * n2d2 * (quad + lin)
+        } else {
+            0.0
+        };
+        let (r_n, e_agg, s_agg) = if aggregation && b > 0.0 {
+            (
+                collision * rates.aggregation_number(b),
+                -collision * t * rates.aggregation_energy(b),
+                2.0 * collision * s * rates.aggregation_charge(b),
+            )
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        [
+            -r_n,
+            (2.0 / 3.0) * (e_res + e_agg) / n + t * r_n / n,
+            (s_res + s_agg) / n + s * r_n / n,
+        ]
+    }
+
+    fn rhs_table(
+        &self,
+        shapes: &TableShapes,
+        c_eps: f64,
+        g4_sign: f64,
+        y: &[f64; 3],
+    ) -> Result<[f64; 3], OutOfDomain> {
+        let p = &self.params;
+        let [n, t, s] = *y;
+        let m = self.aggregate_mass(n);
+        let d = m.cbrt();
+        let b = p.coulomb_strength * s / (t * d);
+        let g = |f: TableFn| {
+            shapes.printed(f, b).ok_or_else(|| OutOfDomain {
+                reason: format!("B = {b:e}: {f:?} of Table I is undefined (pole at B = 1)"),
+            })
+        };
+        let (c, eta) = (p.charge_exchange, p.charge_exchange_exponent);
+        let sm = (PI * m).sqrt();
+        let n2 = n * n;
+        let c_t_res = Self::table_c_t_res(c_eps, m, d);
+        let c_q_res = 1.4080 * d * d * c * c * (2.0 + eta) * (4.0 / m).powf(eta + 0.5) / PI;
+        let mut dn = 0.0;
+        let mut heat = -n2 * t.powf(1.6) * c_t_res * g(TableFn::G2)?;
+        let mut dq = n2 * t.powf(eta + 0.5) * c_q_res * g4_sign * -g(TableFn::G4)?;
+        if p.aggregation {
+            let (c_n, c_t_agg, c_q_agg) = (d * d / (2.0 * sm), d * d / (8.0 * sm), 4.0 * d * d / sm);
+            dn = -n2 * t.sqrt() * c_n * g(TableFn::G1)?;
+            heat += n2 * t.powf(1.5) * c_t_agg * g(TableFn::G3)?;
+            dq -= n2 * s * t.sqrt() * c_q_agg * g(TableFn::G5)?;
+        }
+        Ok([dn, heat / 1.5, dq])
+    }
+}
+
+impl OdeSystem<3> for KineticRhs {
+    fn rhs(&self, _t: f64, y: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
+        self.check_state(y)?;
+        let f = match &self.model {
+            Model::Integrals { rates, law } => self.rhs_integrals(rates, law, y),
+            Model::Table {
+                shapes,
+                c_eps,
+                g4_sign,
+            } => self.rhs_table(shapes, *c_eps, *g4_sign, y)?,
+        };
+        if f.iter().all(|v| v.is_finite()) {
+            Ok(f)
+        } else {
+            Err(OutOfDomain {
+                reason: format!("non-finite rate {f:?} at state {y:?}"),
+            })
+        }
+    }
+}
