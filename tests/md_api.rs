@@ -269,8 +269,8 @@ fn a_run_does_not_depend_on_how_it_is_cut_into_calls() {
 fn clone_and_serde_restore_continue_bit_for_bit() {
     let mut sim = Simulation::new(&params()).unwrap();
     sim.run_steps(150);
-    let bytes = bincode::serialize(sim.state()).unwrap();
-    let mut restored = Simulation::from_state(bincode::deserialize(&bytes).unwrap()).unwrap();
+    let text = serde_json::to_string(sim.state()).unwrap();
+    let mut restored = Simulation::from_state(serde_json::from_str(&text).unwrap()).unwrap();
     let mut cloned = sim.try_clone().unwrap();
     sim.run_steps(150);
     restored.run_steps(150);
