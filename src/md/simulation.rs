@@ -212,9 +212,7 @@ impl Simulation {
         }
         let state = MdState {
             params: *params,
-            time_step: params
-                .time_step
-                .unwrap_or_else(|| default_time_step(params)),
+            time_step: dt,
             step: 0,
             pos,
             vel,
