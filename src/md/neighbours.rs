@@ -1,6 +1,7 @@
 //! Verlet neighbour list with a skin, built from a cell grid (all pairs in tiny boxes). The list is
-//! *full* (each pair appears under both partners) and every particle's partners are sorted by
-//! index, so per-particle force sums run in a fixed order whatever the thread count. The integrator
+//! *half*: each pair (i, j) appears once, under its lower index i, and every particle's partners
+//! are sorted by index, so the contact pass visits pairs in a fixed order whatever the thread
+//! count. The integrator
 //! rebuilds it only when some particle has moved more than skin/2 since the last build
 //! ([`VerletList::rebuild_threshold2`], [`VerletList::reference_positions`]).
 
@@ -41,6 +42,7 @@ impl VerletList {
         }
     }
 
+    /// Partners j > i of particle i within the list range, ascending.
     pub fn partners(&self, i: usize) -> &[u32] {
         &self.partners[self.offsets[i]..self.offsets[i + 1]]
     }
@@ -71,10 +73,13 @@ impl VerletList {
             let (xi, yi, zi) = (x[i], y[i], z[i]);
             let mut consider = |j: u32| {
                 let ju = j as usize;
+                if ju <= i {
+                    return;
+                }
                 let dx = min_image(xi - x[ju], l, inv_l);
                 let dy = min_image(yi - y[ju], l, inv_l);
                 let dz = min_image(zi - z[ju], l, inv_l);
-                if dx * dx + dy * dy + dz * dz < r2max && ju != i {
+                if dx * dx + dy * dy + dz * dz < r2max {
                     out.push(j);
                 }
             };
@@ -84,7 +89,7 @@ impl VerletList {
                         index.members(c).iter().for_each(|&j| consider(j));
                     }
                 }
-                None => (0..n as u32).for_each(consider),
+                None => (i as u32 + 1..n as u32).for_each(consider),
             }
         };
         let chunks: Vec<(Vec<u32>, Vec<u32>)> = pool.install(|| {
@@ -128,7 +133,7 @@ mod tests {
     use crate::md::rng::{Counter, Stream};
 
     #[test]
-    fn cell_list_equals_all_pairs() {
+    fn cell_list_equals_all_pairs_above_the_diagonal() {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(2)
             .build()
@@ -148,7 +153,7 @@ mod tests {
             let brute: Vec<u32> = (0..n as u32)
                 .filter(|&j| {
                     let j = j as usize;
-                    j != i
+                    j > i
                         && (0..3)
                             .map(|c| min_image(p[c][i] - p[c][j], l, inv).powi(2))
                             .sum::<f64>()

@@ -82,8 +82,8 @@ pub struct MdState {
     vel: [Vec<f64>; 3],
     acc: [Vec<f64>; 3],
     q: Vec<f64>,
-    /// Pairs in contact after the last force evaluation, both directions, as sorted keys
-    /// `i << 32 | j` ([`contact_key`]). Contacts are rare at gas densities, so a sparse sorted
+    /// Pairs in contact after the last force evaluation, i < j, as sorted keys `i << 32 | j`
+    /// ([`contact_key`]). Contacts are rare at gas densities, so a sparse sorted
     /// list beats per-particle offsets.
     contacts: Vec<u64>,
     collisions: u64,
@@ -261,10 +261,10 @@ impl Simulation {
         check_lengths(n, &lens)?;
         check_finite(&fin)?;
         let keys_ok = state.contacts.windows(2).all(|w| w[0] < w[1])
-            && state
-                .contacts
-                .iter()
-                .all(|&k| ((k >> 32) as usize) < n && ((k & 0xFFFF_FFFF) as usize) < n);
+            && state.contacts.iter().all(|&k| {
+                let (i, j) = ((k >> 32) as usize, (k & 0xFFFF_FFFF) as usize);
+                i < j && j < n
+            });
         if !keys_ok {
             return Err(bad_state("contact bookkeeping is inconsistent".into()));
         }
@@ -507,7 +507,7 @@ impl Simulation {
     }
     /// Pairs in contact now.
     pub fn contacts(&self) -> usize {
-        self.state.contacts.len() / 2
+        self.state.contacts.len()
     }
     /// Neighbour-list builds so far (in this object; restarts at 1 after a restore).
     pub fn neighbour_list_builds(&self) -> u64 {
@@ -584,18 +584,32 @@ struct ContactOutput {
     exchanged: bool,
 }
 
-/// Per chunk: contact keys, energy, onsets, any non-zero charge gain.
-type ChunkResult = (Vec<u64>, f64, u64, bool);
+/// One pair in contact, found from its lower-index partner i.
+struct PairContact {
+    /// `contact_key(i, j)`, i < j.
+    key: u64,
+    /// Force on i (unit masses: acceleration); j gets its negative.
+    force: [f64; 3],
+    /// Charge gained by i at a collision onset; j gains its negative.
+    gain: f64,
+}
 
-/// Sort key of the ordered pair (i, j) in the contact bookkeeping.
+/// Per chunk: its pairs in contact (ascending keys), elastic energy, onsets.
+type ChunkResult = (Vec<PairContact>, f64, u64);
+
+/// Sort key of the pair (i, j), i < j, in the contact bookkeeping.
 #[inline]
 pub(crate) fn contact_key(i: usize, j: u32) -> u64 {
     ((i as u64) << 32) | u64::from(j)
 }
 
 /// Contact forces (overwriting `acc`), charge gains `dq` at onsets, and the new contact
-/// bookkeeping. Each particle sums over its own sorted partner list, and chunk results are
-/// reduced in chunk order, so the result is the same bit for bit for any thread count.
+/// bookkeeping, in two phases. (1) In parallel over chunks of i, each pair i < j of the half
+/// Verlet list is tested once; pairs in contact yield their force and charge gain, and each
+/// chunk zeroes its own accelerations. (2) Serially, the pairs are applied in ascending (i, j)
+/// order: +force/+gain to i, −force/−gain to j (bit for bit opposite). Every sum therefore runs in
+/// the same order for any thread count. Contacts are rare at gas densities, so the serial phase
+/// is short; the expensive part, testing list pairs, is parallel and done once per pair.
 fn contact_pass(
     inp: &ContactInput<'_>,
     acc: [&mut [f64]; 3],
@@ -606,6 +620,7 @@ fn contact_pass(
     let [x, y, z] = inp.pos;
     let [vx, vy, vz] = inp.vel;
     let [ax, ay, az] = acc;
+    let exchanging = inp.exchange.is_some();
     let chunks: Vec<ChunkResult> = pool.install(|| {
         ax.par_chunks_mut(CHUNK)
             .zip(ay.par_chunks_mut(CHUNK))
@@ -613,11 +628,15 @@ fn contact_pass(
             .zip(dq.par_chunks_mut(CHUNK))
             .enumerate()
             .map(|(chunk, (((ax, ay), az), dq))| {
-                let mut contacts = Vec::new();
-                let (mut energy, mut onsets, mut exchanged) = (0.0, 0u64, false);
-                for k in 0..ax.len() {
-                    let i = chunk * CHUNK + k;
-                    let (mut f, mut gain) = ([0.0; 3], 0.0);
+                ax.fill(0.0);
+                ay.fill(0.0);
+                az.fill(0.0);
+                if exchanging {
+                    dq.fill(0.0);
+                }
+                let mut pairs = Vec::new();
+                let (mut energy, mut onsets) = (0.0, 0u64);
+                for i in chunk * CHUNK..chunk * CHUNK + ax.len() {
                     let (xi, yi, zi) = (x[i], y[i], z[i]);
                     for &j in inp.list.partners(i) {
                         let ju = j as usize;
@@ -636,31 +655,23 @@ fn contact_pass(
                         let xi_dot = -(d[0] * dv[0] + d[1] * dv[1] + d[2] * dv[2]) / r;
                         let xi = 1.0 - r;
                         let fr = normal_force(inp.elastic, inp.damping, xi, xi_dot) / r;
-                        for c in 0..3 {
-                            f[c] += fr * d[c];
-                        }
-                        energy += 0.5 * elastic_energy(inp.elastic, xi);
+                        energy += elastic_energy(inp.elastic, xi);
                         let key = contact_key(i, j);
-                        contacts.push(key);
+                        let mut gain = 0.0;
                         if inp.prev_contacts.binary_search(&key).is_err() {
-                            if i < ju {
-                                onsets += 1;
-                            }
+                            onsets += 1;
                             if let Some(law) = inp.exchange {
-                                gain +=
-                                    law.gain(inp.step, i as u32, j, inp.q[i], inp.q[ju], xi_dot);
+                                gain = law.gain(inp.step, i as u32, j, inp.q[i], inp.q[ju], xi_dot);
                             }
                         }
-                    }
-                    ax[k] = f[0];
-                    ay[k] = f[1];
-                    az[k] = f[2];
-                    if inp.exchange.is_some() {
-                        dq[k] = gain;
-                        exchanged |= gain != 0.0;
+                        pairs.push(PairContact {
+                            key,
+                            force: [fr * d[0], fr * d[1], fr * d[2]],
+                            gain,
+                        });
                     }
                 }
-                (contacts, energy, onsets, exchanged)
+                (pairs, energy, onsets)
             })
             .collect()
     });
@@ -671,11 +682,24 @@ fn contact_pass(
         exchanged: false,
     };
     // Chunks hold ascending i, partners ascending j: the concatenation is sorted.
-    for (contacts, energy, onsets, exchanged) in chunks {
-        out.contacts.extend_from_slice(&contacts);
+    for (pairs, energy, onsets) in chunks {
+        for p in &pairs {
+            let (i, j) = ((p.key >> 32) as usize, (p.key & 0xFFFF_FFFF) as usize);
+            ax[i] += p.force[0];
+            ay[i] += p.force[1];
+            az[i] += p.force[2];
+            ax[j] -= p.force[0];
+            ay[j] -= p.force[1];
+            az[j] -= p.force[2];
+            if p.gain != 0.0 {
+                dq[i] += p.gain;
+                dq[j] -= p.gain;
+                out.exchanged = true;
+            }
+            out.contacts.push(p.key);
+        }
         out.energy += energy;
         out.onsets += onsets;
-        out.exchanged |= exchanged;
     }
     out
 }
