@@ -403,21 +403,22 @@ impl Simulation {
             self.pool.install(|| {
                 work.into_par_iter()
                     .map(|((((x, v), vp), a), r)| {
-                        // Component by component, so the loops vectorise.
+                        // Component by component over equal-length slices, so the loops
+                        // vectorise and carry no bounds checks.
+                        let n = x[0].len();
                         let mut d2 = [0.0; CHUNK];
+                        let d2 = &mut d2[..n];
                         for c in 0..3 {
-                            for ((((x, v), vp), a), (r, d2)) in x[c]
-                                .iter_mut()
-                                .zip(v[c].iter_mut())
-                                .zip(vp[c].iter_mut())
-                                .zip(a[c])
-                                .zip(r[c].iter().zip(d2.iter_mut()))
-                            {
-                                *v += half * a;
-                                *x = wrap_near(*x + h * *v, l);
-                                *vp = *v + half * a;
-                                let d = min_image(*x - r, l, inv_l);
-                                *d2 += d * d;
+                            let (x, v, vp) = (&mut x[c][..n], &mut v[c][..n], &mut vp[c][..n]);
+                            let (a, r) = (&a[c][..n], &r[c][..n]);
+                            for k in 0..n {
+                                let vk = v[k] + half * a[k];
+                                v[k] = vk;
+                                vp[k] = vk + half * a[k];
+                                let xk = wrap_near(x[k] + h * vk, l);
+                                x[k] = xk;
+                                let d = min_image(xk - r[k], l, inv_l);
+                                d2[k] += d * d;
                             }
                         }
                         d2.iter().fold(0.0, |m: f64, &d| m.max(d))
