@@ -12,6 +12,10 @@ use super::special::KernelTable;
 use super::{Accelerations, ChargeSet};
 use rayon::prelude::*;
 
+/// Cells per cutoff length: smaller cells waste fewer distance tests on pairs beyond r_cut
+/// (runs of cells along z are scanned as one range, so small cells cost little).
+const CELLS_PER_CUTOFF: f64 = 5.0;
+
 /// Real-space Ewald sum with cutoff `r_cut` in a periodic cube; any `r_cut` > 0 (images beyond
 /// the nearest, and a particle's own images, are included when closer than `r_cut`).
 #[derive(Clone, Debug)]
@@ -19,9 +23,10 @@ pub struct RealSpace {
     box_len: f64,
     r_cut: f64,
     table: KernelTable,
-    /// Cells per side and how many cells a cutoff sphere reaches across in each direction.
+    /// Cells per side, and the neighbour rows: (o_x, o_y, o_z max) such that cells
+    /// (o_x, o_y, o_z) with |o_z| ≤ o_z max can hold partners within r_cut.
     n_side: usize,
-    reach: i64,
+    rows: Vec<(i64, i64, i64)>,
     // Scratch, rebuilt at every evaluation.
     order: Vec<usize>,
     cell_start: Vec<usize>,
@@ -35,18 +40,33 @@ pub struct RealSpace {
 impl RealSpace {
     /// `alpha` is the Ewald splitting parameter; `n_particles` only sizes the cell grid.
     pub fn new(box_len: f64, alpha: f64, r_cut: f64, n_particles: usize) -> Self {
-        // Cells at least r_cut/2 wide, and not many more cells than particles.
-        let by_cutoff = (2.0 * box_len / r_cut).floor().max(1.0);
+        // Cells at least r_cut/3 wide, and not many more cells than particles.
+        let by_cutoff = (CELLS_PER_CUTOFF * box_len / r_cut).floor().max(1.0);
         let by_count = (2.0 * n_particles as f64).cbrt().ceil().max(1.0);
         let n_side = by_cutoff.min(by_count) as usize;
         let cell_len = box_len / n_side as f64;
         let reach = (r_cut / cell_len).ceil() as i64;
+        // Cells o that can hold a partner: the closest points of the home cell and of cell o
+        // are h·sqrt(Σ max(|o_a| − 1, 0)²) apart. Along z they form one run per (o_x, o_y),
+        // which is contiguous in the cell-sorted arrays.
+        let gap2 = |o: i64| (((o.abs() - 1).max(0) as f64) * cell_len).powi(2);
+        let mut rows = Vec::new();
+        for ox in -reach..=reach {
+            for oy in -reach..=reach {
+                let oz_max = (0..=reach)
+                    .take_while(|&oz| gap2(ox) + gap2(oy) + gap2(oz) < r_cut * r_cut)
+                    .last();
+                if let Some(oz_max) = oz_max {
+                    rows.push((ox, oy, oz_max));
+                }
+            }
+        }
         Self {
             box_len,
             r_cut,
             table: KernelTable::new(alpha, r_cut),
             n_side,
-            reach,
+            rows,
             order: Vec::new(),
             cell_start: Vec::new(),
             xs: Vec::new(),
@@ -135,7 +155,7 @@ impl RealSpace {
             box_len: self.box_len,
             r_cut2: self.r_cut * self.r_cut,
             n_side: self.n_side as i64,
-            reach: self.reach,
+            rows: &self.rows,
             table: &self.table,
             cell_start: &self.cell_start,
             xs: &self.xs,
@@ -147,7 +167,9 @@ impl RealSpace {
             slices
                 .into_par_iter()
                 .enumerate()
-                .for_each(|(cell, out)| view.cell_forces(cell, out));
+                .for_each_init(Scratch::default, |scratch, (cell, out)| {
+                    view.cell_forces(cell, out, scratch)
+                });
         });
         let mut energy = 0.0;
         for (p, &i) in self.order.iter().enumerate() {
@@ -166,7 +188,7 @@ struct CellView<'a> {
     box_len: f64,
     r_cut2: f64,
     n_side: i64,
-    reach: i64,
+    rows: &'a [(i64, i64, i64)],
     table: &'a KernelTable,
     cell_start: &'a [usize],
     xs: &'a [f64],
@@ -175,54 +197,107 @@ struct CellView<'a> {
     qs: &'a [f64],
 }
 
+/// Per-task buffers: the neighbour cells of the current cell, and one particle's candidates.
+#[derive(Default)]
+struct Scratch {
+    /// (first, end, shift x, shift y, shift z) per neighbour cell.
+    neighbours: Vec<(usize, usize, [f64; 3])>,
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    dz: Vec<f64>,
+    s: Vec<f64>,
+    q: Vec<f64>,
+}
+
 impl CellView<'_> {
     /// Forces (without the prefactor) and pair energies (counted from this side) of the
     /// particles in `cell`, written to `out` as [fx, fy, fz, e].
-    fn cell_forces(&self, cell: usize, out: &mut [[f64; 4]]) {
+    fn cell_forces(&self, cell: usize, out: &mut [[f64; 4]], scratch: &mut Scratch) {
         let ns = self.n_side;
         let c = cell as i64;
         let (cx, cy, cz) = (c / (ns * ns), (c / ns) % ns, c % ns);
         let first = self.cell_start[cell];
-        for o in out.iter_mut() {
-            *o = [0.0; 4];
-        }
-        let r = self.reach;
-        for ox in -r..=r {
+        scratch.neighbours.clear();
+        for &(ox, oy, oz_max) in self.rows {
             let (nx, sx) = wrap_cell(cx + ox, ns, self.box_len);
-            for oy in -r..=r {
-                let (ny, sy) = wrap_cell(cy + oy, ns, self.box_len);
-                for oz in -r..=r {
-                    let (nz, sz) = wrap_cell(cz + oz, ns, self.box_len);
-                    let nbr = ((nx * ns + ny) * ns + nz) as usize;
-                    let same = ox == 0 && oy == 0 && oz == 0;
-                    let (j0, j1) = (self.cell_start[nbr], self.cell_start[nbr + 1]);
-                    for (k, o) in out.iter_mut().enumerate() {
-                        let i = first + k;
-                        let (xi, yi, zi, qi) = (self.xs[i], self.ys[i], self.zs[i], self.qs[i]);
-                        let (mut fx, mut fy, mut fz, mut e) = (0.0, 0.0, 0.0, 0.0);
-                        for j in j0..j1 {
-                            let dx = self.xs[j] + sx - xi;
-                            let dy = self.ys[j] + sy - yi;
-                            let dz = self.zs[j] + sz - zi;
-                            let s = dx * dx + dy * dy + dz * dz;
-                            if s < self.r_cut2 && !(same && j == i) {
-                                let r_inv = 1.0 / s.sqrt();
-                                let (g, h) = self.table.eval(s);
-                                let qq = qi * self.qs[j];
-                                let f = qq * (r_inv * r_inv * r_inv - h);
-                                fx -= f * dx;
-                                fy -= f * dy;
-                                fz -= f * dz;
-                                e += qq * (r_inv - g);
-                            }
-                        }
-                        o[0] += fx;
-                        o[1] += fy;
-                        o[2] += fz;
-                        o[3] += e;
-                    }
+            let (ny, sy) = wrap_cell(cy + oy, ns, self.box_len);
+            let row = (nx * ns + ny) * ns;
+            let (z_lo, z_hi) = (cz - oz_max, cz + oz_max);
+            // One contiguous run of cells per periodic image of the row.
+            for image in z_lo.div_euclid(ns)..=z_hi.div_euclid(ns) {
+                let first_z = z_lo.max(image * ns) - image * ns;
+                let last_z = z_hi.min(image * ns + ns - 1) - image * ns;
+                let j0 = self.cell_start[(row + first_z) as usize];
+                let j1 = self.cell_start[(row + last_z + 1) as usize];
+                if j1 > j0 {
+                    scratch
+                        .neighbours
+                        .push((j0, j1, [sx, sy, image as f64 * self.box_len]));
                 }
             }
+        }
+        let capacity: usize = scratch.neighbours.iter().map(|(a, b, _)| b - a).sum();
+        for buf in [
+            &mut scratch.dx,
+            &mut scratch.dy,
+            &mut scratch.dz,
+            &mut scratch.s,
+            &mut scratch.q,
+        ] {
+            buf.resize(capacity.max(buf.len()), 0.0);
+        }
+        for (k, o) in out.iter_mut().enumerate() {
+            let i = first + k;
+            let (xi, yi, zi, qi) = (self.xs[i], self.ys[i], self.zs[i], self.qs[i]);
+            // Gather the partners within r_cut without branching on the distance.
+            let mut count = 0;
+            let last = capacity.saturating_sub(1);
+            let (bx, by, bz) = (
+                &mut scratch.dx[..capacity],
+                &mut scratch.dy[..capacity],
+                &mut scratch.dz[..capacity],
+            );
+            let (bs, bq) = (&mut scratch.s[..capacity], &mut scratch.q[..capacity]);
+            for &(j0, j1, [sx, sy, sz]) in &scratch.neighbours {
+                let (xj, yj, zj, qj) = (
+                    &self.xs[j0..j1],
+                    &self.ys[j0..j1],
+                    &self.zs[j0..j1],
+                    &self.qs[j0..j1],
+                );
+                for (((&xj, &yj), &zj), &qj) in xj.iter().zip(yj).zip(zj).zip(qj) {
+                    let dx = xj + sx - xi;
+                    let dy = yj + sy - yi;
+                    let dz = zj + sz - zi;
+                    let s = dx * dx + dy * dy + dz * dz;
+                    // `count` never exceeds the number of candidates seen so far (< capacity).
+                    let slot = count.min(last);
+                    bx[slot] = dx;
+                    by[slot] = dy;
+                    bz[slot] = dz;
+                    bs[slot] = s;
+                    bq[slot] = qj;
+                    // s = 0 only for the particle itself (coincident particles are excluded).
+                    count += usize::from(s < self.r_cut2 && s > 0.0);
+                }
+            }
+            let (mut fx, mut fy, mut fz, mut e) = (0.0, 0.0, 0.0, 0.0);
+            for ((((&s, &qj), &dx), &dy), &dz) in bs[..count]
+                .iter()
+                .zip(&bq[..count])
+                .zip(&bx[..count])
+                .zip(&by[..count])
+                .zip(&bz[..count])
+            {
+                let r_inv = 1.0 / s.sqrt();
+                let (g, h) = self.table.eval(s);
+                let f = qj * (r_inv * r_inv * r_inv - h);
+                fx -= f * dx;
+                fy -= f * dy;
+                fz -= f * dz;
+                e += qj * (r_inv - g);
+            }
+            *o = [qi * fx, qi * fy, qi * fz, qi * e];
         }
     }
 }

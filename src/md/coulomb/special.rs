@@ -11,9 +11,9 @@
 
 use std::f64::consts::PI;
 
-/// `Σ_{n≥n0} 2ⁿ x^{2(n−n0)}/(2n+1)!!` for n0 ∈ {0, 1} (all terms positive).
-fn erf_series(x: f64, n0: u32) -> f64 {
-    let x2 = x * x;
+/// `Σ_{n≥n0} 2ⁿ x^{2(n−n0)}/(2n+1)!!` for n0 ∈ {0, 1}, as a function of x² (all terms
+/// positive for x² ≥ 0; the table also uses small negative x², where the series still converges).
+fn erf_series(x2: f64, n0: u32) -> f64 {
     // first term: 2^{n0}/(2 n0 + 1)!!
     let mut term = if n0 == 0 { 1.0 } else { 2.0 / 3.0 };
     let mut sum = term;
@@ -22,7 +22,7 @@ fn erf_series(x: f64, n0: u32) -> f64 {
         n += 1;
         term *= 2.0 * x2 / f64::from(2 * n + 1);
         sum += term;
-        if term <= 1e-18 * sum && f64::from(n) > x2 {
+        if term.abs() <= 1e-18 * sum.abs() && f64::from(n) > x2.abs() {
             break;
         }
     }
@@ -31,14 +31,24 @@ fn erf_series(x: f64, n0: u32) -> f64 {
 
 /// G(r) = erf(αr)/r, finite at r = 0 (value 2α/√π).
 pub fn erf_over_r(alpha: f64, r: f64) -> f64 {
-    let x = alpha * r;
-    alpha * 2.0 / PI.sqrt() * (-x * x).exp() * erf_series(x, 0)
+    g_of_s(alpha, r * r)
 }
 
 /// H(r) = (erf(αr) − 2αr e^{−α²r²}/√π)/r³, finite at r = 0 (value 4α³/(3√π)).
 pub fn erf_residual_over_r3(alpha: f64, r: f64) -> f64 {
-    let x = alpha * r;
-    alpha.powi(3) * 2.0 / PI.sqrt() * (-x * x).exp() * erf_series(x, 1)
+    h_of_s(alpha, r * r)
+}
+
+/// G as the entire function of s = r² it is.
+fn g_of_s(alpha: f64, s: f64) -> f64 {
+    let x2 = alpha * alpha * s;
+    alpha * 2.0 / PI.sqrt() * (-x2).exp() * erf_series(x2, 0)
+}
+
+/// H as the entire function of s = r² it is.
+fn h_of_s(alpha: f64, s: f64) -> f64 {
+    let x2 = alpha * alpha * s;
+    alpha.powi(3) * 2.0 / PI.sqrt() * (-x2).exp() * erf_series(x2, 1)
 }
 
 /// erf(x) for x ≥ 0 (used by tests and by [`erfc`]).
@@ -56,7 +66,9 @@ const DEGREE: usize = 5;
 /// Coefficients per interval: G then H, each `DEGREE + 1` monomials in w ∈ [−1, 1].
 const STRIDE: usize = 2 * (DEGREE + 1);
 
-/// Piecewise degree-5 Chebyshev interpolants of G(s) and H(s) on [0, r_cut²], uniform in s.
+/// Piecewise degree-5 Chebyshev interpolants of G(s) and H(s) on [0, r_cut²], uniform in s:
+/// piece i covers s/Δs ∈ [i − ½, i + ½), i = 0..=INTERVALS, so that the piece is found by
+/// rounding to nearest (a cheap exact trick) rather than by a float-to-integer conversion.
 /// Maximum error ≈ 1e-15 relative to G(0), H(0) (pinned by a unit test).
 #[derive(Clone, Debug)]
 pub struct KernelTable {
@@ -64,6 +76,9 @@ pub struct KernelTable {
     last: usize,
     coef: Vec<f64>,
 }
+
+/// 1.5·2⁵²: adding it to 0 ≤ t < 2³¹ rounds t to an integer held in the low mantissa bits.
+const ROUNDING_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 impl KernelTable {
     /// Number of intervals: enough for (α r_cut)² up to ~40 at full accuracy.
@@ -94,16 +109,13 @@ impl KernelTable {
                 cheb_mono[j][p] = from_w - cheb_mono[j - 2][p];
             }
         }
-        let mut coef = vec![0.0; n * STRIDE];
-        for interval in 0..n {
-            let s0 = interval as f64 * ds;
-            for (f_index, f) in [erf_over_r as fn(f64, f64) -> f64, erf_residual_over_r3]
-                .iter()
-                .enumerate()
-            {
+        let mut coef = vec![0.0; (n + 1) * STRIDE];
+        for interval in 0..=n {
+            let s0 = (interval as f64 - 0.5) * ds;
+            for (f_index, f) in [g_of_s as fn(f64, f64) -> f64, h_of_s].iter().enumerate() {
                 let values: Vec<f64> = nodes
                     .iter()
-                    .map(|w| f(alpha, (s0 + 0.5 * (w + 1.0) * ds).sqrt()))
+                    .map(|w| f(alpha, s0 + 0.5 * (w + 1.0) * ds))
                     .collect();
                 let out = &mut coef[interval * STRIDE + f_index * m..][..m];
                 for (j, mono) in cheb_mono.iter().enumerate() {
@@ -121,20 +133,24 @@ impl KernelTable {
         }
         Self {
             inv_ds: 1.0 / ds,
-            last: n - 1,
+            last: n,
             coef,
         }
     }
 
-    /// (G(s), H(s)) for 0 ≤ s ≤ r_cut² (s slightly outside is clamped to the end intervals).
+    /// (G(s), H(s)) for 0 ≤ s ≤ r_cut² (s outside gives the nearest end piece, extrapolated).
     #[inline(always)]
     pub fn eval(&self, s: f64) -> (f64, f64) {
         let t = s * self.inv_ds;
-        let i = (t as usize).min(self.last);
-        let w = 2.0 * (t - i as f64) - 1.0;
+        let rounded = t + ROUNDING_MAGIC;
+        let i = ((rounded.to_bits() & 0x7fff_ffff) as usize).min(self.last);
+        let w = 2.0 * (t - (rounded - ROUNDING_MAGIC));
         let c = &self.coef[i * STRIDE..(i + 1) * STRIDE];
-        let g = c[0] + w * (c[1] + w * (c[2] + w * (c[3] + w * (c[4] + w * c[5]))));
-        let h = c[6] + w * (c[7] + w * (c[8] + w * (c[9] + w * (c[10] + w * c[11]))));
+        // Estrin's scheme: shorter dependency chains than Horner.
+        let w2 = w * w;
+        let w4 = w2 * w2;
+        let g = (c[0] + w * c[1]) + w2 * (c[2] + w * c[3]) + w4 * (c[4] + w * c[5]);
+        let h = (c[6] + w * c[7]) + w2 * (c[8] + w * c[9]) + w4 * (c[10] + w * c[11]);
         (g, h)
     }
 }
