@@ -110,18 +110,29 @@ fn forces(
     (e, ax, ay, az)
 }
 
-/// Median wall time in ms of `reps` calls (after one warm-up call).
-fn time_ms(reps: usize, mut f: impl FnMut()) -> f64 {
+/// CPU time of the whole process (all threads), in seconds.
+fn process_cpu_seconds() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime only writes the timespec we pass.
+    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
+/// Best (smallest) wall time and process CPU time in ms over `reps` calls, after a warm-up
+/// call. The machine is shared, so the best of a few is the least disturbed.
+fn time_ms(reps: usize, mut f: impl FnMut()) -> (f64, f64) {
     f();
-    let mut t: Vec<f64> = (0..reps)
-        .map(|_| {
-            let start = Instant::now();
-            f();
-            start.elapsed().as_secs_f64() * 1e3
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[t.len() / 2]
+    let (mut wall, mut cpu) = (f64::MAX, f64::MAX);
+    for _ in 0..reps {
+        let (start, cpu0) = (Instant::now(), process_cpu_seconds());
+        f();
+        wall = wall.min(start.elapsed().as_secs_f64() * 1e3);
+        cpu = cpu.min((process_cpu_seconds() - cpu0) * 1e3);
+    }
+    (wall, cpu)
 }
 
 fn main() {
@@ -139,9 +150,9 @@ fn main() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(1e-4);
     println!(
-        "| N | L | threads | alpha | r_c | k_max | k-vectors | ms/eval | real ms | recip ms | ns/particle | measured error |"
+        "| N | L | threads | alpha | r_c | k_max | k-vectors | ms/eval (wall) | CPU ms/eval | real ms | recip ms | µs/particle | measured error |"
     );
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for n in sizes {
         let g = gas(n, 7);
         let mut ewald = Ewald::new(g.box_len, n, target).expect("valid parameters");
@@ -165,27 +176,27 @@ fn main() {
             .map(|i| (fx[i] - rx[i]).powi(2) + (fy[i] - ry[i]).powi(2) + (fz[i] - rz[i]).powi(2))
             .sum();
         let measured = (sq / n as f64).sqrt() / force_scale(g.box_len, &g.q);
-        let reps = if n > 20000 { 3 } else { 7 };
+        let reps = if n > 20000 { 2 } else { 5 };
         let mut real = RealSpace::new(g.box_len, par.alpha, par.r_cut, n);
         for (threads, pool) in [(1, &pool1), (2, &pool2)] {
-            let total = time_ms(reps, || {
+            let (total, cpu) = time_ms(reps, || {
                 forces(&mut |p, a| ewald.add_accelerations(p, 1.0, a, pool), &g);
             });
-            let real_ms = time_ms(reps, || {
+            let (real_ms, _) = time_ms(reps, || {
                 forces(
                     &mut |p, mut a| real.add_accelerations(p, 1.0, &mut a, pool),
                     &g,
                 );
             });
             println!(
-                "| {n} | {:.2} | {threads} | {:.4} | {:.3} | {} | {} | {total:.1} | {real_ms:.1} | {:.1} | {:.0} | {measured:.2e} |",
+                "| {n} | {:.2} | {threads} | {:.4} | {:.3} | {} | {} | {total:.1} | {cpu:.1} | {real_ms:.1} | {:.1} | {:.1} | {measured:.2e} |",
                 g.box_len,
                 par.alpha,
                 par.r_cut,
                 par.k_max_index,
                 ewald.n_kvectors(),
                 total - real_ms,
-                total * 1e6 / n as f64,
+                total * 1e3 / n as f64,
             );
         }
     }

@@ -424,16 +424,24 @@ fn translation_invariance_and_zero_total_force() {
     }
 }
 
+/// Bit-identical for 1 and 2 threads, with the automatic parameters (real space as one task per
+/// phase) and with a short cutoff (four slabs: two parallel tasks per phase, and the periodic
+/// wrap of the last slab).
 #[test]
 fn one_and_two_threads_bit_identical() {
     let s = System::random(3000, 0.076, 21, true);
-    let mut ewald = Ewald::new(s.box_len, s.n(), 1e-4).expect("valid");
-    let a = evaluate(&mut ewald, &s, &pool(1));
-    let b = evaluate(&mut ewald, &s, &pool(2));
-    assert_eq!(a.energy.to_bits(), b.energy.to_bits());
-    for (fa, fb) in a.f.iter().zip(&b.f) {
-        for k in 0..3 {
-            assert_eq!(fa[k].to_bits(), fb[k].to_bits());
+    let solvers = [
+        Ewald::new(s.box_len, s.n(), 1e-4).expect("valid"),
+        Ewald::with_parameters(s.box_len, s.n(), 0.6, 5.0, 8).expect("valid"),
+    ];
+    for mut ewald in solvers {
+        let a = evaluate(&mut ewald, &s, &pool(1));
+        let b = evaluate(&mut ewald, &s, &pool(2));
+        assert_eq!(a.energy.to_bits(), b.energy.to_bits());
+        for (fa, fb) in a.f.iter().zip(&b.f) {
+            for k in 0..3 {
+                assert_eq!(fa[k].to_bits(), fb[k].to_bits());
+            }
         }
     }
 }

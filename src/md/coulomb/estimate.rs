@@ -26,7 +26,7 @@ pub const ACCURACY_RANGE: (f64, f64) = (1e-10, 1e-1);
 /// and of one (particle, half-space k-vector) in the Ewald reciprocal sum; measured by
 /// `cargo bench --bench coulomb` on the 2-core VM (see `docs/md-coulomb.md`).
 pub const COST_PER_PAIR: f64 = 1.0;
-pub const COST_PER_KVECTOR: f64 = 0.08;
+pub const COST_PER_KVECTOR: f64 = 0.1;
 
 /// The parameters are chosen for an estimated error of `SAFETY × target`: the two estimates
 /// scatter by ±15 % about the measured errors (random configurations, N = 40 … 500; see the

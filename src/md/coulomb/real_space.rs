@@ -3,10 +3,12 @@
 //! with its forces, by a cell list private to this module. Shared by the plain Ewald solver and
 //! (later) mesh solvers, which split the interaction the same way.
 //!
-//! Every particle's force is summed by one task in a fixed order (neighbour cells in a fixed
-//! order, partners in cell-sorted order), and the energy is summed sequentially, so the result
-//! does not depend on the number of threads. Pairs are visited from both sides (no Newton's
-//! third law), which is what makes the per-particle sums independent.
+//! Each pair is computed once (half shell of neighbour cells, Newton's third law). Parallel and
+//! deterministic: the box is cut into an even number S of slabs along x, each at least r_c
+//! thick; a slab's pairs only touch particles in that slab and the next one. Even slabs run in
+//! parallel, then odd slabs; within a slab everything is sequential. So every particle receives
+//! its contributions in one fixed order, whatever the number of threads (S/2 tasks per phase;
+//! boxes thinner than 4 r_c run as one task).
 
 use super::special::KernelTable;
 use super::{Accelerations, ChargeSet};
@@ -23,10 +25,13 @@ pub struct RealSpace {
     box_len: f64,
     r_cut: f64,
     table: KernelTable,
-    /// Cells per side, and the neighbour rows: (o_x, o_y, o_z max) such that cells
-    /// (o_x, o_y, o_z) with |o_z| ≤ o_z max can hold partners within r_cut.
+    /// Cells per side, and the half-shell neighbour rows (o_x, o_y, o_z from, o_z to): cells
+    /// that can hold partners within r_cut and come after the home cell in the order
+    /// (o_x, o_y, o_z) > 0; the home cell itself is handled apart (pairs j > i).
     n_side: usize,
-    rows: Vec<(i64, i64, i64)>,
+    rows: Vec<(i64, i64, i64, i64)>,
+    /// Slab boundaries in cell x-coordinates, b_0 = 0 < … < b_S = n_side.
+    slab_bounds: Vec<usize>,
     // Scratch, rebuilt at every evaluation.
     order: Vec<usize>,
     cell_start: Vec<usize>,
@@ -51,22 +56,36 @@ impl RealSpace {
         // which is contiguous in the cell-sorted arrays.
         let gap2 = |o: i64| (((o.abs() - 1).max(0) as f64) * cell_len).powi(2);
         let mut rows = Vec::new();
-        for ox in -reach..=reach {
+        for ox in 0..=reach {
             for oy in -reach..=reach {
+                if ox == 0 && oy < 0 {
+                    continue;
+                }
                 let oz_max = (0..=reach)
                     .take_while(|&oz| gap2(ox) + gap2(oy) + gap2(oz) < r_cut * r_cut)
                     .last();
-                if let Some(oz_max) = oz_max {
-                    rows.push((ox, oy, oz_max));
+                match oz_max {
+                    Some(m) if ox == 0 && oy == 0 && m >= 1 => rows.push((0, 0, 1, m)),
+                    Some(m) if ox != 0 || oy != 0 => rows.push((ox, oy, -m, m)),
+                    _ => {}
                 }
             }
         }
+        // Slabs at least `reach` cells thick, an even number of them (or one).
+        let by_reach = n_side / reach.max(1) as usize;
+        let slabs = if by_reach >= 2 {
+            by_reach - by_reach % 2
+        } else {
+            1
+        };
+        let slab_bounds = (0..=slabs).map(|k| k * n_side / slabs).collect();
         Self {
             box_len,
             r_cut,
             table: KernelTable::new(alpha, r_cut),
             n_side,
             rows,
+            slab_bounds,
             order: Vec::new(),
             cell_start: Vec::new(),
             xs: Vec::new(),
@@ -143,18 +162,11 @@ impl RealSpace {
         let n = particles.q.len();
         self.out.clear();
         self.out.resize(n, [0.0; 4]);
-        // One output slice per cell (cells are contiguous in sorted order).
-        let mut slices: Vec<&mut [[f64; 4]]> = Vec::with_capacity(self.cell_start.len() - 1);
-        let mut rest: &mut [[f64; 4]] = &mut self.out;
-        for w in self.cell_start.windows(2) {
-            let (head, tail) = rest.split_at_mut(w[1] - w[0]);
-            slices.push(head);
-            rest = tail;
-        }
+        let ns = self.n_side;
         let view = CellView {
             box_len: self.box_len,
             r_cut2: self.r_cut * self.r_cut,
-            n_side: self.n_side as i64,
+            n_side: ns as i64,
             rows: &self.rows,
             table: &self.table,
             cell_start: &self.cell_start,
@@ -163,23 +175,85 @@ impl RealSpace {
             zs: &self.zs,
             qs: &self.qs,
         };
-        pool.install(|| {
-            slices
-                .into_par_iter()
-                .enumerate()
-                .for_each_init(Scratch::default, |scratch, (cell, out)| {
-                    view.cell_forces(cell, out, scratch)
-                });
-        });
+        let bounds = &self.slab_bounds;
+        let slabs = bounds.len() - 1;
+        // First particle of the slab boundary b_k (cells are sorted x-major).
+        let first_of = |k: usize| self.cell_start[bounds[k] * ns * ns];
+        let mut energies = Vec::with_capacity(slabs);
+        for phase in 0..2.min(slabs) {
+            // Regions written by the slabs of this phase: slab k owns [b_k, b_{k+2}) (mod S).
+            let mut tasks: Vec<(usize, Region<'_>)> = Vec::new();
+            let mut rest: &mut [[f64; 4]] = &mut self.out;
+            let mut base = 0;
+            let mut head: Option<&mut [[f64; 4]]> = None;
+            if phase == 1 {
+                let (h, tail) = rest.split_at_mut(first_of(1));
+                head = Some(h);
+                rest = tail;
+                base = first_of(1);
+            }
+            let mut k = phase;
+            while k < slabs {
+                let end = if k + 2 <= slabs { first_of(k + 2) } else { n };
+                let (mine, tail) = rest.split_at_mut(end - base);
+                let wrap = if k + 2 > slabs && slabs > 1 {
+                    head.take().unwrap_or_default()
+                } else {
+                    Default::default()
+                };
+                tasks.push((
+                    k,
+                    Region {
+                        base,
+                        main: mine,
+                        wrap,
+                    },
+                ));
+                rest = tail;
+                base = end;
+                k += 2;
+            }
+            let phase_energies: Vec<f64> = pool.install(|| {
+                tasks
+                    .into_par_iter()
+                    .map(|(k, mut region)| view.slab_forces(bounds[k]..bounds[k + 1], &mut region))
+                    .collect()
+            });
+            energies.extend(phase_energies);
+        }
         let mut energy = 0.0;
+        for e in energies {
+            energy += e;
+        }
         for (p, &i) in self.order.iter().enumerate() {
-            let [fx, fy, fz, e] = self.out[p];
+            let [fx, fy, fz, _] = self.out[p];
             acc.ax[i] += prefactor * fx;
             acc.ay[i] += prefactor * fy;
             acc.az[i] += prefactor * fz;
-            energy += e;
         }
-        0.5 * prefactor * energy
+        prefactor * energy
+    }
+}
+
+/// The part of the sorted output one slab task may write: particles from `base` on, and, for
+/// the last slab, the first particles of the box (its neighbour across the periodic boundary).
+struct Region<'a> {
+    base: usize,
+    main: &'a mut [[f64; 4]],
+    wrap: &'a mut [[f64; 4]],
+}
+
+impl Region<'_> {
+    #[inline]
+    fn add(&mut self, p: usize, f: [f64; 3]) {
+        let slot = if p >= self.base {
+            &mut self.main[p - self.base]
+        } else {
+            &mut self.wrap[p]
+        };
+        slot[0] += f[0];
+        slot[1] += f[1];
+        slot[2] += f[2];
     }
 }
 
@@ -188,7 +262,7 @@ struct CellView<'a> {
     box_len: f64,
     r_cut2: f64,
     n_side: i64,
-    rows: &'a [(i64, i64, i64)],
+    rows: &'a [(i64, i64, i64, i64)],
     table: &'a KernelTable,
     cell_start: &'a [usize],
     xs: &'a [f64],
@@ -207,22 +281,40 @@ struct Scratch {
     dz: Vec<f64>,
     s: Vec<f64>,
     q: Vec<f64>,
+    j: Vec<usize>,
 }
 
 impl CellView<'_> {
-    /// Forces (without the prefactor) and pair energies (counted from this side) of the
-    /// particles in `cell`, written to `out` as [fx, fy, fz, e].
-    fn cell_forces(&self, cell: usize, out: &mut [[f64; 4]], scratch: &mut Scratch) {
+    /// All half-shell pairs of the cells with x-coordinate in `slab`: forces on both partners
+    /// added to `region`; returns the pair energy.
+    fn slab_forces(&self, slab: std::ops::Range<usize>, region: &mut Region<'_>) -> f64 {
+        let ns = self.n_side as usize;
+        let mut scratch = Scratch::default();
+        let mut energy = 0.0;
+        for cx in slab {
+            for cell in cx * ns * ns..(cx + 1) * ns * ns {
+                energy += self.cell_forces(cell, region, &mut scratch);
+            }
+        }
+        energy
+    }
+
+    /// Pairs of the particles in `cell` with later particles of the cell and with the
+    /// half-shell neighbour cells.
+    fn cell_forces(&self, cell: usize, region: &mut Region<'_>, scratch: &mut Scratch) -> f64 {
         let ns = self.n_side;
         let c = cell as i64;
         let (cx, cy, cz) = (c / (ns * ns), (c / ns) % ns, c % ns);
-        let first = self.cell_start[cell];
+        let (first, end) = (self.cell_start[cell], self.cell_start[cell + 1]);
+        if first == end {
+            return 0.0;
+        }
         scratch.neighbours.clear();
-        for &(ox, oy, oz_max) in self.rows {
+        for &(ox, oy, oz_lo, oz_hi) in self.rows {
             let (nx, sx) = wrap_cell(cx + ox, ns, self.box_len);
             let (ny, sy) = wrap_cell(cy + oy, ns, self.box_len);
             let row = (nx * ns + ny) * ns;
-            let (z_lo, z_hi) = (cz - oz_max, cz + oz_max);
+            let (z_lo, z_hi) = (cz + oz_lo, cz + oz_hi);
             // One contiguous run of cells per periodic image of the row.
             for image in z_lo.div_euclid(ns)..=z_hi.div_euclid(ns) {
                 let first_z = z_lo.max(image * ns) - image * ns;
@@ -236,7 +328,12 @@ impl CellView<'_> {
                 }
             }
         }
-        let capacity: usize = scratch.neighbours.iter().map(|(a, b, _)| b - a).sum();
+        let capacity = (end - first)
+            + scratch
+                .neighbours
+                .iter()
+                .map(|(a, b, _)| b - a)
+                .sum::<usize>();
         for buf in [
             &mut scratch.dx,
             &mut scratch.dy,
@@ -246,29 +343,30 @@ impl CellView<'_> {
         ] {
             buf.resize(capacity.max(buf.len()), 0.0);
         }
-        for (k, o) in out.iter_mut().enumerate() {
-            let i = first + k;
+        scratch.j.resize(capacity.max(scratch.j.len()), 0);
+        let last = capacity - 1;
+        let mut energy = 0.0;
+        for i in first..end {
             let (xi, yi, zi, qi) = (self.xs[i], self.ys[i], self.zs[i], self.qs[i]);
-            // Gather the partners within r_cut without branching on the distance.
-            let mut count = 0;
-            let last = capacity.saturating_sub(1);
             let (bx, by, bz) = (
                 &mut scratch.dx[..capacity],
                 &mut scratch.dy[..capacity],
                 &mut scratch.dz[..capacity],
             );
-            let (bs, bq) = (&mut scratch.s[..capacity], &mut scratch.q[..capacity]);
-            for &(j0, j1, [sx, sy, sz]) in &scratch.neighbours {
-                let (xj, yj, zj, qj) = (
-                    &self.xs[j0..j1],
-                    &self.ys[j0..j1],
-                    &self.zs[j0..j1],
-                    &self.qs[j0..j1],
-                );
-                for (((&xj, &yj), &zj), &qj) in xj.iter().zip(yj).zip(zj).zip(qj) {
-                    let dx = xj + sx - xi;
-                    let dy = yj + sy - yi;
-                    let dz = zj + sz - zi;
+            let (bs, bq, bj) = (
+                &mut scratch.s[..capacity],
+                &mut scratch.q[..capacity],
+                &mut scratch.j[..capacity],
+            );
+            // Gather the partners within r_cut without branching on the distance: the later
+            // particles of the home cell, then the neighbour runs.
+            let mut count = 0;
+            let home = (i + 1, end, [0.0; 3]);
+            for &(j0, j1, [sx, sy, sz]) in std::iter::once(&home).chain(&scratch.neighbours) {
+                for j in j0..j1 {
+                    let dx = self.xs[j] + sx - xi;
+                    let dy = self.ys[j] + sy - yi;
+                    let dz = self.zs[j] + sz - zi;
                     let s = dx * dx + dy * dy + dz * dz;
                     // `count` never exceeds the number of candidates seen so far (< capacity).
                     let slot = count.min(last);
@@ -276,29 +374,29 @@ impl CellView<'_> {
                     by[slot] = dy;
                     bz[slot] = dz;
                     bs[slot] = s;
-                    bq[slot] = qj;
-                    // s = 0 only for the particle itself (coincident particles are excluded).
+                    bq[slot] = self.qs[j];
+                    bj[slot] = j;
+                    // s = 0 would be a particle coinciding with another: skipped.
                     count += usize::from(s < self.r_cut2 && s > 0.0);
                 }
             }
-            let (mut fx, mut fy, mut fz, mut e) = (0.0, 0.0, 0.0, 0.0);
-            for ((((&s, &qj), &dx), &dy), &dz) in bs[..count]
-                .iter()
-                .zip(&bq[..count])
-                .zip(&bx[..count])
-                .zip(&by[..count])
-                .zip(&bz[..count])
-            {
+            let (mut fx, mut fy, mut fz) = (0.0, 0.0, 0.0);
+            for m in 0..count {
+                let s = bs[m];
                 let r_inv = 1.0 / s.sqrt();
                 let (g, h) = self.table.eval(s);
-                let f = qj * (r_inv * r_inv * r_inv - h);
-                fx -= f * dx;
-                fy -= f * dy;
-                fz -= f * dz;
-                e += qj * (r_inv - g);
+                let qq = qi * bq[m];
+                let f = qq * (r_inv * r_inv * r_inv - h);
+                let (gx, gy, gz) = (f * bx[m], f * by[m], f * bz[m]);
+                fx -= gx;
+                fy -= gy;
+                fz -= gz;
+                region.add(bj[m], [gx, gy, gz]);
+                energy += qq * (r_inv - g);
             }
-            *o = [qi * fx, qi * fy, qi * fz, qi * e];
+            region.add(i, [fx, fy, fz]);
         }
+        energy
     }
 }
 

@@ -184,13 +184,7 @@ impl Reciprocal {
                                     &tables.re[2][mz * BLOCK..][..nb],
                                     &tables.im[2][mz * BLOCK..][..nb],
                                 );
-                                let (mut ac, mut bd, mut ad, mut bc) = (0.0, 0.0, 0.0, 0.0);
-                                for i in 0..nb {
-                                    ac += pr[i] * zr[i];
-                                    bd += pi[i] * zi[i];
-                                    ad += pr[i] * zi[i];
-                                    bc += pi[i] * zr[i];
-                                }
+                                let [ac, bd, ad, bc] = cross_sums(&pr[..nb], &pi[..nb], zr, zi);
                                 let mz = mz as i64;
                                 if mz >= col.mz_lo {
                                     let k = col.first + (mz - col.mz_lo) as usize;
@@ -298,6 +292,35 @@ impl Reciprocal {
         });
         prefactor * energy
     }
+}
+
+/// (Σ a·c, Σ b·d, Σ a·d, Σ b·c) over i, summed in four interleaved lanes (a fixed order, so
+/// deterministic) that the compiler can keep in vector registers.
+#[inline]
+fn cross_sums(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> [f64; 4] {
+    const LANES: usize = 4;
+    let mut acc = [[0.0; LANES]; 4];
+    let n = a.len() - a.len() % LANES;
+    for (((a, b), c), d) in a[..n]
+        .chunks_exact(LANES)
+        .zip(b[..n].chunks_exact(LANES))
+        .zip(c[..n].chunks_exact(LANES))
+        .zip(d[..n].chunks_exact(LANES))
+    {
+        for l in 0..LANES {
+            acc[0][l] += a[l] * c[l];
+            acc[1][l] += b[l] * d[l];
+            acc[2][l] += a[l] * d[l];
+            acc[3][l] += b[l] * c[l];
+        }
+    }
+    for i in n..a.len() {
+        acc[0][0] += a[i] * c[i];
+        acc[1][0] += b[i] * d[i];
+        acc[2][0] += a[i] * d[i];
+        acc[3][0] += b[i] * c[i];
+    }
+    acc.map(|lanes| (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]))
 }
 
 /// ⌊√n⌋ for n ≥ 0.
