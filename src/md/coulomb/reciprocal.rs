@@ -97,12 +97,19 @@ impl Tables {
             &self.im[1][my * BLOCK..][..n],
         );
         let sy = if col.my < 0 { -1.0 } else { 1.0 };
-        for i in 0..n {
-            let (a, b) = (xr[i], xi[i]);
-            let (c, d) = (yr[i], sy * yi[i]);
-            let w = q.map_or(1.0, |q| q[i]);
-            out_re[i] = w * (a * c - b * d);
-            out_im[i] = w * (a * d + b * c);
+        let ones = [1.0; BLOCK];
+        let weights = q.unwrap_or(&ones[..n]);
+        for (((((o_re, o_im), &w), (&a, &b)), &c), &d) in out_re[..n]
+            .iter_mut()
+            .zip(&mut out_im[..n])
+            .zip(&weights[..n])
+            .zip(xr.iter().zip(xi))
+            .zip(yr)
+            .zip(yi)
+        {
+            let d = sy * d;
+            *o_re = w * (a * c - b * d);
+            *o_im = w * (a * d + b * c);
         }
     }
 }
@@ -264,14 +271,21 @@ impl Reciprocal {
                                     .then(|| col.first + (-mzi - col.mz_lo) as usize);
                                 let (pp, qp) = plus.map_or((0.0, 0.0), |k| (pk[k], qk[k]));
                                 let (pm, qm) = minus.map_or((0.0, 0.0), |k| (pk[k], qk[k]));
-                                for i in 0..nb {
-                                    let (a, bb, c, d) = (pr[i], pi[i], zr[i], zi[i]);
+                                // Iterators over equal-length slices: no bounds checks, so the
+                                // loop vectorises.
+                                for ((((ws, wzi), (&a, &bb)), &c), &d) in wsum[..nb]
+                                    .iter_mut()
+                                    .zip(&mut wz[..nb])
+                                    .zip(pr[..nb].iter().zip(&pi[..nb]))
+                                    .zip(zr)
+                                    .zip(zi)
+                                {
                                     let (ac, bd, ad, bc) = (a * c, bb * d, a * d, bb * c);
                                     // e^{+}: (ac − bd) + i(ad + bc); e^{−}: (ac + bd) + i(bc − ad)
                                     let w_plus = (ad + bc) * pp - (ac - bd) * qp;
                                     let w_minus = (bc - ad) * pm - (ac + bd) * qm;
-                                    wsum[i] += w_plus + w_minus;
-                                    wz[i] += kz * (w_plus - w_minus);
+                                    *ws += w_plus + w_minus;
+                                    *wzi += kz * (w_plus - w_minus);
                                 }
                             }
                             let (kx, ky) = (kunit * col.mx as f64, kunit * col.my as f64);
