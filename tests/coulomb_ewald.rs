@@ -424,9 +424,8 @@ fn translation_invariance_and_zero_total_force() {
     }
 }
 
-/// Bit-identical for 1 and 2 threads, with the automatic parameters (real space as one task per
-/// phase) and with a short cutoff (four slabs: two parallel tasks per phase, and the periodic
-/// wrap of the last slab).
+/// Bit-identical for 1 and 2 threads, with the automatic parameters and with a short cutoff
+/// (16 real-space slabs whose windows wrap around the periodic boundary; 12 k-space chunks).
 #[test]
 fn one_and_two_threads_bit_identical() {
     let s = System::random(3000, 0.076, 21, true);

@@ -4,11 +4,12 @@
 //! (later) mesh solvers, which split the interaction the same way.
 //!
 //! Each pair is computed once (half shell of neighbour cells, Newton's third law). Parallel and
-//! deterministic: the box is cut into an even number S of slabs along x, each at least r_c
-//! thick; a slab's pairs only touch particles in that slab and the next one. Even slabs run in
-//! parallel, then odd slabs; within a slab everything is sequential. So every particle receives
-//! its contributions in one fixed order, whatever the number of threads (S/2 tasks per phase;
-//! boxes thinner than 4 r_c run as one task).
+//! deterministic: the cells are cut into a fixed number of slabs along x (at most
+//! `MAX_SLABS`, independent of the thread count). A slab's half-shell pairs only touch particles
+//! in the slab and the `reach` cell layers after it, so each slab task accumulates into its own
+//! buffer for that window, sequentially; the windows are then added into the result in slab
+//! order. Every particle thus receives its contributions in one fixed order, whatever the
+//! number of threads.
 
 use super::special::KernelTable;
 use super::{Accelerations, ChargeSet};
@@ -17,6 +18,10 @@ use rayon::prelude::*;
 /// Cells per cutoff length: smaller cells waste fewer distance tests on pairs beyond r_cut
 /// (runs of cells along z are scanned as one range, so small cells cost little).
 const CELLS_PER_CUTOFF: f64 = 5.0;
+
+/// Most slabs (parallel tasks) of the real-space sum; a fixed number, so results do not depend
+/// on the thread count. The window buffers hold about N (1 + MAX_SLABS · reach / n_side) forces.
+const MAX_SLABS: usize = 16;
 
 /// Real-space Ewald sum with cutoff `r_cut` in a periodic cube; any `r_cut` > 0 (images beyond
 /// the nearest, and a particle's own images, are included when closer than `r_cut`).
@@ -30,8 +35,12 @@ pub struct RealSpace {
     /// (o_x, o_y, o_z) > 0; the home cell itself is handled apart (pairs j > i).
     n_side: usize,
     rows: Vec<(i64, i64, i64, i64)>,
+    /// Cell layers in x after a slab that its pairs can reach.
+    reach: usize,
     /// Slab boundaries in cell x-coordinates, b_0 = 0 < … < b_S = n_side.
     slab_bounds: Vec<usize>,
+    /// One force buffer per slab (its window of the sorted particles).
+    windows: Vec<Vec<[f64; 3]>>,
     // Scratch, rebuilt at every evaluation.
     order: Vec<usize>,
     cell_start: Vec<usize>,
@@ -39,7 +48,7 @@ pub struct RealSpace {
     ys: Vec<f64>,
     zs: Vec<f64>,
     qs: Vec<f64>,
-    out: Vec<[f64; 4]>,
+    out: Vec<[f64; 3]>,
 }
 
 impl RealSpace {
@@ -71,13 +80,7 @@ impl RealSpace {
                 }
             }
         }
-        // Slabs at least `reach` cells thick, an even number of them (or one).
-        let by_reach = n_side / reach.max(1) as usize;
-        let slabs = if by_reach >= 2 {
-            by_reach - by_reach % 2
-        } else {
-            1
-        };
+        let slabs = n_side.min(MAX_SLABS);
         let slab_bounds = (0..=slabs).map(|k| k * n_side / slabs).collect();
         Self {
             box_len,
@@ -85,7 +88,9 @@ impl RealSpace {
             table: KernelTable::new(alpha, r_cut),
             n_side,
             rows,
+            reach: reach as usize,
             slab_bounds,
+            windows: vec![Vec::new(); slabs],
             order: Vec::new(),
             cell_start: Vec::new(),
             xs: Vec::new(),
@@ -161,7 +166,7 @@ impl RealSpace {
         self.sort_into_cells(particles);
         let n = particles.q.len();
         self.out.clear();
-        self.out.resize(n, [0.0; 4]);
+        self.out.resize(n, [0.0; 3]);
         let ns = self.n_side;
         let view = CellView {
             box_len: self.box_len,
@@ -176,57 +181,53 @@ impl RealSpace {
             qs: &self.qs,
         };
         let bounds = &self.slab_bounds;
-        let slabs = bounds.len() - 1;
-        // First particle of the slab boundary b_k (cells are sorted x-major).
-        let first_of = |k: usize| self.cell_start[bounds[k] * ns * ns];
-        let mut energies = Vec::with_capacity(slabs);
-        for phase in 0..2.min(slabs) {
-            // Regions written by the slabs of this phase: slab k owns [b_k, b_{k+2}) (mod S).
-            let mut tasks: Vec<(usize, Region<'_>)> = Vec::new();
-            let mut rest: &mut [[f64; 4]] = &mut self.out;
-            let mut base = 0;
-            let mut head: Option<&mut [[f64; 4]]> = None;
-            if phase == 1 {
-                let (h, tail) = rest.split_at_mut(first_of(1));
-                head = Some(h);
-                rest = tail;
-                base = first_of(1);
-            }
-            let mut k = phase;
-            while k < slabs {
-                let end = if k + 2 <= slabs { first_of(k + 2) } else { n };
-                let (mine, tail) = rest.split_at_mut(end - base);
-                let wrap = if k + 2 > slabs && slabs > 1 {
-                    head.take().unwrap_or_default()
-                } else {
-                    Default::default()
-                };
-                tasks.push((
-                    k,
-                    Region {
-                        base,
-                        main: mine,
-                        wrap,
-                    },
-                ));
-                rest = tail;
-                base = end;
-                k += 2;
-            }
-            let phase_energies: Vec<f64> = pool.install(|| {
-                tasks
-                    .into_par_iter()
-                    .map(|(k, mut region)| view.slab_forces(bounds[k]..bounds[k + 1], &mut region))
-                    .collect()
-            });
-            energies.extend(phase_energies);
+        // First sorted particle of cell layer x (cells are sorted x-major).
+        let first_of = |x: usize| self.cell_start[x * ns * ns];
+        // Window of slab k: cell layers [b_k, b_{k+1} + reach) (mod n_side), as a start
+        // particle and a length.
+        let window = |k: usize| {
+            let layers = (bounds[k + 1] - bounds[k] + self.reach).min(ns);
+            let (start, end) = (bounds[k], bounds[k] + layers);
+            let len = if end <= ns {
+                first_of(end) - first_of(start)
+            } else {
+                n - first_of(start) + first_of(end - ns)
+            };
+            (first_of(start), len)
+        };
+        for (k, buf) in self.windows.iter_mut().enumerate() {
+            buf.clear();
+            buf.resize(window(k).1, [0.0; 3]);
         }
+        let energies: Vec<f64> = pool.install(|| {
+            self.windows
+                .par_iter_mut()
+                .enumerate()
+                .map(|(k, buf)| {
+                    let mut w = Window {
+                        start: window(k).0,
+                        n,
+                        buf,
+                    };
+                    view.slab_forces(bounds[k]..bounds[k + 1], &mut w)
+                })
+                .collect()
+        });
         let mut energy = 0.0;
         for e in energies {
             energy += e;
         }
+        for (k, buf) in self.windows.iter().enumerate() {
+            let start = window(k).0;
+            for (l, f) in buf.iter().enumerate() {
+                let o = &mut self.out[(start + l) % n];
+                o[0] += f[0];
+                o[1] += f[1];
+                o[2] += f[2];
+            }
+        }
         for (p, &i) in self.order.iter().enumerate() {
-            let [fx, fy, fz, _] = self.out[p];
+            let [fx, fy, fz] = self.out[p];
             acc.ax[i] += prefactor * fx;
             acc.ay[i] += prefactor * fy;
             acc.az[i] += prefactor * fz;
@@ -235,22 +236,22 @@ impl RealSpace {
     }
 }
 
-/// The part of the sorted output one slab task may write: particles from `base` on, and, for
-/// the last slab, the first particles of the box (its neighbour across the periodic boundary).
-struct Region<'a> {
-    base: usize,
-    main: &'a mut [[f64; 4]],
-    wrap: &'a mut [[f64; 4]],
+/// The force buffer of one slab task: sorted particles `start`, `start + 1`, … (mod n).
+struct Window<'a> {
+    start: usize,
+    n: usize,
+    buf: &'a mut [[f64; 3]],
 }
 
-impl Region<'_> {
+impl Window<'_> {
     #[inline]
     fn add(&mut self, p: usize, f: [f64; 3]) {
-        let slot = if p >= self.base {
-            &mut self.main[p - self.base]
+        let l = if p >= self.start {
+            p - self.start
         } else {
-            &mut self.wrap[p]
+            p + self.n - self.start
         };
+        let slot = &mut self.buf[l];
         slot[0] += f[0];
         slot[1] += f[1];
         slot[2] += f[2];
@@ -287,7 +288,7 @@ struct Scratch {
 impl CellView<'_> {
     /// All half-shell pairs of the cells with x-coordinate in `slab`: forces on both partners
     /// added to `region`; returns the pair energy.
-    fn slab_forces(&self, slab: std::ops::Range<usize>, region: &mut Region<'_>) -> f64 {
+    fn slab_forces(&self, slab: std::ops::Range<usize>, region: &mut Window<'_>) -> f64 {
         let ns = self.n_side as usize;
         let mut scratch = Scratch::default();
         let mut energy = 0.0;
@@ -301,7 +302,7 @@ impl CellView<'_> {
 
     /// Pairs of the particles in `cell` with later particles of the cell and with the
     /// half-shell neighbour cells.
-    fn cell_forces(&self, cell: usize, region: &mut Region<'_>, scratch: &mut Scratch) -> f64 {
+    fn cell_forces(&self, cell: usize, region: &mut Window<'_>, scratch: &mut Scratch) -> f64 {
         let ns = self.n_side;
         let c = cell as i64;
         let (cx, cy, cz) = (c / (ns * ns), (c / ns) % ns, c % ns);
