@@ -4,7 +4,9 @@
 //! Arguments after `--`: particle counts (default `5000 50000`), e.g.
 //! `cargo bench --bench coulomb -- 5000`. Set `COULOMB_BENCH_TARGET` to change the accuracy.
 //! The measured accuracy is the relative RMS force error (docs/md-coulomb.md) against an Ewald
-//! sum of 100× smaller target.
+//! sum of 100× smaller target. Times are the best of a few calls (the machine is shared): wall
+//! time, and process CPU time (all threads). The real-space part is timed alone; the per-pair
+//! and per-(particle, k-vector) CPU costs calibrate `estimate::COST_PER_KVECTOR`.
 
 use chargedgas::md::coulomb::estimate::force_scale;
 use chargedgas::md::coulomb::real_space::RealSpace;
@@ -150,7 +152,7 @@ fn main() {
         .and_then(|v| v.parse().ok())
         .unwrap_or(1e-4);
     println!(
-        "| N | L | threads | alpha | r_c | k_max | k-vectors | ms/eval (wall) | CPU ms/eval | real ms | recip ms | µs/particle | measured error |"
+        "| N | L | threads | alpha | r_c | k_max | k-vectors | wall ms/eval | CPU ms/eval | real-space CPU ms | ns/pair (CPU) | ns/(particle·k) (CPU) | measured error |"
     );
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for n in sizes {
@@ -182,21 +184,25 @@ fn main() {
             let (total, cpu) = time_ms(reps, || {
                 forces(&mut |p, a| ewald.add_accelerations(p, 1.0, a, pool), &g);
             });
-            let (real_ms, _) = time_ms(reps, || {
+            let (_, real_cpu) = time_ms(reps, || {
                 forces(
                     &mut |p, mut a| real.add_accelerations(p, 1.0, &mut a, pool),
                     &g,
                 );
             });
+            // Pairs within r_c counted from both sides (the unit of the cost model).
+            let pairs =
+                n as f64 * n as f64 / g.box_len.powi(3) * 4.0 * PI / 3.0 * par.r_cut.powi(3);
+            let k_work = n as f64 * ewald.n_kvectors() as f64;
             println!(
-                "| {n} | {:.2} | {threads} | {:.4} | {:.3} | {} | {} | {total:.1} | {cpu:.1} | {real_ms:.1} | {:.1} | {:.1} | {measured:.2e} |",
+                "| {n} | {:.2} | {threads} | {:.4} | {:.3} | {} | {} | {total:.1} | {cpu:.1} | {real_cpu:.1} | {:.1} | {:.2} | {measured:.2e} |",
                 g.box_len,
                 par.alpha,
                 par.r_cut,
                 par.k_max_index,
                 ewald.n_kvectors(),
-                total - real_ms,
-                total * 1e3 / n as f64,
+                real_cpu * 1e6 / pairs,
+                (cpu - real_cpu) * 1e6 / k_work,
             );
         }
     }

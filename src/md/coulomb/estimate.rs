@@ -22,9 +22,9 @@ use std::f64::consts::PI;
 /// Accepted targets for the relative RMS force error (inclusive).
 pub const ACCURACY_RANGE: (f64, f64) = (1e-10, 1e-1);
 
-/// Relative cost of one real-space pair (per particle, pairs within r_c counted from both sides)
-/// and of one (particle, half-space k-vector) in the Ewald reciprocal sum; measured by
-/// `cargo bench --bench coulomb` on the 2-core VM (see `docs/md-coulomb.md`).
+/// Relative cost of one real-space pair (pairs within r_c counted from both sides) and of one
+/// (particle, half-space k-vector) in the Ewald reciprocal sum; their ratio is measured by
+/// `cargo bench --bench coulomb` (CPU-time columns) on the 2-core VM, see `docs/md-coulomb.md`.
 pub const COST_PER_PAIR: f64 = 1.0;
 pub const COST_PER_KVECTOR: f64 = 0.1;
 
