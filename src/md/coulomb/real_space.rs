@@ -54,7 +54,7 @@ pub struct RealSpace {
 impl RealSpace {
     /// `alpha` is the Ewald splitting parameter; `n_particles` only sizes the cell grid.
     pub fn new(box_len: f64, alpha: f64, r_cut: f64, n_particles: usize) -> Self {
-        // Cells at least r_cut/3 wide, and not many more cells than particles.
+        // Cells at least r_cut/CELLS_PER_CUTOFF wide, and not many more cells than particles.
         let by_cutoff = (CELLS_PER_CUTOFF * box_len / r_cut).floor().max(1.0);
         let by_count = (2.0 * n_particles as f64).cbrt().ceil().max(1.0);
         let n_side = by_cutoff.min(by_count) as usize;
