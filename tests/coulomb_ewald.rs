@@ -542,3 +542,22 @@ fn bad_input_is_a_typed_error() {
     let err = Ewald::new(10.0, 10, 0.5).unwrap_err();
     assert!(err.to_string().contains("0.5") && err.to_string().contains("1e-1"));
 }
+
+/// The automatic choice never exceeds the k-space limit of plain Ewald (it moves work to real
+/// space instead), so huge systems do not allocate huge k-space buffers.
+#[test]
+fn automatic_choice_respects_k_space_limit() {
+    use chargedgas::md::coulomb::estimate::MAX_K_INDEX;
+    let l = (1e9 * PI / (6.0 * 0.076)).cbrt();
+    let e = Ewald::new(l, 1_000_000_000, 1e-10).expect("valid");
+    assert!(
+        e.parameters().k_max_index <= MAX_K_INDEX,
+        "{:?}",
+        e.parameters()
+    );
+    assert!(
+        e.parameters().estimated_error() <= 1e-10,
+        "{:?}",
+        e.parameters()
+    );
+}

@@ -33,6 +33,10 @@ pub const COST_PER_KVECTOR: f64 = 0.1;
 /// tests), and the target is a bound, not a mean.
 pub const SAFETY: f64 = 0.75;
 
+/// Largest reciprocal cutoff index of plain Ewald (≈ 5.5e5 half-space k-vectors): beyond it a
+/// mesh method is the tool, and the k-space buffers would grow past ~100 MB.
+pub const MAX_K_INDEX: u32 = 64;
+
 /// Splitting parameter, cutoffs and the error each part is expected to contribute.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EwaldParameters {
@@ -150,7 +154,7 @@ pub fn choose_ewald(
         let r_cut = r_lo * (r_hi / r_lo).powf(f64::from(c) / f64::from(candidates));
         let alpha = alpha_for_real_error(r_cut, spacing, part);
         let k_cut = k_cut_for_recip_error(alpha, spacing, part);
-        let m_max = (k_cut * box_len / (2.0 * PI)).ceil().max(1.0);
+        let m_max = (k_cut * box_len / (2.0 * PI)).ceil().clamp(1.0, 1e9);
         let cost = COST_PER_PAIR * density * 4.0 * PI / 3.0 * r_cut.powi(3)
             + COST_PER_KVECTOR * 2.0 * PI / 3.0 * m_max.powi(3);
         let params = EwaldParameters {
@@ -162,18 +166,22 @@ pub fn choose_ewald(
         };
         (cost, params)
     };
-    let best =
-        (1..=candidates).map(evaluate).fold(
-            evaluate(0),
-            |best, next| {
-                if next.0 < best.0 {
-                    next
-                } else {
-                    best
-                }
+    let best = (0..=candidates)
+        .map(evaluate)
+        .filter(|(_, p)| p.k_max_index <= MAX_K_INDEX)
+        .fold(
+            None,
+            |best: Option<(f64, EwaldParameters)>, next| match best {
+                Some(b) if b.0 <= next.0 => Some(b),
+                _ => Some(next),
             },
         );
-    Ok(best.1)
+    // r_c = L always passes the filter (α L ≈ 5 needs m_max ≈ 10), so this error is a guard.
+    best.map(|(_, p)| p).ok_or(CoulombError {
+        name: "n_particles",
+        value: n_particles as f64,
+        valid: "few enough particles for plain Ewald (k_max_index <= 64); use a mesh solver",
+    })
 }
 
 /// Checks explicitly given parameters (for tests and expert use).
@@ -199,11 +207,11 @@ pub fn check_parameters(
         4.0 * box_len,
         "0 < r_cut <= 4 box_len",
     )?;
-    if !(1..=512).contains(&k_max_index) {
+    if !(1..=MAX_K_INDEX).contains(&k_max_index) {
         return Err(CoulombError {
             name: "k_max_index",
             value: f64::from(k_max_index),
-            valid: "1 <= k_max_index <= 512",
+            valid: "1 <= k_max_index <= 64",
         });
     }
     let spacing = mean_spacing(box_len, n_particles);
