@@ -398,7 +398,7 @@ fn forces_are_minus_energy_gradient() {
 }
 
 #[test]
-fn translation_invariance_and_zero_total_force() {
+fn translation_invariance_wrapping_and_zero_total_force() {
     let s = System::random(200, 0.076, 8, true);
     let mut ewald = Ewald::new(s.box_len, s.n(), 1e-6).expect("valid");
     let p = pool(2);
@@ -414,6 +414,16 @@ fn translation_invariance_and_zero_total_force() {
     let err = relative_rms_error(&s, &r, &rm);
     assert!(err < 1e-12, "translated forces differ: {err:e}");
     assert!((r.energy - rm.energy).abs() < 1e-12 * r.energy.abs());
+    // Positions outside [0, L) are wrapped by the solver.
+    let mut outside = s.clone();
+    for i in 0..s.n() {
+        outside.x[i] += shift[0];
+        outside.y[i] += shift[1];
+        outside.z[i] += shift[2];
+    }
+    let ro = evaluate(&mut ewald, &outside, &p);
+    assert!(relative_rms_error(&s, &r, &ro) < 1e-12);
+    assert!((r.energy - ro.energy).abs() < 1e-12 * r.energy.abs());
     let scale = force_scale(s.box_len, &s.q);
     for k in 0..3 {
         let total: f64 = r.f.iter().map(|f| f[k]).sum();
