@@ -234,6 +234,7 @@ fn madelung_constant_of_rock_salt() {
         let r = evaluate(&mut ewald, &s, &pool(1));
         // E = −N M/(2 r0) with r0 = 1.
         let m = -2.0 * r.energy / s.n() as f64;
+        println!("{} ions: M = {m:.15}, error {:.1e}", s.n(), m - madelung);
         assert!((m - madelung).abs() < 1e-8, "{} ions: M = {m:.15}", s.n());
         let f_max = r.f.iter().flatten().fold(0.0_f64, |a, &b| a.max(b.abs()));
         assert!(
