@@ -1,11 +1,11 @@
 //! Plain Ewald summation (tin-foil boundary) as a [`CoulombSolver`]:
 //!   E = E_real + E_recip + E_self + E_background,
 //!   E_self = −(α/√π) Σ q_i²,   E_background = −π (Σ q_i)² / (2 V α²),
-//! with E_real from [`RealSpace`](super::real_space::RealSpace) and E_recip from the k-sum.
+//! with E_real from [`RealSpace`] and E_recip from the k-sum.
 //! A non-neutral box is treated as neutralised by a uniform background (the usual convention:
 //! the background adds only the constant E_background and exerts no force).
 //! Parameters come from [`choose_ewald`](super::estimate::choose_ewald) for a requested
-//! relative RMS force error (defined in [`estimate`](super::estimate)).
+//! relative RMS force error (defined in [`estimate`]).
 
 use super::estimate::{self, EwaldParameters};
 use super::real_space::RealSpace;
