@@ -317,7 +317,7 @@ impl CellView<'_> {
             let row = (nx * ns + ny) * ns;
             let (z_lo, z_hi) = (cz + oz_lo, cz + oz_hi);
             // One contiguous run of cells per periodic image of the row.
-            for image in z_lo.div_euclid(ns)..=z_hi.div_euclid(ns) {
+            for image in floor_div(z_lo, ns)..=floor_div(z_hi, ns) {
                 let first_z = z_lo.max(image * ns) - image * ns;
                 let last_z = z_hi.min(image * ns + ns - 1) - image * ns;
                 let j0 = self.cell_start[(row + first_z) as usize];
@@ -378,7 +378,7 @@ impl CellView<'_> {
                     bq[slot] = self.qs[j];
                     bj[slot] = j;
                     // s = 0 would be a particle coinciding with another: skipped.
-                    count += usize::from(s < self.r_cut2 && s > 0.0);
+                    count += usize::from((s < self.r_cut2) & (s > 0.0));
                 }
             }
             let (mut fx, mut fy, mut fz) = (0.0, 0.0, 0.0);
@@ -404,5 +404,21 @@ impl CellView<'_> {
 /// Cell index in [0, n) of a possibly out-of-range cell coordinate, and the shift of its image.
 #[inline]
 fn wrap_cell(c: i64, n: i64, box_len: f64) -> (i64, f64) {
-    (c.rem_euclid(n), c.div_euclid(n) as f64 * box_len)
+    let image = floor_div(c, n);
+    (c - image * n, image as f64 * box_len)
+}
+
+/// ⌊c/n⌋ for n > 0, without an integer division in the common case |c| < 2n (this runs for
+/// every neighbour row of every cell, and cells hold about one particle).
+#[inline]
+fn floor_div(c: i64, n: i64) -> i64 {
+    if c >= 0 && c < n {
+        0
+    } else if c < 0 && c >= -n {
+        -1
+    } else if c >= n && c < 2 * n {
+        1
+    } else {
+        c.div_euclid(n)
+    }
 }
