@@ -7,8 +7,10 @@
 //! sum of 100× smaller target. Times are the best of a few calls (the machine is shared): wall
 //! time, and process CPU time (all threads). The real-space part is timed alone; the per-pair
 //! and per-(particle, k-vector) CPU costs calibrate `estimate::COST_PER_KVECTOR`.
+//! With `COULOMB_BENCH_SCAN=1` a second table times, on one thread, r_c at 0.7–1.4× the chosen
+//! value (α and k_max re-chosen for the same error budget), to show where the optimum lies.
 
-use chargedgas::md::coulomb::estimate::force_scale;
+use chargedgas::md::coulomb::estimate::{self, force_scale};
 use chargedgas::md::coulomb::real_space::RealSpace;
 use chargedgas::md::coulomb::{Accelerations, ChargeSet, CoulombSolver, Ewald};
 use std::f64::consts::PI;
@@ -137,6 +139,49 @@ fn time_ms(reps: usize, mut f: impl FnMut()) -> (f64, f64) {
     (wall, cpu)
 }
 
+/// One-thread CPU time and accuracy for r_c = factor × the automatic choice, with α and k_max
+/// chosen by the same rules (`estimate`) for the same target.
+fn scan_cutoff(n: usize, target: f64) {
+    let g = gas(n, 7);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
+    let auto = *Ewald::new(g.box_len, n, target)
+        .expect("valid parameters")
+        .parameters();
+    let mut reference = Ewald::new(g.box_len, n, target / 100.0).expect("valid parameters");
+    let (_, rx, ry, rz) = forces(
+        &mut |p, a| reference.add_accelerations(p, 1.0, a, &pool),
+        &g,
+    );
+    let spacing = estimate::mean_spacing(g.box_len, n);
+    let part = estimate::SAFETY * target / std::f64::consts::SQRT_2;
+    println!(
+        "\n| N | r_c / chosen | r_c | alpha | k_max | CPU ms/eval (1 thread) | measured error |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for factor in [0.7, 0.85, 1.0, 1.2, 1.4] {
+        let r_cut = factor * auto.r_cut;
+        let alpha = estimate::alpha_for_real_error(r_cut, spacing, part);
+        let k_cut = estimate::k_cut_for_recip_error(alpha, spacing, part);
+        let k_max = (k_cut * g.box_len / (2.0 * PI)).ceil() as u32;
+        let mut ewald =
+            Ewald::with_parameters(g.box_len, n, alpha, r_cut, k_max).expect("valid parameters");
+        let (_, fx, fy, fz) = forces(&mut |p, a| ewald.add_accelerations(p, 1.0, a, &pool), &g);
+        let sq: f64 = (0..n)
+            .map(|i| (fx[i] - rx[i]).powi(2) + (fy[i] - ry[i]).powi(2) + (fz[i] - rz[i]).powi(2))
+            .sum();
+        let measured = (sq / n as f64).sqrt() / force_scale(g.box_len, &g.q);
+        let (_, cpu) = time_ms(3, || {
+            forces(&mut |p, a| ewald.add_accelerations(p, 1.0, a, &pool), &g);
+        });
+        println!(
+            "| {n} | {factor:.2} | {r_cut:.2} | {alpha:.4} | {k_max} | {cpu:.1} | {measured:.2e} |"
+        );
+    }
+}
+
 fn main() {
     let sizes: Vec<usize> = std::env::args()
         .skip(1)
@@ -204,6 +249,9 @@ fn main() {
                 real_cpu * 1e6 / pairs,
                 (cpu - real_cpu) * 1e6 / k_work,
             );
+        }
+        if std::env::var("COULOMB_BENCH_SCAN").is_ok_and(|v| v == "1") {
+            scan_cutoff(n, target);
         }
     }
 }
