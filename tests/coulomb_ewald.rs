@@ -234,6 +234,7 @@ fn madelung_constant_of_rock_salt() {
         let r = evaluate(&mut ewald, &s, &pool(1));
         // E = −N M/(2 r0) with r0 = 1.
         let m = -2.0 * r.energy / s.n() as f64;
+        println!("{} ions: M = {m:.15}, error {:.1e}", s.n(), m - madelung);
         assert!((m - madelung).abs() < 1e-8, "{} ions: M = {m:.15}", s.n());
         let f_max = r.f.iter().flatten().fold(0.0_f64, |a, &b| a.max(b.abs()));
         assert!(
@@ -398,7 +399,7 @@ fn forces_are_minus_energy_gradient() {
 }
 
 #[test]
-fn translation_invariance_and_zero_total_force() {
+fn translation_invariance_wrapping_and_zero_total_force() {
     let s = System::random(200, 0.076, 8, true);
     let mut ewald = Ewald::new(s.box_len, s.n(), 1e-6).expect("valid");
     let p = pool(2);
@@ -414,6 +415,16 @@ fn translation_invariance_and_zero_total_force() {
     let err = relative_rms_error(&s, &r, &rm);
     assert!(err < 1e-12, "translated forces differ: {err:e}");
     assert!((r.energy - rm.energy).abs() < 1e-12 * r.energy.abs());
+    // Positions outside [0, L) are wrapped by the solver.
+    let mut outside = s.clone();
+    for i in 0..s.n() {
+        outside.x[i] += shift[0];
+        outside.y[i] += shift[1];
+        outside.z[i] += shift[2];
+    }
+    let ro = evaluate(&mut ewald, &outside, &p);
+    assert!(relative_rms_error(&s, &r, &ro) < 1e-12);
+    assert!((r.energy - ro.energy).abs() < 1e-12 * r.energy.abs());
     let scale = force_scale(s.box_len, &s.q);
     for k in 0..3 {
         let total: f64 = r.f.iter().map(|f| f[k]).sum();
@@ -424,16 +435,23 @@ fn translation_invariance_and_zero_total_force() {
     }
 }
 
+/// Bit-identical for 1 and 2 threads, with the automatic parameters and with a short cutoff
+/// (16 real-space slabs whose windows wrap around the periodic boundary; 12 k-space chunks).
 #[test]
 fn one_and_two_threads_bit_identical() {
     let s = System::random(3000, 0.076, 21, true);
-    let mut ewald = Ewald::new(s.box_len, s.n(), 1e-4).expect("valid");
-    let a = evaluate(&mut ewald, &s, &pool(1));
-    let b = evaluate(&mut ewald, &s, &pool(2));
-    assert_eq!(a.energy.to_bits(), b.energy.to_bits());
-    for (fa, fb) in a.f.iter().zip(&b.f) {
-        for k in 0..3 {
-            assert_eq!(fa[k].to_bits(), fb[k].to_bits());
+    let solvers = [
+        Ewald::new(s.box_len, s.n(), 1e-4).expect("valid"),
+        Ewald::with_parameters(s.box_len, s.n(), 0.6, 5.0, 8).expect("valid"),
+    ];
+    for mut ewald in solvers {
+        let a = evaluate(&mut ewald, &s, &pool(1));
+        let b = evaluate(&mut ewald, &s, &pool(2));
+        assert_eq!(a.energy.to_bits(), b.energy.to_bits());
+        for (fa, fb) in a.f.iter().zip(&b.f) {
+            for k in 0..3 {
+                assert_eq!(fa[k].to_bits(), fb[k].to_bits());
+            }
         }
     }
 }
@@ -534,4 +552,23 @@ fn bad_input_is_a_typed_error() {
     );
     let err = Ewald::new(10.0, 10, 0.5).unwrap_err();
     assert!(err.to_string().contains("0.5") && err.to_string().contains("1e-1"));
+}
+
+/// The automatic choice never exceeds the k-space limit of plain Ewald (it moves work to real
+/// space instead), so huge systems do not allocate huge k-space buffers.
+#[test]
+fn automatic_choice_respects_k_space_limit() {
+    use chargedgas::md::coulomb::estimate::MAX_K_INDEX;
+    let l = (1e9 * PI / (6.0 * 0.076)).cbrt();
+    let e = Ewald::new(l, 1_000_000_000, 1e-10).expect("valid");
+    assert!(
+        e.parameters().k_max_index <= MAX_K_INDEX,
+        "{:?}",
+        e.parameters()
+    );
+    assert!(
+        e.parameters().estimated_error() <= 1e-10,
+        "{:?}",
+        e.parameters()
+    );
 }

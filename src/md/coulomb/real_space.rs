@@ -3,14 +3,25 @@
 //! with its forces, by a cell list private to this module. Shared by the plain Ewald solver and
 //! (later) mesh solvers, which split the interaction the same way.
 //!
-//! Every particle's force is summed by one task in a fixed order (neighbour cells in a fixed
-//! order, partners in cell-sorted order), and the energy is summed sequentially, so the result
-//! does not depend on the number of threads. Pairs are visited from both sides (no Newton's
-//! third law), which is what makes the per-particle sums independent.
+//! Each pair is computed once (half shell of neighbour cells, Newton's third law). Parallel and
+//! deterministic: the cells are cut into a fixed number of slabs along x (at most
+//! `MAX_SLABS`, independent of the thread count). A slab's half-shell pairs only touch particles
+//! in the slab and the `reach` cell layers after it, so each slab task accumulates into its own
+//! buffer for that window, sequentially; the windows are then added into the result in slab
+//! order. Every particle thus receives its contributions in one fixed order, whatever the
+//! number of threads.
 
 use super::special::KernelTable;
 use super::{Accelerations, ChargeSet};
 use rayon::prelude::*;
+
+/// Cells per cutoff length: smaller cells waste fewer distance tests on pairs beyond r_cut
+/// (runs of cells along z are scanned as one range, so small cells cost little).
+const CELLS_PER_CUTOFF: f64 = 5.0;
+
+/// Most slabs (parallel tasks) of the real-space sum; a fixed number, so results do not depend
+/// on the thread count. The window buffers hold about N (1 + MAX_SLABS · reach / n_side) forces.
+const MAX_SLABS: usize = 16;
 
 /// Real-space Ewald sum with cutoff `r_cut` in a periodic cube; any `r_cut` > 0 (images beyond
 /// the nearest, and a particle's own images, are included when closer than `r_cut`).
@@ -19,9 +30,17 @@ pub struct RealSpace {
     box_len: f64,
     r_cut: f64,
     table: KernelTable,
-    /// Cells per side and how many cells a cutoff sphere reaches across in each direction.
+    /// Cells per side, and the half-shell neighbour rows (o_x, o_y, o_z from, o_z to): cells
+    /// that can hold partners within r_cut and come after the home cell in the order
+    /// (o_x, o_y, o_z) > 0; the home cell itself is handled apart (pairs j > i).
     n_side: usize,
-    reach: i64,
+    rows: Vec<(i64, i64, i64, i64)>,
+    /// Cell layers in x after a slab that its pairs can reach.
+    reach: usize,
+    /// Slab boundaries in cell x-coordinates, b_0 = 0 < … < b_S = n_side.
+    slab_bounds: Vec<usize>,
+    /// One force buffer per slab (its window of the sorted particles).
+    windows: Vec<Vec<[f64; 3]>>,
     // Scratch, rebuilt at every evaluation.
     order: Vec<usize>,
     cell_start: Vec<usize>,
@@ -29,24 +48,49 @@ pub struct RealSpace {
     ys: Vec<f64>,
     zs: Vec<f64>,
     qs: Vec<f64>,
-    out: Vec<[f64; 4]>,
+    out: Vec<[f64; 3]>,
 }
 
 impl RealSpace {
     /// `alpha` is the Ewald splitting parameter; `n_particles` only sizes the cell grid.
     pub fn new(box_len: f64, alpha: f64, r_cut: f64, n_particles: usize) -> Self {
-        // Cells at least r_cut/2 wide, and not many more cells than particles.
-        let by_cutoff = (2.0 * box_len / r_cut).floor().max(1.0);
+        // Cells at least r_cut/CELLS_PER_CUTOFF wide, and not many more cells than particles.
+        let by_cutoff = (CELLS_PER_CUTOFF * box_len / r_cut).floor().max(1.0);
         let by_count = (2.0 * n_particles as f64).cbrt().ceil().max(1.0);
         let n_side = by_cutoff.min(by_count) as usize;
         let cell_len = box_len / n_side as f64;
         let reach = (r_cut / cell_len).ceil() as i64;
+        // Cells o that can hold a partner: the closest points of the home cell and of cell o
+        // are h·sqrt(Σ max(|o_a| − 1, 0)²) apart. Along z they form one run per (o_x, o_y),
+        // which is contiguous in the cell-sorted arrays.
+        let gap2 = |o: i64| (((o.abs() - 1).max(0) as f64) * cell_len).powi(2);
+        let mut rows = Vec::new();
+        for ox in 0..=reach {
+            for oy in -reach..=reach {
+                if ox == 0 && oy < 0 {
+                    continue;
+                }
+                let oz_max = (0..=reach)
+                    .take_while(|&oz| gap2(ox) + gap2(oy) + gap2(oz) < r_cut * r_cut)
+                    .last();
+                match oz_max {
+                    Some(m) if ox == 0 && oy == 0 && m >= 1 => rows.push((0, 0, 1, m)),
+                    Some(m) if ox != 0 || oy != 0 => rows.push((ox, oy, -m, m)),
+                    _ => {}
+                }
+            }
+        }
+        let slabs = n_side.min(MAX_SLABS);
+        let slab_bounds = (0..=slabs).map(|k| k * n_side / slabs).collect();
         Self {
             box_len,
             r_cut,
             table: KernelTable::new(alpha, r_cut),
             n_side,
-            reach,
+            rows,
+            reach: reach as usize,
+            slab_bounds,
+            windows: vec![Vec::new(); slabs],
             order: Vec::new(),
             cell_start: Vec::new(),
             xs: Vec::new(),
@@ -122,20 +166,13 @@ impl RealSpace {
         self.sort_into_cells(particles);
         let n = particles.q.len();
         self.out.clear();
-        self.out.resize(n, [0.0; 4]);
-        // One output slice per cell (cells are contiguous in sorted order).
-        let mut slices: Vec<&mut [[f64; 4]]> = Vec::with_capacity(self.cell_start.len() - 1);
-        let mut rest: &mut [[f64; 4]] = &mut self.out;
-        for w in self.cell_start.windows(2) {
-            let (head, tail) = rest.split_at_mut(w[1] - w[0]);
-            slices.push(head);
-            rest = tail;
-        }
+        self.out.resize(n, [0.0; 3]);
+        let ns = self.n_side;
         let view = CellView {
             box_len: self.box_len,
             r_cut2: self.r_cut * self.r_cut,
-            n_side: self.n_side as i64,
-            reach: self.reach,
+            n_side: ns as i64,
+            rows: &self.rows,
             table: &self.table,
             cell_start: &self.cell_start,
             xs: &self.xs,
@@ -143,21 +180,81 @@ impl RealSpace {
             zs: &self.zs,
             qs: &self.qs,
         };
-        pool.install(|| {
-            slices
-                .into_par_iter()
+        let bounds = &self.slab_bounds;
+        // First sorted particle of cell layer x (cells are sorted x-major).
+        let first_of = |x: usize| self.cell_start[x * ns * ns];
+        // Window of slab k: cell layers [b_k, b_{k+1} + reach) (mod n_side), as a start
+        // particle and a length.
+        let window = |k: usize| {
+            let layers = (bounds[k + 1] - bounds[k] + self.reach).min(ns);
+            let (start, end) = (bounds[k], bounds[k] + layers);
+            let len = if end <= ns {
+                first_of(end) - first_of(start)
+            } else {
+                n - first_of(start) + first_of(end - ns)
+            };
+            (first_of(start), len)
+        };
+        for (k, buf) in self.windows.iter_mut().enumerate() {
+            buf.clear();
+            buf.resize(window(k).1, [0.0; 3]);
+        }
+        let energies: Vec<f64> = pool.install(|| {
+            self.windows
+                .par_iter_mut()
                 .enumerate()
-                .for_each(|(cell, out)| view.cell_forces(cell, out));
+                .map(|(k, buf)| {
+                    let mut w = Window {
+                        start: window(k).0,
+                        n,
+                        buf,
+                    };
+                    view.slab_forces(bounds[k]..bounds[k + 1], &mut w)
+                })
+                .collect()
         });
         let mut energy = 0.0;
+        for e in energies {
+            energy += e;
+        }
+        for (k, buf) in self.windows.iter().enumerate() {
+            let start = window(k).0;
+            for (l, f) in buf.iter().enumerate() {
+                let o = &mut self.out[(start + l) % n];
+                o[0] += f[0];
+                o[1] += f[1];
+                o[2] += f[2];
+            }
+        }
         for (p, &i) in self.order.iter().enumerate() {
-            let [fx, fy, fz, e] = self.out[p];
+            let [fx, fy, fz] = self.out[p];
             acc.ax[i] += prefactor * fx;
             acc.ay[i] += prefactor * fy;
             acc.az[i] += prefactor * fz;
-            energy += e;
         }
-        0.5 * prefactor * energy
+        prefactor * energy
+    }
+}
+
+/// The force buffer of one slab task: sorted particles `start`, `start + 1`, … (mod n).
+struct Window<'a> {
+    start: usize,
+    n: usize,
+    buf: &'a mut [[f64; 3]],
+}
+
+impl Window<'_> {
+    #[inline]
+    fn add(&mut self, p: usize, f: [f64; 3]) {
+        let l = if p >= self.start {
+            p - self.start
+        } else {
+            p + self.n - self.start
+        };
+        let slot = &mut self.buf[l];
+        slot[0] += f[0];
+        slot[1] += f[1];
+        slot[2] += f[2];
     }
 }
 
@@ -166,7 +263,7 @@ struct CellView<'a> {
     box_len: f64,
     r_cut2: f64,
     n_side: i64,
-    reach: i64,
+    rows: &'a [(i64, i64, i64, i64)],
     table: &'a KernelTable,
     cell_start: &'a [usize],
     xs: &'a [f64],
@@ -175,60 +272,153 @@ struct CellView<'a> {
     qs: &'a [f64],
 }
 
+/// Per-task buffers: the neighbour cells of the current cell, and one particle's candidates.
+#[derive(Default)]
+struct Scratch {
+    /// (first, end, shift x, shift y, shift z) per neighbour cell.
+    neighbours: Vec<(usize, usize, [f64; 3])>,
+    dx: Vec<f64>,
+    dy: Vec<f64>,
+    dz: Vec<f64>,
+    s: Vec<f64>,
+    q: Vec<f64>,
+    j: Vec<usize>,
+}
+
 impl CellView<'_> {
-    /// Forces (without the prefactor) and pair energies (counted from this side) of the
-    /// particles in `cell`, written to `out` as [fx, fy, fz, e].
-    fn cell_forces(&self, cell: usize, out: &mut [[f64; 4]]) {
+    /// All half-shell pairs of the cells with x-coordinate in `slab`: forces on both partners
+    /// added to `region`; returns the pair energy.
+    fn slab_forces(&self, slab: std::ops::Range<usize>, region: &mut Window<'_>) -> f64 {
+        let ns = self.n_side as usize;
+        let mut scratch = Scratch::default();
+        let mut energy = 0.0;
+        for cx in slab {
+            for cell in cx * ns * ns..(cx + 1) * ns * ns {
+                energy += self.cell_forces(cell, region, &mut scratch);
+            }
+        }
+        energy
+    }
+
+    /// Pairs of the particles in `cell` with later particles of the cell and with the
+    /// half-shell neighbour cells.
+    fn cell_forces(&self, cell: usize, region: &mut Window<'_>, scratch: &mut Scratch) -> f64 {
         let ns = self.n_side;
         let c = cell as i64;
         let (cx, cy, cz) = (c / (ns * ns), (c / ns) % ns, c % ns);
-        let first = self.cell_start[cell];
-        for o in out.iter_mut() {
-            *o = [0.0; 4];
+        let (first, end) = (self.cell_start[cell], self.cell_start[cell + 1]);
+        if first == end {
+            return 0.0;
         }
-        let r = self.reach;
-        for ox in -r..=r {
+        scratch.neighbours.clear();
+        for &(ox, oy, oz_lo, oz_hi) in self.rows {
             let (nx, sx) = wrap_cell(cx + ox, ns, self.box_len);
-            for oy in -r..=r {
-                let (ny, sy) = wrap_cell(cy + oy, ns, self.box_len);
-                for oz in -r..=r {
-                    let (nz, sz) = wrap_cell(cz + oz, ns, self.box_len);
-                    let nbr = ((nx * ns + ny) * ns + nz) as usize;
-                    let same = ox == 0 && oy == 0 && oz == 0;
-                    let (j0, j1) = (self.cell_start[nbr], self.cell_start[nbr + 1]);
-                    for (k, o) in out.iter_mut().enumerate() {
-                        let i = first + k;
-                        let (xi, yi, zi, qi) = (self.xs[i], self.ys[i], self.zs[i], self.qs[i]);
-                        let (mut fx, mut fy, mut fz, mut e) = (0.0, 0.0, 0.0, 0.0);
-                        for j in j0..j1 {
-                            let dx = self.xs[j] + sx - xi;
-                            let dy = self.ys[j] + sy - yi;
-                            let dz = self.zs[j] + sz - zi;
-                            let s = dx * dx + dy * dy + dz * dz;
-                            if s < self.r_cut2 && !(same && j == i) {
-                                let r_inv = 1.0 / s.sqrt();
-                                let (g, h) = self.table.eval(s);
-                                let qq = qi * self.qs[j];
-                                let f = qq * (r_inv * r_inv * r_inv - h);
-                                fx -= f * dx;
-                                fy -= f * dy;
-                                fz -= f * dz;
-                                e += qq * (r_inv - g);
-                            }
-                        }
-                        o[0] += fx;
-                        o[1] += fy;
-                        o[2] += fz;
-                        o[3] += e;
-                    }
+            let (ny, sy) = wrap_cell(cy + oy, ns, self.box_len);
+            let row = (nx * ns + ny) * ns;
+            let (z_lo, z_hi) = (cz + oz_lo, cz + oz_hi);
+            // One contiguous run of cells per periodic image of the row.
+            for image in floor_div(z_lo, ns)..=floor_div(z_hi, ns) {
+                let first_z = z_lo.max(image * ns) - image * ns;
+                let last_z = z_hi.min(image * ns + ns - 1) - image * ns;
+                let j0 = self.cell_start[(row + first_z) as usize];
+                let j1 = self.cell_start[(row + last_z + 1) as usize];
+                if j1 > j0 {
+                    scratch
+                        .neighbours
+                        .push((j0, j1, [sx, sy, image as f64 * self.box_len]));
                 }
             }
         }
+        let capacity = (end - first)
+            + scratch
+                .neighbours
+                .iter()
+                .map(|(a, b, _)| b - a)
+                .sum::<usize>();
+        for buf in [
+            &mut scratch.dx,
+            &mut scratch.dy,
+            &mut scratch.dz,
+            &mut scratch.s,
+            &mut scratch.q,
+        ] {
+            buf.resize(capacity.max(buf.len()), 0.0);
+        }
+        scratch.j.resize(capacity.max(scratch.j.len()), 0);
+        let last = capacity - 1;
+        let mut energy = 0.0;
+        for i in first..end {
+            let (xi, yi, zi, qi) = (self.xs[i], self.ys[i], self.zs[i], self.qs[i]);
+            let (bx, by, bz) = (
+                &mut scratch.dx[..capacity],
+                &mut scratch.dy[..capacity],
+                &mut scratch.dz[..capacity],
+            );
+            let (bs, bq, bj) = (
+                &mut scratch.s[..capacity],
+                &mut scratch.q[..capacity],
+                &mut scratch.j[..capacity],
+            );
+            // Gather the partners within r_cut without branching on the distance: the later
+            // particles of the home cell, then the neighbour runs.
+            let mut count = 0;
+            let home = (i + 1, end, [0.0; 3]);
+            for &(j0, j1, [sx, sy, sz]) in std::iter::once(&home).chain(&scratch.neighbours) {
+                for j in j0..j1 {
+                    let dx = self.xs[j] + sx - xi;
+                    let dy = self.ys[j] + sy - yi;
+                    let dz = self.zs[j] + sz - zi;
+                    let s = dx * dx + dy * dy + dz * dz;
+                    // `count` never exceeds the number of candidates seen so far (< capacity).
+                    let slot = count.min(last);
+                    bx[slot] = dx;
+                    by[slot] = dy;
+                    bz[slot] = dz;
+                    bs[slot] = s;
+                    bq[slot] = self.qs[j];
+                    bj[slot] = j;
+                    // s = 0 would be a particle coinciding with another: skipped.
+                    count += usize::from((s < self.r_cut2) & (s > 0.0));
+                }
+            }
+            let (mut fx, mut fy, mut fz) = (0.0, 0.0, 0.0);
+            for m in 0..count {
+                let s = bs[m];
+                let r_inv = 1.0 / s.sqrt();
+                let (g, h) = self.table.eval(s);
+                let qq = qi * bq[m];
+                let f = qq * (r_inv * r_inv * r_inv - h);
+                let (gx, gy, gz) = (f * bx[m], f * by[m], f * bz[m]);
+                fx -= gx;
+                fy -= gy;
+                fz -= gz;
+                region.add(bj[m], [gx, gy, gz]);
+                energy += qq * (r_inv - g);
+            }
+            region.add(i, [fx, fy, fz]);
+        }
+        energy
     }
 }
 
 /// Cell index in [0, n) of a possibly out-of-range cell coordinate, and the shift of its image.
 #[inline]
 fn wrap_cell(c: i64, n: i64, box_len: f64) -> (i64, f64) {
-    (c.rem_euclid(n), c.div_euclid(n) as f64 * box_len)
+    let image = floor_div(c, n);
+    (c - image * n, image as f64 * box_len)
+}
+
+/// ⌊c/n⌋ for n > 0, without an integer division in the common case |c| < 2n (this runs for
+/// every neighbour row of every cell, and cells hold about one particle).
+#[inline]
+fn floor_div(c: i64, n: i64) -> i64 {
+    if c >= 0 && c < n {
+        0
+    } else if c < 0 && c >= -n {
+        -1
+    } else if c >= n && c < 2 * n {
+        1
+    } else {
+        c.div_euclid(n)
+    }
 }
