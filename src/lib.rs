@@ -11,6 +11,7 @@
 
 pub mod analysis;
 pub mod fmi;
+pub mod fmus;
 pub mod kinetic;
 pub mod md;
 pub mod ode;

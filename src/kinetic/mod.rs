@@ -7,6 +7,7 @@
 //! - [`restitution`]: the viscoelastic restitution coefficient ε(g), exact and series.
 //! - [`integrals`]: the rates re-derived from the appendix definitions (the default variant).
 //! - [`rhs`]: Eqs. 5–8 of either variant as an [`crate::ode::OdeSystem`].
+//! - [`sim`]: the model advanced in time by the stiff integrator; observables; save/restore.
 
 mod complex;
 pub mod integrals;
@@ -14,11 +15,12 @@ pub mod params;
 mod quad;
 pub mod restitution;
 pub mod rhs;
+pub mod sim;
 mod special;
 pub mod table;
 
 pub use integrals::IntegralRates;
 pub use params::{KineticParams, ParamError, Restitution, Variant};
 pub use rhs::KineticRhs;
+pub use sim::{KineticError, KineticSim, Observables};
 pub use table::{TableFn, TableShapes};
-

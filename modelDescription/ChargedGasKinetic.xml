@@ -1,0 +1,153 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasKinetic" guid="{5b0e7f52-3c1a-4d8e-9a61-kinetic00001}" description="Reduced kinetic model of a charged, aggregating granular gas (Singh &amp; Mazza, Eqs. 5-8): n, T, &lt;dq^2&gt;, B, d" version="0.1.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ChargedGasKinetic" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="1/m3"><BaseUnit m="-3"/></Unit>
+    <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="C"><BaseUnit s="1" A="1"/></Unit>
+    <Unit name="C2"><BaseUnit s="2" A="2"/></Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Variant">
+      <Enumeration>
+        <Item name="integrals" value="1" description="Rates re-derived from the paper&apos;s appendix with its defects corrected (default)"/>
+        <Item name="table" value="2" description="Table I as printed, g4 sign reversed; has the g5 pole at B = 1"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="Restitution">
+      <Enumeration>
+        <Item name="auto" value="1" description="exact for integrals, series for table"/>
+        <Item name="exact" value="2" description="Exact viscoelastic e(g) of the Hertz pair equation for E, D"/>
+        <Item name="series" value="3" description="Leading series term e = 1 - C_eps g^(1/5), C_eps from E, D"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logStatusError" description="Errors: the rejected call, the variable, its value and what is valid"/>
+    <Category name="logAll" description="Everything"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="47.800000000000004" tolerance="1e-8" stepSize="0.0478"/>
+  <ModelVariables>
+    <ScalarVariable name="phi" valueReference="0" description="Monomer filling fraction; valid 0 &lt; phi &lt;= 0.5" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" max="0.5" start="0.076"/>
+    </ScalarVariable>
+    <ScalarVariable name="K" valueReference="1" description="Coulomb strength K = k_e q_ref^2/(m0 v_ref^2 d0); 0 switches Coulomb off" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="E" valueReference="2" description="Elastic strength of the Hertz contact (reduced); valid E &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="278"/>
+    </ScalarVariable>
+    <ScalarVariable name="D" valueReference="3" description="Dissipative strength of the contact (reduced); valid D &gt;= 0" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="27.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="C_dq" valueReference="4" description="Charge-exchange coefficient (q_ref per v_ref^eta); valid &gt;= 0" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0.1"/>
+    </ScalarVariable>
+    <ScalarVariable name="eta" valueReference="5" description="Charge-exchange exponent: dq = C_dq |v.n|^eta" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="T0_star" valueReference="6" description="Initial temperature in m0 v_ref^2 (1/3 means &lt;v^2&gt; = v_ref^2); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0.3333333333333333"/>
+    </ScalarVariable>
+    <ScalarVariable name="d0" valueReference="7" description="Monomer diameter (length scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.00478"/>
+    </ScalarVariable>
+    <ScalarVariable name="m0" valueReference="8" description="Monomer mass (mass scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="0.000152"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_ref" valueReference="9" description="Reference velocity (velocity scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="variant" valueReference="10" description="Rate functions: integrals (default) or table (the paper&apos;s Table I)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Variant" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="aggregation" valueReference="11" description="false: restitution only (n and d stay fixed)" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="restitution" valueReference="12" description="Restitution law; exact is not available with variant = table" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Restitution" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="rtol" valueReference="13" description="Relative tolerance of the stiff integrator; valid 1e-14 &lt;= rtol &lt;= 0.1" causality="parameter" variability="fixed" initial="exact">
+      <Real min="1e-14" max="0.1" start="1e-8"/>
+    </ScalarVariable>
+    <ScalarVariable name="C_eps" valueReference="14" description="Series restitution coefficient C_eps computed from E and D (never stale)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="q_ref" valueReference="15" description="Charge scale q_ref = sqrt(K m0 v_ref^2 d0 / k_e) (0 when K = 0)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="C"/>
+    </ScalarVariable>
+    <ScalarVariable name="t_ref" valueReference="16" description="Time scale d0/v_ref" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="n" valueReference="17" description="Number density of aggregates" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1/m3"/>
+    </ScalarVariable>
+    <ScalarVariable name="T" valueReference="18" description="Granular temperature of aggregates" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="dq2" valueReference="19" description="Charge variance of aggregates &lt;dq^2&gt;" causality="output" variability="continuous" initial="calculated">
+      <Real unit="C2"/>
+    </ScalarVariable>
+    <ScalarVariable name="B" valueReference="20" description="Bjerrum number k_e &lt;dq^2&gt;/(T d)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="d" valueReference="21" description="Aggregate size from mass conservation (Eq. 8)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="t_star" valueReference="22" description="Reduced time t v_ref/d0" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="n_star" valueReference="23" description="Number density in 1/d0^3" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="T_star" valueReference="24" description="Temperature in m0 v_ref^2" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="dq2_star" valueReference="25" description="Charge variance in q_ref^2" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="d_star" valueReference="26" description="Aggregate size in d0" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="m_star" valueReference="27" description="Aggregate mass in monomer masses m0" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,174 @@
+//! The part of the FMU contract (`interface.md`) that both FMUs share: the common parameters,
+//! the common outputs, the units, and the conversion of reduced results into SI outputs.
+
+use crate::fmi::{Bounds, UnitDefinition, Variable};
+use crate::kinetic::params::Range;
+use crate::kinetic::ParamError;
+use crate::units::{ReferenceScales, DEFAULT_D0, DEFAULT_M0, DEFAULT_V_REF};
+
+pub const PHI: Variable = Variable::real_parameter(
+    "phi",
+    0.076,
+    "",
+    Bounds::between(0.0, 0.5),
+    "Monomer filling fraction; valid 0 < phi <= 0.5",
+);
+pub const K: Variable = Variable::real_parameter(
+    "K",
+    1.0,
+    "",
+    Bounds::min(0.0),
+    "Coulomb strength K = k_e q_ref^2/(m0 v_ref^2 d0); 0 switches Coulomb off",
+);
+pub const E: Variable = Variable::real_parameter(
+    "E",
+    278.0,
+    "",
+    Bounds::min(0.0),
+    "Elastic strength of the Hertz contact (reduced); valid E > 0",
+);
+pub const D: Variable = Variable::real_parameter(
+    "D",
+    27.8,
+    "",
+    Bounds::min(0.0),
+    "Dissipative strength of the contact (reduced); valid D >= 0",
+);
+pub const ETA: Variable = Variable::real_parameter(
+    "eta",
+    0.8,
+    "",
+    Bounds::min(0.0),
+    "Charge-exchange exponent: dq = C_dq |v.n|^eta",
+);
+pub const T0_STAR: Variable = Variable::real_parameter(
+    "T0_star",
+    1.0 / 3.0,
+    "",
+    Bounds::min(0.0),
+    "Initial temperature in m0 v_ref^2 (1/3 means <v^2> = v_ref^2); valid > 0",
+);
+pub const D0: Variable = Variable::real_parameter(
+    "d0",
+    DEFAULT_D0,
+    "m",
+    Bounds::min(0.0),
+    "Monomer diameter (length scale); valid > 0",
+);
+pub const M0: Variable = Variable::real_parameter(
+    "m0",
+    DEFAULT_M0,
+    "kg",
+    Bounds::min(0.0),
+    "Monomer mass (mass scale); valid > 0",
+);
+pub const V_REF: Variable = Variable::real_parameter(
+    "v_ref",
+    DEFAULT_V_REF,
+    "m/s",
+    Bounds::min(0.0),
+    "Reference velocity (velocity scale); valid > 0",
+);
+
+pub const Q_REF: Variable = Variable::calculated_real(
+    "q_ref",
+    "C",
+    "Charge scale q_ref = sqrt(K m0 v_ref^2 d0 / k_e) (0 when K = 0)",
+);
+pub const T_REF: Variable = Variable::calculated_real("t_ref", "s", "Time scale d0/v_ref");
+
+pub const N_OUT: Variable = Variable::real_output("n", "1/m3", "Number density of aggregates");
+pub const T_OUT: Variable = Variable::real_output("T", "J", "Granular temperature of aggregates");
+pub const DQ2_OUT: Variable =
+    Variable::real_output("dq2", "C2", "Charge variance of aggregates <dq^2>");
+pub const B_OUT: Variable = Variable::real_output("B", "", "Bjerrum number k_e <dq^2>/(T d)");
+pub const D_OUT: Variable =
+    Variable::real_output("d", "m", "Aggregate size from mass conservation (Eq. 8)");
+pub const T_STAR_OUT: Variable = Variable::real_output("t_star", "", "Reduced time t v_ref/d0");
+pub const N_STAR_OUT: Variable = Variable::real_output("n_star", "", "Number density in 1/d0^3");
+pub const T_STAR_TEMP_OUT: Variable =
+    Variable::real_output("T_star", "", "Temperature in m0 v_ref^2");
+pub const DQ2_STAR_OUT: Variable =
+    Variable::real_output("dq2_star", "", "Charge variance in q_ref^2");
+pub const D_STAR_OUT: Variable = Variable::real_output("d_star", "", "Aggregate size in d0");
+
+/// Units used by the tables (name, kg, m, s, A exponents).
+pub const UNITS: &[UnitDefinition] = &[
+    unit("m", 0, 1, 0, 0),
+    unit("kg", 1, 0, 0, 0),
+    unit("s", 0, 0, 1, 0),
+    unit("m/s", 0, 1, -1, 0),
+    unit("1/m3", 0, -3, 0, 0),
+    unit("J", 1, 2, -2, 0),
+    unit("C", 0, 0, 1, 1),
+    unit("C2", 0, 0, 2, 2),
+];
+
+const fn unit(name: &'static str, kg: i32, m: i32, s: i32, a: i32) -> UnitDefinition {
+    UnitDefinition { name, kg, m, s, a }
+}
+
+/// The reference scales from the parameter values, validated.
+pub fn reference_scales(
+    d0: f64,
+    m0: f64,
+    v_ref: f64,
+    coulomb_strength: f64,
+) -> Result<ReferenceScales, ParamError> {
+    Range::positive("d0").check(d0)?;
+    Range::positive("m0").check(m0)?;
+    Range::positive("v_ref").check(v_ref)?;
+    Ok(ReferenceScales {
+        d0,
+        m0,
+        v_ref,
+        coulomb_strength,
+    })
+}
+
+/// The common outputs of one state, reduced and SI. Both adapters fill one of these and read
+/// their common outputs from it, so the two FMUs convert identically.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CommonOutputs {
+    pub t_star: f64,
+    pub n_star: f64,
+    pub temperature_star: f64,
+    pub dq2_star: f64,
+    pub d_star: f64,
+    pub bjerrum: f64,
+}
+
+impl CommonOutputs {
+    /// The value of a common output or calculated parameter, by its table row; `None` for a
+    /// variable that is not part of the common contract.
+    pub fn value_of(&self, var: &Variable, s: &ReferenceScales) -> Option<f64> {
+        Some(match var.name {
+            "n" => self.n(s),
+            "T" => self.temperature(s),
+            "dq2" => self.dq2(s),
+            "B" => self.bjerrum,
+            "d" => self.d(s),
+            "t_star" => self.t_star,
+            "n_star" => self.n_star,
+            "T_star" => self.temperature_star,
+            "dq2_star" => self.dq2_star,
+            "d_star" => self.d_star,
+            "q_ref" => s.charge(),
+            "t_ref" => s.time(),
+            _ => return None,
+        })
+    }
+
+    pub fn n(&self, s: &ReferenceScales) -> f64 {
+        s.number_density_to_si(self.n_star)
+    }
+    pub fn temperature(&self, s: &ReferenceScales) -> f64 {
+        s.energy_to_si(self.temperature_star)
+    }
+    pub fn dq2(&self, s: &ReferenceScales) -> f64 {
+        s.charge_variance_to_si(self.dq2_star)
+    }
+    pub fn d(&self, s: &ReferenceScales) -> f64 {
+        s.length_to_si(self.d_star)
+    }
+}

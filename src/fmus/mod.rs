@@ -1,0 +1,43 @@
+//! The FMUs this library serves: one adapter per FMU (its variable table and its
+//! [`Model`](crate::fmi::Model) implementation), and the exported `fmi2Instantiate` that picks
+//! one by GUID.
+
+pub mod common;
+pub mod kinetic;
+
+use crate::fmi::FmuType;
+
+/// Written into every modelDescription.xml (no timestamp, so the file is reproducible).
+pub const GENERATION_TOOL: &str = concat!("chargedgas ", env!("CARGO_PKG_VERSION"));
+
+/// Every FMU of this library. The packager writes one .fmu per entry.
+pub static FMU_TYPES: [FmuType; 1] = [FmuType::of::<kinetic::KineticFmu>()];
+
+crate::export_fmi2_instantiate!(&FMU_TYPES);
+
+/// Defines a value-reference enum and the matching variable table in one go, so that the
+/// enum's discriminant is the row index (= value reference) by construction.
+#[macro_export]
+macro_rules! variable_table {
+    ($(#[$meta:meta])* $vis:vis enum $enum:ident; static $table:ident; { $($id:ident => $def:expr),* $(,)? }) => {
+        $(#[$meta])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        #[repr(u32)]
+        $vis enum $enum { $($id),* }
+
+        impl $enum {
+            pub const ALL: &'static [$enum] = &[$($enum::$id),*];
+            pub fn from_vr(vr: u32) -> Option<Self> {
+                Self::ALL.get(vr as usize).copied()
+            }
+        }
+
+        impl From<$enum> for u32 {
+            fn from(v: $enum) -> u32 {
+                v as u32
+            }
+        }
+
+        $vis static $table: [$crate::fmi::Variable; $enum::ALL.len()] = [$($def),*];
+    };
+}

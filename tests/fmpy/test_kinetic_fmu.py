@@ -1,0 +1,274 @@
+"""ChargedGasKinetic.fmu through FMPy: validation, simulation against the Rust library,
+closed forms, unit consistency, reset, interleaving, instance cycling, FMU state, bad input."""
+
+import math
+import re
+
+import numpy as np
+import psutil
+import pytest
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+from fmpy.fmi1 import FMICallException
+
+from conftest import fmu_path, rust_trajectory
+
+NAME = "ChargedGasKinetic"
+T_REF = 4.78e-3  # d0/v_ref with the default scales (s)
+OUTPUTS = ["n", "T", "dq2", "B", "d", "t_star", "n_star", "T_star", "dq2_star", "d_star", "m_star"]
+VARIANTS = {"integrals": 1, "table": 2}
+
+
+def simulate(start_values, stop_star=1e4, points=200):
+    stop = stop_star * T_REF
+    return simulate_fmu(
+        fmu_path(NAME),
+        start_time=0.0,
+        stop_time=stop,
+        output_interval=stop / points,
+        start_values=start_values,
+        output=OUTPUTS,
+    )
+
+
+def test_validate_fmu_reports_no_problems():
+    assert validate_fmu(fmu_path(NAME)) == []
+
+
+@pytest.mark.parametrize("variant", ["integrals", "table"])
+@pytest.mark.parametrize("aggregation", [True, False])
+def test_simulation_matches_the_rust_library(variant, aggregation):
+    params = {"phi": 0.1, "K": 2.0}
+    start = dict(params, variant=VARIANTS[variant], aggregation=aggregation)
+    res = simulate(start, stop_star=1e3, points=50)
+    for name in OUTPUTS:
+        assert np.all(np.isfinite(res[name])), name
+    t_star = res["time"] / T_REF
+    ref = rust_trajectory(
+        dict(params, variant=variant, aggregation=str(aggregation).lower()), t_star
+    )
+    for name in ["n_star", "T_star", "dq2_star", "B", "d_star"]:
+        np.testing.assert_allclose(res[name], ref[name], rtol=1e-10, atol=1e-300, err_msg=name)
+    if not aggregation:
+        assert np.all(res["n_star"] == res["n_star"][0])
+        assert np.all(res["d_star"] == 1.0)
+
+
+def test_haff_closed_form_holds_through_the_fmu():
+    res = simulate({"K": 0.0, "variant": VARIANTS["table"], "rtol": 1e-12}, points=100)
+    phi, t0 = 0.076, 1.0 / 3.0
+    n0 = 6 * phi / math.pi
+    c_eps = simulate_fmu(
+        fmu_path(NAME), stop_time=T_REF, output=["C_eps"], start_values={"K": 0.0}
+    )["C_eps"][0]
+    c_res = 80 * 2 ** 0.2 * c_eps / (21 * math.sqrt(math.pi))
+    t = res["time"] / T_REF
+    exact = (t0 ** -0.6 + (math.pi / 5) * c_res * n0 ** 2 * t) ** (-5 / 3)
+    np.testing.assert_allclose(res["T_star"], exact, rtol=1e-9)
+    assert np.all(res["B"] == 0.0)
+
+
+def test_si_and_reduced_outputs_are_consistent():
+    d0, m0, v_ref, K = 2e-3, 3e-5, 0.5, 1.7
+    res = simulate({"d0": d0, "m0": m0, "v_ref": v_ref, "K": K}, stop_star=100, points=10)
+    k_e = 8.9875517923e9
+    q_ref = math.sqrt(K * m0 * v_ref ** 2 * d0 / k_e)
+    np.testing.assert_allclose(res["n"], res["n_star"] / d0 ** 3, rtol=1e-14)
+    np.testing.assert_allclose(res["T"], res["T_star"] * m0 * v_ref ** 2, rtol=1e-14)
+    np.testing.assert_allclose(res["dq2"], res["dq2_star"] * q_ref ** 2, rtol=1e-13)
+    np.testing.assert_allclose(res["d"], res["d_star"] * d0, rtol=1e-14)
+    np.testing.assert_allclose(res["t_star"], res["time"] * v_ref / d0, rtol=1e-13)
+    b_si = k_e * res["dq2"][1:] / (res["T"][1:] * res["d"][1:])
+    np.testing.assert_allclose(b_si, res["B"][1:], rtol=1e-12)
+
+
+def run_steps(slave, vr, values, steps, h, stop=None):
+    for name, value in values.items():
+        slave.setReal([vr[name]], [value])
+    slave.setupExperiment(startTime=0.0, stopTime=stop)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    out = []
+    t = 0.0
+    for _ in range(steps):
+        slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t += h
+        out.append(slave.getReal([vr["T_star"], vr["dq2_star"], vr["n_star"]]))
+    return np.array(out)
+
+
+def test_reset_returns_to_the_state_after_instantiation(kinetic):
+    s = kinetic.instantiate()
+    first = run_steps(s, kinetic.vr, {"phi": 0.05}, 20, 0.5)
+    s.reset()
+    second = run_steps(s, kinetic.vr, {"phi": 0.05}, 20, 0.5)
+    assert np.array_equal(first, second)
+    s.reset()
+    default = run_steps(s, kinetic.vr, {}, 20, 0.5)
+    assert not np.array_equal(first, default)
+
+
+def test_two_interleaved_instances_do_not_affect_each_other(kinetic):
+    from fmpy.fmi2 import FMU2Slave
+
+    vr = kinetic.vr
+    a = kinetic.instantiate()
+    b = FMU2Slave(
+        guid=kinetic.md.guid,
+        unzipDirectory=kinetic.dir,
+        modelIdentifier=NAME,
+        instanceName="b",
+    )
+    b.instantiate(callbacks=kinetic.log.callbacks)
+    try:
+        for s, phi in ((a, 0.03), (b, 0.13)):
+            s.setReal([vr["phi"]], [phi])
+            s.setupExperiment(startTime=0.0)
+            s.enterInitializationMode()
+            s.exitInitializationMode()
+        ra, rb, t = [], [], 0.0
+        for _ in range(30):
+            for s, r in ((a, ra), (b, rb)):
+                s.doStep(currentCommunicationPoint=t, communicationStepSize=1.0)
+                r.append(s.getReal([vr["T_star"], vr["dq2_star"]]))
+            t += 1.0
+    finally:
+        b.fmi2FreeInstance(b.component)
+    a.reset()
+    solo = run_steps(a, vr, {"phi": 0.03}, 30, 1.0)[:, :2]
+    assert np.array_equal(np.array(ra), solo)
+    assert not np.array_equal(np.array(ra), np.array(rb))
+
+
+def test_thousand_instantiate_free_cycles_keep_memory_bounded(kinetic):
+    proc = psutil.Process()
+
+    def cycle(n):
+        for _ in range(n):
+            s = kinetic.instantiate()
+            s.setupExperiment(startTime=0.0)
+            s.enterInitializationMode()
+            s.exitInitializationMode()
+            s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.1)
+            kinetic.free_instance()
+
+    cycle(50)
+    before = proc.memory_info().rss
+    cycle(1000)
+    growth = proc.memory_info().rss - before
+    assert growth < 4 * 1024 * 1024, f"RSS grew by {growth} bytes over 1000 cycles"
+
+
+def test_fmu_state_rollback_and_serialization_are_bit_identical(kinetic):
+    vr = kinetic.vr
+    names = [vr[n] for n in ["n_star", "T_star", "dq2_star", "B"]]
+    s = kinetic.instantiate()
+    run_steps(s, vr, {"K": 3.0}, 5, 1.0)
+    state = s.getFMUstate()
+    blob = s.serializeFMUstate(state)
+    s.doStep(currentCommunicationPoint=5.0, communicationStepSize=2.0)
+    ahead = s.getReal(names)
+    s.setFMUstate(state)
+    s.doStep(currentCommunicationPoint=5.0, communicationStepSize=2.0)
+    assert s.getReal(names) == ahead
+    s.freeFMUstate(state)
+    kinetic.free_instance()
+
+    s = kinetic.instantiate()
+    restored = s.deSerializeFMUstate(blob)
+    s.setFMUstate(restored)
+    s.doStep(currentCommunicationPoint=5.0, communicationStepSize=2.0)
+    assert s.getReal(names) == ahead  # bit-identical floats
+    s.freeFMUstate(restored)
+
+    kinetic.log.clear()
+    with pytest.raises(FMICallException):
+        s.deSerializeFMUstate(blob[:-5])
+    assert any("truncated or malformed" in m for m in kinetic.log.errors())
+
+
+BAD_PARAMETERS = [
+    ("phi", 0.0, "0 < phi <= 0.5"),
+    ("phi", 0.6, "0 < phi <= 0.5"),
+    ("phi", float("nan"), "not finite"),
+    ("K", -1.0, "0 <= K"),
+    ("K", float("inf"), "not finite"),
+    ("E", 0.0, "0 < E"),
+    ("D", -0.1, "0 <= D"),
+    ("C_dq", -1.0, "0 <= C_dq"),
+    ("T0_star", 0.0, "0 < T0_star"),
+    ("T0_star", -1.0, "0 < T0_star"),
+    ("rtol", 0.0, "rtol"),
+    ("rtol", -1e-6, "rtol"),
+    ("d0", 0.0, "0 < d0"),
+]
+
+
+@pytest.mark.parametrize("name,value,valid", BAD_PARAMETERS)
+def test_bad_parameter_is_refused_with_a_logged_message(kinetic, name, value, valid):
+    s = kinetic.instantiate()
+    with pytest.raises(FMICallException):
+        s.setReal([kinetic.vr[name]], [value])
+    errors = kinetic.log.errors()
+    assert errors, "no message logged"
+    assert name in errors[-1] and valid in errors[-1], errors[-1]
+    if math.isfinite(value):
+        shown = re.search(rf"\b{name} = (\S+)", errors[-1])
+        assert shown and float(shown.group(1)) == value, errors[-1]
+    # Nothing was lost: the instance still initialises and steps with the default value.
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.1)
+    kinetic.free_instance()
+    kinetic.instantiate()  # and the library can instantiate again
+
+
+def expect_error(kinetic, call, fragment):
+    kinetic.log.clear()
+    with pytest.raises(FMICallException):
+        call()
+    errors = kinetic.log.errors()
+    assert errors and fragment in errors[-1], errors
+
+
+def test_bad_calls_are_refused_with_a_logged_message(kinetic):
+    vr = kinetic.vr
+    s = kinetic.instantiate()
+    expect_error(kinetic, lambda: s.setReal([9999], [1.0]), "unknown value reference 9999")
+    expect_error(kinetic, lambda: s.setReal([vr["n"]], [1.0]), "not a parameter")
+    expect_error(kinetic, lambda: s.setInteger([vr["variant"]], [3]), "not an item of Variant")
+    s.setInteger([vr["variant"]], [VARIANTS["table"]])
+    expect_error(kinetic, lambda: s.setInteger([vr["restitution"]], [2]), "restitution")
+    expect_error(
+        kinetic,
+        lambda: s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1.0),
+        "not allowed in instantiated",
+    )
+    s.setupExperiment(startTime=0.0, stopTime=10.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    expect_error(kinetic, lambda: s.setReal([vr["phi"]], [0.1]), "fixed")
+    expect_error(
+        kinetic,
+        lambda: s.doStep(currentCommunicationPoint=3.0, communicationStepSize=1.0),
+        "does not match the instance time",
+    )
+    expect_error(
+        kinetic,
+        lambda: s.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.0),
+        "communicationStepSize = 0",
+    )
+    expect_error(
+        kinetic,
+        lambda: s.doStep(currentCommunicationPoint=0.0, communicationStepSize=-1.0),
+        "communicationStepSize = -1",
+    )
+    expect_error(
+        kinetic,
+        lambda: s.doStep(currentCommunicationPoint=0.0, communicationStepSize=11.0),
+        "stop time",
+    )
+    # After all of that the instance still steps from t = 0 to the stop time.
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=10.0)
+    assert all(math.isfinite(x) for x in s.getReal([vr["T"], vr["B"]]))
