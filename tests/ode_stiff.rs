@@ -156,3 +156,17 @@ fn van_der_pol_mu_1e3_through_two_periods_is_accurate_against_a_tighter_run() {
         assert!((a[0] - r[0]).abs() < 1e-3, "x: {} vs {}", a[0], r[0]);
     }
 }
+
+#[test]
+fn robertson_in_one_call_from_0_to_1e11() {
+    // One interval spanning 15 decades: the step-size floor must follow t, not t_end.
+    let tol = Tolerances::new(1e-8, [1e-12, 1e-18, 1e-12]).expect("valid");
+    let mut ig = Integrator::new(0.0, [1.0, 0.0, 0.0], tol).expect("ok");
+    ig.advance_to(&Robertson, 1e11).expect("Robertson runs");
+    let y = ig.y();
+    for i in 0..3 {
+        let rel = ((y[i] - ROBER_REF_1E11[i]) / ROBER_REF_1E11[i]).abs();
+        assert!(rel < 1e-4, "y[{i}] = {:e}, rel. error {rel:.2e}", y[i]);
+    }
+    assert!(ig.stats().steps < 2_000, "{:?}", ig.stats());
+}

@@ -317,7 +317,7 @@ pub struct StepResult<const N: usize> {
 /// experiments. The adaptive integrator does the same arithmetic.
 pub fn rosenbrock_step<const N: usize>(
     method: Method,
-    sys: &impl OdeSystem<N>,
+    sys: &(impl OdeSystem<N> + ?Sized),
     t: f64,
     y: &[f64; N],
     h: f64,
@@ -341,7 +341,12 @@ struct Frozen<const N: usize> {
 }
 
 impl<const N: usize> Frozen<N> {
-    fn at(sys: &impl OdeSystem<N>, t: f64, y: &[f64; N], f0: [f64; N]) -> Result<Self, String> {
+    fn at(
+        sys: &(impl OdeSystem<N> + ?Sized),
+        t: f64,
+        y: &[f64; N],
+        f0: [f64; N],
+    ) -> Result<Self, String> {
         let jac = sys.jacobian(t, y, &f0).map_err(|e| e.reason)?;
         if let Some((i, j)) = (0..N)
             .flat_map(|i| (0..N).map(move |j| (i, j)))
@@ -365,7 +370,7 @@ impl<const N: usize> Frozen<N> {
 
 /// f(t, y), mapping a domain error or a non-finite component to the stage's `StepFailure`.
 fn checked_rhs<const N: usize>(
-    sys: &impl OdeSystem<N>,
+    sys: &(impl OdeSystem<N> + ?Sized),
     t: f64,
     y: &[f64; N],
     stage: usize,
@@ -382,7 +387,7 @@ fn checked_rhs<const N: usize>(
 /// The S stages of one Rosenbrock step of size h (see `tableau` for the formulation).
 fn stages<const N: usize, const S: usize>(
     tab: &Tableau<S>,
-    sys: &impl OdeSystem<N>,
+    sys: &(impl OdeSystem<N> + ?Sized),
     fr: &Frozen<N>,
     h: f64,
     rhs_evals: &mut u64,
@@ -451,6 +456,11 @@ const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 6.0;
 /// Shrink factor after a domain/non-finite rejection.
 const FAC_DOMAIN: f64 = 0.25;
+/// PI exponents (× 1/k): h_new = h·SAFETY·err^(−α/k)·err_prev^(β/k), the classical (0.7, 0.4).
+/// Measured alternatives (benches/work_precision.rs, Rodas5P): (0.8, 0.2) needs 15–25 % less
+/// CPU time at equal error on the Haff and Robertson scenes but breaks tolerance
+/// proportionality at loose rtol (tests/ode_accuracy.rs: 16× instead of ≥ 30× from rtol 1e-4 to
+/// 1e-6); the pure I controller (1, 0) is within ±15 % of (0.8, 0.2).
 const PI_ALPHA: f64 = 0.7;
 const PI_BETA: f64 = 0.4;
 /// A step within this fraction above the remaining interval is stretched to land on t_end.
@@ -566,7 +576,11 @@ impl<const N: usize> Integrator<N> {
 
     /// Advances to exactly `t_end` (the final step is shortened so that `t()` equals `t_end`
     /// bit for bit); the step-size history continues across calls.
-    pub fn advance_to(&mut self, sys: &impl OdeSystem<N>, t_end: f64) -> Result<(), SolveError> {
+    pub fn advance_to(
+        &mut self,
+        sys: &(impl OdeSystem<N> + ?Sized),
+        t_end: f64,
+    ) -> Result<(), SolveError> {
         self.check_end(t_end)?;
         if t_end == self.state.t {
             return Ok(());
@@ -581,7 +595,7 @@ impl<const N: usize> Integrator<N> {
     /// last accepted step.
     pub fn advance_through(
         &mut self,
-        sys: &impl OdeSystem<N>,
+        sys: &(impl OdeSystem<N> + ?Sized),
         times: &[f64],
         outputs: &mut [[f64; N]],
     ) -> Result<(), SolveError> {
@@ -634,7 +648,7 @@ impl<const N: usize> Integrator<N> {
     /// [`Self::advance_through`] into a new vector.
     pub fn solve_at(
         &mut self,
-        sys: &impl OdeSystem<N>,
+        sys: &(impl OdeSystem<N> + ?Sized),
         times: &[f64],
     ) -> Result<Vec<[f64; N]>, SolveError> {
         let mut outputs = vec![[0.0; N]; times.len()];
@@ -644,7 +658,11 @@ impl<const N: usize> Integrator<N> {
 
     /// Takes exactly one accepted step towards `t_end` (landing on it if within reach),
     /// retrying with smaller steps after rejections. For callers that watch every step.
-    pub fn step(&mut self, sys: &impl OdeSystem<N>, t_end: f64) -> Result<(), SolveError> {
+    pub fn step(
+        &mut self,
+        sys: &(impl OdeSystem<N> + ?Sized),
+        t_end: f64,
+    ) -> Result<(), SolveError> {
         self.check_end(t_end)?;
         if t_end == self.state.t {
             return Ok(());
@@ -672,7 +690,10 @@ impl<const N: usize> Integrator<N> {
         Ok(())
     }
 
-    fn rhs_at_current(&mut self, sys: &impl OdeSystem<N>) -> Result<[f64; N], SolveError> {
+    fn rhs_at_current(
+        &mut self,
+        sys: &(impl OdeSystem<N> + ?Sized),
+    ) -> Result<[f64; N], SolveError> {
         self.state.stats.rhs_evals += 1;
         checked_rhs(sys, self.state.t, &self.state.y, 0).map_err(|e| {
             SolveError::RhsAtCurrentState {
@@ -685,7 +706,7 @@ impl<const N: usize> Integrator<N> {
     /// Steps until t == t_end; `f` is f(t, y) on entry and on exit.
     fn advance_with(
         &mut self,
-        sys: &impl OdeSystem<N>,
+        sys: &(impl OdeSystem<N> + ?Sized),
         t_end: f64,
         f: &mut [f64; N],
     ) -> Result<(), SolveError> {
@@ -712,7 +733,7 @@ impl<const N: usize> Integrator<N> {
     /// towards t_end. `f` is f(t, y) on entry and is updated to f at the new state.
     fn accepted_step(
         &mut self,
-        sys: &impl OdeSystem<N>,
+        sys: &(impl OdeSystem<N> + ?Sized),
         t_end: f64,
         f: &mut [f64; N],
     ) -> Result<(), SolveError> {
@@ -792,7 +813,8 @@ impl<const N: usize> Integrator<N> {
             };
             st.h = h_step * fac;
             st.last_rejected = true;
-            let h_min = 16.0 * f64::EPSILON * st.t.abs().max(t_end.abs()).max(f64::MIN_POSITIVE);
+            // Below this, t + h rounds to (nearly) t: no further progress is possible.
+            let h_min = (16.0 * f64::EPSILON * st.t.abs()).max(f64::MIN_POSITIVE);
             if st.h < h_min && st.h < remaining {
                 return Err(SolveError::StepSizeUnderflow {
                     t: st.t,
@@ -805,7 +827,12 @@ impl<const N: usize> Integrator<N> {
 
     /// Starting step size (Hairer, Nørsett & Wanner I, §II.4): an explicit-Euler probe of the
     /// solution's curvature, capped by the interval and h_max.
-    fn initial_step(&mut self, sys: &impl OdeSystem<N>, f0: &[f64; N], t_end: f64) -> f64 {
+    fn initial_step(
+        &mut self,
+        sys: &(impl OdeSystem<N> + ?Sized),
+        f0: &[f64; N],
+        t_end: f64,
+    ) -> f64 {
         let st = self.state;
         let span = (t_end - st.t).min(st.settings.h_max);
         let tol = st.tolerances;

@@ -1,0 +1,249 @@
+#!/usr/bin/env python3
+"""Work-precision report of the ODE integrator, in one command:
+
+    .venv/bin/python benches/work_precision.py [--diffsol] [--no-build]
+
+1. builds the C ABI of the benchmark scenes (`cargo build --release --example work_precision_ffi`),
+2. runs the Rust bench (`cargo bench --bench work_precision`, with `--features bench-diffsol`
+   under --diffsol): Rodas5P and Rodas4 (and diffsol) at rtol 1e-3 … 1e-12, CSV to
+   target/work_precision/,
+3. runs SciPy's solve_ivp (Radau, BDF, LSODA) on the *same compiled* right-hand side and
+   Jacobian through ctypes, at the same tolerances and output times,
+4. prints the tables, writes docs/solver-work-precision-table.md and docs/solver-work-precision.png.
+
+Error: max over the 100 output times and the components of |y − y_ref| / (|y_ref| + scale_i)
+against the closed form, or against the tightest Rust run where there is none (see
+benches/work_precision/scenes.rs). Time: process CPU time of one whole run (setup included),
+minimum over repetitions (≥ 3, until 0.2 s (Rust) / 0.3 s (SciPy) are spent).
+Needs numpy, scipy, matplotlib (`python3 -m venv .venv && .venv/bin/pip install numpy scipy
+matplotlib`).
+"""
+
+import argparse
+import csv
+import ctypes
+import math
+import pathlib
+import platform
+import subprocess
+import time
+
+import numpy as np
+import scipy
+from scipy.integrate import solve_ivp
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+OUT = ROOT / "target" / "work_precision"
+LIB = ROOT / "target" / "release" / "examples" / "libwork_precision_ffi.so"
+DOCS = ROOT / "docs"
+RTOLS = [10.0**-k for k in range(3, 13)]
+SCIPY_METHODS = ["Radau", "BDF", "LSODA"]
+N = 3
+
+
+def build(diffsol: bool) -> None:
+    subprocess.run(["cargo", "build", "--release", "--example", "work_precision_ffi"],
+                   cwd=ROOT, check=True)
+    cmd = ["cargo", "bench", "--bench", "work_precision"]
+    if diffsol:
+        cmd += ["--features", "bench-diffsol"]
+    subprocess.run(cmd + ["--", "--out", str(OUT)], cwd=ROOT, check=True)
+
+
+class Scene:
+    """One scene: metadata from scenes.csv, f and J from the compiled Rust code."""
+
+    def __init__(self, lib, index, row):
+        self.lib, self.index = lib, index
+        self.name = row["scene"]
+        self.t_end = float(row["t_end"])
+        self.y0 = np.array([float(row[f"y0_{i}"]) for i in range(N)])
+        self.scale = np.array([float(row[f"scale_{i}"]) for i in range(N)])
+        ref = np.loadtxt(OUT / f"reference_{self.name}.csv", delimiter=",", skiprows=1)
+        self.times, self.reference = ref[:, 0], ref[:, 1:]
+        self._dbl3 = ctypes.POINTER(ctypes.c_double)
+
+    def fun(self, t, y):
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        out = np.empty(N)
+        self.lib.wp_rhs(self.index, t, y.ctypes.data_as(self._dbl3), out.ctypes.data_as(self._dbl3))
+        return out  # NaN where the Rust RHS reports OutOfDomain
+
+    def jac(self, t, y):
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        out = np.empty((N, N))
+        self.lib.wp_jac(self.index, t, y.ctypes.data_as(self._dbl3), out.ctypes.data_as(self._dbl3))
+        return out
+
+    def error(self, ys):
+        """ys: array (len(times), N)."""
+        if ys.shape != self.reference.shape or not np.all(np.isfinite(ys)):
+            return math.inf
+        return float(np.max(np.abs(ys - self.reference) / (np.abs(self.reference) + self.scale)))
+
+
+def load_scenes():
+    lib = ctypes.CDLL(str(LIB))
+    dbl_p = ctypes.POINTER(ctypes.c_double)
+    for name in ("wp_rhs", "wp_jac"):
+        fn = getattr(lib, name)
+        fn.argtypes = [ctypes.c_uint32, ctypes.c_double, dbl_p, dbl_p]
+        fn.restype = ctypes.c_int32
+    with open(OUT / "scenes.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == lib.wp_scene_count(), "scenes.csv and the cdylib disagree"
+    return [Scene(lib, i, row) for i, row in enumerate(rows)]
+
+
+def run_scipy(scene, method, rtol):
+    sol = solve_ivp(scene.fun, (0.0, scene.t_end), scene.y0, method=method, t_eval=scene.times,
+                    rtol=rtol, atol=rtol * scene.scale, jac=scene.jac)
+    if sol.status != 0:
+        return None, sol
+    return sol.y.T, sol
+
+
+def min_cpu_time(fn, budget=0.3):
+    best, spent, reps = math.inf, 0.0, 0
+    while reps < 3 or spent < budget:
+        t0 = time.process_time()
+        fn()
+        dt = time.process_time() - t0
+        best, spent, reps = min(best, dt), spent + dt, reps + 1
+        if dt > 1.0:  # one slow run is measurement enough
+            break
+    return best
+
+
+def scipy_rows(scenes):
+    rows = []
+    for scene in scenes:
+        for method in SCIPY_METHODS:
+            for rtol in RTOLS:
+                ys, sol = run_scipy(scene, method, rtol)
+                err = scene.error(ys) if ys is not None else math.inf
+                cpu = min_cpu_time(lambda: run_scipy(scene, method, rtol)) if math.isfinite(err) else math.nan
+                rows.append(dict(solver=f"scipy-{method}", scene=scene.name, rtol=rtol, error=err,
+                                 cpu_s=cpu, steps=0, rhs_evals=sol.nfev))
+                print(f"  {scene.name:<10} scipy-{method:<6} rtol {rtol:.0e}: error {err:.2e}, "
+                      f"{cpu * 1e6:10.0f} µs, {sol.nfev} f evals" + ("" if ys is not None else f" ({sol.message})"))
+    return rows
+
+
+def rust_rows():
+    with open(OUT / "rust.csv") as f:
+        return [dict(solver=r["solver"], scene=r["scene"], rtol=float(r["rtol"]),
+                     error=float(r["error"]), cpu_s=float(r["cpu_s"]), steps=int(r["steps"]),
+                     rhs_evals=int(r["rhs_evals"])) for r in csv.DictReader(f)]
+
+
+def time_at_error(points, error):
+    """CPU time of a solver at `error`, interpolated log-log between its measured points; None
+    outside their range (no extrapolation)."""
+    pts = sorted((p["error"], p["cpu_s"]) for p in points
+                 if math.isfinite(p["error"]) and p["error"] > 0 and math.isfinite(p["cpu_s"]))
+    # Keep the monotone envelope: for each error level, the cheapest run reaching it.
+    env = []
+    for e, t in pts:
+        if not env or t < env[-1][1]:
+            env.append((e, t))
+    for (e0, t0), (e1, t1) in zip(env, env[1:]):
+        if e0 <= error <= e1:
+            w = (math.log(error) - math.log(e0)) / (math.log(e1) - math.log(e0))
+            return math.exp(math.log(t0) + w * (math.log(t1) - math.log(t0)))
+    if env and error == env[0][0]:
+        return env[0][1]
+    return None
+
+
+def report(scenes, rows):
+    solvers = list(dict.fromkeys(r["solver"] for r in rows))
+    lines = []
+    for scene in scenes:
+        lines.append(f"\n### Scene `{scene.name}` (t = 0 → {scene.t_end:g}, 100 outputs)\n")
+        lines.append("Each cell: global error / CPU time in µs.\n")
+        lines.append("| rtol | " + " | ".join(solvers) + " |")
+        lines.append("|---|" + "---|" * len(solvers))
+        for rtol in RTOLS:
+            cells = []
+            for s in solvers:
+                r = next((r for r in rows if r["solver"] == s and r["scene"] == scene.name
+                          and r["rtol"] == rtol), None)
+                if r is None or not math.isfinite(r["error"]):
+                    cells.append("failed" if r else "–")
+                else:
+                    cells.append(f"{r['error']:.1e} / {r['cpu_s'] * 1e6:.0f}")
+            lines.append(f"| {rtol:.0e} | " + " | ".join(cells) + " |")
+        # Speed-up at equal error against the fastest SciPy method.
+        lines.append("\nSpeed-up of rodas5p over the fastest SciPy method at equal error "
+                     "(SciPy's time interpolated log-log at rodas5p's error):\n")
+        lines.append("| rtol | rodas5p error | rodas5p µs | fastest SciPy at that error | µs | speed-up |")
+        lines.append("|---|---|---|---|---|---|")
+        for r in (r for r in rows if r["solver"] == "rodas5p" and r["scene"] == scene.name):
+            best = None
+            for m in SCIPY_METHODS:
+                pts = [p for p in rows if p["solver"] == f"scipy-{m}" and p["scene"] == scene.name]
+                t = time_at_error(pts, r["error"])
+                if t is not None and (best is None or t < best[1]):
+                    best = (m, t)
+            if best is None:
+                lines.append(f"| {r['rtol']:.0e} | {r['error']:.1e} | {r['cpu_s'] * 1e6:.0f} | "
+                             "outside SciPy's error range | – | – |")
+            else:
+                lines.append(f"| {r['rtol']:.0e} | {r['error']:.1e} | {r['cpu_s'] * 1e6:.0f} | "
+                             f"{best[0]} | {best[1] * 1e6:.0f} | {best[1] / r['cpu_s']:.0f}× |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(scenes, rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    solvers = list(dict.fromkeys(r["solver"] for r in rows))
+    fig, axes = plt.subplots(1, len(scenes), figsize=(5.2 * len(scenes), 4.4), squeeze=False)
+    for ax, scene in zip(axes[0], scenes):
+        for s in solvers:
+            pts = [(r["error"], r["cpu_s"]) for r in rows if r["solver"] == s and r["scene"] == scene.name
+                   and math.isfinite(r["error"]) and r["error"] > 0 and math.isfinite(r["cpu_s"])]
+            if pts:
+                e, t = zip(*pts)
+                style = "o-" if s.startswith("rodas") else ("s--" if s.startswith("scipy") else "^:")
+                ax.loglog(e, t, style, label=s, ms=4)
+        ax.set_title(f"{scene.name}: t = 0 → {scene.t_end:g}, 100 outputs")
+        ax.set_xlabel("global error (max rel., floor = scale)")
+        ax.set_ylabel("CPU time per run [s]")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.invert_xaxis()
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle(f"Work-precision, rtol 1e-3 … 1e-12 ({platform.machine()}, "
+                 f"SciPy {scipy.__version__} via ctypes on the Rust RHS)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--diffsol", action="store_true", help="include diffsol (cargo feature bench-diffsol)")
+    ap.add_argument("--no-build", action="store_true", help="reuse target/work_precision/ and the cdylib")
+    args = ap.parse_args()
+    if not args.no_build:
+        build(args.diffsol)
+    scenes = load_scenes()
+    print("SciPy solve_ivp on the same compiled RHS:")
+    rows = rust_rows() + scipy_rows(scenes)
+    text = report(scenes, rows)
+    print(text)
+    DOCS.mkdir(exist_ok=True)
+    header = ("<!-- Generated by `.venv/bin/python benches/work_precision.py"
+              + (" --diffsol" if args.diffsol else "") + "`; do not edit. -->\n"
+              f"Machine: {platform.machine()}, {platform.processor() or 'cpu n/a'}, "
+              f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}; "
+              "Rust: `cargo bench` (release profile).\n")
+    (DOCS / "solver-work-precision-table.md").write_text(header + text)
+    plot(scenes, rows, DOCS / "solver-work-precision.png")
+    print(f"wrote {DOCS / 'solver-work-precision-table.md'} and {DOCS / 'solver-work-precision.png'}")
+
+
+if __name__ == "__main__":
+    main()
