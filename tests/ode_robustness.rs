@@ -306,3 +306,50 @@ fn bad_input_gets_a_typed_error_naming_parameter_value_and_range() {
     // Nothing above moved the integrator.
     assert_eq!((ig.t(), ig.y(), ig.stats().steps), (1.0, [0.0], 0));
 }
+
+/// y' = −y² with the domain y ≤ 1 (nothing is defined past it).
+struct Capped;
+
+impl OdeSystem<1> for Capped {
+    fn rhs(&self, _t: f64, y: &[f64; 1]) -> Result<[f64; 1], OutOfDomain> {
+        if y[0] > 1.0 {
+            return Err(OutOfDomain {
+                reason: "y > 1".into(),
+            });
+        }
+        Ok([-y[0] * y[0]])
+    }
+}
+
+#[test]
+fn the_default_jacobian_differences_backwards_at_a_domain_boundary() {
+    let f0 = Capped.rhs(0.0, &[1.0]).expect("y = 1 is inside");
+    let jac = Capped
+        .jacobian(0.0, &[1.0], &f0)
+        .expect("backward difference");
+    assert!((jac[0][0] + 2.0).abs() < 1e-6, "∂f/∂y = {}", jac[0][0]);
+    // And the integrator starts from the boundary itself.
+    let mut ig = Integrator::new(0.0, [1.0], tol1()).expect("valid");
+    ig.advance_to(&Capped, 3.0)
+        .expect("decays away from the boundary");
+    assert!((ig.y()[0] - 0.25).abs() < 1e-7, "{}", ig.y()[0]);
+}
+
+#[test]
+fn trait_objects_work_and_the_counters_add_up() {
+    let systems: [&dyn OdeSystem<1>; 2] = [&Pole, &Capped];
+    for (sys, t_end) in systems.iter().zip([0.1, 5.0]) {
+        let mut ig = Integrator::new(0.0, [0.5], tol1()).expect("valid");
+        ig.advance_to(*sys, t_end).expect("runs");
+        let s = ig.stats();
+        // One Jacobian per accepted step; one LU per attempt.
+        assert_eq!(s.jac_evals, s.steps, "{s:?}");
+        assert_eq!(s.lu_decomps, s.steps + s.rejected(), "{s:?}");
+        // Per attempt 7 stage evaluations and one at the end point of an error-accepted step,
+        // plus the start of the call and the starting-step probe.
+        assert!(
+            s.rhs_evals >= 8 * s.steps + 2 && s.rhs_evals <= 8 * s.lu_decomps + 2,
+            "{s:?}"
+        );
+    }
+}

@@ -804,7 +804,11 @@ impl<const N: usize> Integrator<N> {
             let fac = match failure {
                 StepFailure::ErrorTest { norm } => {
                     st.stats.rejected_error += 1;
-                    (SAFETY * norm.powf(-1.0 / k)).clamp(FAC_MIN, SAFETY)
+                    if norm.is_finite() {
+                        (SAFETY * norm.powf(-1.0 / k)).clamp(FAC_MIN, SAFETY)
+                    } else {
+                        FAC_MIN
+                    }
                 }
                 _ => {
                     st.stats.rejected_domain += 1;
