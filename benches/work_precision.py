@@ -55,7 +55,9 @@ class Scene:
     """One scene: metadata from scenes.csv, f and J from the compiled Rust code."""
 
     def __init__(self, lib, index, row):
-        self.lib, self.index = lib, index
+        self.lib = lib
+        self.handle = ctypes.c_void_p(lib.wp_scene_new(index))
+        assert self.handle.value, f"no scene {index} in the cdylib"
         self.name = row["scene"]
         self.t_end = float(row["t_end"])
         self.y0 = np.array([float(row[f"y0_{i}"]) for i in range(N)])
@@ -67,13 +69,13 @@ class Scene:
     def fun(self, t, y):
         y = np.ascontiguousarray(y, dtype=np.float64)
         out = np.empty(N)
-        self.lib.wp_rhs(self.index, t, y.ctypes.data_as(self._dbl3), out.ctypes.data_as(self._dbl3))
+        self.lib.wp_rhs(self.handle, t, y.ctypes.data_as(self._dbl3), out.ctypes.data_as(self._dbl3))
         return out  # NaN where the Rust RHS reports OutOfDomain
 
     def jac(self, t, y):
         y = np.ascontiguousarray(y, dtype=np.float64)
         out = np.empty((N, N))
-        self.lib.wp_jac(self.index, t, y.ctypes.data_as(self._dbl3), out.ctypes.data_as(self._dbl3))
+        self.lib.wp_jac(self.handle, t, y.ctypes.data_as(self._dbl3), out.ctypes.data_as(self._dbl3))
         return out
 
     def error(self, ys):
@@ -88,8 +90,12 @@ def load_scenes():
     dbl_p = ctypes.POINTER(ctypes.c_double)
     for name in ("wp_rhs", "wp_jac"):
         fn = getattr(lib, name)
-        fn.argtypes = [ctypes.c_uint32, ctypes.c_double, dbl_p, dbl_p]
+        fn.argtypes = [ctypes.c_void_p, ctypes.c_double, dbl_p, dbl_p]
         fn.restype = ctypes.c_int32
+    lib.wp_scene_new.argtypes = [ctypes.c_uint32]
+    lib.wp_scene_new.restype = ctypes.c_void_p
+    lib.wp_scene_free.argtypes = [ctypes.c_void_p]
+    lib.wp_scene_count.restype = ctypes.c_uint32
     with open(OUT / "scenes.csv") as f:
         rows = list(csv.DictReader(f))
     assert len(rows) == lib.wp_scene_count(), "scenes.csv and the cdylib disagree"

@@ -53,7 +53,7 @@ pub fn min_cpu_time(mut run: impl FnMut()) -> f64 {
 }
 
 /// max over outputs and components of |y − ref| / (|ref| + scale).
-pub fn global_error(scene: Scene, ys: &[[f64; N]], reference: &[[f64; N]]) -> f64 {
+pub fn global_error(scene: &Scene, ys: &[[f64; N]], reference: &[[f64; N]]) -> f64 {
     let scale = scene.spec().scale;
     let mut worst: f64 = 0.0;
     for (y, r) in ys.iter().zip(reference) {
@@ -65,12 +65,16 @@ pub fn global_error(scene: Scene, ys: &[[f64; N]], reference: &[[f64; N]]) -> f6
     worst
 }
 
-pub fn tolerances(scene: Scene, rtol: f64) -> Tolerances<N> {
+pub fn tolerances(scene: &Scene, rtol: f64) -> Tolerances<N> {
     let scale = scene.spec().scale;
     Tolerances::new(rtol, scale.map(|s| rtol * s)).expect("benchmark tolerances are valid")
 }
 
-fn run_rodas(scene: Scene, method: Method, rtol: f64) -> Result<(Vec<[f64; N]>, u64, u64), String> {
+fn run_rodas(
+    scene: &Scene,
+    method: Method,
+    rtol: f64,
+) -> Result<(Vec<[f64; N]>, u64, u64), String> {
     let spec = scene.spec();
     let settings = Settings {
         method,
@@ -79,7 +83,7 @@ fn run_rodas(scene: Scene, method: Method, rtol: f64) -> Result<(Vec<[f64; N]>, 
     let mut ig = Integrator::with_settings(0.0, spec.y0, tolerances(scene, rtol), settings)
         .map_err(|e| e.to_string())?;
     let ys = ig
-        .solve_at(&scene, &scene.output_times())
+        .solve_at(scene, &scene.output_times())
         .map_err(|e| e.to_string())?;
     Ok((
         ys,
@@ -110,7 +114,8 @@ fn main() {
 
     let mut scenes_csv = String::from("scene,t_end,y0_0,y0_1,y0_2,scale_0,scale_1,scale_2\n");
     let mut rows: Vec<Row> = Vec::new();
-    for scene in Scene::ALL {
+    for scene in Scene::all() {
+        let scene = &scene;
         let spec = scene.spec();
         let times = scene.output_times();
         let reference: Vec<[f64; N]> = match scene.exact(0.0) {

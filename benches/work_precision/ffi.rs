@@ -3,6 +3,8 @@
 //! example `work_precision_ffi`:
 //! `cargo build --release --example work_precision_ffi` →
 //! `target/release/examples/libwork_precision_ffi.so`.
+//!
+//! A scene is an owned handle (`wp_scene_new` … `wp_scene_free`); no global state.
 
 #[path = "scenes.rs"]
 mod scenes;
@@ -10,25 +12,46 @@ mod scenes;
 use chargedgas::ode::OdeSystem;
 use scenes::{Scene, N};
 
-fn scene(index: u32) -> Option<Scene> {
-    Scene::ALL.get(index as usize).copied()
-}
-
-/// Number of scenes; scene `i` is `Scene::ALL[i]` (names and data in `scenes.csv`).
+/// Number of scenes; index `i` is `Scene::all()[i]` (names and data in `scenes.csv`).
 #[no_mangle]
 pub extern "C" fn wp_scene_count() -> u32 {
-    Scene::ALL.len() as u32
+    Scene::all().len() as u32
 }
 
-/// dy = f(t, y) of scene `index`. Returns 0 on success, 1 if y is outside the scene's domain
-/// or f is non-finite (dy is then NaN), 2 for an unknown scene.
+/// A new handle to scene `index`, or null for an unknown index. Free it with `wp_scene_free`.
+#[no_mangle]
+pub extern "C" fn wp_scene_new(index: u32) -> *mut Scene {
+    let mut all = Scene::all();
+    if (index as usize) < all.len() {
+        Box::into_raw(Box::new(all.swap_remove(index as usize)))
+    } else {
+        std::ptr::null_mut()
+    }
+}
+
+/// Frees a handle from `wp_scene_new` (null is ignored).
 ///
 /// # Safety
-/// `y` must point to N readable and `dy` to N writable f64.
+/// `scene` must come from `wp_scene_new` and not have been freed.
 #[no_mangle]
-pub unsafe extern "C" fn wp_rhs(index: u32, t: f64, y: *const f64, dy: *mut f64) -> i32 {
-    let Some(scene) = scene(index) else { return 2 };
-    // SAFETY: the caller guarantees N valid f64 behind each pointer.
+pub unsafe extern "C" fn wp_scene_free(scene: *mut Scene) {
+    if !scene.is_null() {
+        // SAFETY: the pointer came from Box::into_raw in wp_scene_new (caller's contract).
+        drop(unsafe { Box::from_raw(scene) });
+    }
+}
+
+/// dy = f(t, y). Returns 0 on success, 1 if y is outside the scene's domain or f is non-finite
+/// (dy is then NaN), 2 for a null handle.
+///
+/// # Safety
+/// `scene` must be a live handle; `y` must point to N readable and `dy` to N writable f64.
+#[no_mangle]
+pub unsafe extern "C" fn wp_rhs(scene: *const Scene, t: f64, y: *const f64, dy: *mut f64) -> i32 {
+    // SAFETY: the caller guarantees a live handle and N valid f64 behind each pointer.
+    let Some(scene) = (unsafe { scene.as_ref() }) else {
+        return 2;
+    };
     let (y, dy) = unsafe { (&*(y as *const [f64; N]), &mut *(dy as *mut [f64; N])) };
     match scene.rhs(t, y) {
         Ok(f) if f.iter().all(|v| v.is_finite()) => {
@@ -42,15 +65,17 @@ pub unsafe extern "C" fn wp_rhs(index: u32, t: f64, y: *const f64, dy: *mut f64)
     }
 }
 
-/// The N×N Jacobian (row-major) of scene `index` at (t, y), as the Rust integrator computes it
-/// (the trait's finite-difference default unless the scene overrides it). Returns as `wp_rhs`.
+/// The N×N Jacobian (row-major) at (t, y), as the Rust integrator computes it (the trait's
+/// finite-difference default unless the scene overrides it). Returns as `wp_rhs`.
 ///
 /// # Safety
-/// `y` must point to N readable and `jac` to N·N writable f64.
+/// `scene` must be a live handle; `y` must point to N readable and `jac` to N·N writable f64.
 #[no_mangle]
-pub unsafe extern "C" fn wp_jac(index: u32, t: f64, y: *const f64, jac: *mut f64) -> i32 {
-    let Some(scene) = scene(index) else { return 2 };
-    // SAFETY: the caller guarantees N (resp. N·N) valid f64 behind the pointers.
+pub unsafe extern "C" fn wp_jac(scene: *const Scene, t: f64, y: *const f64, jac: *mut f64) -> i32 {
+    // SAFETY: the caller guarantees a live handle and N (resp. N·N) valid f64 behind the pointers.
+    let Some(scene) = (unsafe { scene.as_ref() }) else {
+        return 2;
+    };
     let (y, jac) = unsafe { (&*(y as *const [f64; N]), &mut *(jac as *mut [[f64; N]; N])) };
     match scene.rhs(t, y).and_then(|f0| scene.jacobian(t, y, &f0)) {
         Ok(j) if j.iter().flatten().all(|v| v.is_finite()) => {

@@ -2,9 +2,10 @@
 //! (`work_precision.rs`) and, through the C ABI of `work_precision/ffi.rs`, by SciPy — so every
 //! solver integrates the very same compiled f and Jacobian.
 //!
-//! Adding a scene: one variant in [`Scene`], one arm in `rhs` (and optionally `jacobian` and
-//! `exact`), one entry in [`Scene::ALL`] and [`Scene::spec`]. All scenes have N = 3 (the kinetic
-//! state (n, T, ⟨δq²⟩) has three components).
+//! Adding a scene: one variant in [`Scene`] (it may carry data, e.g. a kinetic model — it must
+//! be `Clone`), one arm in `rhs` (and in `exact` where there is a closed form), one entry in
+//! [`Scene::all`] and [`Scene::spec`]. All scenes have N = 3 (the kinetic state (n, T, ⟨δq²⟩)
+//! has three components).
 
 #![allow(dead_code)] // each of the two targets that include this module uses a different part
 
@@ -12,7 +13,7 @@ use chargedgas::ode::{OdeSystem, OutOfDomain};
 
 pub const N: usize = 3;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug)]
 pub enum Scene {
     /// Three viscoelastic Haff laws y_i' = −c_i·y_i^{8/5}, c = (1, 0.1, 0.01): closed form.
     Haff,
@@ -36,9 +37,12 @@ const HAFF_C: [f64; N] = [1.0, 0.1, 0.01];
 const CHAIN_K: [f64; N] = [1e2, 1e-2, 1e-4];
 
 impl Scene {
-    pub const ALL: [Scene; 3] = [Scene::Haff, Scene::Robertson, Scene::Chain];
+    /// Every scene, in the order of the report (and of the C ABI's indices).
+    pub fn all() -> Vec<Scene> {
+        vec![Scene::Haff, Scene::Robertson, Scene::Chain]
+    }
 
-    pub fn spec(self) -> SceneSpec {
+    pub fn spec(&self) -> SceneSpec {
         match self {
             Scene::Haff => SceneSpec {
                 name: "haff",
@@ -62,7 +66,7 @@ impl Scene {
     }
 
     /// The closed-form solution, where there is one.
-    pub fn exact(self, t: f64) -> Option<[f64; N]> {
+    pub fn exact(&self, t: f64) -> Option<[f64; N]> {
         match self {
             Scene::Haff => Some(HAFF_C.map(|c| (1.0 + 0.6 * c * t).powf(-5.0 / 3.0))),
             Scene::Robertson => None,
@@ -82,7 +86,7 @@ impl Scene {
     }
 
     /// The 100 output times t_end/100, 2·t_end/100, …, t_end.
-    pub fn output_times(self) -> Vec<f64> {
+    pub fn output_times(&self) -> Vec<f64> {
         let t_end = self.spec().t_end;
         (1..=100).map(|k| t_end * k as f64 / 100.0).collect()
     }

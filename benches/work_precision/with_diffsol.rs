@@ -22,22 +22,23 @@ fn as_array(x: &[f64]) -> [f64; N] {
 }
 
 /// Solves at the scene's output times; Err on a solver failure.
-fn solve(scene: Scene, which: Which, rtol: f64) -> Result<Vec<[f64; N]>, String> {
+fn solve(scene: &Scene, which: Which, rtol: f64) -> Result<Vec<[f64; N]>, String> {
     let spec = scene.spec();
     let y0 = spec.y0;
+    let (for_rhs, for_jac) = (scene.clone(), scene.clone());
     let mut problem = OdeBuilder::<M>::new()
         .rtol(rtol)
         .atol(spec.scale.map(|s| rtol * s))
         .rhs_implicit(
-            move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| match scene.rhs(t, &as_array(x)) {
+            move |x: &[f64], _p: &[f64], t: f64, y: &mut [f64]| match for_rhs.rhs(t, &as_array(x)) {
                 Ok(f) => y.copy_from_slice(&f),
                 Err(_) => y.fill(f64::NAN),
             },
             move |x: &[f64], _p: &[f64], t: f64, v: &[f64], y: &mut [f64]| {
                 let x = as_array(x);
-                let jac = scene
+                let jac = for_jac
                     .rhs(t, &x)
-                    .and_then(|f0| scene.jacobian(t, &x, &f0))
+                    .and_then(|f0| for_jac.jacobian(t, &x, &f0))
                     .unwrap_or([[f64::NAN; N]; N]);
                 for i in 0..N {
                     y[i] = (0..N).map(|j| jac[i][j] * v[j]).sum();
@@ -69,7 +70,7 @@ fn solve(scene: Scene, which: Which, rtol: f64) -> Result<Vec<[f64; N]>, String>
         .collect())
 }
 
-pub fn rows(scene: Scene, reference: &[[f64; N]]) -> Vec<Row> {
+pub fn rows(scene: &Scene, reference: &[[f64; N]]) -> Vec<Row> {
     let mut rows = Vec::new();
     for (which, name) in [
         (Which::Bdf, "diffsol-bdf"),
