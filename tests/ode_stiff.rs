@@ -170,3 +170,43 @@ fn robertson_in_one_call_from_0_to_1e11() {
     }
     assert!(ig.stats().steps < 2_000, "{:?}", ig.stats());
 }
+
+/// Robertson with its analytic Jacobian.
+struct RobertsonExactJacobian;
+
+impl OdeSystem<3> for RobertsonExactJacobian {
+    fn rhs(&self, t: f64, y: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
+        Robertson.rhs(t, y)
+    }
+
+    fn jacobian(
+        &self,
+        _t: f64,
+        y: &[f64; 3],
+        _f0: &[f64; 3],
+    ) -> Result<[[f64; 3]; 3], OutOfDomain> {
+        Ok([
+            [-0.04, 1e4 * y[2], 1e4 * y[1]],
+            [0.04, -1e4 * y[2] - 6e7 * y[1], -1e4 * y[1]],
+            [0.0, 6e7 * y[1], 0.0],
+        ])
+    }
+}
+
+#[test]
+fn the_finite_difference_jacobian_costs_few_extra_steps_at_tight_tolerance() {
+    // Rosenbrock methods assume the exact Jacobian; the default forward difference must not
+    // cost order (measured: 2338 vs 2299 steps at rtol 1e-10, t = 0 … 1e4, 100 outputs).
+    let times: Vec<f64> = (1..=100).map(|k| k as f64 * 100.0).collect();
+    let steps = |sys: &dyn OdeSystem<3>| {
+        let tol = Tolerances::new(1e-10, [1e-18, 1e-24, 1e-18]).expect("valid");
+        let mut ig = Integrator::new(0.0, [1.0, 0.0, 0.0], tol).expect("ok");
+        ig.solve_at(sys, &times).expect("Robertson runs");
+        ig.stats().steps
+    };
+    let (fd, exact) = (steps(&Robertson), steps(&RobertsonExactJacobian));
+    assert!(
+        (fd as f64) < 1.1 * exact as f64,
+        "FD {fd} vs exact {exact} steps"
+    );
+}
