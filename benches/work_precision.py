@@ -14,7 +14,8 @@
 Error: max over the 100 output times and the components of |y − y_ref| / (|y_ref| + scale_i)
 against the closed form, or against the tightest Rust run where there is none (see
 benches/work_precision/scenes.rs). Time: process CPU time of one whole run (setup included),
-minimum over repetitions (≥ 3, until 0.2 s (Rust) / 0.3 s (SciPy) are spent).
+minimum over repetitions (Rust: ≥ 3, until 0.2 s are spent; SciPy: ≥ 3 until 0.3 s are
+spent, or a single run where one takes > 0.1 s).
 Needs numpy, scipy, matplotlib (`python3 -m venv .venv && .venv/bin/pip install numpy scipy
 matplotlib`).
 """
@@ -117,7 +118,7 @@ def min_cpu_time(fn, budget=0.3):
         fn()
         dt = time.process_time() - t0
         best, spent, reps = min(best, dt), spent + dt, reps + 1
-        if dt > 1.0:  # one slow run is measurement enough
+        if dt > 0.1:  # one slow run is measurement enough (and keeps the report ≈ 3 min)
             break
     return best
 
