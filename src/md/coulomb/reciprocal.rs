@@ -97,12 +97,19 @@ impl Tables {
             &self.im[1][my * BLOCK..][..n],
         );
         let sy = if col.my < 0 { -1.0 } else { 1.0 };
-        for i in 0..n {
-            let (a, b) = (xr[i], xi[i]);
-            let (c, d) = (yr[i], sy * yi[i]);
-            let w = q.map_or(1.0, |q| q[i]);
-            out_re[i] = w * (a * c - b * d);
-            out_im[i] = w * (a * d + b * c);
+        let ones = [1.0; BLOCK];
+        let weights = q.unwrap_or(&ones[..n]);
+        for (((((o_re, o_im), &w), (&a, &b)), &c), &d) in out_re[..n]
+            .iter_mut()
+            .zip(&mut out_im[..n])
+            .zip(&weights[..n])
+            .zip(xr.iter().zip(xi))
+            .zip(yr)
+            .zip(yi)
+        {
+            let d = sy * d;
+            *o_re = w * (a * c - b * d);
+            *o_im = w * (a * d + b * c);
         }
     }
 }
@@ -184,13 +191,7 @@ impl Reciprocal {
                                     &tables.re[2][mz * BLOCK..][..nb],
                                     &tables.im[2][mz * BLOCK..][..nb],
                                 );
-                                let (mut ac, mut bd, mut ad, mut bc) = (0.0, 0.0, 0.0, 0.0);
-                                for i in 0..nb {
-                                    ac += pr[i] * zr[i];
-                                    bd += pi[i] * zi[i];
-                                    ad += pr[i] * zi[i];
-                                    bc += pi[i] * zr[i];
-                                }
+                                let [ac, bd, ad, bc] = cross_sums(&pr[..nb], &pi[..nb], zr, zi);
                                 let mz = mz as i64;
                                 if mz >= col.mz_lo {
                                     let k = col.first + (mz - col.mz_lo) as usize;
@@ -270,14 +271,21 @@ impl Reciprocal {
                                     .then(|| col.first + (-mzi - col.mz_lo) as usize);
                                 let (pp, qp) = plus.map_or((0.0, 0.0), |k| (pk[k], qk[k]));
                                 let (pm, qm) = minus.map_or((0.0, 0.0), |k| (pk[k], qk[k]));
-                                for i in 0..nb {
-                                    let (a, bb, c, d) = (pr[i], pi[i], zr[i], zi[i]);
+                                // Iterators over equal-length slices: no bounds checks, so the
+                                // loop vectorises.
+                                for ((((ws, wzi), (&a, &bb)), &c), &d) in wsum[..nb]
+                                    .iter_mut()
+                                    .zip(&mut wz[..nb])
+                                    .zip(pr[..nb].iter().zip(&pi[..nb]))
+                                    .zip(zr)
+                                    .zip(zi)
+                                {
                                     let (ac, bd, ad, bc) = (a * c, bb * d, a * d, bb * c);
                                     // e^{+}: (ac − bd) + i(ad + bc); e^{−}: (ac + bd) + i(bc − ad)
                                     let w_plus = (ad + bc) * pp - (ac - bd) * qp;
                                     let w_minus = (bc - ad) * pm - (ac + bd) * qm;
-                                    wsum[i] += w_plus + w_minus;
-                                    wz[i] += kz * (w_plus - w_minus);
+                                    *ws += w_plus + w_minus;
+                                    *wzi += kz * (w_plus - w_minus);
                                 }
                             }
                             let (kx, ky) = (kunit * col.mx as f64, kunit * col.my as f64);
@@ -298,6 +306,35 @@ impl Reciprocal {
         });
         prefactor * energy
     }
+}
+
+/// (Σ a·c, Σ b·d, Σ a·d, Σ b·c) over i, summed in four interleaved lanes (a fixed order, so
+/// deterministic) that the compiler can keep in vector registers.
+#[inline]
+fn cross_sums(a: &[f64], b: &[f64], c: &[f64], d: &[f64]) -> [f64; 4] {
+    const LANES: usize = 4;
+    let mut acc = [[0.0; LANES]; 4];
+    let n = a.len() - a.len() % LANES;
+    for (((a, b), c), d) in a[..n]
+        .chunks_exact(LANES)
+        .zip(b[..n].chunks_exact(LANES))
+        .zip(c[..n].chunks_exact(LANES))
+        .zip(d[..n].chunks_exact(LANES))
+    {
+        for l in 0..LANES {
+            acc[0][l] += a[l] * c[l];
+            acc[1][l] += b[l] * d[l];
+            acc[2][l] += a[l] * d[l];
+            acc[3][l] += b[l] * c[l];
+        }
+    }
+    for i in n..a.len() {
+        acc[0][0] += a[i] * c[i];
+        acc[1][0] += b[i] * d[i];
+        acc[2][0] += a[i] * d[i];
+        acc[3][0] += b[i] * c[i];
+    }
+    acc.map(|lanes| (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]))
 }
 
 /// ⌊√n⌋ for n ≥ 0.
