@@ -14,33 +14,24 @@
 /// can never land two cells apart through rounding of `x / edge`.
 const CELL_MARGIN: f64 = 1e-9;
 
-/// Forward half of the 26 neighbour offsets: each unordered pair of adjacent cells once.
-const HALF_STENCIL: [[i32; 3]; 13] = [
-    [1, 0, 0],
-    [-1, 1, 0],
-    [0, 1, 0],
-    [1, 1, 0],
-    [-1, -1, 1],
-    [0, -1, 1],
-    [1, -1, 1],
-    [-1, 0, 1],
-    [0, 0, 1],
-    [1, 0, 1],
-    [-1, 1, 1],
-    [0, 1, 1],
-    [1, 1, 1],
-];
+/// The forward half of the 26 neighbour cells, visiting each unordered pair of adjacent cells
+/// once: the cell to the right (x + 1) in the own row, and the three cells x − 1 ..= x + 1 (one
+/// contiguous slot range) of each of these (y, z) rows.
+const FORWARD_ROWS: [[i32; 2]; 4] = [[1, 0], [-1, 1], [0, 1], [1, 1]];
 
 /// Wraps a coordinate into [0, L). Works for unwrapped input of any magnitude (precision is that of
 /// the input).
 #[inline]
 pub(crate) fn wrap(x: f64, box_len: f64) -> f64 {
-    let w = x.rem_euclid(box_len);
-    // rem_euclid returns L itself for tiny negative x.
-    if w >= box_len {
-        0.0
-    } else {
+    if (0.0..box_len).contains(&x) {
+        return x;
+    }
+    let w = x - box_len * (x / box_len).floor();
+    // Rounding can land on L itself (tiny negative x) or, for huge |x|, just outside.
+    if (0.0..box_len).contains(&w) {
         w
+    } else {
+        0.0
     }
 }
 
@@ -53,6 +44,58 @@ fn min_image(d: f64, box_len: f64, half: f64) -> f64 {
         d + box_len
     } else {
         d
+    }
+}
+
+/// The distance test between cell-ordered slots.
+struct PairTest<'a> {
+    pos: &'a [[f64; 3]],
+    box_len: f64,
+    half: f64,
+    cutoff_sq: f64,
+}
+
+impl PairTest<'_> {
+    /// Joins slot `s` with every slot of `others` whose centre is ≤ cutoff away (minimum image).
+    /// The magnitude min(|d|, L − |d|) is the same floating-point value as the signed minimum
+    /// image; the sign is only worked out for the pairs that bond.
+    #[inline(always)]
+    fn against<const OFF: bool>(
+        &self,
+        sets: &mut DisjointSets,
+        s: usize,
+        others: std::ops::Range<usize>,
+    ) {
+        let (l, half) = (self.box_len, self.half);
+        let [x, y, z] = self.pos[s];
+        let first = others.start;
+        let others = &self.pos[others];
+        let within = |t: &[f64; 3]| {
+            let (ax, ay, az) = ((t[0] - x).abs(), (t[1] - y).abs(), (t[2] - z).abs());
+            let (mx, my, mz) = (ax.min(l - ax), ay.min(l - ay), az.min(l - az));
+            mx * mx + my * my + mz * mz <= self.cutoff_sq
+        };
+        // Branch-free selection of the partners, in chunks (clustered input makes the
+        // accept/reject branch unpredictable); then the unions.
+        const CHUNK: usize = 64;
+        let mut hits = [0u8; CHUNK];
+        for (c, chunk) in others.chunks(CHUNK).enumerate() {
+            let mut k = 0;
+            for (j, t) in chunk.iter().enumerate() {
+                hits[k] = j as u8;
+                k += usize::from(within(t));
+            }
+            for &j in &hits[..k] {
+                let t = &chunk[j as usize];
+                let bond = [
+                    min_image(t[0] - x, l, half),
+                    min_image(t[1] - y, l, half),
+                    min_image(t[2] - z, l, half),
+                ];
+                let partner = first + c * CHUNK + j as usize;
+                sets.union::<OFF>(s as u32, partner as u32, bond, half);
+            }
+        }
     }
 }
 
@@ -113,7 +156,7 @@ impl DisjointSets {
     }
 
     /// Joins `a` and `b`, the bond vector being `bond = u_b − u_a` (minimum image).
-    #[inline]
+    #[inline(always)]
     fn union<const OFF: bool>(&mut self, a: u32, b: u32, bond: [f64; 3], half_box: f64) {
         let (ra, oa) = self.find::<OFF>(a);
         let (rb, ob) = self.find::<OFF>(b);
@@ -148,9 +191,7 @@ impl DisjointSets {
 #[derive(Default)]
 pub(crate) struct ClusterFinder {
     /// Wrapped positions in cell order.
-    xs: Vec<f64>,
-    ys: Vec<f64>,
-    zs: Vec<f64>,
+    pos: Vec<[f64; 3]>,
     /// Cell of every monomer (original order), then reused as a cursor during the scatter.
     cell_of: Vec<u32>,
     /// `cell_start[c]..cell_start[c + 1]` are the slots of cell c.
@@ -197,9 +238,9 @@ impl ClusterFinder {
     fn cells_per_edge(g: &Geometry<'_>) -> usize {
         let n = g.x.len();
         let by_cutoff = (g.box_len / (g.cutoff * (1.0 + CELL_MARGIN))).floor();
-        // Bound the cell array (memory and the cost of scanning empty cells) by ~8 cells per
-        // monomer; larger cells stay correct, only slower for very dilute boxes.
-        let max_cells = (8 * n).max(1 << 12) as f64;
+        // Bound the cell array (memory and the cost of scanning empty cells) by ~4 cells per
+        // monomer (measured as fast as 8 or 16 on the benchmark, faster than 1 or 2); larger cells stay correct, only slower for very dilute boxes.
+        let max_cells = (4 * n).max(1 << 12) as f64;
         let by_memory = max_cells.cbrt().floor();
         let nc = by_cutoff.min(by_memory).max(1.0) as usize;
         // The half stencil needs three distinct cells per edge; below that, one cell (all pairs).
@@ -214,9 +255,9 @@ impl ClusterFinder {
         let n = g.x.len();
         let nc = Self::cells_per_edge(g);
         self.cells_per_edge = nc;
-        let edge = g.box_len / nc as f64;
+        let inv_edge = nc as f64 / g.box_len;
         let cells = nc * nc * nc;
-        let coord = |w: f64| ((w / edge) as usize).min(nc - 1);
+        let coord = |w: f64| ((w * inv_edge) as usize).min(nc - 1);
 
         self.cell_of.clear();
         self.cell_start.clear();
@@ -231,15 +272,13 @@ impl ClusterFinder {
             self.cell_of.push(c as u32);
             self.cell_start[c + 1] += 1;
         }
-        for c in 0..cells {
-            self.cell_start[c + 1] += self.cell_start[c];
+        let mut running = 0;
+        for start in &mut self.cell_start {
+            running += *start;
+            *start = running;
         }
-        self.xs.clear();
-        self.xs.resize(n, 0.0);
-        self.ys.clear();
-        self.ys.resize(n, 0.0);
-        self.zs.clear();
-        self.zs.resize(n, 0.0);
+        self.pos.clear();
+        self.pos.resize(n, [0.0; 3]);
         self.slot_monomer.clear();
         self.slot_monomer.resize(n, 0);
         self.monomer_slot.clear();
@@ -252,62 +291,88 @@ impl ClusterFinder {
             let c = self.cell_of[i] as usize;
             let s = self.root_cluster[c] as usize;
             self.root_cluster[c] += 1;
-            self.xs[s] = wrap(g.x[i], g.box_len);
-            self.ys[s] = wrap(g.y[i], g.box_len);
-            self.zs[s] = wrap(g.z[i], g.box_len);
+            self.pos[s] = [
+                wrap(g.x[i], g.box_len),
+                wrap(g.y[i], g.box_len),
+                wrap(g.z[i], g.box_len),
+            ];
             self.slot_monomer[s] = i as u32;
             self.monomer_slot[i] = s as u32;
         }
     }
 
-    #[inline]
-    fn try_bond<const OFF: bool>(&mut self, s: usize, t: usize, l: f64, half: f64, c2: f64) {
-        let dx = min_image(self.xs[t] - self.xs[s], l, half);
-        let dy = min_image(self.ys[t] - self.ys[s], l, half);
-        let dz = min_image(self.zs[t] - self.zs[s], l, half);
-        if dx * dx + dy * dy + dz * dz <= c2 {
-            self.sets
-                .union::<OFF>(s as u32, t as u32, [dx, dy, dz], half);
-        }
-    }
-
     fn join_pairs<const OFF: bool>(&mut self, g: &Geometry<'_>) {
         let n = g.x.len();
-        let l = g.box_len;
-        let half = 0.5 * l;
-        let c2 = g.cutoff * g.cutoff;
+        let pairs = PairTest {
+            pos: &self.pos,
+            box_len: g.box_len,
+            half: 0.5 * g.box_len,
+            cutoff_sq: g.cutoff * g.cutoff,
+        };
+        let sets = &mut self.sets;
         if self.cells_per_edge == 1 {
             for s in 0..n {
-                for t in s + 1..n {
-                    self.try_bond::<OFF>(s, t, l, half, c2);
-                }
+                pairs.against::<OFF>(sets, s, s + 1..n);
             }
             return;
         }
-        let nc = self.cells_per_edge as i32;
-        let wrap_cell = |c: i32| (c + nc) % nc;
+        let nc = self.cells_per_edge;
+        let start = &self.cell_start;
+        // Slots of the consecutive cells first..=last.
+        let slots = |first: usize, last: usize| start[first] as usize..start[last + 1] as usize;
+        // Neighbour coordinate c + o (o ∈ {−1, 0, 1}) wrapped into 0..nc, without a division.
+        let shifted = |c: usize, o: i32| match o {
+            -1 if c == 0 => nc - 1,
+            -1 => c - 1,
+            1 if c + 1 == nc => 0,
+            1 => c + 1,
+            _ => c,
+        };
         for cz in 0..nc {
             for cy in 0..nc {
+                let row = (cz * nc + cy) * nc;
+                let rows =
+                    FORWARD_ROWS.map(|[oy, oz]| (shifted(cz, oz) * nc + shifted(cy, oy)) * nc);
                 for cx in 0..nc {
-                    let c = ((cz * nc + cy) * nc + cx) as usize;
-                    let (a0, a1) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-                    if a0 == a1 {
+                    let c = row + cx;
+                    let own = slots(c, c);
+                    if own.is_empty() {
                         continue;
                     }
-                    for s in a0..a1 {
-                        for t in s + 1..a1 {
-                            self.try_bond::<OFF>(s, t, l, half, c2);
+                    // Up to 10 neighbour slot ranges (4 rows, each possibly split by the wrap,
+                    // plus the next cell in the own row when it wraps), computed once per cell.
+                    let mut ranges = [(0, 0); 10];
+                    let mut k = 0;
+                    let mut push = |r: std::ops::Range<usize>| {
+                        if !r.is_empty() {
+                            ranges[k] = (r.start, r.end);
+                            k += 1;
+                        }
+                    };
+                    let next_in_row = cx + 1 < nc;
+                    if !next_in_row {
+                        push(slots(row, row));
+                    }
+                    for base in rows {
+                        let (lo, hi) = (base + shifted(cx, -1), base + shifted(cx, 1));
+                        if lo < hi {
+                            push(slots(lo, hi));
+                        } else {
+                            // The x-range wraps around the box: two pieces.
+                            push(slots(lo, base + nc - 1));
+                            push(slots(base, hi));
                         }
                     }
-                    for [ox, oy, oz] in HALF_STENCIL {
-                        let d = ((wrap_cell(cz + oz) * nc + wrap_cell(cy + oy)) * nc
-                            + wrap_cell(cx + ox)) as usize;
-                        let (b0, b1) =
-                            (self.cell_start[d] as usize, self.cell_start[d + 1] as usize);
-                        for s in a0..a1 {
-                            for t in b0..b1 {
-                                self.try_bond::<OFF>(s, t, l, half, c2);
-                            }
+                    // The rest of the own cell, and the next cell when it is contiguous.
+                    let rest_end = if next_in_row {
+                        start[c + 2] as usize
+                    } else {
+                        own.end
+                    };
+                    for s in own {
+                        pairs.against::<OFF>(sets, s, s + 1..rest_end);
+                        for &(b0, b1) in &ranges[..k] {
+                            pairs.against::<OFF>(sets, s, b0..b1);
                         }
                     }
                 }
@@ -349,7 +414,7 @@ impl ClusterFinder {
     #[inline]
     pub(crate) fn anchor(&self, k: usize) -> [f64; 3] {
         let s = self.cluster_root[k] as usize;
-        [self.xs[s], self.ys[s], self.zs[s]]
+        self.pos[s]
     }
 
     /// Whether cluster `k` contains a winding loop. Valid after `find(.., unwrap = true)`.
