@@ -3,8 +3,11 @@
 //! coarse-graining error of the flow removal for a sinusoidal shear. Run:
 //! `cargo bench --bench analysis` (results in docs/analysis-benchmark.md).
 
-use chargedgas::analysis::synthetic::{random_gas, random_walk_gas, OwnedSnapshot, SplitMix64};
-use chargedgas::analysis::{AnalysisParams, Analyzer, Observables, Request};
+use chargedgas::analysis::synthetic::{
+    ideal_random_walk, lattice_ball, pack, random_gas, random_walk_gas, self_avoiding_walk,
+    square_sheet, straight_chain, OwnedSnapshot, SplitMix64,
+};
+use chargedgas::analysis::{AnalysisParams, Analyzer, FitMethod, Observables, Request};
 use std::f64::consts::PI;
 use std::time::Instant;
 
@@ -153,6 +156,78 @@ fn shear_table(s: &OwnedSnapshot) {
     }
 }
 
+/// Monomer positions of one synthetic cluster.
+type Shape = Vec<[f64; 3]>;
+
+/// ⟨D_f⟩ of synthetic populations (the same as tests/analysis_fractal.rs builds), both
+/// regressions.
+fn fractal_table() {
+    let spacing = 0.99;
+    let mut rng = SplitMix64::new(7);
+    let walks: Vec<_> = (0..1000)
+        .map(|_| {
+            let m = (10.0 * 100f64.powf(rng.uniform())) as usize;
+            ideal_random_walk(m, spacing, &mut rng)
+        })
+        .collect();
+    let mut rng = SplitMix64::new(11);
+    let saws: Vec<_> = (0..200)
+        .map(|_| {
+            let m = (10.0 * 50f64.powf(rng.uniform())) as usize;
+            self_avoiding_walk(m, spacing, 1.0, &mut rng)
+        })
+        .collect();
+    let populations: [(&str, f64, Vec<Shape>); 5] = [
+        (
+            "24 straight chains, m = 10..470",
+            1.0,
+            (0..24)
+                .map(|k| straight_chain(10 + 20 * k, spacing))
+                .collect(),
+        ),
+        (
+            "27 square sheets, m = 16..900",
+            2.0,
+            (4..=30).map(|s| square_sheet(s, spacing)).collect(),
+        ),
+        (
+            "20 lattice balls, R = 2..11.5",
+            3.0,
+            (0..20)
+                .map(|k| lattice_ball(2.0 + 0.5 * k as f64, spacing))
+                .collect(),
+        ),
+        ("1000 ideal random walks, m = 10..1000", 2.0, walks),
+        ("200 self-avoiding walks, m = 10..500", 1.70, saws),
+    ];
+    println!("\n⟨D_f⟩ of synthetic populations (m_min = 10), both regressions:");
+    println!("| population | expected | ln m on ln R_g (default) | ln R_g on ln m | r² |");
+    println!("|---|---|---|---|---|");
+    for (name, expected, shapes) in populations {
+        let (snap, _) = pack(&shapes, 2.5);
+        let fits = [FitMethod::MassOnRadius, FitMethod::RadiusOnMass].map(|fit_method| {
+            let mut a = Analyzer::new(AnalysisParams {
+                fit_method,
+                ..AnalysisParams::default()
+            })
+            .expect("parameters");
+            let request = Request {
+                local_flow: false,
+                ..Request::ALL
+            };
+            let obs = a.analyze(&snap.view(), &request).expect("analysis");
+            obs.fractal_dimension
+                .and_then(|f| f.fit().copied())
+                .expect("a fit")
+        });
+        let [m, r] = fits;
+        println!(
+            "| {name} | {expected} | {:.3} ± {:.3} | {:.3} ± {:.3} | {:.3} |",
+            m.dimension, m.standard_error, r.dimension, r.standard_error, m.r_squared
+        );
+    }
+}
+
 fn main() {
     let mut rng = SplitMix64::new(2024);
     let gas = random_gas(N, PHI, 1.0, &mut rng);
@@ -161,4 +236,5 @@ fn main() {
     speed_table("random gas", &gas);
     speed_table("random-walk aggregates (chains of 50)", &clustered);
     shear_table(&gas);
+    fractal_table();
 }

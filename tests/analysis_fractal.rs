@@ -86,7 +86,9 @@ fn ideal_random_walks_have_dimension_two_when_radius_is_regressed_on_mass() {
     assert!((r.dimension - 2.0).abs() < 3.0 * r.standard_error, "{r:?}");
     let m = fit_with(&shapes, FitMethod::MassOnRadius);
     assert!(2.0 - m.dimension > 5.0 * m.standard_error, "{m:?}");
-    assert!(m.dimension < r.dimension);
+    // The two slopes are tied by r² (the attenuation factor).
+    assert!((m.dimension - m.r_squared * r.dimension).abs() < 1e-12);
+    assert!(m.r_squared < 0.95 && m.r_squared == r.r_squared);
 }
 
 /// Self-avoiding growth walks of touching hard spheres, m log-uniform in [10, 500]: clearly below

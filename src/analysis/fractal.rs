@@ -31,6 +31,9 @@ pub struct FractalFit {
     pub prefactor: f64,
     /// Number of clusters in the fit.
     pub clusters_used: usize,
+    /// Squared correlation r² of ln m and ln R_g. The two regressions are tied by
+    /// D_f(MassOnRadius) = r² · D_f(RadiusOnMass), so either converts into the other.
+    pub r_squared: f64,
 }
 
 /// The fractal dimension, or why none is reported.
@@ -124,5 +127,6 @@ pub(crate) fn fit(
         standard_error,
         prefactor: ln_prefactor.exp(),
         clusters_used: n,
+        r_squared: srm * srm / (srr * smm),
     })
 }
