@@ -47,6 +47,9 @@ fn min_image(d: f64, box_len: f64, half: f64) -> f64 {
     }
 }
 
+/// Candidates tested per branch-free selection pass.
+const PARTNER_CHUNK: usize = 64;
+
 /// The distance test between cell-ordered slots.
 struct PairTest<'a> {
     pos: &'a [[f64; 3]],
@@ -63,6 +66,7 @@ impl PairTest<'_> {
     fn against<const OFF: bool>(
         &self,
         sets: &mut DisjointSets,
+        hits: &mut [u8; PARTNER_CHUNK],
         s: usize,
         others: std::ops::Range<usize>,
     ) {
@@ -77,9 +81,7 @@ impl PairTest<'_> {
         };
         // Branch-free selection of the partners, in chunks (clustered input makes the
         // accept/reject branch unpredictable); then the unions.
-        const CHUNK: usize = 64;
-        let mut hits = [0u8; CHUNK];
-        for (c, chunk) in others.chunks(CHUNK).enumerate() {
+        for (c, chunk) in others.chunks(PARTNER_CHUNK).enumerate() {
             let mut k = 0;
             for (j, t) in chunk.iter().enumerate() {
                 hits[k] = j as u8;
@@ -92,7 +94,7 @@ impl PairTest<'_> {
                     min_image(t[1] - y, l, half),
                     min_image(t[2] - z, l, half),
                 ];
-                let partner = first + c * CHUNK + j as usize;
+                let partner = first + c * PARTNER_CHUNK + j as usize;
                 sets.union::<OFF>(s as u32, partner as u32, bond, half);
             }
         }
@@ -192,14 +194,12 @@ impl DisjointSets {
 pub(crate) struct ClusterFinder {
     /// Wrapped positions in cell order.
     pos: Vec<[f64; 3]>,
-    /// Cell of every monomer (original order), then reused as a cursor during the scatter.
+    /// Cell of every monomer (original order).
     cell_of: Vec<u32>,
     /// `cell_start[c]..cell_start[c + 1]` are the slots of cell c.
     cell_start: Vec<u32>,
     /// Cells per box edge of the current cell list.
     cells_per_edge: usize,
-    /// Original index of every slot.
-    slot_monomer: Vec<u32>,
     /// Slot of every original index.
     monomer_slot: Vec<u32>,
     sets: DisjointSets,
@@ -239,7 +239,8 @@ impl ClusterFinder {
         let n = g.x.len();
         let by_cutoff = (g.box_len / (g.cutoff * (1.0 + CELL_MARGIN))).floor();
         // Bound the cell array (memory and the cost of scanning empty cells) by ~4 cells per
-        // monomer (measured as fast as 8 or 16 on the benchmark, faster than 1 or 2); larger cells stay correct, only slower for very dilute boxes.
+        // monomer: as fast as 8 or 16 on the benchmark, faster than 1 or 2. Larger cells stay
+        // correct, only slower.
         let max_cells = (4 * n).max(1 << 12) as f64;
         let by_memory = max_cells.cbrt().floor();
         let nc = by_cutoff.min(by_memory).max(1.0) as usize;
@@ -279,8 +280,6 @@ impl ClusterFinder {
         }
         self.pos.clear();
         self.pos.resize(n, [0.0; 3]);
-        self.slot_monomer.clear();
-        self.slot_monomer.resize(n, 0);
         self.monomer_slot.clear();
         self.monomer_slot.resize(n, 0);
         // Counting-sort scatter; a running cursor per cell, kept in `root_cluster` temporarily.
@@ -296,7 +295,6 @@ impl ClusterFinder {
                 wrap(g.y[i], g.box_len),
                 wrap(g.z[i], g.box_len),
             ];
-            self.slot_monomer[s] = i as u32;
             self.monomer_slot[i] = s as u32;
         }
     }
@@ -310,9 +308,10 @@ impl ClusterFinder {
             cutoff_sq: g.cutoff * g.cutoff,
         };
         let sets = &mut self.sets;
+        let mut hits = [0u8; PARTNER_CHUNK];
         if self.cells_per_edge == 1 {
             for s in 0..n {
-                pairs.against::<OFF>(sets, s, s + 1..n);
+                pairs.against::<OFF>(sets, &mut hits, s, s + 1..n);
             }
             return;
         }
@@ -339,9 +338,9 @@ impl ClusterFinder {
                     if own.is_empty() {
                         continue;
                     }
-                    // Up to 10 neighbour slot ranges (4 rows, each possibly split by the wrap,
+                    // At most 9 neighbour slot ranges (4 rows, each possibly split by the wrap,
                     // plus the next cell in the own row when it wraps), computed once per cell.
-                    let mut ranges = [(0, 0); 10];
+                    let mut ranges = [(0, 0); 9];
                     let mut k = 0;
                     let mut push = |r: std::ops::Range<usize>| {
                         if !r.is_empty() {
@@ -370,9 +369,9 @@ impl ClusterFinder {
                         own.end
                     };
                     for s in own {
-                        pairs.against::<OFF>(sets, s, s + 1..rest_end);
+                        pairs.against::<OFF>(sets, &mut hits, s, s + 1..rest_end);
                         for &(b0, b1) in &ranges[..k] {
-                            pairs.against::<OFF>(sets, s, b0..b1);
+                            pairs.against::<OFF>(sets, &mut hits, s, b0..b1);
                         }
                     }
                 }
