@@ -2,9 +2,10 @@
 //! the fractal section and the Supplementary's Mach number), in reduced units (monomer diameter 1,
 //! monomer mass 1). Used by the MD FMU at communication points; works offline on any snapshot.
 //!
-//! - [`clusters`](self::Analyzer::analyze): monomers whose centres are ≤ `cutoff` apart, joined
+//! - Clusters ([`Analyzer::analyze`]): monomers whose centres are ≤ `cutoff` apart, joined
 //!   transitively under periodic boundaries (cell list + union-find, O(N)); each cluster is
-//!   unwrapped across the boundary and one that winds around the box is flagged as percolating.
+//!   unwrapped across the boundary and one that winds around the box is flagged as percolating
+//!   (`docs/analysis-clusters.md`).
 //! - [`Aggregates`]: mass, charge, centre-of-mass position and velocity, radius of gyration.
 //! - [`Observables`]: N_agg, n = N_agg/L³, d = (N/N_agg)^{1/3} (Eq. 8), ⟨δq²⟩, T with the local
 //!   advective velocity removed and Ma ([`FlowStats`], `docs/analysis-flow.md`),
@@ -12,7 +13,16 @@
 //!   `docs/analysis-fractal-fit.md`).
 //!
 //! [`Analyzer`] keeps its buffers between calls (no allocation once warmed up on a given N) and
-//! computes only what a [`Request`] asks for.
+//! computes only what a [`Request`] asks for. [`synthetic`] builds snapshots of known structure
+//! (chains, sheets, balls, random walks, a hard-sphere gas) for tests and benchmarks.
+//!
+//! ```
+//! use chargedgas::analysis::{synthetic, AnalysisParams, Analyzer, Request};
+//! let (snap, _) = synthetic::pack(&[synthetic::straight_chain(12, 0.99)], 2.5);
+//! let mut analyzer = Analyzer::new(AnalysisParams::default()).unwrap();
+//! let obs = analyzer.analyze(&snap.view(), &Request::POPULATION).unwrap();
+//! assert_eq!((obs.aggregates, obs.largest_cluster), (1, 12));
+//! ```
 
 mod aggregates;
 mod clusters;
