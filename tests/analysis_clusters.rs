@@ -99,6 +99,104 @@ fn labels_match_brute_force() {
     assert!(nontrivial > 5, "{nontrivial}");
 }
 
+/// Independent reference for the unwrapping: breadth-first search over the O(N²) contact graph,
+/// accumulating minimum-image bond vectors; a visited neighbour reached with a different image
+/// means a winding loop. Returns, per cluster (same numbering), whether it percolates, its R_g and
+/// its unwrapped centre of mass.
+fn brute_force_geometry(s: &OwnedSnapshot, labels: &[u32]) -> Vec<(bool, f64, [f64; 3])> {
+    let n = s.len();
+    let l = s.box_len;
+    let pos: Vec<[f64; 3]> = (0..n)
+        .map(|i| [s.x[i], s.y[i], s.z[i]].map(|v| v.rem_euclid(l) % l))
+        .collect();
+    let image = |d: f64| d - l * (d / l).round();
+    let mut neighbours = vec![Vec::new(); n];
+    for i in 0..n {
+        for j in i + 1..n {
+            let d = [0, 1, 2].map(|a| image(pos[j][a] - pos[i][a]));
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= 1.0 {
+                neighbours[i].push((j, d));
+                neighbours[j].push((i, d.map(|v| -v)));
+            }
+        }
+    }
+    let clusters = *labels.iter().max().unwrap() as usize + 1;
+    let mut out = vec![(false, 0.0, [0.0; 3]); clusters];
+    let mut unwrapped: Vec<Option<[f64; 3]>> = vec![None; n];
+    for start in 0..n {
+        if unwrapped[start].is_some() {
+            continue;
+        }
+        let k = labels[start] as usize;
+        unwrapped[start] = Some(pos[start]);
+        let mut queue = std::collections::VecDeque::from([start]);
+        let mut members = vec![start];
+        let mut winds = false;
+        while let Some(i) = queue.pop_front() {
+            let ui = unwrapped[i].unwrap();
+            for &(j, d) in &neighbours[i] {
+                let expected = [0, 1, 2].map(|a| ui[a] + d[a]);
+                match unwrapped[j] {
+                    None => {
+                        unwrapped[j] = Some(expected);
+                        members.push(j);
+                        queue.push_back(j);
+                    }
+                    Some(uj) => winds |= (0..3).any(|a| (uj[a] - expected[a]).abs() > 0.5 * l),
+                }
+            }
+        }
+        let m = members.len() as f64;
+        let mean = [0, 1, 2].map(|a| {
+            members
+                .iter()
+                .map(|&i| unwrapped[i].unwrap()[a])
+                .sum::<f64>()
+                / m
+        });
+        let rg2 = members
+            .iter()
+            .map(|&i| {
+                let u = unwrapped[i].unwrap();
+                (0..3).map(|a| (u[a] - mean[a]).powi(2)).sum::<f64>()
+            })
+            .sum::<f64>()
+            / m;
+        out[k] = (winds, rg2.sqrt(), mean);
+    }
+    out
+}
+
+#[test]
+fn unwrapping_and_percolation_match_a_breadth_first_search() {
+    // Below, near and above the continuum percolation density of unit-distance contacts (≈ 0.65).
+    let mut percolating = 0;
+    for (n, seed) in [(1000, 31), (1500, 32), (2000, 33), (2400, 34)] {
+        let s = random_positions(n, 14.0, seed);
+        let mut a = analyzer();
+        let obs = a.analyze(&s.view(), &Request::ALL).unwrap();
+        let reference = brute_force_geometry(&s, a.monomer_cluster());
+        let g = a.aggregates();
+        for (k, &(winds, rg, mean)) in reference.iter().enumerate() {
+            assert_eq!(g.percolates[k], winds, "n={n} cluster {k}");
+            if winds {
+                assert_eq!(g.radius_of_gyration(k), None);
+                continue;
+            }
+            assert!(
+                (g.radius_of_gyration[k] - rg).abs() < 1e-9,
+                "n={n} cluster {k}"
+            );
+            for (c, m) in [(g.x[k], mean[0]), (g.y[k], mean[1]), (g.z[k], mean[2])] {
+                let d = (c - m.rem_euclid(14.0)).abs();
+                assert!(d.min(14.0 - d) < 1e-9, "n={n} cluster {k}: {c} vs {m}");
+            }
+        }
+        percolating += obs.percolating_clusters.unwrap();
+    }
+    assert!(percolating >= 1, "the densest boxes percolate");
+}
+
 #[test]
 fn unwrapped_input_gives_the_same_clusters() {
     let s = random_positions(1500, 14.0, 9);
