@@ -174,7 +174,7 @@ fn fractal_table() {
     let saws: Vec<_> = (0..200)
         .map(|_| {
             let m = (10.0 * 50f64.powf(rng.uniform())) as usize;
-            self_avoiding_walk(m, spacing, 1.0, &mut rng)
+            self_avoiding_walk(m, spacing, 1.0, &mut rng).expect("a walk")
         })
         .collect();
     let populations: [(&str, f64, Vec<Shape>); 5] = [
@@ -230,7 +230,7 @@ fn fractal_table() {
 
 fn main() {
     let mut rng = SplitMix64::new(2024);
-    let gas = random_gas(N, PHI, 1.0, &mut rng);
+    let gas = random_gas(N, PHI, 1.0, &mut rng).expect("insertion at φ = 0.076");
     let clustered = random_walk_gas(N, 50, PHI, 1.0, &mut rng);
     println!("single thread, {REPEATS} warm repeats per row (thread CPU time and wall time)");
     speed_table("random gas", &gas);

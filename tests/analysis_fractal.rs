@@ -99,7 +99,7 @@ fn self_avoiding_walks_are_less_than_two_dimensional() {
     let shapes: Vec<_> = (0..200)
         .map(|_| {
             let m = (10.0 * 50f64.powf(rng.uniform())) as usize;
-            self_avoiding_walk(m, SPACING, 1.0, &mut rng)
+            self_avoiding_walk(m, SPACING, 1.0, &mut rng).expect("a walk")
         })
         .collect();
     let r = fit_with(&shapes, FitMethod::RadiusOnMass);

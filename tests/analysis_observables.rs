@@ -25,7 +25,7 @@ const GLOBAL: Request = Request {
 
 /// A random gas of separate monomers with Maxwellian velocities at T = 1, total momentum zero.
 fn gas(n: usize, seed: u64) -> OwnedSnapshot {
-    let mut s = random_gas(n, 0.076, 1.0, &mut SplitMix64::new(seed));
+    let mut s = random_gas(n, 0.076, 1.0, &mut SplitMix64::new(seed)).unwrap();
     for v in [&mut s.vx, &mut s.vy, &mut s.vz] {
         let mean = v.iter().sum::<f64>() / n as f64;
         v.iter_mut().for_each(|a| *a -= mean);

@@ -142,15 +142,16 @@ pub fn ideal_random_walk(m: usize, step: f64, rng: &mut SplitMix64) -> Vec<[f64;
 /// from the previous one, in a random direction redrawn until it is farther than `min_dist` from
 /// every earlier monomer; a walk that gets stuck (100 redraws) is restarted. Its statistics are
 /// those of a kinetic growth walk, in the self-avoiding-walk class (D_f = 1/ν ≈ 1.70) for long
-/// chains. O(m²) per walk: meant for m up to a few hundred.
+/// chains. O(m²) per walk: meant for m up to a few hundred. `None` after 1000 restarts (e.g.
+/// `min_dist` too large for `step`).
 pub fn self_avoiding_walk(
     m: usize,
     step: f64,
     min_dist: f64,
     rng: &mut SplitMix64,
-) -> Vec<[f64; 3]> {
+) -> Option<Vec<[f64; 3]>> {
     let mut p: Vec<[f64; 3]> = Vec::with_capacity(m);
-    'restart: loop {
+    'restart: for _ in 0..1000 {
         p.clear();
         p.push([0.0; 3]);
         while p.len() < m {
@@ -177,8 +178,10 @@ pub fn self_avoiding_walk(
                 continue 'restart;
             }
         }
-        return p;
+        p.truncate(m);
+        return Some(p);
     }
+    None
 }
 
 /// Places every shape in its own cubic slot of a periodic box, slots separated by at least `gap`
@@ -243,15 +246,30 @@ pub fn box_for_filling(n: usize, phi: f64) -> f64 {
 
 /// `n` non-overlapping unit spheres (centres > 1 apart) at random positions (random sequential
 /// addition) in the box for filling fraction `phi`; Maxwellian velocities of temperature
-/// `temperature` (monomer mass 1) and standard-normal charges. Practical for φ up to ~0.3.
-pub fn random_gas(n: usize, phi: f64, temperature: f64, rng: &mut SplitMix64) -> OwnedSnapshot {
+/// `temperature` (monomer mass 1) and standard-normal charges. Practical for φ up to ~0.3;
+/// `None` for φ or T outside 0 < φ ≤ 0.5, T ≥ 0 (finite), or after 1000 n + 10⁶ failed
+/// insertions (random sequential addition jams near φ ≈ 0.38).
+pub fn random_gas(
+    n: usize,
+    phi: f64,
+    temperature: f64,
+    rng: &mut SplitMix64,
+) -> Option<OwnedSnapshot> {
+    if !(phi > 0.0 && phi <= 0.5 && temperature >= 0.0 && temperature.is_finite()) {
+        return None;
+    }
     let l = box_for_filling(n, phi);
-    let nc = (l.floor() as usize).max(1);
+    // Cells of edge ≥ 1 (the overlap distance), at most ~8 per sphere.
+    let nc = (l.floor().min((8.0 * n as f64).cbrt().ceil()) as usize).max(1);
     let edge = l / nc as f64;
     let cell = |v: f64| ((v / edge) as usize).min(nc - 1);
     let mut grid: Vec<Vec<u32>> = vec![Vec::new(); nc * nc * nc];
     let mut pos: Vec<[f64; 3]> = Vec::with_capacity(n);
+    let mut failures = 0usize;
     while pos.len() < n {
+        if failures > 1000 * n + 1_000_000 {
+            return None;
+        }
         let r = [rng.uniform() * l, rng.uniform() * l, rng.uniform() * l];
         let c = [cell(r[0]), cell(r[1]), cell(r[2])];
         let mut clear = true;
@@ -279,16 +297,19 @@ pub fn random_gas(n: usize, phi: f64, temperature: f64, rng: &mut SplitMix64) ->
         if clear {
             grid[(c[2] * nc + c[1]) * nc + c[0]].push(pos.len() as u32);
             pos.push(r);
+        } else {
+            failures += 1;
         }
     }
     let mut s = OwnedSnapshot::at_rest(&pos, l);
     thermalize(&mut s, temperature, rng);
-    s
+    Some(s)
 }
 
 /// `n` monomers as ideal random walks of `chain` monomers (step 1) started at random points of
 /// the box for filling fraction `phi`; walks may overlap and touch one another, so clusters form
-/// at all sizes. Velocities Maxwellian at `temperature`, charges standard normal.
+/// at all sizes. Velocities Maxwellian at `temperature`, charges standard normal. A `chain` of 0
+/// is taken as 1.
 pub fn random_walk_gas(
     n: usize,
     chain: usize,
@@ -300,7 +321,7 @@ pub fn random_walk_gas(
     let mut pos = Vec::with_capacity(n);
     while pos.len() < n {
         let start = [rng.uniform() * l, rng.uniform() * l, rng.uniform() * l];
-        let m = chain.min(n - pos.len());
+        let m = chain.max(1).min(n - pos.len());
         pos.extend(
             ideal_random_walk(m, 1.0, rng)
                 .into_iter()
