@@ -13,7 +13,7 @@ use crate::ode::{Integrator, IntegratorState, OdeSystem, OutOfDomain, SolveError
 use std::fmt;
 
 /// Absolute tolerance of ⟨δq²⟩ (q_ref²) per unit of rtol.
-const DQ2_ATOL_PER_RTOL: f64 = 1e-10;
+pub const DQ2_ATOL_PER_RTOL: f64 = 1e-10;
 
 /// Why a kinetic simulation could not be built or advanced.
 #[derive(Clone, Debug, PartialEq)]
@@ -65,8 +65,20 @@ pub struct Observables {
     pub mass: f64,
 }
 
-/// The right-hand side in z = (ln n, ln T, ⟨δq²⟩).
-struct LogCoordinates<'a>(&'a KineticRhs);
+/// The right-hand side in z = (ln n, ln T, ⟨δq²⟩): the system the simulation integrates (public so
+/// that benchmarks can hand exactly this system to other integrators).
+pub struct LogCoordinates<'a>(pub &'a KineticRhs);
+
+impl LogCoordinates<'_> {
+    /// z of a state y = (n, T, ⟨δq²⟩).
+    pub fn to_z(y: &[f64; 3]) -> [f64; 3] {
+        [y[0].ln(), y[1].ln(), y[2]]
+    }
+    /// y = (n, T, ⟨δq²⟩) of z.
+    pub fn from_z(z: &[f64; 3]) -> [f64; 3] {
+        from_z(z)
+    }
+}
 
 fn from_z(z: &[f64; 3]) -> [f64; 3] {
     [z[0].exp(), z[1].exp(), z[2]]
@@ -101,7 +113,7 @@ impl KineticSim {
     pub fn new(params: &KineticParams, t0: f64) -> Result<Self, KineticError> {
         let rhs = KineticRhs::new(params)?;
         let y0 = rhs.initial_state();
-        let z0 = [y0[0].ln(), y0[1].ln(), y0[2]];
+        let z0 = LogCoordinates::to_z(&y0);
         let rtol = params.rtol;
         let tolerances = Tolerances::new(rtol, [rtol, rtol, rtol * DQ2_ATOL_PER_RTOL])?;
         let integrator = Integrator::new(t0, z0, tolerances)?;
