@@ -14,7 +14,6 @@ use chargedgas::fmi::{
 use std::hint::black_box;
 use std::time::Instant;
 
-#[derive(Clone)]
 struct Idle {
     t: f64,
 }
@@ -60,6 +59,9 @@ impl Model for Idle {
     }
     fn get_real(&mut self, _: u32) -> Result<f64, ModelError> {
         Ok(self.t)
+    }
+    fn try_clone(&self) -> Result<Self, ModelError> {
+        Ok(Self { ..*self })
     }
     fn save(&self) -> Vec<u8> {
         Vec::new()

@@ -212,7 +212,6 @@ pub trait FmuInstance: Send {
 }
 
 /// Everything that FMU-state save/restore covers.
-#[derive(Clone)]
 struct Snapshot<M: Model> {
     phase: Phase,
     params: ParameterValues,
@@ -220,6 +219,19 @@ struct Snapshot<M: Model> {
     stop_time: Option<f64>,
     time: f64,
     model: Option<M>,
+}
+
+impl<M: Model> Snapshot<M> {
+    fn try_clone(&self) -> Outcome<Self> {
+        Ok(Self {
+            phase: self.phase,
+            params: self.params.clone(),
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            time: self.time,
+            model: self.model.as_ref().map(M::try_clone).transpose()?,
+        })
+    }
 }
 
 /// The generic instance.
@@ -602,14 +614,14 @@ impl<M: Model> FmuInstance for Instance<M> {
         if !M::description().can_get_and_set_fmu_state {
             return Err(Failure::error("this FMU cannot get and set its state"));
         }
-        Ok(Box::new(self.s.clone()))
+        Ok(Box::new(self.s.try_clone()?))
     }
 
     fn set_state(&mut self, state: &(dyn Any + Send)) -> Outcome {
         if !M::description().can_get_and_set_fmu_state {
             return Err(Failure::error("this FMU cannot get and set its state"));
         }
-        self.s = Self::snapshot_of(state)?.clone();
+        self.s = Self::snapshot_of(state)?.try_clone()?;
         Ok(())
     }
 

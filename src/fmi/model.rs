@@ -155,7 +155,7 @@ impl<E: std::fmt::Display> From<E> for ModelError {
 
 /// A physics model seen through the FMU: built from parameter values, stepped in SI time,
 /// read through value references. Knows its own variable table.
-pub trait Model: Sized + Clone + Send + 'static {
+pub trait Model: Sized + Send + 'static {
     /// The variable table and metadata of this FMU.
     fn description() -> &'static ModelDescription;
 
@@ -178,6 +178,10 @@ pub trait Model: Sized + Clone + Send + 'static {
             "no Integer output with value reference {vr}"
         )))
     }
+
+    /// An independent copy (for fmi2GetFMUstate); fallible because a copy may need resources
+    /// of its own (a thread pool, a Coulomb solver).
+    fn try_clone(&self) -> Result<Self, ModelError>;
 
     /// The model's full dynamic state as a self-contained byte blob (no pointers).
     fn save(&self) -> Vec<u8>;

@@ -8,7 +8,6 @@ use super::model::*;
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_void};
 
-#[derive(Clone)]
 struct Decay {
     k: f64,
     y: f64,
@@ -85,6 +84,9 @@ impl Model for Decay {
             Y => Ok(self.y),
             _ => Err(ModelError(format!("no output {vr}"))),
         }
+    }
+    fn try_clone(&self) -> Result<Self, ModelError> {
+        Ok(Self { ..*self })
     }
     fn save(&self) -> Vec<u8> {
         [self.y, self.t]

@@ -2,7 +2,7 @@
 //! the common outputs, the units, and the conversion of reduced results into SI outputs.
 
 use crate::fmi::{Bounds, UnitDefinition, Variable};
-use crate::kinetic::params::Range;
+use crate::kinetic::params::{Range, DEFAULT_CHARGE_EXCHANGE};
 use crate::kinetic::ParamError;
 use crate::units::{ReferenceScales, DEFAULT_D0, DEFAULT_M0, DEFAULT_V_REF};
 
@@ -33,6 +33,13 @@ pub const D: Variable = Variable::real_parameter(
     "",
     Bounds::min(0.0),
     "Dissipative strength of the contact (reduced); valid D >= 0",
+);
+pub const C_DQ: Variable = Variable::real_parameter(
+    "C_dq",
+    DEFAULT_CHARGE_EXCHANGE,
+    "",
+    Bounds::min(0.0),
+    "Charge-exchange coefficient (q_ref per v_ref^eta); valid >= 0",
 );
 pub const ETA: Variable = Variable::real_parameter(
     "eta",

@@ -6,7 +6,6 @@ use crate::fmi::{
     Bounds, DefaultExperiment, EnumType, Model, ModelDescription, ModelError, ParameterValues,
     Variable,
 };
-use crate::kinetic::params::DEFAULT_CHARGE_EXCHANGE;
 use crate::kinetic::{KineticParams, KineticSim, Restitution, Variant};
 use crate::units::{ReferenceScales, DEFAULT_D0, DEFAULT_V_REF};
 
@@ -48,13 +47,7 @@ crate::variable_table! {
         K => common::K,
         E => common::E,
         D => common::D,
-        CDq => Variable::real_parameter(
-            "C_dq",
-            DEFAULT_CHARGE_EXCHANGE,
-            "",
-            Bounds::min(0.0),
-            "Charge-exchange coefficient (q_ref per v_ref^eta); valid >= 0",
-        ),
+        CDq => common::C_DQ,
         Eta => common::ETA,
         T0Star => common::T0_STAR,
         D0 => common::D0,
@@ -241,6 +234,10 @@ impl Model for KineticFmu {
                 .value_of(&VARIABLES[vr as usize], &self.scales)
                 .ok_or_else(|| ModelError(format!("variable #{vr} is not an output"))),
         }
+    }
+
+    fn try_clone(&self) -> Result<Self, ModelError> {
+        Ok(self.clone())
     }
 
     fn save(&self) -> Vec<u8> {
