@@ -53,7 +53,7 @@ pub struct KineticParams {
 }
 
 /// Default charge-exchange coefficient; see `docs/kinetic-charge-exchange-default.md`.
-pub const DEFAULT_CHARGE_EXCHANGE: f64 = 0.1;
+pub const DEFAULT_CHARGE_EXCHANGE: f64 = 0.01;
 
 impl Default for KineticParams {
     fn default() -> Self {
