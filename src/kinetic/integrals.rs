@@ -189,8 +189,14 @@ impl IntegralRates {
     /// D_T = E[u³ J(δ_th u^{1/5})(1 − a/u²) 1_res] = ∫ (4/√π)u⁵e^{−u²} J(δ_th u^{1/5}) P(u²/B) du,
     /// δ_th the scaled damping at g = 2√(T/m) (J(δ) = ∫₀¹c³(1 − ε(δc^{1/5})²)dc).
     pub fn dissipation_exact(&self, b: f64, delta_th: f64, table: &RestitutionTable) -> f64 {
+        self.dissipation_with(b, delta_th, |d| table.loss_moment(d))
+    }
+
+    /// D_T for any moment function J(δ) (the reduction is the same; used to cross-check it
+    /// against the closed-form angular route with J linear, which gives S_T).
+    pub fn dissipation_with(&self, b: f64, delta_th: f64, moment: impl Fn(f64) -> f64) -> f64 {
         self.speed_integral(b, 5.0, |u| {
-            let j = table.loss_moment(delta_th * u.powf(SERIES_EXPONENT));
+            let j = moment(delta_th * u.powf(SERIES_EXPONENT));
             if b == 0.0 {
                 j
             } else {

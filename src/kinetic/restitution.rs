@@ -150,7 +150,7 @@ pub fn scaled_collision(delta: f64, steps: usize) -> ScaledCollision {
 /// Steps per phase of the table's collisions (RK4 + Richardson; ~1e-14 in ε).
 const TABLE_STEPS: usize = 600;
 /// Chebyshev nodes per panel.
-const PANEL_NODES: usize = 20;
+const PANEL_NODES: usize = 32;
 /// First panel [0, FIRST_PANEL]; then panels doubling in length.
 const FIRST_PANEL: f64 = 0.5;
 
@@ -257,9 +257,14 @@ impl RestitutionTable {
 
     /// ε(δ).
     pub fn epsilon(&self, delta: f64) -> f64 {
+        1.0 - self.one_minus_epsilon(delta)
+    }
+
+    /// 1 − ε(δ), with full relative accuracy as δ → 0.
+    pub fn one_minus_epsilon(&self, delta: f64) -> f64 {
         match self.loss.eval(delta) {
-            Some(g) => 1.0 - delta * g,
-            None => 1.0 - delta * scaled_collision(delta, TABLE_STEPS).loss_per_delta,
+            Some(g) => delta * g,
+            None => delta * scaled_collision(delta, TABLE_STEPS).loss_per_delta,
         }
     }
 
