@@ -55,8 +55,16 @@ fn monte_carlo(p: &KineticParams, y: &[f64; 3], samples: usize, seed: u64) -> ([
     let mut rng = Rng(seed);
     let (mut sum, mut sum2) = ([0.0; 3], [0.0; 3]);
     for _ in 0..samples {
-        let vi = [rng.normal() * sd_v, rng.normal() * sd_v, rng.normal() * sd_v];
-        let vj = [rng.normal() * sd_v, rng.normal() * sd_v, rng.normal() * sd_v];
+        let vi = [
+            rng.normal() * sd_v,
+            rng.normal() * sd_v,
+            rng.normal() * sd_v,
+        ];
+        let vj = [
+            rng.normal() * sd_v,
+            rng.normal() * sd_v,
+            rng.normal() * sd_v,
+        ];
         let (qi, qj) = (rng.normal() * sd_q, rng.normal() * sd_q);
         // Uniform normal on the sphere.
         let z = 2.0 * rng.uniform() - 1.0;
@@ -108,8 +116,13 @@ fn monte_carlo(p: &KineticParams, y: &[f64; 3], samples: usize, seed: u64) -> ([
             } else if u_pot < 0.0 && p.aggregation {
                 // Aggregation (dropped with aggregation = false, like the RHS): momentum-conserving
                 // merger, charges add.
-                let vc = [0.5 * (vi[0] + vj[0]), 0.5 * (vi[1] + vj[1]), 0.5 * (vi[2] + vj[2])];
-                let de = 0.5 * (2.0 * m) * dot(&vc, &vc) - 0.5 * m * (dot(&vi, &vi) + dot(&vj, &vj));
+                let vc = [
+                    0.5 * (vi[0] + vj[0]),
+                    0.5 * (vi[1] + vj[1]),
+                    0.5 * (vi[2] + vj[2]),
+                ];
+                let de =
+                    0.5 * (2.0 * m) * dot(&vc, &vc) - 0.5 * m * (dot(&vi, &vi) + dot(&vj, &vj));
                 let dq2 = (qi + qj).powi(2) - qi * qi - qj * qj;
                 delta = [-weight, weight * de, weight * dq2];
             }
@@ -193,5 +206,10 @@ fn integrals_rhs_matches_monte_carlo_collision_integral_at_several_b() {
 fn restitution_only_and_series_law_match_monte_carlo() {
     let n0 = KineticParams::default().initial_number_density();
     check(params(false, Restitution::Auto), [n0, 0.1, 0.2], 300_000, 5);
-    check(params(true, Restitution::Series), [0.5 * n0, 0.02, 0.03], 300_000, 7);
+    check(
+        params(true, Restitution::Series),
+        [0.5 * n0, 0.02, 0.03],
+        300_000,
+        7,
+    );
 }

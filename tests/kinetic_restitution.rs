@@ -27,7 +27,11 @@ fn table_matches_independent_dop853_integration() {
     // Beyond the table the ODE is integrated directly.
     let far = table.delta_max() * 1.5;
     let direct = 1.0 - far * scaled_collision(far, 1200).loss_per_delta;
-    assert!((table.epsilon(far) - direct).abs() < 1e-12, "{} vs {direct}", table.epsilon(far));
+    assert!(
+        (table.epsilon(far) - direct).abs() < 1e-12,
+        "{} vs {direct}",
+        table.epsilon(far)
+    );
 }
 
 #[test]
@@ -38,10 +42,16 @@ fn series_coefficients_are_recovered_at_small_g() {
     for d in [1e-4, 1e-3] {
         let g1 = table.one_minus_epsilon(d) / d;
         let g2 = table.one_minus_epsilon(2.0 * d) / (2.0 * d);
-        assert!((g1 / c1 - 1.0).abs() < 1.5 * c1 * d, "δ = {d}: {g1} vs {c1}");
+        assert!(
+            (g1 / c1 - 1.0).abs() < 1.5 * c1 * d,
+            "δ = {d}: {g1} vs {c1}"
+        );
         let slope = (g2 - g1) / d;
         let expected = -0.6 * c1 * c1;
-        assert!((slope / expected - 1.0).abs() < 0.02, "slope {slope} vs {expected}");
+        assert!(
+            (slope / expected - 1.0).abs() < 0.02,
+            "slope {slope} vs {expected}"
+        );
     }
     // The paper's constants: C_ε = C₁Aκ^{2/5} ≈ 1.445, so the series is useless at g ~ 1
     // where the exact ε(1) ≈ 0.248.
@@ -71,7 +81,10 @@ fn changing_e_or_d_changes_the_law_used() {
     };
     let ratio = cool(&other) / cool(&base);
     let expected = series_coefficient(500.0, 10.0) / series_coefficient(278.0, 27.8);
-    assert!((ratio / expected - 1.0).abs() < 1e-13, "{ratio} vs {expected}");
+    assert!(
+        (ratio / expected - 1.0).abs() < 1e-13,
+        "{ratio} vs {expected}"
+    );
     // Exact law: a different D gives a different cooling rate, an elastic contact none.
     let exact = KineticParams {
         restitution: Restitution::Exact,

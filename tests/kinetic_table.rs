@@ -31,7 +31,11 @@ fn which(name: &str) -> TableFn {
 fn printed_table_matches_mpmath_on_the_grid() {
     let t = TableShapes::new();
     let rows = reference();
-    assert!(rows.len() == 4 * 12 + 5, "reference table incomplete: {}", rows.len());
+    assert!(
+        rows.len() == 4 * 12 + 5,
+        "reference table incomplete: {}",
+        rows.len()
+    );
     let mut worst = 0.0_f64;
     for (name, b, v) in rows {
         let got = t
@@ -45,7 +49,10 @@ fn printed_table_matches_mpmath_on_the_grid() {
         };
         println!("{name}({b:e}) = {got:.17e} ref {v:.17e} err {err:.2e}");
         worst = worst.max(err);
-        assert!(err <= 1e-12, "{name}({b}) = {got:e}, reference {v:e}, error {err:e}");
+        assert!(
+            err <= 1e-12,
+            "{name}({b}) = {got:e}, reference {v:e}, error {err:e}"
+        );
     }
     println!("worst relative error {worst:.2e}");
 }

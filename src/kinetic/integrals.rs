@@ -62,7 +62,11 @@ impl IntegralRates {
     /// (2/π)∫₀^{π/2} h(B sin φ, sin φ) dφ: panel [0, φ_c] (φ_c = min(π/2, 1/B)) mapped by
     /// φ = φ_c t³ (smooths the p^s terms at φ = 0), then panels growing 4× to π/2.
     fn angular_mean(&self, b: f64, h: impl Fn(f64, f64) -> f64) -> f64 {
-        let phi_c = if b * FRAC_PI_2 > 1.0 { 1.0 / b } else { FRAC_PI_2 };
+        let phi_c = if b * FRAC_PI_2 > 1.0 {
+            1.0 / b
+        } else {
+            FRAC_PI_2
+        };
         let mut sum = self.first_panel.integrate(0.0, 1.0, |t| {
             let phi = phi_c * t * t * t;
             let w = phi.sin();

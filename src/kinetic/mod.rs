@@ -21,4 +21,3 @@ pub use integrals::IntegralRates;
 pub use params::{KineticParams, ParamError, Restitution, Variant};
 pub use rhs::KineticRhs;
 pub use table::{TableFn, TableShapes};
-

@@ -65,7 +65,13 @@ fn rk4(f: &impl Fn(f64, &State) -> State, x0: f64, x1: f64, y0: State, n: usize)
 }
 
 /// RK4 with n and 2n steps, Richardson-extrapolated (error O(h⁵) for smooth problems).
-fn rk4_richardson(f: &impl Fn(f64, &State) -> State, x0: f64, x1: f64, y0: State, n: usize) -> State {
+fn rk4_richardson(
+    f: &impl Fn(f64, &State) -> State,
+    x0: f64,
+    x1: f64,
+    y0: State,
+    n: usize,
+) -> State {
     let a = rk4(f, x0, x1, y0, n);
     let b = rk4(f, x0, x1, y0, 2 * n);
     [
@@ -98,7 +104,11 @@ pub fn scaled_collision(delta: f64, steps: usize) -> ScaledCollision {
     };
     let stuck = || ScaledCollision {
         epsilon: 0.0,
-        loss_per_delta: if delta > 0.0 { 1.0 / delta } else { f64::INFINITY },
+        loss_per_delta: if delta > 0.0 {
+            1.0 / delta
+        } else {
+            f64::INFINITY
+        },
     };
     // Coarse pass: w_A where V falls below ½ (the elastic w_max is (5/8)^{1/5} ≈ 0.91).
     let hw = 1.0 / steps as f64;

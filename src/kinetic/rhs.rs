@@ -39,8 +39,15 @@ enum Law {
 
 #[derive(Clone, Debug)]
 enum Model {
-    Integrals { rates: IntegralRates, law: Law },
-    Table { shapes: TableShapes, c_eps: f64, g4_sign: f64 },
+    Integrals {
+        rates: IntegralRates,
+        law: Law,
+    },
+    Table {
+        shapes: TableShapes,
+        c_eps: f64,
+        g4_sign: f64,
+    },
 }
 
 /// Eqs. 5–8 of the chosen variant, with everything that depends on the parameters precomputed.
@@ -267,7 +274,8 @@ impl KineticRhs {
         let mut heat = -n2 * t.powf(1.6) * c_t_res * g(TableFn::G2)?;
         let mut dq = n2 * t.powf(eta + 0.5) * c_q_res * g4_sign * -g(TableFn::G4)?;
         if p.aggregation {
-            let (c_n, c_t_agg, c_q_agg) = (d * d / (2.0 * sm), d * d / (8.0 * sm), 4.0 * d * d / sm);
+            let (c_n, c_t_agg, c_q_agg) =
+                (d * d / (2.0 * sm), d * d / (8.0 * sm), 4.0 * d * d / sm);
             dn = -n2 * t.sqrt() * c_n * g(TableFn::G1)?;
             heat += n2 * t.powf(1.5) * c_t_agg * g(TableFn::G3)?;
             dq -= n2 * s * t.sqrt() * c_q_agg * g(TableFn::G5)?;

@@ -171,7 +171,11 @@ mod tests {
             (10.0, 0.056140992743822585858),
             (25.0, 0.022549572432641358944),
         ] {
-            assert!(((erfcx(x) - v) / v).abs() < 2e-14, "erfcx({x}) = {}", erfcx(x));
+            assert!(
+                ((erfcx(x) - v) / v).abs() < 2e-14,
+                "erfcx({x}) = {}",
+                erfcx(x)
+            );
         }
         let (a, b) = (erfcx(ERFCX_ASYMPTOTIC - 1e-12), erfcx(ERFCX_ASYMPTOTIC));
         assert!(((a - b) / b).abs() < 3e-13, "{a} {b}");

@@ -113,8 +113,8 @@ fn printed_complex_with_l1(b: C64, l1: C64, far: bool) -> [C64; 5] {
     let poly = -32.0 + 28.0 * b2 + b4;
     let t3 = l * (2.0 * pi * (b2 - c(4.0)) * (b2 - c(4.0)) + b * poly);
     let t4 = -(4.0 * (32.0 - 20.0 * b2 + 9.0 * b4));
-    let t5 = l * b * poly
-        + 2.0 * pi * (b2 * (20.0 - 8.0 * l) + b4 * (l - c(9.0)) + 16.0 * (l - c(2.0)));
+    let t5 =
+        l * b * poly + 2.0 * pi * (b2 * (20.0 - 8.0 * l) + b4 * (l - c(9.0)) + 16.0 * (l - c(2.0)));
     let t6 = 4.0 * (32.0 - 20.0 * b2 + 9.0 * b4);
     let g3 = (t3 + t4 * at_l_b + t5 + t6 * at_b_l) / l5;
 

@@ -1,0 +1,329 @@
+//! The right-hand side of both variants: the paper's defects pinned (literal g4, g1/g3 signs),
+//! normalisations checked against independent closed forms (Haff for `table`, the viscoelastic
+//! cooling constant for `integrals`), the domain edges, restitution-only runs and bad input.
+
+use chargedgas::kinetic::{KineticParams, KineticRhs, Restitution, TableFn, TableShapes, Variant};
+use chargedgas::ode::OdeSystem;
+use std::f64::consts::PI;
+
+fn table(p: KineticParams) -> KineticParams {
+    KineticParams {
+        variant: Variant::Table,
+        ..p
+    }
+}
+
+#[test]
+fn literal_table_i_drives_the_charge_variance_negative_from_a_neutral_start() {
+    // docs/kinetic-g4-sign.md: as printed, g4 < 0, so Eq. 7 gives d<dq²>/dt < 0 at <dq²> = 0.
+    let p = table(KineticParams::default());
+    let literal = KineticRhs::new_literal_table(&p).unwrap();
+    let mut y = literal.initial_state();
+    let f = literal.rhs(0.0, &y).unwrap();
+    assert!(f[2] < 0.0, "literal d<dq²>/dt = {}", f[2]);
+    // One explicit Euler step leaves the domain: <dq²> < 0, which the RHS then rejects.
+    for i in 0..3 {
+        y[i] += 0.1 * f[i];
+    }
+    assert!(y[2] < 0.0);
+    assert!(literal.rhs(0.0, &y).is_err());
+    // The table variant (g4 reversed) charges the gas up from the same state.
+    let fixed = KineticRhs::new(&p).unwrap();
+    let f = fixed.rhs(0.0, &fixed.initial_state()).unwrap();
+    assert!(f[2] > 0.0);
+    assert_eq!(
+        f[2],
+        -literal.rhs(0.0, &literal.initial_state()).unwrap()[2]
+    );
+}
+
+#[test]
+fn table_b0_cooling_is_hafs_law_with_the_documented_prefactor() {
+    // K = 0 keeps B = 0: (3/2)dT/dt = −n0² T^{8/5} g2(0), g2(0) = (π/2)C^T_res, whose solution is
+    // the closed form haff_temperature; its derivative must equal the RHS.
+    let p = table(KineticParams {
+        coulomb_strength: 0.0,
+        ..Default::default()
+    });
+    let rhs = KineticRhs::new(&p).unwrap();
+    for t in [0.0, 1.0, 100.0, 1e4] {
+        let temp = rhs.haff_temperature(t).unwrap();
+        let h = 1e-5 * (1.0 + t);
+        let dtdt = (rhs.haff_temperature(t + h).unwrap() - rhs.haff_temperature(t - h).unwrap())
+            / (2.0 * h);
+        let y = [rhs.initial_number_density(), temp, 0.0];
+        let f = rhs.rhs(t, &y).unwrap();
+        assert!(
+            (f[1] / dtdt - 1.0).abs() < 1e-6,
+            "t = {t}: {} vs {dtdt}",
+            f[1]
+        );
+        assert_eq!(f[0], 0.0);
+        assert!(f[2] >= 0.0);
+    }
+    assert_eq!(rhs.haff_temperature(0.0).unwrap(), p.initial_temperature);
+}
+
+#[test]
+fn integrals_b0_cooling_matches_the_viscoelastic_haff_constant() {
+    // docs/kinetic-cross-section.md: with σ = π d² and the reduced mass, the leading-order
+    // viscoelastic cooling of a Maxwellian gas is dT/dt = −c n γ₁ T^{8/5} with
+    // c = (1/6)(10π/21) 4^{8/5} Γ(31/10)/Γ(3/2) ≈ 5.682 (Brilliantov & Pöschel, no contact value).
+    let p = KineticParams {
+        coulomb_strength: 0.0,
+        restitution: Restitution::Series,
+        ..Default::default()
+    };
+    let rhs = KineticRhs::new(&p).unwrap();
+    let gamma1 = chargedgas::kinetic::restitution::series_coefficient(278.0, 27.8);
+    let c = (10.0 * PI / 21.0) / 6.0 * 4f64.powf(1.6) * libm_tgamma(3.1) / libm_tgamma(1.5);
+    assert!((c - 5.682).abs() < 1e-3);
+    let n0 = rhs.initial_number_density();
+    for temp in [1.0 / 3.0, 1e-3] {
+        let f = rhs.rhs(0.0, &[n0, temp, 0.0]).unwrap();
+        let expected = -c * n0 * gamma1 * temp.powf(1.6);
+        assert!(
+            (f[1] / expected - 1.0).abs() < 1e-13,
+            "{} vs {expected}",
+            f[1]
+        );
+    }
+}
+
+fn libm_tgamma(x: f64) -> f64 {
+    libm::tgamma(x)
+}
+
+#[test]
+fn integrals_never_multiply_aggregates_and_lose_energy_on_aggregation() {
+    // docs/kinetic-g1-g3-sign.md: the printed g1 < 0 below B ≈ 0.978 (aggregates would
+    // multiply) and the printed g3 > 0 (aggregation heats); the re-derived rates have
+    // dn/dt ≤ 0 and an energy loss per volume on aggregation.
+    let shapes = TableShapes::new();
+    assert!(shapes.printed(TableFn::G1, 0.5).unwrap() < 0.0);
+    assert!(shapes.printed(TableFn::G3, 0.5).unwrap() > 0.0);
+    let r = chargedgas::kinetic::IntegralRates::new(0.8);
+    for b in [1e-8, 1e-4, 0.5, 1.0, 2.0, 5.0, 50.0] {
+        assert!(r.aggregation_number(b) > 0.0, "A_n({b})");
+        assert!(r.aggregation_energy(b) > 0.0, "A_E({b})");
+        assert!(r.aggregation_charge(b) < 0.0, "A_q({b})");
+    }
+    let p = KineticParams::default();
+    let rhs = KineticRhs::new(&p).unwrap();
+    let n0 = rhs.initial_number_density();
+    for y in [
+        [n0, 0.1, 0.05],
+        [0.3 * n0, 0.01, 0.02],
+        [0.01 * n0, 1e-4, 1e-3],
+    ] {
+        let f = rhs.rhs(0.0, &y).unwrap();
+        assert!(f[0] < 0.0, "dn/dt at {y:?}");
+    }
+}
+
+#[test]
+fn linear_charging_term_scales_with_the_charge_spread() {
+    // docs/kinetic-linear-charging.md: Δ⟨q²⟩ per collision = C²|g·n|^{2η} + 2C|g·n|^η|q_i − q0|;
+    // at K = 0 (B = 0, no barrier) d<dq²>/dt = a + b√<dq²> exactly.
+    let p = KineticParams {
+        coulomb_strength: 0.0,
+        aggregation: false,
+        charge_exchange: 0.05,
+        ..Default::default()
+    };
+    let rhs = KineticRhs::new(&p).unwrap();
+    let n0 = rhs.initial_number_density();
+    let rate = |s: f64| rhs.rhs(0.0, &[n0, 0.2, s]).unwrap()[2];
+    let (a, s) = (rate(0.0), 0.01);
+    let ratio = (rate(4.0 * s) - a) / (rate(s) - a);
+    assert!(a > 0.0 && (ratio - 2.0).abs() < 1e-12, "ratio {ratio}");
+    // Size of the linear term against the closed form πn d² 2C√S (2√T)^{1+η} Q₁(0)/(2+η),
+    // Q₁(0) = E|x − y| · E u^{1+η} = (2/√π)·(2/√π)Γ(2 + η/2).
+    let (c, eta, t) = (0.05_f64, 0.8_f64, 0.2_f64);
+    let q1 = 4.0 / PI * libm_tgamma(2.0 + eta / 2.0);
+    let lin = PI * n0 * 2.0 * c * s.sqrt() * (2.0 * t.sqrt()).powf(1.0 + eta) * q1 / (2.0 + eta);
+    assert!(
+        ((rate(s) - a) / lin - 1.0).abs() < 1e-10,
+        "{} vs {lin}",
+        rate(s) - a
+    );
+}
+
+#[test]
+fn domain_edges_are_reported_never_nan() {
+    let p = KineticParams::default();
+    let rhs = KineticRhs::new(&p).unwrap();
+    let n0 = rhs.initial_number_density();
+    for y in [
+        [f64::NAN, 0.1, 0.0],
+        [n0, f64::INFINITY, 0.0],
+        [0.0, 0.1, 0.0],
+        [-n0, 0.1, 0.0],
+        [n0 * 1.001, 0.1, 0.0],
+        [n0, 0.0, 0.0],
+        [n0, -1.0, 0.0],
+        [n0, 0.1, -1e-12],
+    ] {
+        let e = rhs.rhs(0.0, &y).expect_err("out of domain");
+        assert!(!e.reason.is_empty());
+    }
+    // n at n0 up to round-off is fine.
+    assert!(rhs.rhs(0.0, &[n0 * (1.0 + 1e-12), 0.1, 0.0]).is_ok());
+    // Table with aggregation: g5's pole at B = 1 is the edge.
+    let t = KineticRhs::new(&table(p)).unwrap();
+    assert!(t.rhs(0.0, &[n0, 0.1, 0.1 * (1.0 - 1e-6)]).is_ok());
+    assert!(t.rhs(0.0, &[n0, 0.1, 0.1]).is_err());
+    assert!(t.rhs(0.0, &[n0, 0.1, 0.3]).is_err());
+    // Table, restitution only: runs through B = 2 and beyond.
+    let r = KineticRhs::new(&table(KineticParams {
+        aggregation: false,
+        ..p
+    }))
+    .unwrap();
+    for b in [
+        0.0,
+        1e-8,
+        0.5,
+        1.0,
+        1.5,
+        2.0 - 1e-8,
+        2.0,
+        2.0 + 1e-8,
+        5.0,
+        50.0,
+    ] {
+        let y = [n0, 0.1, 0.1 * b];
+        let f = r.rhs(0.0, &y).unwrap();
+        assert!(
+            f.iter().all(|v| v.is_finite()) && f[0] == 0.0,
+            "B = {b}: {f:?}"
+        );
+    }
+}
+
+#[test]
+fn every_variant_is_finite_on_the_b_grid() {
+    let n0 = KineticParams::default().initial_number_density();
+    for variant in [Variant::Integrals, Variant::Table] {
+        for aggregation in [true, false] {
+            let p = KineticParams {
+                variant,
+                aggregation,
+                charge_exchange: 0.3,
+                ..Default::default()
+            };
+            let rhs = KineticRhs::new(&p).unwrap();
+            for b in [
+                0.0,
+                1e-8,
+                1e-4,
+                0.5,
+                1.0 - 1e-8,
+                1.0,
+                1.5,
+                2.0 - 1e-8,
+                2.0,
+                2.0 + 1e-8,
+                5.0,
+                50.0,
+            ] {
+                let n = 0.5 * n0;
+                let t = 0.05;
+                let y = [n, t, b * t * rhs.diameter(n)];
+                assert!((rhs.bjerrum(&y) - b).abs() <= 1e-12 * b.max(1.0));
+                match rhs.rhs(0.0, &y) {
+                    Ok(f) => assert!(f.iter().all(|v| v.is_finite()), "{variant:?} B = {b}"),
+                    Err(e) => assert!(
+                        variant == Variant::Table && aggregation && b >= 1.0,
+                        "{variant:?} agg={aggregation} B = {b}: {e}"
+                    ),
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn helpers_follow_eq_8_and_restitution_only_keeps_monomers() {
+    let p = KineticParams::default();
+    let rhs = KineticRhs::new(&p).unwrap();
+    let n0 = rhs.initial_number_density();
+    assert!((n0 - 6.0 * 0.076 / PI).abs() < 1e-15);
+    assert_eq!(rhs.initial_state(), [n0, 1.0 / 3.0, 0.0]);
+    assert!((rhs.aggregate_mass(n0 / 8.0) - 8.0).abs() < 1e-12);
+    assert!((rhs.diameter(n0 / 8.0) - 2.0).abs() < 1e-12);
+    let y = [n0 / 8.0, 0.1, 0.3];
+    assert!((rhs.bjerrum(&y) - 1.0 * 0.3 / (0.1 * 2.0)).abs() < 1e-12);
+    let r = KineticRhs::new(&KineticParams {
+        aggregation: false,
+        ..p
+    })
+    .unwrap();
+    assert_eq!(r.diameter(n0 / 8.0), 1.0);
+    assert_eq!(r.rhs(0.0, &[n0, 0.1, 0.3]).unwrap()[0], 0.0);
+    // Clone + Debug, and the clone computes the same numbers.
+    let c = rhs.clone();
+    assert_eq!(c.rhs(0.0, &y).unwrap(), rhs.rhs(0.0, &y).unwrap());
+    assert!(format!("{c:?}").contains("KineticRhs"));
+}
+
+#[test]
+fn bad_parameters_give_a_typed_error_naming_them() {
+    for (p, name) in [
+        (
+            KineticParams {
+                phi: 0.0,
+                ..Default::default()
+            },
+            "phi",
+        ),
+        (
+            KineticParams {
+                phi: 0.6,
+                ..Default::default()
+            },
+            "phi",
+        ),
+        (
+            KineticParams {
+                coulomb_strength: -1.0,
+                ..Default::default()
+            },
+            "K",
+        ),
+        (
+            KineticParams {
+                elastic_strength: f64::NAN,
+                ..Default::default()
+            },
+            "E",
+        ),
+        (
+            KineticParams {
+                initial_temperature: 0.0,
+                ..Default::default()
+            },
+            "T0_star",
+        ),
+        (
+            KineticParams {
+                rtol: 0.0,
+                ..Default::default()
+            },
+            "rtol",
+        ),
+        (
+            KineticParams {
+                variant: Variant::Table,
+                restitution: Restitution::Exact,
+                ..Default::default()
+            },
+            "restitution",
+        ),
+    ] {
+        let e = KineticRhs::new(&p).expect_err(name);
+        assert_eq!(e.name, name);
+        assert!(e.to_string().contains("valid"));
+        assert!(KineticRhs::new_literal_table(&p).is_err());
+    }
+}
