@@ -13,7 +13,7 @@ reduction (which uses polar charge coordinates and closed radial integrals):
 
 eta = 0.8 (the default). Run: .venv/bin/python tests/reference/integrals.py  (a few minutes)
 """
-import csv, os
+import csv, os, sys
 from mpmath import mp, mpf, quad, besselk, struvel, exp, sqrt, pi, erf, sin, inf, nstr
 
 mp.dps = 40
@@ -92,8 +92,14 @@ def write(rows):
 
 
 def main():
+    # Optional: a subset of the grid and another output file (to run the grid in two halves):
+    #   integrals.py OUT.csv B1 B2 ...
+    global OUT
+    grid = GRID
+    if len(sys.argv) > 2:
+        OUT, grid = sys.argv[1], sys.argv[2:]
     rows = []
-    for Bs in GRID:
+    for Bs in grid:
         B = mpf(float(Bs))
         mp.dps = 30
         rows += [("A_n", Bs, agg(B, "n")), ("A_E", Bs, agg(B, "E")), ("A_q", Bs, agg(B, "q"))]
