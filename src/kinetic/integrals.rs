@@ -147,19 +147,30 @@ impl IntegralRates {
     /// fixed ones for e^{−s}, geometric ones around s = B (where the barrier switches on), the
     /// first one mapped by s = s₁t^{10} (smooths the powers s^{1/10} of J and s^{η/2}).
     fn speed_integral(&self, b: f64, k: f64, f: impl Fn(f64) -> f64) -> f64 {
-        let mut edges = [0.0; 24];
+        // Edges: a geometric sequence (ratio 4) from s₁ = B/64 (or 1/4) up to 1, so that no
+        // panel sees the branch point at s = 0 closer than its own length; then fixed edges
+        // for e^{−s}, plus B/4, B, 4B where the barrier switches on above s = 1.
+        let mut edges = [0.0; 40];
         let mut n = 0;
-        for e in [0.25, 1.0, 2.5, 5.0, 9.0, 15.0, 24.0, 36.0, S_MAX] {
+        let mut e = if b / 64.0 > 1e-7 {
+            (b / 64.0).min(0.25)
+        } else {
+            0.25
+        };
+        while e < 1.0 {
+            edges[n] = e;
+            n += 1;
+            e *= 4.0;
+        }
+        for e in [1.0, 2.5, 5.0, 9.0, 15.0, 24.0, 36.0, S_MAX] {
             edges[n] = e;
             n += 1;
         }
-        if b > 0.0 {
-            for f in [1.0 / 64.0, 1.0 / 16.0, 0.25, 1.0, 4.0, 16.0] {
-                let e = b * f;
-                if e > 1e-6 && e < S_MAX {
-                    edges[n] = e;
-                    n += 1;
-                }
+        for f in [0.25, 1.0, 4.0] {
+            let e = b * f;
+            if e > 1.0 && e < S_MAX {
+                edges[n] = e;
+                n += 1;
             }
         }
         let edges = &mut edges[..n];
