@@ -44,7 +44,9 @@ fn pair_averages_match_mpmath_on_the_grid() {
         seen.insert((name.to_string(), b.to_bits()));
     }
     println!("worst relative error {worst:.2e}");
-    for name in ["A_n", "A_E", "A_q", "Q2", "Q1", "S_T"] {
+    // Q1 is in the mpmath table for B ≤ 1 only (it costs ~10 min per point there); the whole
+    // grid is covered by the independent quadrature of `linear_exchange_matches_polar_double_exponential_quadrature`.
+    for name in ["A_n", "A_E", "A_q", "Q2", "S_T"] {
         for b in GRID {
             assert!(
                 seen.contains(&(name.to_string(), b.to_bits())),
@@ -79,5 +81,75 @@ fn pair_averages_are_finite_and_signed_everywhere() {
         let q = r.aggregation_charge(b);
         assert!(q.is_finite() && q <= 0.0);
         b = if b < 3.0 { b + 0.01 } else { b * 1.1 };
+    }
+}
+
+/// Lower incomplete gamma γ(s, y) for s = 3/2, 5/2 (series below y = 1, erf form above).
+fn lower_gamma(s2: u32, y: f64) -> f64 {
+    let s = s2 as f64 / 2.0;
+    if y < 1.0 {
+        let (mut term, mut sum) = (1.0, 0.0);
+        for k in 0..40 {
+            sum += term / (k as f64 + s);
+            term *= -y / (k as f64 + 1.0);
+        }
+        return y.powf(s) * sum;
+    }
+    let g32 = 0.5 * std::f64::consts::PI.sqrt() * libm::erf(y.sqrt()) - y.sqrt() * (-y).exp();
+    if s2 == 3 {
+        g32
+    } else {
+        1.5 * g32 - y.powf(1.5) * (-y).exp()
+    }
+}
+
+/// Double-exponential (tanh-sinh) quadrature on [a, b], h = 1/32, |t| ≤ 3.5.
+fn tanh_sinh(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let (c, r) = (0.5 * (a + b), 0.5 * (b - a));
+    let h = 1.0 / 32.0;
+    let mut sum = 0.0;
+    for k in -112..=112 {
+        let t = k as f64 * h;
+        let s = std::f64::consts::FRAC_PI_2 * t.sinh();
+        let x = s.tanh();
+        let w = std::f64::consts::FRAC_PI_2 * t.cosh() / (s.cosh() * s.cosh());
+        let xx = c + r * x;
+        if xx > a && xx < b {
+            sum += w * f(xx);
+        }
+    }
+    sum * h * r
+}
+
+#[test]
+fn linear_exchange_matches_polar_double_exponential_quadrature() {
+    // Q1 = ∫ (4/√π) u^{3+η} e^{−u²} L(B/u²) du with L from the polar-coordinate definition
+    // (radius in closed form: L(a) = (1/√2)⟨(√(1−w) + √(1+w))γ(3/2, y) + (√(1+w) − √(1−w))γ(5/2, y)/y⟩,
+    // w = sin 2θ, y = 1/(aw)), both integrals by tanh-sinh — no code shared with the production
+    // route (σ/δ closed form of L, Gauss–Legendre panels).
+    let eta = 0.8;
+    let r = IntegralRates::new(eta);
+    let pi = std::f64::consts::PI;
+    let l_polar = |a: f64| -> f64 {
+        if a == 0.0 {
+            return 2.0 / pi.sqrt();
+        }
+        let inner = tanh_sinh(0.0, std::f64::consts::FRAC_PI_4, |th| {
+            let w = (2.0 * th).sin();
+            let y = 1.0 / (a * w);
+            let (p, m) = ((1.0 + w).sqrt(), (1.0 - w).sqrt());
+            (m + p) * lower_gamma(3, y) + (p - m) * lower_gamma(5, y) / y
+        });
+        // θ ∈ (0, π/2) is symmetric about π/4: average = (4/π)∫₀^{π/4}
+        4.0 / pi * inner / std::f64::consts::SQRT_2
+    };
+    for b in GRID {
+        let q1 = tanh_sinh(0.0, 9.0, |u| {
+            4.0 / pi.sqrt() * u.powf(3.0 + eta) * (-u * u).exp() * l_polar(b / (u * u))
+        });
+        let got = r.exchange_linear(b);
+        let err = ((got - q1) / q1).abs();
+        println!("Q1({b:e}) = {got:.16e}, polar tanh-sinh {q1:.16e}, err {err:.1e}");
+        assert!(err < 1e-12, "Q1({b}) = {got} vs {q1}");
     }
 }

@@ -327,3 +327,38 @@ fn bad_parameters_give_a_typed_error_naming_them() {
         assert!(KineticRhs::new_literal_table(&p).is_err());
     }
 }
+
+#[test]
+fn interpolation_tables_reproduce_the_direct_quadratures() {
+    // docs/kinetic-rhs-tables.md: the tabulated RHS against the direct one on states spanning
+    // B = 1e-7 … 300, aggregated and not, both restitution laws.
+    let n0 = KineticParams::default().initial_number_density();
+    let mut worst = 0.0_f64;
+    for restitution in [Restitution::Exact, Restitution::Series] {
+        let p = KineticParams {
+            restitution,
+            charge_exchange: 0.05,
+            ..Default::default()
+        };
+        let rhs = KineticRhs::new(&p).unwrap();
+        let mut b = 1e-7;
+        while b < 300.0 {
+            for (n, t) in [(n0, 0.3), (0.3 * n0, 0.01), (0.02 * n0, 1e-5)] {
+                let y = [n, t, b * t * rhs.diameter(n)];
+                let fast = rhs.rhs(0.0, &y).unwrap();
+                let direct = rhs.rhs_direct(&y).unwrap();
+                for i in 0..3 {
+                    let scale = direct[i].abs().max(1e-300);
+                    let err = (fast[i] - direct[i]).abs() / scale;
+                    worst = worst.max(err);
+                    assert!(
+                        err < 1e-12,
+                        "B = {b}, y = {y:?}, component {i}: {fast:?} vs {direct:?}"
+                    );
+                }
+            }
+            b *= 2.7;
+        }
+    }
+    println!("worst relative difference tables vs direct: {worst:.1e}");
+}

@@ -88,3 +88,16 @@ fn printed_g4_is_negative_everywhere_on_the_grid() {
         assert!(t.printed(TableFn::G4, b).unwrap() < 0.0, "g4({b})");
     }
 }
+
+#[test]
+fn printed_all_agrees_with_one_by_one() {
+    let t = TableShapes::new();
+    let mut b = 0.0;
+    while b < 8.0 {
+        let all = t.printed_all(b);
+        for f in TableFn::ALL {
+            assert_eq!(all[f as usize], t.printed(f, b), "{f:?}({b})");
+        }
+        b += 0.0137;
+    }
+}

@@ -27,12 +27,15 @@
 use super::quad::GaussLegendre;
 use super::restitution::RestitutionTable;
 use super::special::{abs_diff_barrier, prob_product_below};
+use super::tables::LogTable;
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Exponent 1/5 of the viscoelastic series.
 const SERIES_EXPONENT: f64 = 0.2;
 /// Upper end of the speed integral in s = u² (e^{−60} s³ < 1e-20).
 const S_MAX: f64 = 60.0;
+/// Enough for every panel layout of `speed_nodes` (≤ 24 panels of 10 plus 16).
+const MAX_SPEED_NODES: usize = 300;
 
 /// The integrals variant's pair averages for one charge-exchange exponent η.
 #[derive(Clone, Debug)]
@@ -44,6 +47,8 @@ pub struct IntegralRates {
     first_panel: GaussLegendre,
     panel: GaussLegendre,
     speed: GaussLegendre,
+    /// P(z) tabulated on ln-z panels for 1e-10 ≤ z ≤ 700 (direct outside).
+    prob: LogTable,
 }
 
 impl IntegralRates {
@@ -56,7 +61,13 @@ impl IntegralRates {
             first_panel: GaussLegendre::new(16),
             panel: GaussLegendre::new(12),
             speed: GaussLegendre::new(10),
+            prob: LogTable::build(1e-10, 700.0, prob_product_below),
         }
+    }
+
+    #[inline]
+    fn prob(&self, z: f64) -> f64 {
+        self.prob.eval(z).unwrap_or_else(|| prob_product_below(z))
     }
 
     /// (2/π)∫₀^{π/2} h(B sin φ, sin φ) dφ: panel [0, φ_c] (φ_c = min(π/2, 1/B)) mapped by
@@ -147,9 +158,17 @@ impl IntegralRates {
     /// fixed ones for e^{−s}, geometric ones around s = B (where the barrier switches on), the
     /// first one mapped by s = s₁t^{10} (smooths the powers s^{1/10} of J and s^{η/2}).
     fn speed_integral(&self, b: f64, k: f64, f: impl Fn(f64) -> f64) -> f64 {
-        // Edges: a geometric sequence (ratio 4) from s₁ = B/64 (or 1/4) up to 1, so that no
-        // panel sees the branch point at s = 0 closer than its own length; then fixed edges
-        // for e^{−s}, plus B/4, B, 4B where the barrier switches on above s = 1.
+        let mut nodes = [(0.0, 0.0); MAX_SPEED_NODES];
+        let n = self.speed_nodes(b, k, &mut nodes);
+        nodes[..n].iter().map(|&(u, w)| w * f(u)).sum()
+    }
+
+    /// Nodes u_i and weights w_i with Σ w_i f(u_i) ≈ ∫₀^∞ (4/√π) u^k e^{−u²} f(u) du
+    /// = (2/√π)∫₀^∞ s^{(k−1)/2} e^{−s} f(√s) ds, on panels of s: a geometric sequence (ratio 4)
+    /// from s₁ = B/64 (or 1/4) up to 1, so that no panel sees the branch point at s = 0 closer
+    /// than its own length; fixed edges for e^{−s}; B/4, B, 4B where the barrier switches on
+    /// above s = 1. The first panel [0, s₁] is mapped by s = s₁t^{10} (smooths s^{1/10}, s^{η/2}).
+    fn speed_nodes(&self, b: f64, k: f64, out: &mut [(f64, f64); MAX_SPEED_NODES]) -> usize {
         let mut edges = [0.0; 40];
         let mut n = 0;
         let mut e = if b / 64.0 > 1e-7 {
@@ -176,21 +195,59 @@ impl IntegralRates {
         let edges = &mut edges[..n];
         edges.sort_by(|x, y| x.total_cmp(y));
         let alpha = 0.5 * (k - 1.0);
-        let weight = |s: f64| s.powf(alpha) * (-s).exp() * f(s.sqrt());
+        let norm = 2.0 / PI.sqrt();
+        let mut m = 0;
         let s1 = edges[0];
-        let mut sum = self.first_panel.integrate(0.0, 1.0, |t| {
+        for (x, w) in self.first_panel.x.iter().zip(&self.first_panel.w) {
+            let t = 0.5 * (x + 1.0);
             let t9 = t.powi(9);
             let s = s1 * t9 * t;
-            10.0 * s1 * t9 * weight(s)
-        });
+            out[m] = (
+                s.sqrt(),
+                norm * 0.5 * w * 10.0 * s1 * t9 * s.powf(alpha) * (-s).exp(),
+            );
+            m += 1;
+        }
         let mut lo = s1;
         for &hi in edges.iter().skip(1) {
             if hi > lo * 1.05 {
-                sum += self.speed.integrate(lo, hi, weight);
+                let (h, c) = (0.5 * (hi - lo), 0.5 * (hi + lo));
+                for (x, w) in self.speed.x.iter().zip(&self.speed.w) {
+                    let s = c + h * x;
+                    out[m] = (s.sqrt(), norm * h * w * s.powf(alpha) * (-s).exp());
+                    m += 1;
+                }
                 lo = hi;
             }
         }
-        2.0 / PI.sqrt() * sum
+        m
+    }
+
+    /// D_T at one B for several δ_th at once (shares the speed nodes and P): `out[i]` for
+    /// `deltas[i]`. Used to build the right-hand side's tables.
+    pub fn dissipation_exact_many(
+        &self,
+        b: f64,
+        deltas: &[f64],
+        table: &RestitutionTable,
+        out: &mut [f64],
+    ) {
+        let mut nodes = [(0.0, 0.0); MAX_SPEED_NODES];
+        let n = self.speed_nodes(b, 5.0, &mut nodes);
+        for o in out.iter_mut() {
+            *o = 0.0;
+        }
+        for &(u, w) in &nodes[..n] {
+            let wp = if b == 0.0 {
+                w
+            } else {
+                w * self.prob(u * u / b)
+            };
+            let u15 = u.powf(SERIES_EXPONENT);
+            for (o, d) in out.iter_mut().zip(deltas) {
+                *o += wp * table.loss_moment(d * u15);
+            }
+        }
     }
 
     /// Q₁ = E[|x−y| u^{1+η}(1 − a/u²) 1_res] = ∫ (4/√π)u^{3+η}e^{−u²} L(B/u²) du.
@@ -215,7 +272,7 @@ impl IntegralRates {
             if b == 0.0 {
                 j
             } else {
-                j * prob_product_below(u * u / b)
+                j * self.prob(u * u / b)
             }
         })
     }

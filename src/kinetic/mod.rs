@@ -16,6 +16,7 @@ pub mod restitution;
 pub mod rhs;
 mod special;
 pub mod table;
+mod tables;
 
 pub use integrals::IntegralRates;
 pub use params::{KineticParams, ParamError, Restitution, Variant};

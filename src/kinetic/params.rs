@@ -97,7 +97,7 @@ impl fmt::Display for ParamError {
 impl std::error::Error for ParamError {}
 
 /// Checks `lo < x <= hi` style ranges and finiteness in one place.
-pub(crate) struct Range {
+pub struct Range {
     pub name: &'static str,
     pub lo: f64,
     pub lo_inclusive: bool,

@@ -212,7 +212,7 @@ impl PiecewiseChebyshev {
     /// Value at 0 ≤ x ≤ x_max (Clenshaw); `None` outside.
     #[inline]
     fn eval(&self, x: f64) -> Option<f64> {
-        if !(x >= 0.0 && x <= self.x_max()) {
+        if x.is_nan() || x < 0.0 || x > self.x_max() {
             return None;
         }
         // Panel index: 0 for [0, a], k for [a 2^{k−1}, a 2^k].

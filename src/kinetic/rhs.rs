@@ -20,6 +20,7 @@ use super::integrals::IntegralRates;
 use super::params::{KineticParams, ParamError, Restitution, Variant};
 use super::restitution::{delta_per_g15, series_coefficient, RestitutionTable};
 use super::table::{TableFn, TableShapes};
+use super::tables::{LogDeltaTable, LogTable};
 use crate::ode::{OdeSystem, OutOfDomain};
 use std::f64::consts::PI;
 
@@ -37,14 +38,64 @@ enum Law {
     },
 }
 
+/// Tabulated pair averages (docs/kinetic-rhs-tables.md): 1-D in ln B for B ∈ [B_LO, B_HI],
+/// the exact-law dissipation 2-D in (ln B, δ_th) for B ∈ [DT_B_LO, DT_B_HI]; outside, and at
+/// B = 0, the direct quadratures of [`IntegralRates`] are used.
+#[derive(Clone, Debug)]
+struct FastRates {
+    a_n: LogTable,
+    a_e: LogTable,
+    a_q: LogTable,
+    q2: LogTable,
+    q1: LogTable,
+    s_t: Option<LogTable>,
+    d_t: Option<LogDeltaTable>,
+}
+
+const B_LO: f64 = 1e-6;
+const B_HI: f64 = 256.0;
+const DT_B_LO: f64 = 1e-4;
+const DT_B_HI: f64 = 16.0;
+
+impl FastRates {
+    fn build(rates: &IntegralRates, law: &Law, delta_th_max: f64) -> Self {
+        let (s_t, d_t) = match law {
+            Law::Series { .. } => (
+                Some(LogTable::build(B_LO, B_HI, |b| rates.dissipation_series(b))),
+                None,
+            ),
+            Law::Exact { table, .. } if delta_th_max > 0.0 => (
+                None,
+                Some(LogDeltaTable::build(
+                    DT_B_LO,
+                    DT_B_HI,
+                    delta_th_max,
+                    |b, ds, out| rates.dissipation_exact_many(b, ds, table, out),
+                )),
+            ),
+            Law::Exact { .. } => (None, None),
+        };
+        Self {
+            a_n: LogTable::build(B_LO, B_HI, |b| rates.aggregation_number(b)),
+            a_e: LogTable::build(B_LO, B_HI, |b| rates.aggregation_energy(b)),
+            a_q: LogTable::build(B_LO, B_HI, |b| rates.aggregation_charge(b)),
+            q2: LogTable::build(B_LO, B_HI, |b| rates.exchange_quadratic(b)),
+            q1: LogTable::build(B_LO, B_HI, |b| rates.exchange_linear(b)),
+            s_t,
+            d_t,
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 enum Model {
     Integrals {
-        rates: IntegralRates,
+        rates: Box<IntegralRates>,
         law: Law,
+        fast: Box<FastRates>,
     },
     Table {
-        shapes: TableShapes,
+        shapes: Box<TableShapes>,
         c_eps: f64,
         g4_sign: f64,
     },
@@ -79,7 +130,7 @@ impl KineticRhs {
         let (e, d) = (params.elastic_strength, params.dissipative_strength);
         let model = match params.variant {
             Variant::Table => Model::Table {
-                shapes: TableShapes::new(),
+                shapes: Box::new(TableShapes::new()),
                 c_eps: series_coefficient(e, d),
                 g4_sign,
             },
@@ -100,9 +151,16 @@ impl KineticRhs {
                         }
                     }
                 };
+                let rates = IntegralRates::new(params.charge_exchange_exponent);
+                // Largest δ_th = D E^{−3/5}(2√(T/m))^{1/5}/d met: monomers at 2 T0 (margin for
+                // aggregation heating); beyond, the direct quadrature is used.
+                let delta_th_max = delta_per_g15(e, d)
+                    * (2.0 * (2.0 * params.initial_temperature).sqrt()).powf(0.2);
+                let fast = Box::new(FastRates::build(&rates, &law, delta_th_max));
                 Model::Integrals {
-                    rates: IntegralRates::new(params.charge_exchange_exponent),
+                    rates: Box::new(rates),
                     law,
+                    fast,
                 }
             }
         };
@@ -193,7 +251,13 @@ impl KineticRhs {
         Ok(())
     }
 
-    fn rhs_integrals(&self, rates: &IntegralRates, law: &Law, y: &[f64; 3]) -> [f64; 3] {
+    fn rhs_integrals(
+        &self,
+        rates: &IntegralRates,
+        law: &Law,
+        fast: Option<&FastRates>,
+        y: &[f64; 3],
+    ) -> [f64; 3] {
         let p = &self.params;
         let [n, t, s] = *y;
         let aggregation = p.aggregation;
@@ -206,14 +270,20 @@ impl KineticRhs {
         // Restitutive energy loss per volume.
         let d_t = match law {
             Law::Series { c_eps } => {
-                10.0 / 21.0 * c_eps / d * (2.0 * vth).powf(0.2) * rates.dissipation_series(b)
+                let s_t = fast
+                    .and_then(|f| f.s_t.as_ref())
+                    .and_then(|t| t.eval(b))
+                    .unwrap_or_else(|| rates.dissipation_series(b));
+                10.0 / 21.0 * c_eps / d * (2.0 * vth).powf(0.2) * s_t
             }
             Law::Exact {
                 delta_per_g15,
                 table,
             } => {
                 let delta_th = delta_per_g15 * (2.0 * vth).powf(0.2) / d;
-                rates.dissipation_exact(b, delta_th, table)
+                fast.and_then(|f| f.d_t.as_ref())
+                    .and_then(|t| t.eval(b, delta_th))
+                    .unwrap_or_else(|| rates.dissipation_exact(b, delta_th, table))
             }
         };
         let e_res = -2.0 * collision * t * d_t;
@@ -221,10 +291,22 @@ impl KineticRhs {
         let (c, eta) = (p.charge_exchange, p.charge_exchange_exponent);
         let s_res = if c > 0.0 {
             let g = 2.0 * vth;
-            let quad = 2.0 * c * c * g.powf(1.0 + 2.0 * eta) * rates.exchange_quadratic(b)
+            let quad = 2.0
+                * c
+                * c
+                * g.powf(1.0 + 2.0 * eta)
+                * fast
+                    .and_then(|f| f.q2.eval(b))
+                    .unwrap_or_else(|| rates.exchange_quadratic(b))
                 / (2.0 + 2.0 * eta);
             let lin = if s > 0.0 {
-                2.0 * c * s.sqrt() * g.powf(1.0 + eta) * rates.exchange_linear(b) / (2.0 + eta)
+                2.0 * c
+                    * s.sqrt()
+                    * g.powf(1.0 + eta)
+                    * fast
+                        .and_then(|f| f.q1.eval(b))
+                        .unwrap_or_else(|| rates.exchange_linear(b))
+                    / (2.0 + eta)
             } else {
                 0.0
             };
@@ -233,10 +315,13 @@ impl KineticRhs {
             0.0
         };
         let (r_n, e_agg, s_agg) = if aggregation && b > 0.0 {
+            let or = |tab: Option<&LogTable>, slow: &dyn Fn(f64) -> f64| {
+                tab.and_then(|t| t.eval(b)).unwrap_or_else(|| slow(b))
+            };
             (
-                collision * rates.aggregation_number(b),
-                -collision * t * rates.aggregation_energy(b),
-                2.0 * collision * s * rates.aggregation_charge(b),
+                collision * or(fast.map(|f| &f.a_n), &|b| rates.aggregation_number(b)),
+                -collision * t * or(fast.map(|f| &f.a_e), &|b| rates.aggregation_energy(b)),
+                2.0 * collision * s * or(fast.map(|f| &f.a_q), &|b| rates.aggregation_charge(b)),
             )
         } else {
             (0.0, 0.0, 0.0)
@@ -260,8 +345,9 @@ impl KineticRhs {
         let m = self.aggregate_mass(n);
         let d = m.cbrt();
         let b = p.coulomb_strength * s / (t * d);
+        let all = shapes.printed_all(b);
         let g = |f: TableFn| {
-            shapes.printed(f, b).ok_or_else(|| OutOfDomain {
+            all[f as usize].ok_or_else(|| OutOfDomain {
                 reason: format!("B = {b:e}: {f:?} of Table I is undefined (pole at B = 1)"),
             })
         };
@@ -284,11 +370,25 @@ impl KineticRhs {
     }
 }
 
+impl KineticRhs {
+    /// The right-hand side with every pair average from its direct quadrature instead of the
+    /// interpolation tables (slow; for checking the tables). Same as `rhs` for `table`.
+    pub fn rhs_direct(&self, y: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
+        match &self.model {
+            Model::Integrals { rates, law, .. } => {
+                self.check_state(y)?;
+                Ok(self.rhs_integrals(rates, law, None, y))
+            }
+            Model::Table { .. } => self.rhs(0.0, y),
+        }
+    }
+}
+
 impl OdeSystem<3> for KineticRhs {
     fn rhs(&self, _t: f64, y: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
         self.check_state(y)?;
         let f = match &self.model {
-            Model::Integrals { rates, law } => self.rhs_integrals(rates, law, y),
+            Model::Integrals { rates, law, fast } => self.rhs_integrals(rates, law, Some(fast), y),
             Model::Table {
                 shapes,
                 c_eps,

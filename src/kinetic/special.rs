@@ -1,8 +1,9 @@
 //! Special functions of the charge averages in the `integrals` variant, closed forms for
 //! standard-normal pairs x, y (the normalised charges q/√⟨δq²⟩ of two colliding aggregates):
 //! - [`prob_product_below`]: P(z) = Prob(|xy| < z) = (2/π)∫₀^z K₀(t) dt = 1 − (2/π)Ki₁(z),
-//! - [`abs_diff_barrier`]: L(a) = E[|x − y|(1 − a·xy)·1{a|xy| < 1}],
-//!   the charge average of the linear charging term (docs/kinetic-linear-charging.md).
+//! - [`abs_diff_barrier`]: L(a) = E[|x − y|(1 − a·xy)·1{a|xy| < 1}], the charge average of
+//!   the linear charging term (docs/kinetic-linear-charging.md).
+//!
 //! And `erfcx(x) = e^{x²} erfc(x)`.
 
 use std::f64::consts::{FRAC_2_PI, PI};
@@ -121,6 +122,7 @@ fn abs_diff_barrier_small_c(c: f64) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(clippy::excessive_precision)] // reference values quoted as mpmath printed them
 mod tests {
     use super::*;
 

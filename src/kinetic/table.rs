@@ -215,6 +215,25 @@ impl TableShapes {
         Self { taylor }
     }
 
+    /// All five printed functions at B (as [`Self::printed`], sharing one evaluation of the
+    /// closed form where no special treatment is needed).
+    pub fn printed_all(&self, b: f64) -> [Option<f64>; 5] {
+        // WINDOW_1 around B = 1 also covers g5's pole window (l₁ < 0.15 ⇔ B > 0.9887).
+        let special = b < TAYLOR_MAX_B || (b - 1.0).abs() < WINDOW_1 || (b - 2.0).abs() < WINDOW_2;
+        if special || !b.is_finite() {
+            return TableFn::ALL.map(|f| self.printed(f, b));
+        }
+        let v = printed_complex(C64::real(b), true);
+        TableFn::ALL.map(|f| {
+            if f == TableFn::G5 && b >= 1.0 {
+                None
+            } else {
+                let x = v[f.index()].re;
+                x.is_finite().then_some(x)
+            }
+        })
+    }
+
     /// The printed function `f` at B ≥ 0 (g4 with the printed, wrong, sign). `None` where the
     /// printed form is undefined: g5 for B ≥ 1, and B < 0 or non-finite B for all.
     pub fn printed(&self, f: TableFn, b: f64) -> Option<f64> {

@@ -11,13 +11,18 @@ reduction (which uses polar charge coordinates and closed radial integrals):
   (polar radius integrated in closed form; the Rust code integrates the sum and difference
   coordinates (x +- y)/sqrt2 instead).
 
-eta = 0.8 (the default). Run: .venv/bin/python tests/reference/integrals.py  (a few minutes)
+eta = 0.8 (the default). Q1 costs ~10 minutes per point at 22 digits; it is written for
+B in Q1_GRID only (the Rust test checks Q1 on the whole grid against an independent f64
+tanh-sinh quadrature of the same polar definition).
+Run: .venv/bin/python tests/reference/integrals.py  (~30 minutes on the 2-core VM; the grid can
+be split: integrals.py [--no-q1] OUT.csv B1 B2 ..., then concatenate the rows)
 """
 import csv, os, sys
 from mpmath import mp, mpf, quad, besselk, struvel, exp, sqrt, pi, erf, sin, inf, nstr
 
 mp.dps = 40
 ETA = mpf("0.8")
+Q1_GRID = ["0", "1e-8", "1e-4"]
 GRID = ["0", "1e-8", "1e-4", "0.5", "0.99999999", "1", "1.5", "1.99999999", "2", "2.00000001", "5", "50"]
 rho = lambda p: 2 / pi * besselk(0, p)
 
@@ -94,10 +99,14 @@ def write(rows):
 def main():
     # Optional: a subset of the grid and another output file (to run the grid in two halves):
     #   integrals.py OUT.csv B1 B2 ...
+    #   integrals.py --no-q1 OUT.csv B1 ...   skips Q1 (slow at large B: ~10 min per point)
     global OUT
     grid = GRID
-    if len(sys.argv) > 2:
-        OUT, grid = sys.argv[1], sys.argv[2:]
+    args = sys.argv[1:]
+    with_q1 = "--no-q1" not in args
+    args = [a for a in args if a != "--no-q1"]
+    if len(args) > 1:
+        OUT, grid = args[0], args[1:]
     rows = []
     for Bs in grid:
         B = mpf(float(Bs))
@@ -107,7 +116,8 @@ def main():
         pf = (lambda u: 1) if B == 0 else (lambda u: P(u * u / B))
         rows.append(("Q2", Bs, speed(B, 3 + 2 * ETA, pf)))
         rows.append(("S_T", Bs, speed(B, mpf("5.2"), pf)))
-        rows.append(("Q1", Bs, speed(B, 3 + ETA, lambda u: L(B / (u * u)) if B > 0 else L(0))))
+        if with_q1 and Bs in Q1_GRID:
+            rows.append(("Q1", Bs, speed(B, 3 + ETA, lambda u: L(B / (u * u)) if B > 0 else L(0))))
         print(Bs, [nstr(r[2], 18) for r in rows[-6:]], flush=True)
         write(rows)
 

@@ -1,0 +1,193 @@
+//! Per-instance interpolation tables that make the `integrals` right-hand side cheap: Chebyshev
+//! interpolants on panels of x = ln B (each panel spans a factor 4 in B, 24 nodes). The rate
+//! functions are analytic in B off the negative real axis, i.e. in the strip |Im x| < π/2 or
+//! wider, which makes such panels converge to ~1e-16 (docs/kinetic-rhs-tables.md). Outside the
+//! tabulated range the callers fall back to the direct quadratures.
+
+use std::f64::consts::PI;
+
+/// Chebyshev nodes per panel in ln B.
+pub(crate) const NODES: usize = 24;
+/// Panel width in ln B (a factor 4).
+const WIDTH: f64 = std::f64::consts::LN_2 * 2.0;
+
+fn cheb_nodes(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| (PI * (k as f64 + 0.5) / n as f64).cos())
+        .collect()
+}
+
+/// Chebyshev coefficients from values at `cheb_nodes(n)`.
+fn cheb_coeffs(vals: &[f64]) -> Vec<f64> {
+    let n = vals.len();
+    (0..n)
+        .map(|j| {
+            let s: f64 = vals
+                .iter()
+                .enumerate()
+                .map(|(k, v)| v * (PI * j as f64 * (k as f64 + 0.5) / n as f64).cos())
+                .sum();
+            if j == 0 {
+                s / n as f64
+            } else {
+                2.0 * s / n as f64
+            }
+        })
+        .collect()
+}
+
+#[inline]
+fn chebyshev_basis<const M: usize>(t: f64) -> [f64; M] {
+    let mut tk = [0.0; M];
+    tk[0] = 1.0;
+    if M > 1 {
+        tk[1] = t;
+    }
+    for k in 2..M {
+        tk[k] = 2.0 * t * tk[k - 1] - tk[k - 2];
+    }
+    tk
+}
+
+/// f(B) on [b_lo, b_hi] (rounded out to whole panels).
+#[derive(Clone, Debug)]
+pub(crate) struct LogTable {
+    x_lo: f64,
+    panels: usize,
+    coeffs: Vec<[f64; NODES]>,
+}
+
+impl LogTable {
+    pub fn build(b_lo: f64, b_hi: f64, f: impl Fn(f64) -> f64) -> Self {
+        let x_lo = b_lo.ln();
+        let panels = ((b_hi.ln() - x_lo) / WIDTH).ceil().max(1.0) as usize;
+        let nodes = cheb_nodes(NODES);
+        let coeffs = (0..panels)
+            .map(|p| {
+                let a = x_lo + p as f64 * WIDTH;
+                let vals: Vec<f64> = nodes
+                    .iter()
+                    .map(|t| f((a + 0.5 * WIDTH * (1.0 + t)).exp()))
+                    .collect();
+                let c = cheb_coeffs(&vals);
+                let mut out = [0.0; NODES];
+                out.copy_from_slice(&c);
+                out
+            })
+            .collect();
+        Self {
+            x_lo,
+            panels,
+            coeffs,
+        }
+    }
+
+    /// Panel index and local coordinate t ∈ [−1, 1] of B, if tabulated.
+    #[inline]
+    fn locate(x_lo: f64, panels: usize, b: f64) -> Option<(usize, f64)> {
+        if b.is_nan() || b <= 0.0 {
+            return None;
+        }
+        let u = (b.ln() - x_lo) / WIDTH;
+        if u.is_nan() || u < 0.0 || u > panels as f64 {
+            return None;
+        }
+        let p = (u as usize).min(panels - 1);
+        Some((p, 2.0 * (u - p as f64) - 1.0))
+    }
+
+    #[inline]
+    pub fn eval(&self, b: f64) -> Option<f64> {
+        let (p, t) = Self::locate(self.x_lo, self.panels, b)?;
+        let c = &self.coeffs[p];
+        let (mut b1, mut b2) = (0.0, 0.0);
+        for cj in c.iter().skip(1).rev() {
+            let b0 = 2.0 * t * b1 - b2 + cj;
+            b2 = b1;
+            b1 = b0;
+        }
+        Some(t * b1 - b2 + c[0])
+    }
+}
+
+/// Chebyshev nodes in δ of the two-dimensional table.
+pub(crate) const DELTA_NODES: usize = 24;
+
+/// f(B, δ) on [b_lo, b_hi] × [0, δ_max]: ln-B panels as [`LogTable`], one Chebyshev panel in δ.
+#[derive(Clone, Debug)]
+pub(crate) struct LogDeltaTable {
+    x_lo: f64,
+    panels: usize,
+    delta_max: f64,
+    coeffs: Vec<[[f64; DELTA_NODES]; NODES]>,
+}
+
+impl LogDeltaTable {
+    /// `f(B, δs, out)` fills out[j] = f(B, δs[j]) for all δ nodes at once.
+    pub fn build(
+        b_lo: f64,
+        b_hi: f64,
+        delta_max: f64,
+        f: impl Fn(f64, &[f64], &mut [f64]),
+    ) -> Self {
+        let x_lo = b_lo.ln();
+        let panels = ((b_hi.ln() - x_lo) / WIDTH).ceil().max(1.0) as usize;
+        let nb = cheb_nodes(NODES);
+        let nd = cheb_nodes(DELTA_NODES);
+        let coeffs = (0..panels)
+            .map(|p| {
+                let a = x_lo + p as f64 * WIDTH;
+                // values[i][j] at B node i, δ node j
+                let deltas: Vec<f64> = nd.iter().map(|td| 0.5 * delta_max * (1.0 + td)).collect();
+                let vals: Vec<Vec<f64>> = nb
+                    .iter()
+                    .map(|tb| {
+                        let b = (a + 0.5 * WIDTH * (1.0 + tb)).exp();
+                        let mut row = vec![0.0; DELTA_NODES];
+                        f(b, &deltas, &mut row);
+                        row
+                    })
+                    .collect();
+                // Transform along δ, then along B.
+                let along_d: Vec<Vec<f64>> = vals.iter().map(|row| cheb_coeffs(row)).collect();
+                let mut out = [[0.0; DELTA_NODES]; NODES];
+                for j in 0..DELTA_NODES {
+                    let col: Vec<f64> = along_d.iter().map(|r| r[j]).collect();
+                    let c = cheb_coeffs(&col);
+                    for i in 0..NODES {
+                        out[i][j] = c[i];
+                    }
+                }
+                out
+            })
+            .collect();
+        Self {
+            x_lo,
+            panels,
+            delta_max,
+            coeffs,
+        }
+    }
+
+    #[inline]
+    pub fn eval(&self, b: f64, delta: f64) -> Option<f64> {
+        if delta.is_nan() || delta < 0.0 || delta > self.delta_max {
+            return None;
+        }
+        let (p, tb) = LogTable::locate(self.x_lo, self.panels, b)?;
+        let td = 2.0 * delta / self.delta_max - 1.0;
+        let kb = chebyshev_basis::<NODES>(tb);
+        let kd = chebyshev_basis::<DELTA_NODES>(td);
+        let c = &self.coeffs[p];
+        let mut s = 0.0;
+        for i in 0..NODES {
+            let row = &c[i];
+            let mut r = 0.0;
+            for j in 0..DELTA_NODES {
+                r += row[j] * kd[j];
+            }
+            s += r * kb[i];
+        }
+        Some(s)
+    }
+}
