@@ -20,7 +20,7 @@ use super::integrals::IntegralRates;
 use super::params::{KineticParams, ParamError, Restitution, Variant};
 use super::restitution::{delta_per_g15, series_coefficient, RestitutionTable};
 use super::table::{TableFn, TableShapes};
-use super::tables::{LogDeltaTable, LogTable};
+use super::tables::{ln_or_nan, LogDeltaTable, LogTable};
 use crate::ode::{OdeSystem, OutOfDomain};
 use std::f64::consts::PI;
 
@@ -264,6 +264,7 @@ impl KineticRhs {
         let m = self.aggregate_mass(n);
         let d = m.cbrt();
         let b = p.coulomb_strength * s / (t * d);
+        let ln_b = ln_or_nan(b);
         let vth = (t / m).sqrt();
         let n2d2 = n * n * d * d;
         let collision = PI * n2d2 * vth;
@@ -272,7 +273,7 @@ impl KineticRhs {
             Law::Series { c_eps } => {
                 let s_t = fast
                     .and_then(|f| f.s_t.as_ref())
-                    .and_then(|t| t.eval(b))
+                    .and_then(|t| t.eval_ln(ln_b))
                     .unwrap_or_else(|| rates.dissipation_series(b));
                 10.0 / 21.0 * c_eps / d * (2.0 * vth).powf(0.2) * s_t
             }
@@ -282,7 +283,7 @@ impl KineticRhs {
             } => {
                 let delta_th = delta_per_g15 * (2.0 * vth).powf(0.2) / d;
                 fast.and_then(|f| f.d_t.as_ref())
-                    .and_then(|t| t.eval(b, delta_th))
+                    .and_then(|t| t.eval_ln(ln_b, delta_th))
                     .unwrap_or_else(|| rates.dissipation_exact(b, delta_th, table))
             }
         };
@@ -296,7 +297,7 @@ impl KineticRhs {
                 * c
                 * g.powf(1.0 + 2.0 * eta)
                 * fast
-                    .and_then(|f| f.q2.eval(b))
+                    .and_then(|f| f.q2.eval_ln(ln_b))
                     .unwrap_or_else(|| rates.exchange_quadratic(b))
                 / (2.0 + 2.0 * eta);
             let lin = if s > 0.0 {
@@ -304,7 +305,7 @@ impl KineticRhs {
                     * s.sqrt()
                     * g.powf(1.0 + eta)
                     * fast
-                        .and_then(|f| f.q1.eval(b))
+                        .and_then(|f| f.q1.eval_ln(ln_b))
                         .unwrap_or_else(|| rates.exchange_linear(b))
                     / (2.0 + eta)
             } else {
@@ -316,7 +317,7 @@ impl KineticRhs {
         };
         let (r_n, e_agg, s_agg) = if aggregation && b > 0.0 {
             let or = |tab: Option<&LogTable>, slow: &dyn Fn(f64) -> f64| {
-                tab.and_then(|t| t.eval(b)).unwrap_or_else(|| slow(b))
+                tab.and_then(|t| t.eval_ln(ln_b)).unwrap_or_else(|| slow(b))
             };
             (
                 collision * or(fast.map(|f| &f.a_n), &|b| rates.aggregation_number(b)),

@@ -49,6 +49,16 @@ fn chebyshev_basis<const M: usize>(t: f64) -> [f64; M] {
     tk
 }
 
+/// ln B for B > 0, NaN otherwise (which no panel accepts).
+#[inline]
+pub(crate) fn ln_or_nan(b: f64) -> f64 {
+    if b > 0.0 {
+        b.ln()
+    } else {
+        f64::NAN
+    }
+}
+
 /// f(B) on [b_lo, b_hi] (rounded out to whole panels).
 #[derive(Clone, Debug)]
 pub(crate) struct LogTable {
@@ -84,11 +94,8 @@ impl LogTable {
 
     /// Panel index and local coordinate t ∈ [−1, 1] of B, if tabulated.
     #[inline]
-    fn locate(x_lo: f64, panels: usize, b: f64) -> Option<(usize, f64)> {
-        if b.is_nan() || b <= 0.0 {
-            return None;
-        }
-        let u = (b.ln() - x_lo) / WIDTH;
+    fn locate(x_lo: f64, panels: usize, ln_b: f64) -> Option<(usize, f64)> {
+        let u = (ln_b - x_lo) / WIDTH;
         if u.is_nan() || u < 0.0 || u > panels as f64 {
             return None;
         }
@@ -98,7 +105,13 @@ impl LogTable {
 
     #[inline]
     pub fn eval(&self, b: f64) -> Option<f64> {
-        let (p, t) = Self::locate(self.x_lo, self.panels, b)?;
+        self.eval_ln(ln_or_nan(b))
+    }
+
+    /// As [`Self::eval`] with ln B given (shared by several tables at one B).
+    #[inline]
+    pub fn eval_ln(&self, ln_b: f64) -> Option<f64> {
+        let (p, t) = Self::locate(self.x_lo, self.panels, ln_b)?;
         let c = &self.coeffs[p];
         let (mut b1, mut b2) = (0.0, 0.0);
         for cj in c.iter().skip(1).rev() {
@@ -170,11 +183,12 @@ impl LogDeltaTable {
     }
 
     #[inline]
-    pub fn eval(&self, b: f64, delta: f64) -> Option<f64> {
+    /// f(B, δ) from ln B, if tabulated.
+    pub fn eval_ln(&self, ln_b: f64, delta: f64) -> Option<f64> {
         if delta.is_nan() || delta < 0.0 || delta > self.delta_max {
             return None;
         }
-        let (p, tb) = LogTable::locate(self.x_lo, self.panels, b)?;
+        let (p, tb) = LogTable::locate(self.x_lo, self.panels, ln_b)?;
         let td = 2.0 * delta / self.delta_max - 1.0;
         let kb = chebyshev_basis::<NODES>(tb);
         let kd = chebyshev_basis::<DELTA_NODES>(td);
