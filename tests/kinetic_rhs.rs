@@ -362,3 +362,21 @@ fn interpolation_tables_reproduce_the_direct_quadratures() {
     }
     println!("worst relative difference tables vs direct: {worst:.1e}");
 }
+
+#[test]
+fn extreme_contact_constants_build_and_never_return_nan() {
+    // Valid but extreme E, D: the tables are capped, the rest computed directly; the RHS is
+    // finite or reports OutOfDomain, never NaN.
+    let n0 = KineticParams::default().initial_number_density();
+    for (e, d) in [(1e-6, 27.8), (278.0, 1e4), (1e12, 0.0)] {
+        let p = KineticParams {
+            elastic_strength: e,
+            dissipative_strength: d,
+            ..Default::default()
+        };
+        let rhs = KineticRhs::new(&p).unwrap();
+        if let Ok(f) = rhs.rhs(0.0, &[n0, 0.1, 0.01]) {
+            assert!(f.iter().all(|v| v.is_finite()), "E = {e}, D = {d}: {f:?}");
+        }
+    }
+}

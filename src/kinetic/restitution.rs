@@ -163,6 +163,8 @@ const TABLE_STEPS: usize = 600;
 const PANEL_NODES: usize = 32;
 /// First panel [0, FIRST_PANEL]; then panels doubling in length.
 const FIRST_PANEL: f64 = 0.5;
+/// Largest δ tabulated (ε(64) < 1e-6: pairs that hit this hard barely bounce).
+pub const TABLE_DELTA_CAP: f64 = 64.0;
 
 /// Piecewise Chebyshev interpolant on [0, x_max]: panels [0, a], [a, 2a], [2a, 4a], …
 #[derive(Clone, Debug)]
@@ -246,8 +248,14 @@ pub struct RestitutionTable {
 
 impl RestitutionTable {
     /// Tables covering 0 ≤ δ ≤ `delta_max` (rounded up to the panel edges).
+    /// `delta_max` is capped at [`TABLE_DELTA_CAP`] (extreme E, D: the rest is computed directly).
     pub fn new(delta_max: f64) -> Self {
-        let loss = PiecewiseChebyshev::build(delta_max.max(FIRST_PANEL), |d| {
+        let delta_max = if delta_max.is_finite() {
+            delta_max.clamp(FIRST_PANEL, TABLE_DELTA_CAP)
+        } else {
+            TABLE_DELTA_CAP
+        };
+        let loss = PiecewiseChebyshev::build(delta_max, |d| {
             scaled_collision(d, TABLE_STEPS).loss_per_delta
         });
         let gl = GaussLegendre::new(32);

@@ -64,15 +64,17 @@ impl FastRates {
                 Some(LogTable::build(B_LO, B_HI, |b| rates.dissipation_series(b))),
                 None,
             ),
-            Law::Exact { table, .. } if delta_th_max > 0.0 => (
-                None,
-                Some(LogDeltaTable::build(
-                    DT_B_LO,
-                    DT_B_HI,
-                    delta_th_max,
-                    |b, ds, out| rates.dissipation_exact_many(b, ds, table, out),
-                )),
-            ),
+            Law::Exact { table, .. } if delta_th_max > 0.0 && delta_th_max <= table.delta_max() => {
+                (
+                    None,
+                    Some(LogDeltaTable::build(
+                        DT_B_LO,
+                        DT_B_HI,
+                        delta_th_max,
+                        |b, ds, out| rates.dissipation_exact_many(b, ds, table, out),
+                    )),
+                )
+            }
             Law::Exact { .. } => (None, None),
         };
         Self {
