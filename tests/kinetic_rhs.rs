@@ -331,7 +331,7 @@ fn bad_parameters_give_a_typed_error_naming_them() {
 #[test]
 fn interpolation_tables_reproduce_the_direct_quadratures() {
     // docs/kinetic-rhs-tables.md: the tabulated RHS against the direct one on states spanning
-    // B = 1e-7 … 300, aggregated and not, both restitution laws.
+    // B = 1e-7 … 3e4, aggregated and not, both restitution laws.
     let n0 = KineticParams::default().initial_number_density();
     let mut worst = 0.0_f64;
     for restitution in [Restitution::Exact, Restitution::Series] {
@@ -342,7 +342,7 @@ fn interpolation_tables_reproduce_the_direct_quadratures() {
         };
         let rhs = KineticRhs::new(&p).unwrap();
         let mut b = 1e-7;
-        while b < 300.0 {
+        while b < 3e4 {
             for (n, t) in [(n0, 0.3), (0.3 * n0, 0.01), (0.02 * n0, 1e-5)] {
                 let y = [n, t, b * t * rhs.diameter(n)];
                 let fast = rhs.rhs(0.0, &y).unwrap();

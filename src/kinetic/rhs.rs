@@ -53,7 +53,7 @@ struct FastRates {
 }
 
 const B_LO: f64 = 1e-6;
-const B_HI: f64 = 256.0;
+const B_HI: f64 = 1e6;
 const DT_B_LO: f64 = 1e-4;
 const DT_B_HI: f64 = 16.0;
 
