@@ -104,7 +104,7 @@ fn lower_gamma(s2: u32, y: f64) -> f64 {
 }
 
 /// Double-exponential (tanh-sinh) quadrature on [a, b], h = 1/32, |t| ≤ 3.5.
-fn tanh_sinh(a: f64, b: f64, f: impl Fn(f64) -> f64) -> f64 {
+fn tanh_sinh(a: f64, b: f64, mut f: impl FnMut(f64) -> f64) -> f64 {
     let (c, r) = (0.5 * (a + b), 0.5 * (b - a));
     let h = 1.0 / 32.0;
     let mut sum = 0.0;
@@ -152,4 +152,83 @@ fn linear_exchange_matches_polar_double_exponential_quadrature() {
         println!("Q1({b:e}) = {got:.16e}, polar tanh-sinh {q1:.16e}, err {err:.1e}");
         assert!(err < 1e-12, "Q1({b}) = {got} vs {q1}");
     }
+}
+
+#[test]
+fn exact_dissipation_matches_an_independent_quadrature_with_the_ode() {
+    // D_T = ∫ (4/√π) u⁵ e^{−u²} J(δ u^{1/5}) P(u²/B) du with J(δ) = ∫₀¹ c³(1 − ε(δc^{1/5})²) dc
+    // from direct integrations of the pair ODE (no table), P(z) = (2/π)∫₀^{π/2}(1 − e^{−z/sin φ})dφ
+    // (polar form, not the K₀ series of the production code), all by tanh-sinh / Gauss–Legendre.
+    use chargedgas::kinetic::restitution::{scaled_collision, RestitutionTable};
+    let pi = std::f64::consts::PI;
+    let r = IntegralRates::new(0.8);
+    let table = RestitutionTable::new(2.0);
+    let delta_th = 0.9;
+    // Gauss–Legendre in v = c^{1/5} (c³dc = 5v¹⁹dv), 24 nodes.
+    let (gx, gw) = gauss_legendre_24();
+    let j_direct = |d: f64| -> f64 {
+        let mut s = 0.0;
+        for (x, w) in gx.iter().zip(&gw) {
+            let v = 0.5 * (x + 1.0);
+            let dv = d * v;
+            let c = scaled_collision(dv, 400);
+            let one_minus_e2 = dv * c.loss_per_delta * (2.0 - dv * c.loss_per_delta);
+            s += 0.5 * w * 5.0 * v.powi(19) * one_minus_e2;
+        }
+        s
+    };
+    let p_polar = |z: f64| -> f64 {
+        2.0 / pi
+            * tanh_sinh(0.0, std::f64::consts::FRAC_PI_2, |ph| {
+                -(-z / ph.sin()).exp_m1()
+            })
+    };
+    // J on the u nodes once (u ∈ [0, 8]).
+    let nodes: Vec<(f64, f64)> = {
+        let mut v = Vec::new();
+        let _ = tanh_sinh(0.0, 8.0, |u| {
+            v.push(u);
+            0.0
+        });
+        v.into_iter()
+            .map(|u| (u, j_direct(delta_th * u.powf(0.2))))
+            .collect()
+    };
+    for b in [0.0, 1e-4, 0.5, 1.0, 2.0, 5.0] {
+        let mut k = 0;
+        let reference = tanh_sinh(0.0, 8.0, |u| {
+            let (uu, j) = nodes[k];
+            k += 1;
+            assert_eq!(uu, u);
+            let p = if b == 0.0 { 1.0 } else { p_polar(u * u / b) };
+            4.0 / pi.sqrt() * u.powi(5) * (-u * u).exp() * j * p
+        });
+        let got = r.dissipation_exact(b, delta_th, &table);
+        let err = ((got - reference) / reference).abs();
+        println!("D_T({b:e}, 0.9) = {got:.16e}, independent {reference:.16e}, err {err:.1e}");
+        assert!(err < 1e-12, "B = {b}: {got} vs {reference}");
+    }
+}
+
+fn gauss_legendre_24() -> (Vec<f64>, Vec<f64>) {
+    // Newton on P_24 (independent of the crate's rule, same textbook method).
+    let n = 24;
+    let mut x = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    for i in 0..n {
+        let mut z = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        for _ in 0..50 {
+            let (mut p0, mut p1) = (1.0, z);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * z * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let dp = n as f64 * (z * p1 - p0) / (z * z - 1.0);
+            z -= p1 / dp;
+            w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+        }
+        x[i] = z;
+    }
+    (x, w)
 }
