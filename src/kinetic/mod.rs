@@ -18,6 +18,7 @@ pub mod rhs;
 pub mod sim;
 mod special;
 pub mod table;
+mod tables;
 
 pub use integrals::IntegralRates;
 pub use params::{KineticParams, ParamError, Restitution, Variant};

@@ -160,9 +160,11 @@ pub fn scaled_collision(delta: f64, steps: usize) -> ScaledCollision {
 /// Steps per phase of the table's collisions (RK4 + Richardson; ~1e-14 in ε).
 const TABLE_STEPS: usize = 600;
 /// Chebyshev nodes per panel.
-const PANEL_NODES: usize = 20;
+const PANEL_NODES: usize = 32;
 /// First panel [0, FIRST_PANEL]; then panels doubling in length.
 const FIRST_PANEL: f64 = 0.5;
+/// Largest δ tabulated (ε(64) < 1e-6: pairs that hit this hard barely bounce).
+pub const TABLE_DELTA_CAP: f64 = 64.0;
 
 /// Piecewise Chebyshev interpolant on [0, x_max]: panels [0, a], [a, 2a], [2a, 4a], …
 #[derive(Clone, Debug)]
@@ -212,7 +214,7 @@ impl PiecewiseChebyshev {
     /// Value at 0 ≤ x ≤ x_max (Clenshaw); `None` outside.
     #[inline]
     fn eval(&self, x: f64) -> Option<f64> {
-        if !(x >= 0.0 && x <= self.x_max()) {
+        if x.is_nan() || x < 0.0 || x > self.x_max() {
             return None;
         }
         // Panel index: 0 for [0, a], k for [a 2^{k−1}, a 2^k].
@@ -246,8 +248,14 @@ pub struct RestitutionTable {
 
 impl RestitutionTable {
     /// Tables covering 0 ≤ δ ≤ `delta_max` (rounded up to the panel edges).
+    /// `delta_max` is capped at [`TABLE_DELTA_CAP`] (extreme E, D: the rest is computed directly).
     pub fn new(delta_max: f64) -> Self {
-        let loss = PiecewiseChebyshev::build(delta_max.max(FIRST_PANEL), |d| {
+        let delta_max = if delta_max.is_finite() {
+            delta_max.clamp(FIRST_PANEL, TABLE_DELTA_CAP)
+        } else {
+            TABLE_DELTA_CAP
+        };
+        let loss = PiecewiseChebyshev::build(delta_max, |d| {
             scaled_collision(d, TABLE_STEPS).loss_per_delta
         });
         let gl = GaussLegendre::new(32);
@@ -267,9 +275,14 @@ impl RestitutionTable {
 
     /// ε(δ).
     pub fn epsilon(&self, delta: f64) -> f64 {
+        1.0 - self.one_minus_epsilon(delta)
+    }
+
+    /// 1 − ε(δ), with full relative accuracy as δ → 0.
+    pub fn one_minus_epsilon(&self, delta: f64) -> f64 {
         match self.loss.eval(delta) {
-            Some(g) => 1.0 - delta * g,
-            None => 1.0 - delta * scaled_collision(delta, TABLE_STEPS).loss_per_delta,
+            Some(g) => delta * g,
+            None => delta * scaled_collision(delta, TABLE_STEPS).loss_per_delta,
         }
     }
 
