@@ -47,7 +47,7 @@
       <Real min="0" start="27.8"/>
     </ScalarVariable>
     <ScalarVariable name="C_dq" valueReference="4" description="Charge-exchange coefficient (q_ref per v_ref^eta); valid &gt;= 0" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="0.1"/>
+      <Real min="0" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="eta" valueReference="5" description="Charge-exchange exponent: dq = C_dq |v.n|^eta" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0.8"/>
