@@ -4,6 +4,7 @@
 
 pub mod common;
 pub mod kinetic;
+pub mod md;
 
 use crate::fmi::FmuType;
 
@@ -11,7 +12,10 @@ use crate::fmi::FmuType;
 pub const GENERATION_TOOL: &str = concat!("chargedgas ", env!("CARGO_PKG_VERSION"));
 
 /// Every FMU of this library. The packager writes one .fmu per entry.
-pub static FMU_TYPES: [FmuType; 1] = [FmuType::of::<kinetic::KineticFmu>()];
+pub static FMU_TYPES: [FmuType; 2] = [
+    FmuType::of::<kinetic::KineticFmu>(),
+    FmuType::of::<md::MdFmu>(),
+];
 
 crate::export_fmi2_instantiate!(&FMU_TYPES);
 

@@ -1,0 +1,184 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasMD" guid="{a4d5c2e1-9b37-4f60-8e12-md0000000001}" description="3-D molecular dynamics of a charged, aggregating granular gas (Singh &amp; Mazza): Hertz contacts, collisional charging, Ewald Coulomb, cluster analysis" version="0.1.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ChargedGasMD" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="1/m3"><BaseUnit m="-3"/></Unit>
+    <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="C"><BaseUnit s="1" A="1"/></Unit>
+    <Unit name="C2"><BaseUnit s="2" A="2"/></Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logStatusError" description="Errors: the rejected call, the variable, its value and what is valid"/>
+    <Category name="logAll" description="Everything"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="0.47800000000000004" tolerance="0.0001" stepSize="0.00478"/>
+  <ModelVariables>
+    <ScalarVariable name="phi" valueReference="0" description="Monomer filling fraction; valid 0 &lt; phi &lt;= 0.5" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" max="0.5" start="0.076"/>
+    </ScalarVariable>
+    <ScalarVariable name="K" valueReference="1" description="Coulomb strength K = k_e q_ref^2/(m0 v_ref^2 d0); 0 switches Coulomb off" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="E" valueReference="2" description="Elastic strength of the Hertz contact (reduced); valid E &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="278"/>
+    </ScalarVariable>
+    <ScalarVariable name="D" valueReference="3" description="Dissipative strength of the contact (reduced); valid D &gt;= 0" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="27.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="C_dq" valueReference="4" description="Charge-exchange coefficient (q_ref per v_ref^eta); valid &gt;= 0" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="eta" valueReference="5" description="Charge-exchange exponent: dq = C_dq |v.n|^eta" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0.8"/>
+    </ScalarVariable>
+    <ScalarVariable name="T0_star" valueReference="6" description="Initial temperature in m0 v_ref^2 (1/3 means &lt;v^2&gt; = v_ref^2); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0.3333333333333333"/>
+    </ScalarVariable>
+    <ScalarVariable name="d0" valueReference="7" description="Monomer diameter (length scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="0" start="0.00478"/>
+    </ScalarVariable>
+    <ScalarVariable name="m0" valueReference="8" description="Monomer mass (mass scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="0" start="0.000152"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_ref" valueReference="9" description="Reference velocity (velocity scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="N" valueReference="10" description="Number of monomers; the box edge follows from N and phi" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="2" start="2000"/>
+    </ScalarVariable>
+    <ScalarVariable name="seed" valueReference="11" description="Seed of the start state and of the random charge-exchange signs" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="coulomb_accuracy" valueReference="12" description="Target relative RMS Coulomb force error of the Ewald sum" causality="parameter" variability="fixed" initial="exact">
+      <Real min="1e-12" max="0.1" start="0.0001"/>
+    </ScalarVariable>
+    <ScalarVariable name="dt_star" valueReference="13" description="MD time step in d0/v_ref; 0 = automatic (1/50 of a contact at the start)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="threads" valueReference="14" description="Size of this instance&apos;s own thread pool (results do not depend on it)" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="1" max="1024" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="cluster_cutoff" valueReference="15" description="Monomers whose centres are at most this far apart (in d0) share a cluster" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="flow_cell" valueReference="16" description="Edge of the cells (in d0) over which the local advective velocity is averaged" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="min_fit_mass" valueReference="17" description="Smallest cluster (monomers) in the fractal-dimension fit" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="2" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_ref" valueReference="18" description="Charge scale q_ref = sqrt(K m0 v_ref^2 d0 / k_e) (0 when K = 0)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="C"/>
+    </ScalarVariable>
+    <ScalarVariable name="t_ref" valueReference="19" description="Time scale d0/v_ref" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="L" valueReference="20" description="Box edge L = d0 (N pi/(6 phi))^(1/3)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="dt_used" valueReference="21" description="MD time step in use" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="n" valueReference="22" description="Number density of aggregates" causality="output" variability="continuous" initial="calculated">
+      <Real unit="1/m3"/>
+    </ScalarVariable>
+    <ScalarVariable name="T" valueReference="23" description="Granular temperature of aggregates" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="dq2" valueReference="24" description="Charge variance of aggregates &lt;dq^2&gt;" causality="output" variability="continuous" initial="calculated">
+      <Real unit="C2"/>
+    </ScalarVariable>
+    <ScalarVariable name="B" valueReference="25" description="Bjerrum number k_e &lt;dq^2&gt;/(T d)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="d" valueReference="26" description="Aggregate size from mass conservation (Eq. 8)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="t_star" valueReference="27" description="Reduced time t v_ref/d0" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="n_star" valueReference="28" description="Number density in 1/d0^3" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="T_star" valueReference="29" description="Temperature in m0 v_ref^2" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="dq2_star" valueReference="30" description="Charge variance in q_ref^2" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="d_star" valueReference="31" description="Aggregate size in d0" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="N_agg" valueReference="32" description="Number of aggregates (monomers count)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="largest_cluster" valueReference="33" description="Monomers in the largest aggregate" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f" valueReference="34" description="Fractal dimension: slope of log m on log R_g over clusters &gt;= min_fit_mass (0 when fewer than 3 such clusters)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_error" valueReference="35" description="Standard error of D_f (0 when D_f is undefined)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_clusters" valueReference="36" description="Clusters used in the D_f fit (0: D_f undefined)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="Ma" valueReference="37" description="Mach number of the local advective flow &lt;V^2&gt;^(1/2)/v_T" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="collisions" valueReference="38" description="Contacts begun so far (each exchanges charge once); saturates at 2^31-1" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,112 @@
+"""ChargedGasMD.fmu through FMPy: validation, a short run on the shared contract, lazily computed
+analysis outputs, thread-count independence, reset, FMU state, bad input."""
+
+import math
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+from conftest import Driver, fmu_path
+
+NAME = "ChargedGasMD"
+T_REF = 4.78e-3
+COMMON = ["t_star", "n", "T", "dq2", "B", "d", "n_star", "T_star", "dq2_star", "d_star"]
+SMALL = {"N": 400, "C_dq": 0.1}
+
+
+@pytest.fixture
+def md():
+    d = Driver(NAME)
+    yield d
+    d.close()
+
+
+def test_validate_fmu_reports_no_problems():
+    assert validate_fmu(fmu_path(NAME)) == []
+
+
+def test_short_run_gives_every_output_on_the_common_contract():
+    res = simulate_fmu(
+        fmu_path(NAME),
+        stop_time=4 * T_REF,
+        output_interval=T_REF,
+        start_values=SMALL,
+        output=COMMON + ["N_agg", "largest_cluster", "D_f", "Ma", "collisions"],
+    )
+    for name in COMMON + ["D_f", "Ma"]:
+        assert np.all(np.isfinite(res[name])), name
+    phi = 0.076
+    assert res["n_star"][0] == pytest.approx(6 * phi / math.pi * 1.0, rel=1e-12)
+    assert res["N_agg"][0] == SMALL["N"] and res["d_star"][0] == 1.0
+    assert res["T_star"][0] == pytest.approx(1 / 3, rel=0.15)  # a Maxwellian sample of 400
+    assert np.all(np.diff(res["collisions"]) >= 0) and res["collisions"][-1] > 0
+    assert np.all(res["dq2_star"][1:] > 0)  # collisions charge the gas
+    np.testing.assert_allclose(res["t_star"], res["time"] / T_REF, rtol=1e-12)
+    np.testing.assert_allclose(res["n"], res["n_star"] / 4.78e-3 ** 3, rtol=1e-14)
+
+
+def run_steps(slave, vr, reals, ints, steps, h):
+    for name, value in reals.items():
+        slave.setReal([vr[name]], [value])
+    for name, value in ints.items():
+        slave.setInteger([vr[name]], [value])
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    out, t = [], 0.0
+    for _ in range(steps):
+        slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        t += h
+        out.append(slave.getReal([vr[n] for n in ["T_star", "dq2_star", "n_star"]]))
+    return np.array(out)
+
+
+def test_thread_count_does_not_change_the_numbers(md):
+    s = md.instantiate()
+    one = run_steps(s, md.vr, {"C_dq": 0.1}, {"N": 400, "threads": 1}, 3, T_REF)
+    s.reset()
+    two = run_steps(s, md.vr, {"C_dq": 0.1}, {"N": 400, "threads": 2}, 3, T_REF)
+    assert np.array_equal(one, two)
+
+
+def test_state_serialization_continues_bit_identically(md):
+    vr = md.vr
+    s = md.instantiate()
+    run_steps(s, vr, {"C_dq": 0.1}, {"N": 400}, 2, T_REF)
+    blob = s.serializeFMUstate(s.getFMUstate())
+    s.doStep(currentCommunicationPoint=2 * T_REF, communicationStepSize=T_REF)
+    ahead = s.getReal([vr["T_star"], vr["dq2_star"], vr["n_star"]])
+    md.free_instance()
+    s = md.instantiate()
+    s.setFMUstate(s.deSerializeFMUstate(blob))
+    s.doStep(currentCommunicationPoint=2 * T_REF, communicationStepSize=T_REF)
+    assert s.getReal([vr["T_star"], vr["dq2_star"], vr["n_star"]]) == ahead
+
+
+@pytest.mark.parametrize(
+    "name,value,fragment",
+    [("N", 1, "N"), ("threads", 0, "threads"), ("min_fit_mass", 1, "min_fit_mass"), ("N", -3, "N = -3")],
+)
+def test_bad_integer_parameters_are_refused(md, name, value, fragment):
+    s = md.instantiate()
+    with pytest.raises(FMICallException):
+        s.setInteger([md.vr[name]], [value])
+    assert md.log.errors() and fragment in md.log.errors()[-1], md.log.errors()
+
+
+def test_a_gas_too_dense_to_insert_fails_at_initialization_with_a_message(md):
+    s = md.instantiate()
+    s.setReal([md.vr["phi"]], [0.5])
+    s.setInteger([md.vr["N"]], [2000])
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    try:
+        s.exitInitializationMode()
+    except FMICallException:
+        assert any("phi" in m or "insert" in m for m in md.log.errors()), md.log.errors()
+    else:
+        # Insertion succeeded: then the gas must really be at phi = 0.5.
+        assert s.getReal([md.vr["n_star"]])[0] == pytest.approx(6 * 0.5 / math.pi)
