@@ -1,7 +1,9 @@
 //! Verlet neighbour list with a skin, built from a cell grid (all pairs in tiny boxes). The list is
-//! *full* (each pair appears under both partners) and every particle's partners are sorted by
-//! index, so per-particle force sums run in a fixed order whatever the thread count. It is rebuilt
-//! only when some particle has moved more than skin/2 since the last build.
+//! *half*: each pair (i, j) appears once, under its lower index i, and every particle's partners
+//! are sorted by index, so the contact pass visits pairs in a fixed order whatever the thread
+//! count. The integrator
+//! rebuilds it only when some particle has moved more than skin/2 since the last build
+//! ([`VerletList::rebuild_threshold2`], [`VerletList::reference_positions`]).
 
 use super::cells::{min_image, CellGrid, CellIndex};
 use rayon::prelude::*;
@@ -40,6 +42,7 @@ impl VerletList {
         }
     }
 
+    /// Partners j > i of particle i within the list range, ascending.
     pub fn partners(&self, i: usize) -> &[u32] {
         &self.partners[self.offsets[i]..self.offsets[i + 1]]
     }
@@ -59,24 +62,6 @@ impl VerletList {
         [&self.ref_pos[0], &self.ref_pos[1], &self.ref_pos[2]]
     }
 
-    /// Whether some particle moved more than skin/2 since the last build (or none was made).
-    pub fn needs_rebuild(&self, pos: [&[f64]; 3], l: f64, pool: &rayon::ThreadPool) -> bool {
-        if self.ref_pos[0].len() != pos[0].len() {
-            return true;
-        }
-        let inv_l = 1.0 / l;
-        let limit = self.rebuild_threshold2();
-        let [rx, ry, rz] = self.reference_positions();
-        let [x, y, z] = pos;
-        let moved = |i: usize| {
-            let dx = min_image(x[i] - rx[i], l, inv_l);
-            let dy = min_image(y[i] - ry[i], l, inv_l);
-            let dz = min_image(z[i] - rz[i], l, inv_l);
-            dx * dx + dy * dy + dz * dz > limit
-        };
-        pool.install(|| (0..x.len()).into_par_iter().any(moved))
-    }
-
     /// Rebuilds the list from wrapped positions.
     pub fn build(&mut self, pos: [&[f64]; 3], l: f64, pool: &rayon::ThreadPool) {
         let n = pos[0].len();
@@ -88,10 +73,13 @@ impl VerletList {
             let (xi, yi, zi) = (x[i], y[i], z[i]);
             let mut consider = |j: u32| {
                 let ju = j as usize;
+                if ju <= i {
+                    return;
+                }
                 let dx = min_image(xi - x[ju], l, inv_l);
                 let dy = min_image(yi - y[ju], l, inv_l);
                 let dz = min_image(zi - z[ju], l, inv_l);
-                if dx * dx + dy * dy + dz * dz < r2max && ju != i {
+                if dx * dx + dy * dy + dz * dz < r2max {
                     out.push(j);
                 }
             };
@@ -101,7 +89,7 @@ impl VerletList {
                         index.members(c).iter().for_each(|&j| consider(j));
                     }
                 }
-                None => (0..n as u32).for_each(consider),
+                None => (i as u32 + 1..n as u32).for_each(consider),
             }
         };
         let chunks: Vec<(Vec<u32>, Vec<u32>)> = pool.install(|| {
@@ -145,7 +133,7 @@ mod tests {
     use crate::md::rng::{Counter, Stream};
 
     #[test]
-    fn cell_list_equals_all_pairs() {
+    fn cell_list_equals_all_pairs_above_the_diagonal() {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(2)
             .build()
@@ -165,7 +153,7 @@ mod tests {
             let brute: Vec<u32> = (0..n as u32)
                 .filter(|&j| {
                     let j = j as usize;
-                    j != i
+                    j > i
                         && (0..3)
                             .map(|c| min_image(p[c][i] - p[c][j], l, inv).powi(2))
                             .sum::<f64>()
@@ -174,6 +162,6 @@ mod tests {
                 .collect();
             assert_eq!(cells.partners(i), &brute[..], "particle {i}");
         }
-        assert!(!cells.needs_rebuild(p, l, &pool));
+        assert_eq!(cells.reference_positions(), p);
     }
 }

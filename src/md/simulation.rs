@@ -10,7 +10,7 @@
 //! For velocity-independent forces this is exactly velocity Verlet (symplectic, time-reversible);
 //! with damping v̂ is off by O(h²), which keeps the scheme second order.
 
-use super::cells::{min_image, wrap};
+use super::cells::{min_image, wrap, wrap_near};
 use super::contact::{elastic_energy, normal_force, ChargeExchange};
 use super::coulomb::{Accelerations, ChargeSet, CoulombSolver};
 use super::neighbours::{VerletList, CHUNK, DEFAULT_SKIN};
@@ -33,14 +33,13 @@ pub struct CoulombSetup {
 pub type CoulombFactory =
     Arc<dyn Fn(&CoulombSetup) -> Result<Box<dyn CoulombSolver>, String> + Send + Sync>;
 
-/// The production Coulomb solver for `K > 0`.
+/// The production Coulomb solver for `K > 0`: Ewald summation with parameters chosen for the
+/// requested relative RMS force error ([`super::coulomb::Ewald`]).
 pub fn default_coulomb_factory() -> CoulombFactory {
-    Arc::new(|_setup: &CoulombSetup| {
-        Err(
-            "this build has no periodic Coulomb solver yet (the Ewald sum lands with the \
-             coulomb branch); use K = 0"
-                .to_string(),
-        )
+    Arc::new(|setup: &CoulombSetup| {
+        super::coulomb::Ewald::new(setup.box_length, setup.n_particles, setup.accuracy)
+            .map(|e| Box::new(e) as Box<dyn CoulombSolver>)
+            .map_err(|e| e.to_string())
     })
 }
 
@@ -83,9 +82,10 @@ pub struct MdState {
     vel: [Vec<f64>; 3],
     acc: [Vec<f64>; 3],
     q: Vec<f64>,
-    /// Pairs in contact after the last force evaluation, CSR, partners sorted (both directions).
-    contact_offsets: Vec<usize>,
-    contact_partners: Vec<u32>,
+    /// Pairs in contact after the last force evaluation, i < j, as sorted keys `i << 32 | j`
+    /// ([`contact_key`]). Contacts are rare at gas densities, so a sparse sorted
+    /// list beats per-particle offsets.
+    contacts: Vec<u64>,
     collisions: u64,
     contact_energy: f64,
     coulomb_energy: f64,
@@ -198,21 +198,27 @@ impl Simulation {
         fin.push(("q", &q));
         check_finite(&fin)?;
         let l = params.box_length();
+        let dt = params
+            .time_step
+            .unwrap_or_else(|| default_time_step(params));
+        let fastest = vel.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        if fastest * dt >= 0.5 * l {
+            return Err(bad_state(format!(
+                "speed {fastest} covers half the box edge {l} in one time step {dt}"
+            )));
+        }
         for p in &mut pos {
             p.iter_mut().for_each(|x| *x = wrap(*x, l));
         }
         let state = MdState {
             params: *params,
-            time_step: params
-                .time_step
-                .unwrap_or_else(|| default_time_step(params)),
+            time_step: dt,
             step: 0,
             pos,
             vel,
             acc: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             q,
-            contact_offsets: vec![0; n + 1],
-            contact_partners: Vec::new(),
+            contacts: Vec::new(),
             collisions: 0,
             contact_energy: 0.0,
             coulomb_energy: 0.0,
@@ -251,19 +257,15 @@ impl Simulation {
             ]);
         }
         lens.push(("q", state.q.len()));
-        lens.push((
-            "contact offsets",
-            state.contact_offsets.len().saturating_sub(1),
-        ));
         fin.push(("q", &state.q));
         check_lengths(n, &lens)?;
         check_finite(&fin)?;
-        let off = &state.contact_offsets;
-        let csr_ok = off[0] == 0
-            && off.windows(2).all(|w| w[0] <= w[1])
-            && off[n] == state.contact_partners.len()
-            && state.contact_partners.iter().all(|&j| (j as usize) < n);
-        if !csr_ok {
+        let keys_ok = state.contacts.windows(2).all(|w| w[0] < w[1])
+            && state.contacts.iter().all(|&k| {
+                let (i, j) = ((k >> 32) as usize, (k & 0xFFFF_FFFF) as usize);
+                i < j && j < n
+            });
+        if !keys_ok {
             return Err(bad_state("contact bookkeeping is inconsistent".into()));
         }
         if !(state.time_step.is_finite() && state.time_step > 0.0) {
@@ -330,8 +332,7 @@ impl Simulation {
             vel: [&vel[0], &vel[1], &vel[2]],
             q: &s.q,
             list: &self.list,
-            prev_offsets: &s.contact_offsets,
-            prev_partners: &s.contact_partners,
+            prev_contacts: &s.contacts,
             l: self.box_length,
             elastic: p.elastic_strength,
             damping: p.dissipative_strength,
@@ -340,8 +341,7 @@ impl Simulation {
         };
         let [ax, ay, az] = &mut s.acc;
         let out = contact_pass(&input, [ax, ay, az], &mut self.dq, &self.pool);
-        s.contact_offsets = out.offsets;
-        s.contact_partners = out.partners;
+        s.contacts = out.contacts;
         s.contact_energy = out.energy;
         s.collisions += out.onsets;
         if out.exchanged {
@@ -403,19 +403,24 @@ impl Simulation {
             self.pool.install(|| {
                 work.into_par_iter()
                     .map(|((((x, v), vp), a), r)| {
-                        let mut moved2: f64 = 0.0;
-                        for k in 0..x[0].len() {
-                            let mut d2 = 0.0;
-                            for c in 0..3 {
-                                v[c][k] += half * a[c][k];
-                                x[c][k] = wrap(x[c][k] + h * v[c][k], l);
-                                vp[c][k] = v[c][k] + half * a[c][k];
-                                let d = min_image(x[c][k] - r[c][k], l, inv_l);
-                                d2 += d * d;
+                        // Component by component, so the loops vectorise.
+                        let mut d2 = [0.0; CHUNK];
+                        for c in 0..3 {
+                            for ((((x, v), vp), a), (r, d2)) in x[c]
+                                .iter_mut()
+                                .zip(v[c].iter_mut())
+                                .zip(vp[c].iter_mut())
+                                .zip(a[c])
+                                .zip(r[c].iter().zip(d2.iter_mut()))
+                            {
+                                *v += half * a;
+                                *x = wrap_near(*x + h * *v, l);
+                                *vp = *v + half * a;
+                                let d = min_image(*x - r, l, inv_l);
+                                *d2 += d * d;
                             }
-                            moved2 = moved2.max(d2);
                         }
-                        moved2
+                        d2.iter().fold(0.0, |m: f64, &d| m.max(d))
                     })
                     .reduce(|| 0.0, f64::max)
             })
@@ -502,7 +507,7 @@ impl Simulation {
     }
     /// Pairs in contact now.
     pub fn contacts(&self) -> usize {
-        self.state.contact_partners.len() / 2
+        self.state.contacts.len()
     }
     /// Neighbour-list builds so far (in this object; restarts at 1 after a restore).
     pub fn neighbour_list_builds(&self) -> u64 {
@@ -564,8 +569,7 @@ struct ContactInput<'a> {
     vel: [&'a [f64]; 3],
     q: &'a [f64],
     list: &'a VerletList,
-    prev_offsets: &'a [usize],
-    prev_partners: &'a [u32],
+    prev_contacts: &'a [u64],
     l: f64,
     elastic: f64,
     damping: f64,
@@ -574,19 +578,38 @@ struct ContactInput<'a> {
 }
 
 struct ContactOutput {
-    offsets: Vec<usize>,
-    partners: Vec<u32>,
+    contacts: Vec<u64>,
     energy: f64,
     onsets: u64,
     exchanged: bool,
 }
 
-/// Per chunk: partner counts, partners, energy, onsets, any non-zero charge gain.
-type ChunkResult = (Vec<u32>, Vec<u32>, f64, u64, bool);
+/// One pair in contact, found from its lower-index partner i.
+struct PairContact {
+    /// `contact_key(i, j)`, i < j.
+    key: u64,
+    /// Force on i (unit masses: acceleration); j gets its negative.
+    force: [f64; 3],
+    /// Charge gained by i at a collision onset; j gains its negative.
+    gain: f64,
+}
+
+/// Per chunk: its pairs in contact (ascending keys), elastic energy, onsets.
+type ChunkResult = (Vec<PairContact>, f64, u64);
+
+/// Sort key of the pair (i, j), i < j, in the contact bookkeeping.
+#[inline]
+pub(crate) fn contact_key(i: usize, j: u32) -> u64 {
+    ((i as u64) << 32) | u64::from(j)
+}
 
 /// Contact forces (overwriting `acc`), charge gains `dq` at onsets, and the new contact
-/// bookkeeping. Each particle sums over its own sorted partner list, and chunk results are
-/// reduced in chunk order, so the result is the same bit for bit for any thread count.
+/// bookkeeping, in two phases. (1) In parallel over chunks of i, each pair i < j of the half
+/// Verlet list is tested once; pairs in contact yield their force and charge gain, and each
+/// chunk zeroes its own accelerations. (2) Serially, the pairs are applied in ascending (i, j)
+/// order: +force/+gain to i, −force/−gain to j (bit for bit opposite). Every sum therefore runs in
+/// the same order for any thread count. Contacts are rare at gas densities, so the serial phase
+/// is short; the expensive part, testing list pairs, is parallel and done once per pair.
 fn contact_pass(
     inp: &ContactInput<'_>,
     acc: [&mut [f64]; 3],
@@ -597,6 +620,7 @@ fn contact_pass(
     let [x, y, z] = inp.pos;
     let [vx, vy, vz] = inp.vel;
     let [ax, ay, az] = acc;
+    let exchanging = inp.exchange.is_some();
     let chunks: Vec<ChunkResult> = pool.install(|| {
         ax.par_chunks_mut(CHUNK)
             .zip(ay.par_chunks_mut(CHUNK))
@@ -604,73 +628,78 @@ fn contact_pass(
             .zip(dq.par_chunks_mut(CHUNK))
             .enumerate()
             .map(|(chunk, (((ax, ay), az), dq))| {
-                let mut counts = Vec::with_capacity(ax.len());
-                let mut partners = Vec::new();
-                let (mut energy, mut onsets, mut exchanged) = (0.0, 0u64, false);
-                for k in 0..ax.len() {
-                    let i = chunk * CHUNK + k;
-                    let before = partners.len();
-                    let prev = &inp.prev_partners[inp.prev_offsets[i]..inp.prev_offsets[i + 1]];
-                    let (mut f, mut gain) = ([0.0; 3], 0.0);
+                ax.fill(0.0);
+                ay.fill(0.0);
+                az.fill(0.0);
+                if exchanging {
+                    dq.fill(0.0);
+                }
+                let mut pairs = Vec::new();
+                let (mut energy, mut onsets) = (0.0, 0u64);
+                for i in chunk * CHUNK..chunk * CHUNK + ax.len() {
+                    let (xi, yi, zi) = (x[i], y[i], z[i]);
                     for &j in inp.list.partners(i) {
                         let ju = j as usize;
-                        let d: [f64; 3] = std::array::from_fn(|c| {
-                            min_image(inp.pos[c][i] - inp.pos[c][ju], l, inv_l)
-                        });
+                        let d = [
+                            min_image(xi - x[ju], l, inv_l),
+                            min_image(yi - y[ju], l, inv_l),
+                            min_image(zi - z[ju], l, inv_l),
+                        ];
                         let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
                         if r2 >= 1.0 || r2 == 0.0 {
                             continue;
                         }
                         let r = r2.sqrt();
-                        let dv: [f64; 3] = std::array::from_fn(|c| inp.vel[c][i] - inp.vel[c][ju]);
+                        let dv = [vx[i] - vx[ju], vy[i] - vy[ju], vz[i] - vz[ju]];
                         // ξ̇ = −dr/dt; d points from j to i (n_ji = d / r).
                         let xi_dot = -(d[0] * dv[0] + d[1] * dv[1] + d[2] * dv[2]) / r;
                         let xi = 1.0 - r;
                         let fr = normal_force(inp.elastic, inp.damping, xi, xi_dot) / r;
-                        for c in 0..3 {
-                            f[c] += fr * d[c];
-                        }
-                        energy += 0.5 * elastic_energy(inp.elastic, xi);
-                        partners.push(j);
-                        if prev.binary_search(&j).is_err() {
-                            if i < ju {
-                                onsets += 1;
-                            }
+                        energy += elastic_energy(inp.elastic, xi);
+                        let key = contact_key(i, j);
+                        let mut gain = 0.0;
+                        if inp.prev_contacts.binary_search(&key).is_err() {
+                            onsets += 1;
                             if let Some(law) = inp.exchange {
-                                gain +=
-                                    law.gain(inp.step, i as u32, j, inp.q[i], inp.q[ju], xi_dot);
+                                gain = law.gain(inp.step, i as u32, j, inp.q[i], inp.q[ju], xi_dot);
                             }
                         }
+                        pairs.push(PairContact {
+                            key,
+                            force: [fr * d[0], fr * d[1], fr * d[2]],
+                            gain,
+                        });
                     }
-                    ax[k] = f[0];
-                    ay[k] = f[1];
-                    az[k] = f[2];
-                    dq[k] = gain;
-                    exchanged |= gain != 0.0;
-                    counts.push((partners.len() - before) as u32);
                 }
-                (counts, partners, energy, onsets, exchanged)
+                (pairs, energy, onsets)
             })
             .collect()
     });
-    let n = inp.prev_offsets.len() - 1;
     let mut out = ContactOutput {
-        offsets: Vec::with_capacity(n + 1),
-        partners: Vec::new(),
+        contacts: Vec::with_capacity(inp.prev_contacts.len() + 16),
         energy: 0.0,
         onsets: 0,
         exchanged: false,
     };
-    out.offsets.push(0);
-    for (counts, partners, energy, onsets, exchanged) in chunks {
-        for c in counts {
-            let last = out.offsets.last().copied().unwrap_or(0);
-            out.offsets.push(last + c as usize);
+    // Chunks hold ascending i, partners ascending j: the concatenation is sorted.
+    for (pairs, energy, onsets) in chunks {
+        for p in &pairs {
+            let (i, j) = ((p.key >> 32) as usize, (p.key & 0xFFFF_FFFF) as usize);
+            ax[i] += p.force[0];
+            ay[i] += p.force[1];
+            az[i] += p.force[2];
+            ax[j] -= p.force[0];
+            ay[j] -= p.force[1];
+            az[j] -= p.force[2];
+            if p.gain != 0.0 {
+                dq[i] += p.gain;
+                dq[j] -= p.gain;
+                out.exchanged = true;
+            }
+            out.contacts.push(p.key);
         }
-        out.partners.extend_from_slice(&partners);
         out.energy += energy;
         out.onsets += onsets;
-        out.exchanged |= exchanged;
     }
     out
 }

@@ -3,7 +3,7 @@
 //! by the caller). See `docs/md-start-state.md` for the insertion strategy.
 
 use super::cells::{min_image, wrap, CellGrid};
-use super::rng::{Counter, Stream};
+use super::rng::{hash, Counter, Stream};
 use super::MdError;
 
 /// Up to this φ the start is random sequential insertion (RSA jams near φ ≈ 0.38; at 0.3 it is
@@ -19,21 +19,38 @@ pub const LATTICE_SHUFFLE_SWEEPS: usize = 60;
 pub type Positions = (Vec<f64>, Vec<f64>, Vec<f64>);
 
 /// Non-overlapping random positions of `n` unit spheres in a cube of edge `l`.
+/// Particles are numbered in cell order (cells ≈ 2 diameters wide), which keeps neighbours close
+/// in memory; the labels of random positions carry no physics, and in a cooling gas particles
+/// move slowly (distance ∝ t^{1/6} in Haff's regime), so the locality lasts.
 pub fn positions(n: usize, phi: f64, l: f64, seed: u64) -> Result<Positions, MdError> {
     if phi <= RSA_MAX_PHI {
         if let Some(p) = random_sequential(n, l, seed) {
-            return Ok(p);
+            return Ok(in_cell_order(p, l));
         }
     }
-    lattice_shuffled(n, l, seed).ok_or_else(|| MdError::Insertion {
-        n_particles: n,
-        phi,
-        reason: format!(
-            "random insertion ({} attempts per sphere) and simple-cubic, bcc and fcc lattices \
+    lattice_shuffled(n, l, seed)
+        .map(|p| in_cell_order(p, l))
+        .ok_or_else(|| MdError::Insertion {
+            n_particles: n,
+            phi,
+            reason: format!(
+                "random insertion ({} attempts per sphere) and simple-cubic, bcc and fcc lattices \
              in a box of edge {l} all failed",
-            RSA_ATTEMPTS_PER_SPHERE
-        ),
-    })
+                RSA_ATTEMPTS_PER_SPHERE
+            ),
+        })
+}
+
+/// Renumbers positions by cell (stable, so the order within a cell is the drawing order).
+fn in_cell_order(p: Positions, l: f64) -> Positions {
+    let Some(grid) = CellGrid::new(l, 2.0) else {
+        return p;
+    };
+    let (x, y, z) = p;
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by_key(|&i| grid.cell_of(x[i], y[i], z[i]));
+    let pick = |c: &[f64]| order.iter().map(|&i| c[i]).collect();
+    (pick(&x), pick(&y), pick(&z))
 }
 
 /// Spheres placed so far, indexed by cell for overlap queries (cells ≥ 1 wide).
@@ -192,6 +209,18 @@ fn lattice_shuffled(n: usize, l: f64, seed: u64) -> Option<Positions> {
     Some((placed.x, placed.y, placed.z))
 }
 
+/// Charges +q on a random half of `n` particles and −q on the rest (the extra one of an odd `n`
+/// gets −q), e.g. for a fixed-charge benchmark scene.
+pub fn random_halves(n: usize, q: f64, seed: u64) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&i| hash(seed, Stream::ChargeSign, i as u64, u64::MAX));
+    let mut charges = vec![-q; n];
+    for &i in &order[..n / 2] {
+        charges[i] = q;
+    }
+    charges
+}
+
 /// Maxwellian velocities with zero total momentum and ⟨v²⟩ = 3·t0 exactly.
 pub fn velocities(n: usize, t0: f64, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut rng = Counter::new(seed, Stream::Velocity, 0);
@@ -250,6 +279,14 @@ mod tests {
                 .chain(&p.2)
                 .all(|&c| (0.0..l).contains(&c)));
         }
+    }
+
+    #[test]
+    fn random_halves_are_halves_and_depend_on_the_seed() {
+        let a = random_halves(101, 1.0, 1);
+        assert_eq!(a.iter().filter(|&&q| q > 0.0).count(), 50);
+        assert_eq!(a.iter().sum::<f64>(), -1.0);
+        assert_ne!(a, random_halves(101, 1.0, 2));
     }
 
     #[test]
