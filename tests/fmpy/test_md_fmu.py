@@ -34,7 +34,7 @@ def test_short_run_gives_every_output_on_the_common_contract():
         stop_time=4 * T_REF,
         output_interval=T_REF,
         start_values=SMALL,
-        output=COMMON + ["N_agg", "largest_cluster", "D_f", "Ma", "collisions"],
+        output=COMMON + ["N_agg", "largest_cluster", "D_f", "Ma", "collisions", "dt_used"],
     )
     for name in COMMON + ["D_f", "Ma"]:
         assert np.all(np.isfinite(res[name])), name
@@ -44,7 +44,9 @@ def test_short_run_gives_every_output_on_the_common_contract():
     assert res["T_star"][0] == pytest.approx(1 / 3, rel=0.15)  # a Maxwellian sample of 400
     assert np.all(np.diff(res["collisions"]) >= 0) and res["collisions"][-1] > 0
     assert np.all(res["dq2_star"][1:] > 0)  # collisions charge the gas
-    np.testing.assert_allclose(res["t_star"], res["time"] / T_REF, rtol=1e-12)
+    # The MD advances in whole time steps: each communication point within half a step.
+    half_step = 0.5 * res["dt_used"][0] / T_REF
+    assert np.all(np.abs(res["t_star"] - res["time"] / T_REF) <= half_step * (1 + 1e-9))
     np.testing.assert_allclose(res["n"], res["n_star"] / 4.78e-3 ** 3, rtol=1e-14)
 
 
