@@ -86,7 +86,9 @@ fn ideal_random_walks_have_dimension_two_when_radius_is_regressed_on_mass() {
     assert!((r.dimension - 2.0).abs() < 3.0 * r.standard_error, "{r:?}");
     let m = fit_with(&shapes, FitMethod::MassOnRadius);
     assert!(2.0 - m.dimension > 5.0 * m.standard_error, "{m:?}");
-    assert!(m.dimension < r.dimension);
+    // The two slopes are tied by r² (the attenuation factor).
+    assert!((m.dimension - m.r_squared * r.dimension).abs() < 1e-12);
+    assert!(m.r_squared < 0.95 && m.r_squared == r.r_squared);
 }
 
 /// Self-avoiding growth walks of touching hard spheres, m log-uniform in [10, 500]: clearly below
@@ -97,7 +99,7 @@ fn self_avoiding_walks_are_less_than_two_dimensional() {
     let shapes: Vec<_> = (0..200)
         .map(|_| {
             let m = (10.0 * 50f64.powf(rng.uniform())) as usize;
-            self_avoiding_walk(m, SPACING, 1.0, &mut rng)
+            self_avoiding_walk(m, SPACING, 1.0, &mut rng).expect("a walk")
         })
         .collect();
     let r = fit_with(&shapes, FitMethod::RadiusOnMass);

@@ -31,7 +31,11 @@ fn which(name: &str) -> TableFn {
 fn printed_table_matches_mpmath_on_the_grid() {
     let t = TableShapes::new();
     let rows = reference();
-    assert!(rows.len() == 4 * 12 + 5, "reference table incomplete: {}", rows.len());
+    assert!(
+        rows.len() == 4 * 12 + 5,
+        "reference table incomplete: {}",
+        rows.len()
+    );
     let mut worst = 0.0_f64;
     for (name, b, v) in rows {
         let got = t
@@ -45,7 +49,10 @@ fn printed_table_matches_mpmath_on_the_grid() {
         };
         println!("{name}({b:e}) = {got:.17e} ref {v:.17e} err {err:.2e}");
         worst = worst.max(err);
-        assert!(err <= 1e-12, "{name}({b}) = {got:e}, reference {v:e}, error {err:e}");
+        assert!(
+            err <= 1e-12,
+            "{name}({b}) = {got:e}, reference {v:e}, error {err:e}"
+        );
     }
     println!("worst relative error {worst:.2e}");
 }
@@ -79,5 +86,18 @@ fn printed_g4_is_negative_everywhere_on_the_grid() {
     let t = TableShapes::new();
     for b in [0.0, 1e-8, 0.5, 1.0, 1.5, 2.0, 5.0, 50.0] {
         assert!(t.printed(TableFn::G4, b).unwrap() < 0.0, "g4({b})");
+    }
+}
+
+#[test]
+fn printed_all_agrees_with_one_by_one() {
+    let t = TableShapes::new();
+    let mut b = 0.0;
+    while b < 8.0 {
+        let all = t.printed_all(b);
+        for f in TableFn::ALL {
+            assert_eq!(all[f as usize], t.printed(f, b), "{f:?}({b})");
+        }
+        b += 0.0137;
     }
 }

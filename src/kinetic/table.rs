@@ -113,8 +113,8 @@ fn printed_complex_with_l1(b: C64, l1: C64, far: bool) -> [C64; 5] {
     let poly = -32.0 + 28.0 * b2 + b4;
     let t3 = l * (2.0 * pi * (b2 - c(4.0)) * (b2 - c(4.0)) + b * poly);
     let t4 = -(4.0 * (32.0 - 20.0 * b2 + 9.0 * b4));
-    let t5 = l * b * poly
-        + 2.0 * pi * (b2 * (20.0 - 8.0 * l) + b4 * (l - c(9.0)) + 16.0 * (l - c(2.0)));
+    let t5 =
+        l * b * poly + 2.0 * pi * (b2 * (20.0 - 8.0 * l) + b4 * (l - c(9.0)) + 16.0 * (l - c(2.0)));
     let t6 = 4.0 * (32.0 - 20.0 * b2 + 9.0 * b4);
     let g3 = (t3 + t4 * at_l_b + t5 + t6 * at_b_l) / l5;
 
@@ -213,6 +213,25 @@ impl TableShapes {
             }
         }
         Self { taylor }
+    }
+
+    /// All five printed functions at B (as [`Self::printed`], sharing one evaluation of the
+    /// closed form where no special treatment is needed).
+    pub fn printed_all(&self, b: f64) -> [Option<f64>; 5] {
+        // WINDOW_1 around B = 1 also covers g5's pole window (l₁ < 0.15 ⇔ B > 0.9887).
+        let special = b < TAYLOR_MAX_B || (b - 1.0).abs() < WINDOW_1 || (b - 2.0).abs() < WINDOW_2;
+        if special || !b.is_finite() {
+            return TableFn::ALL.map(|f| self.printed(f, b));
+        }
+        let v = printed_complex(C64::real(b), true);
+        TableFn::ALL.map(|f| {
+            if f == TableFn::G5 && b >= 1.0 {
+                None
+            } else {
+                let x = v[f.index()].re;
+                x.is_finite().then_some(x)
+            }
+        })
     }
 
     /// The printed function `f` at B ≥ 0 (g4 with the printed, wrong, sign). `None` where the
