@@ -3,6 +3,7 @@
 //! FMI co-simulation units.
 //!
 //! Layers (arrows point one way):
+//! - shared: [`params`] (validated ranges, typed parameter errors), [`ode`] (stiff integrator).
 //! - physics: [`units`], [`kinetic`] (reduced kinetic model, paper Eqs. 5–8), [`md`] (molecular
 //!   dynamics), [`analysis`] (clusters and observables of an MD snapshot). None of them knows FMI.
 //! - [`fmi`]: the FMI 2.0 co-simulation C ABI as one generic state machine over a model trait and
@@ -15,4 +16,5 @@ pub mod fmus;
 pub mod kinetic;
 pub mod md;
 pub mod ode;
+pub mod params;
 pub mod units;

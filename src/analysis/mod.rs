@@ -34,7 +34,7 @@ pub use aggregates::Aggregates;
 pub use flow::FlowStats;
 pub use fractal::{FitMethod, FractalDimension, FractalFit, MIN_FIT_CLUSTERS};
 
-use crate::kinetic::params::{ParamError, Range};
+use crate::params::{ParamError, Range};
 use aggregates::AggregateBuffers;
 use clusters::{ClusterFinder, Geometry};
 use flow::{FlowGrid, FlowInput};

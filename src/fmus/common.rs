@@ -2,8 +2,9 @@
 //! the common outputs, the units, and the conversion of reduced results into SI outputs.
 
 use crate::fmi::{Bounds, UnitDefinition, Variable};
-use crate::kinetic::params::{Range, DEFAULT_CHARGE_EXCHANGE};
-use crate::kinetic::ParamError;
+use crate::kinetic::params::DEFAULT_CHARGE_EXCHANGE;
+use crate::params::ParamError;
+use crate::params::Range;
 use crate::units::{ReferenceScales, DEFAULT_D0, DEFAULT_M0, DEFAULT_V_REF};
 
 pub const PHI: Variable = Variable::real_parameter(

@@ -2,8 +2,9 @@
 //! validation, plus the engine's error type. Every parameter check names the parameter, the
 //! offending value and the valid range (the same [`ParamError`] the kinetic model uses).
 
-use crate::kinetic::params::{Range, DEFAULT_CHARGE_EXCHANGE, PHI_RANGE};
-use crate::kinetic::ParamError;
+use crate::kinetic::params::{DEFAULT_CHARGE_EXCHANGE, PHI_RANGE};
+use crate::params::ParamError;
+use crate::params::Range;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 

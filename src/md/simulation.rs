@@ -458,7 +458,7 @@ impl Simulation {
         let h = self.state.time_step;
         let target = (t / h).round();
         if !t.is_finite() || target < self.state.step as f64 || target > u64::MAX as f64 {
-            return Err(MdError::Param(crate::kinetic::ParamError {
+            return Err(MdError::Param(crate::params::ParamError {
                 name: "t",
                 value: format!("{t}"),
                 valid: format!("finite, >= current time {} - dt/2", self.time()),
