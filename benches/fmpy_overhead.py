@@ -1,5 +1,6 @@
 """Cost per fmi2DoStep through FMPy's Python loop (ctypes call + FMPy wrapper), for the kinetic
-FMU with communication steps so small that the model's own integration is one cheap step.
+FMU (`table` variant, whose right-hand side is cheapest) after t* = 1, with communication steps
+so small that the model's own integration is one Rosenbrock step.
 
     .venv/bin/python benches/fmpy_overhead.py
 
@@ -25,10 +26,13 @@ def main(n=20000):
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
     fmu.instantiate()
+    fmu.setInteger([vr["variant"]], [2])
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
-    h, t = 1e-9, 0.0
+    t = 4.78e-3
+    fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=t)
+    h = 1e-9
     outs = [vr[n] for n in ["n", "T", "dq2", "B", "d", "t_star"]]
     start = time.perf_counter()
     for _ in range(n):
@@ -50,7 +54,7 @@ def main(n=20000):
 
     print("| through FMPy (kinetic FMU, tiny steps) | us per call |")
     print("|---|---|")
-    print(f"| fmu.doStep (h = 1e-9 s) | {step_us:.2f} |")
+    print(f"| fmu.doStep (table variant, h = 1e-9 s: one Rosenbrock step each) | {step_us:.2f} |")
     print(f"| fmu.getReal, 6 values | {get_us:.2f} |")
     print(f"| simulate_fmu, per output point (1000 points to t* = 1e4, incl. integration) | {sim_us:.1f} |")
 
