@@ -29,6 +29,7 @@ use super::restitution::RestitutionTable;
 use super::special::{abs_diff_barrier, prob_product_below};
 use super::tables::LogTable;
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::LazyLock;
 
 /// Exponent 1/5 of the viscoelastic series.
 const SERIES_EXPONENT: f64 = 0.2;
@@ -47,9 +48,12 @@ pub struct IntegralRates {
     first_panel: GaussLegendre,
     panel: GaussLegendre,
     speed: GaussLegendre,
-    /// P(z) tabulated on ln-z panels for 1e-10 ≤ z ≤ 700 (direct outside).
-    prob: LogTable,
 }
+
+/// P(z) tabulated on ln-z panels for 1e-10 ≤ z ≤ 700 (direct outside): a universal function,
+/// computed once per process on first use and never changed (a lazily evaluated constant).
+static PROB: LazyLock<LogTable> =
+    LazyLock::new(|| LogTable::build(1e-10, 700.0, prob_product_below));
 
 impl IntegralRates {
     pub fn new(eta: f64) -> Self {
@@ -61,13 +65,17 @@ impl IntegralRates {
             first_panel: GaussLegendre::new(16),
             panel: GaussLegendre::new(12),
             speed: GaussLegendre::new(10),
-            prob: LogTable::build(1e-10, 700.0, prob_product_below),
         }
+    }
+
+    /// The charge-exchange exponent η.
+    pub fn eta(&self) -> f64 {
+        self.eta
     }
 
     #[inline]
     fn prob(&self, z: f64) -> f64 {
-        self.prob.eval(z).unwrap_or_else(|| prob_product_below(z))
+        PROB.eval(z).unwrap_or_else(|| prob_product_below(z))
     }
 
     /// (2/π)∫₀^{π/2} h(B sin φ, sin φ) dφ: panel [0, φ_c] (φ_c = min(π/2, 1/B)) mapped by

@@ -6,14 +6,16 @@
 //! Scaling ξ = (g²/E)^{2/5} X, t = (g²/E)^{2/5} s/g gives X'' = −2X^{3/2} − 2δ X^{1/2} X' with the
 //! single parameter δ = D g^{1/5} E^{−3/5}: ε = F(δ) is universal. F is computed by integrating
 //! the scaled ODE (analytic variables at both ends, RK4 with Richardson extrapolation) and
-//! tabulated on piecewise Chebyshev panels when a [`RestitutionTable`] is built; nothing depends
-//! on E or D but the factor that turns g into δ, which the table takes from the parameters.
+//! tabulated on piecewise Chebyshev panels shared by the whole process (each computed once, on
+//! first use: a lazily evaluated constant); nothing depends on E or D but the factor that turns
+//! g into δ, which the callers take from the parameters.
 //!
 //! Series: ε = 1 − C₁ A κ^{2/5} g^{1/5} + …, with A = 2D/(3E), κ = (3/2)^{5/2}E/m_eff, m_eff = ½,
 //! C₁ = √π Γ(3/5)/(2^{1/5} 5^{2/5} Γ(21/10)); A κ^{2/5} = 2^{2/5} D E^{−3/5}, so the leading
 //! coefficient is C_ε = C₁ 2^{2/5} δ/g^{1/5} (1.4453 for E = 278, D = 27.8).
 
 use super::quad::GaussLegendre;
+use std::sync::OnceLock;
 
 /// C₁ = √π Γ(3/5) / (2^{1/5} 5^{2/5} Γ(21/10)) of the viscoelastic series (Ramírez et al. 1999).
 pub fn series_c1() -> f64 {
@@ -165,89 +167,112 @@ const PANEL_NODES: usize = 32;
 const FIRST_PANEL: f64 = 0.5;
 /// Largest δ tabulated (ε(64) < 1e-6: pairs that hit this hard barely bounce).
 pub const TABLE_DELTA_CAP: f64 = 64.0;
+/// Panels [0, ½], [½, 1], [1, 2], …, [32, 64].
+const PANELS: usize = 8;
 
-/// Piecewise Chebyshev interpolant on [0, x_max]: panels [0, a], [a, 2a], [2a, 4a], …
-#[derive(Clone, Debug)]
-struct PiecewiseChebyshev {
-    edges: Vec<f64>,
-    coeffs: Vec<[f64; PANEL_NODES]>,
+/// Edges of panel k: [0, a] for k = 0, [a 2^{k−1}, a 2^k] after.
+fn panel_edges(k: usize) -> (f64, f64) {
+    let hi = FIRST_PANEL * (1u64 << k) as f64;
+    (if k == 0 { 0.0 } else { 0.5 * hi }, hi)
 }
 
-impl PiecewiseChebyshev {
-    fn build(x_max: f64, f: impl Fn(f64) -> f64) -> Self {
-        let mut edges = vec![0.0, FIRST_PANEL];
-        while *edges.last().unwrap_or(&0.0) < x_max {
-            let last = edges[edges.len() - 1];
-            edges.push(2.0 * last);
-        }
-        let n = PANEL_NODES;
-        let coeffs = edges
-            .windows(2)
-            .map(|e| {
-                let (a, b) = (e[0], e[1]);
-                let vals: Vec<f64> = (0..n)
-                    .map(|k| {
-                        let t = (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).cos();
-                        f(0.5 * (a + b) + 0.5 * (b - a) * t)
-                    })
-                    .collect();
-                let mut c = [0.0; PANEL_NODES];
-                for (j, cj) in c.iter_mut().enumerate() {
-                    let mut s = 0.0;
-                    for (k, v) in vals.iter().enumerate() {
-                        s += v
-                            * (std::f64::consts::PI * j as f64 * (k as f64 + 0.5) / n as f64).cos();
-                    }
-                    *cj = 2.0 * s / n as f64;
-                }
-                c[0] *= 0.5;
-                c
-            })
-            .collect();
-        Self { edges, coeffs }
+/// Index of the panel holding 0 ≤ x ≤ [`TABLE_DELTA_CAP`], `None` outside (or NaN).
+#[inline]
+fn panel_of(x: f64) -> Option<usize> {
+    if x.is_nan() || x < 0.0 || x > TABLE_DELTA_CAP {
+        return None;
     }
+    Some(if x <= FIRST_PANEL {
+        0
+    } else {
+        ((x / FIRST_PANEL).log2().ceil() as usize).min(PANELS - 1)
+    })
+}
 
-    fn x_max(&self) -> f64 {
-        self.edges[self.edges.len() - 1]
+/// Chebyshev coefficients on [a, b] of f at the PANEL_NODES Chebyshev points.
+fn chebyshev_fit(a: f64, b: f64, f: impl Fn(f64) -> f64) -> [f64; PANEL_NODES] {
+    let n = PANEL_NODES;
+    let vals: Vec<f64> = (0..n)
+        .map(|k| {
+            let t = (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).cos();
+            f(0.5 * (a + b) + 0.5 * (b - a) * t)
+        })
+        .collect();
+    let mut c = [0.0; PANEL_NODES];
+    for (j, cj) in c.iter_mut().enumerate() {
+        let mut s = 0.0;
+        for (k, v) in vals.iter().enumerate() {
+            s += v * (std::f64::consts::PI * j as f64 * (k as f64 + 0.5) / n as f64).cos();
+        }
+        *cj = 2.0 * s / n as f64;
     }
+    c[0] *= 0.5;
+    c
+}
 
-    /// Value at 0 ≤ x ≤ x_max (Clenshaw); `None` outside.
-    #[inline]
-    fn eval(&self, x: f64) -> Option<f64> {
-        if x.is_nan() || x < 0.0 || x > self.x_max() {
-            return None;
-        }
-        // Panel index: 0 for [0, a], k for [a 2^{k−1}, a 2^k].
-        let k = if x <= FIRST_PANEL {
-            0
-        } else {
-            ((x / FIRST_PANEL).log2().ceil() as usize).min(self.coeffs.len() - 1)
-        };
-        let (a, b) = (self.edges[k], self.edges[k + 1]);
-        let t = (2.0 * x - a - b) / (b - a);
-        let c = &self.coeffs[k];
-        let (mut b1, mut b2) = (0.0, 0.0);
-        for cj in c.iter().skip(1).rev() {
-            let b0 = 2.0 * t * b1 - b2 + cj;
-            b2 = b1;
-            b1 = b0;
-        }
-        Some(t * b1 - b2 + c[0])
+/// Clenshaw sum of `c` at x ∈ [a, b].
+#[inline]
+fn chebyshev_eval(c: &[f64; PANEL_NODES], (a, b): (f64, f64), x: f64) -> f64 {
+    let t = (2.0 * x - a - b) / (b - a);
+    let (mut b1, mut b2) = (0.0, 0.0);
+    for cj in c.iter().skip(1).rev() {
+        let b0 = 2.0 * t * b1 - b2 + cj;
+        b2 = b1;
+        b1 = b0;
+    }
+    t * b1 - b2 + c[0]
+}
+
+/// One panel of the universal tables: G(δ) = (1 − ε)/δ and Ĵ(δ) = J(δ)/δ.
+#[derive(Debug)]
+struct Panel {
+    loss: [f64; PANEL_NODES],
+    moment: [f64; PANEL_NODES],
+}
+
+/// The panels, each computed on first use and never changed: F(δ) is universal (module docs),
+/// so a panel is a constant of the program, the same whichever instance or thread asks first.
+/// This is a lazily evaluated constant, not mutable state.
+static SHARED_PANELS: [OnceLock<Panel>; PANELS] = [const { OnceLock::new() }; PANELS];
+
+fn panel(k: usize) -> &'static Panel {
+    SHARED_PANELS[k].get_or_init(|| build_panel(k))
+}
+
+/// G on panel k from its loss coefficients, below it from the finished panels.
+fn loss_below(k: usize, loss_k: &[f64; PANEL_NODES], x: f64) -> f64 {
+    match panel_of(x) {
+        Some(j) if j < k => chebyshev_eval(&panel(j).loss, panel_edges(j), x),
+        Some(_) => chebyshev_eval(loss_k, panel_edges(k), x),
+        None => 0.0,
     }
 }
 
-/// ε(δ) and the hemisphere moment of the energy loss, tabulated once for δ ∈ [0, δ_max]
-/// (beyond it they are computed directly from the ODE: slow but never wrong).
+fn build_panel(k: usize) -> Panel {
+    let (a, b) = panel_edges(k);
+    let loss = chebyshev_fit(a, b, |d| scaled_collision(d, TABLE_STEPS).loss_per_delta);
+    let gl = GaussLegendre::new(32);
+    let moment = chebyshev_fit(a, b, |d| {
+        // Ĵ(δ) = 5 ∫₀¹ v^{20} G(δv) (2 − δv G(δv)) dv   (c = v⁵)
+        gl.integrate(0.0, 1.0, |v| {
+            let g = loss_below(k, &loss, d * v);
+            5.0 * v.powi(20) * g * (2.0 - d * v * g)
+        })
+    });
+    Panel { loss, moment }
+}
+
+/// ε(δ) and the hemisphere moment of the energy loss, from universal Chebyshev panels for
+/// δ ∈ [0, [`TABLE_DELTA_CAP`]] (beyond it they are computed directly from the ODE: slow but
+/// never wrong). A handle: the panels are shared by every table in the process; `new` computes
+/// those up to `delta_max` if no earlier table did, the rest are computed on first use.
 #[derive(Clone, Debug)]
 pub struct RestitutionTable {
-    /// G(δ) = (1 − ε)/δ.
-    loss: PiecewiseChebyshev,
-    /// Ĵ(δ) = J(δ)/δ with J(δ) = ∫₀¹ c³ (1 − ε(δ c^{1/5})²) dc.
-    moment: PiecewiseChebyshev,
+    delta_max: f64,
 }
 
 impl RestitutionTable {
-    /// Tables covering 0 ≤ δ ≤ `delta_max` (rounded up to the panel edges).
+    /// Tables covering 0 ≤ δ ≤ `delta_max` (rounded up to the panel edges) made ready now.
     /// `delta_max` is capped at [`TABLE_DELTA_CAP`] (extreme E, D: the rest is computed directly).
     pub fn new(delta_max: f64) -> Self {
         let delta_max = if delta_max.is_finite() {
@@ -255,22 +280,19 @@ impl RestitutionTable {
         } else {
             TABLE_DELTA_CAP
         };
-        let loss = PiecewiseChebyshev::build(delta_max, |d| {
-            scaled_collision(d, TABLE_STEPS).loss_per_delta
-        });
-        let gl = GaussLegendre::new(32);
-        let moment = PiecewiseChebyshev::build(loss.x_max(), |d| {
-            // Ĵ(δ) = 5 ∫₀¹ v^{20} G(δv) (2 − δv G(δv)) dv   (c = v⁵)
-            gl.integrate(0.0, 1.0, |v| {
-                let g = loss.eval(d * v).unwrap_or(0.0);
-                5.0 * v.powi(20) * g * (2.0 - d * v * g)
-            })
-        });
-        Self { loss, moment }
+        let last = panel_of(delta_max).unwrap_or(PANELS - 1);
+        for k in 0..=last {
+            panel(k);
+        }
+        Self {
+            delta_max: panel_edges(last).1,
+        }
     }
 
+    /// Upper end of the panels made ready by [`Self::new`] (the table itself reaches
+    /// [`TABLE_DELTA_CAP`]).
     pub fn delta_max(&self) -> f64 {
-        self.loss.x_max()
+        self.delta_max
     }
 
     /// ε(δ).
@@ -280,16 +302,17 @@ impl RestitutionTable {
 
     /// 1 − ε(δ), with full relative accuracy as δ → 0.
     pub fn one_minus_epsilon(&self, delta: f64) -> f64 {
-        match self.loss.eval(delta) {
-            Some(g) => delta * g,
+        match panel_of(delta) {
+            Some(k) => delta * chebyshev_eval(&panel(k).loss, panel_edges(k), delta),
             None => delta * scaled_collision(delta, TABLE_STEPS).loss_per_delta,
         }
     }
 
     /// J(δ) = ∫₀¹ c³ (1 − ε(δ c^{1/5})²) dc: the normal-impact moment of the energy loss.
+    #[inline]
     pub fn loss_moment(&self, delta: f64) -> f64 {
-        match self.moment.eval(delta) {
-            Some(j) => delta * j,
+        match panel_of(delta) {
+            Some(k) => delta * chebyshev_eval(&panel(k).moment, panel_edges(k), delta),
             None => {
                 let gl = GaussLegendre::new(32);
                 gl.integrate(0.0, 1.0, |v| {

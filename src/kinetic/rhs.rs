@@ -20,9 +20,11 @@ use super::integrals::IntegralRates;
 use super::params::{KineticParams, ParamError, Restitution, Variant};
 use super::restitution::{delta_per_g15, series_coefficient, RestitutionTable};
 use super::table::{TableFn, TableShapes};
-use super::tables::{ln_or_nan, LogDeltaTable, LogTable};
+use super::tables::{ln_or_nan, LazyLogDeltaGrid, LogTable};
 use crate::ode::{OdeSystem, OutOfDomain};
+use std::borrow::Cow;
 use std::f64::consts::PI;
+use std::sync::LazyLock;
 
 /// Relative slack on n ≤ n0 for round-off (integrals variant).
 const N_ROUNDOFF: f64 = 1e-9;
@@ -34,55 +36,106 @@ enum Law {
     /// Exact viscoelastic ε(δ), δ = D E^{−3/5} g^{1/5}/d.
     Exact {
         delta_per_g15: f64,
-        table: Box<RestitutionTable>,
+        table: RestitutionTable,
     },
 }
 
-/// Tabulated pair averages (docs/kinetic-rhs-tables.md): 1-D in ln B for B ∈ [B_LO, B_HI],
-/// the exact-law dissipation 2-D in (ln B, δ_th) for B ∈ [DT_B_LO, DT_B_HI]; outside, and at
-/// B = 0, the direct quadratures of [`IntegralRates`] are used.
+/// Range in B of every table (outside, and at B = 0 for the 1-D ones, the direct quadratures).
+const B_LO: f64 = 1e-6;
+const B_HI: f64 = 1e6;
+/// δ_th panels of the exact-law D_T(B, δ_th): the first holds the default parameters'
+/// δ_th ≤ 1.05 (E = 278, D = 27.8, monomers at 2 T0 = 2/3); doubling panels up to 20 (δ_th u^{1/5}
+/// stays inside the restitution table's 64 for u² ≤ 60). Each reproduces the direct quadrature to
+/// ~3e-14 (docs/kinetic-rhs-tables.md); [20, 40] would only reach 1e-12, so beyond 20 it is direct.
+const DT_DELTA_EDGES: [f64; 6] = [0.0, 1.25, 2.5, 5.0, 10.0, 20.0];
+
+/// The charge-exchange averages Q₂, Q₁, which depend on η (only).
 #[derive(Clone, Debug)]
-struct FastRates {
+struct ExchangeTables {
+    q2: LogTable,
+    q1: LogTable,
+}
+
+impl ExchangeTables {
+    fn build(rates: &IntegralRates) -> Self {
+        Self {
+            q2: LogTable::build(B_LO, B_HI, |b| rates.exchange_quadratic(b)),
+            q1: LogTable::build(B_LO, B_HI, |b| rates.exchange_linear(b)),
+        }
+    }
+}
+
+/// A_n, A_E, A_q: no parameter.
+#[derive(Debug)]
+struct AggregationTables {
     a_n: LogTable,
     a_e: LogTable,
     a_q: LogTable,
-    q2: LogTable,
-    q1: LogTable,
-    s_t: Option<LogTable>,
-    d_t: Option<LogDeltaTable>,
 }
 
-const B_LO: f64 = 1e-6;
-const B_HI: f64 = 1e6;
-const DT_B_LO: f64 = 1e-4;
-const DT_B_HI: f64 = 16.0;
+/// η of the FMU default, whose exchange tables are shared by the whole process.
+const DEFAULT_ETA: f64 = 0.8;
+
+/// Process-wide tables of universal functions (no parameter, or η = [`DEFAULT_ETA`]): each is
+/// computed once, on first use, from fixed inputs and never changed afterwards, so it is a lazily
+/// evaluated constant, not mutable state: every instance sees the same numbers whichever instance
+/// or thread triggered the computation (tests/kinetic_rhs.rs pins this).
+static DEFAULT_RATES: LazyLock<IntegralRates> = LazyLock::new(|| IntegralRates::new(DEFAULT_ETA));
+static AGGREGATION: LazyLock<AggregationTables> = LazyLock::new(|| {
+    let r = &*DEFAULT_RATES;
+    AggregationTables {
+        a_n: LogTable::build(B_LO, B_HI, |b| r.aggregation_number(b)),
+        a_e: LogTable::build(B_LO, B_HI, |b| r.aggregation_energy(b)),
+        a_q: LogTable::build(B_LO, B_HI, |b| r.aggregation_charge(b)),
+    }
+});
+static SERIES_DISSIPATION: LazyLock<LogTable> =
+    LazyLock::new(|| LogTable::build(B_LO, B_HI, |b| DEFAULT_RATES.dissipation_series(b)));
+static DEFAULT_EXCHANGE: LazyLock<ExchangeTables> =
+    LazyLock::new(|| ExchangeTables::build(&DEFAULT_RATES));
+/// D_T(B, δ_th)/δ_th of the exact law: cells computed when an RHS call first needs them.
+static EXACT_DISSIPATION: LazyLock<LazyLogDeltaGrid> =
+    LazyLock::new(|| LazyLogDeltaGrid::new(B_LO, B_HI, &DT_DELTA_EDGES, exact_dissipation_nodes));
+
+/// D_T(B, δ)/δ at the δ nodes (interior Chebyshev points, never 0). Divided by δ because
+/// J(δ) = δĴ(δ): the quotient is as smooth, keeps its relative accuracy as δ_th → 0 and makes
+/// an elastic contact (D = 0) lose exactly nothing.
+fn exact_dissipation_nodes(b: f64, deltas: &[f64], out: &mut [f64]) {
+    // δ_th u^{1/5} ≤ 20 · 60^{1/10} < 32: the restitution panels up to 32 (built on first use).
+    let table = RestitutionTable::new(0.0);
+    DEFAULT_RATES.dissipation_exact_many(b, deltas, &table, out);
+    for (o, d) in out.iter_mut().zip(deltas) {
+        *o /= d;
+    }
+}
+
+/// Tabulated pair averages (docs/kinetic-rhs-tables.md): 1-D in ln B for B ∈ [B_LO, B_HI],
+/// the exact-law dissipation 2-D in (ln B, δ_th); outside, and at B = 0 for the 1-D ones, the
+/// direct quadratures of [`IntegralRates`] are used.
+#[derive(Clone, Debug)]
+struct FastRates {
+    aggregation: &'static AggregationTables,
+    exchange: Cow<'static, ExchangeTables>,
+    s_t: Option<&'static LogTable>,
+    d_t: Option<&'static LazyLogDeltaGrid>,
+}
 
 impl FastRates {
-    fn build(rates: &IntegralRates, law: &Law, delta_th_max: f64) -> Self {
+    fn build(rates: &IntegralRates, law: &Law) -> Self {
         let (s_t, d_t) = match law {
-            Law::Series { .. } => (
-                Some(LogTable::build(B_LO, B_HI, |b| rates.dissipation_series(b))),
-                None,
-            ),
-            Law::Exact { table, .. } if delta_th_max > 0.0 && delta_th_max <= table.delta_max() => {
-                (
-                    None,
-                    Some(LogDeltaTable::build(
-                        DT_B_LO,
-                        DT_B_HI,
-                        delta_th_max,
-                        |b, ds, out| rates.dissipation_exact_many(b, ds, table, out),
-                    )),
-                )
-            }
-            Law::Exact { .. } => (None, None),
+            Law::Series { .. } => (Some(&*SERIES_DISSIPATION), None),
+            Law::Exact { .. } => (None, Some(&*EXACT_DISSIPATION)),
+        };
+        // Exact comparison on purpose: only η = 0.8 itself shares the default tables.
+        #[allow(clippy::float_cmp)]
+        let exchange = if rates.eta() == DEFAULT_ETA {
+            Cow::Borrowed(&*DEFAULT_EXCHANGE)
+        } else {
+            Cow::Owned(ExchangeTables::build(rates))
         };
         Self {
-            a_n: LogTable::build(B_LO, B_HI, |b| rates.aggregation_number(b)),
-            a_e: LogTable::build(B_LO, B_HI, |b| rates.aggregation_energy(b)),
-            a_q: LogTable::build(B_LO, B_HI, |b| rates.aggregation_charge(b)),
-            q2: LogTable::build(B_LO, B_HI, |b| rates.exchange_quadratic(b)),
-            q1: LogTable::build(B_LO, B_HI, |b| rates.exchange_linear(b)),
+            aggregation: &AGGREGATION,
+            exchange,
             s_t,
             d_t,
         }
@@ -141,24 +194,14 @@ impl KineticRhs {
                     Restitution::Series => Law::Series {
                         c_eps: series_coefficient(e, d),
                     },
-                    _ => {
-                        let k = delta_per_g15(e, d);
-                        // Largest δ a pair of monomers at T0 meets (u² ≤ 60), with a factor 2
-                        // of margin for aggregation heating; beyond, ε is integrated directly.
-                        let g_max = 2.0 * (params.initial_temperature * 60.0).sqrt();
-                        let delta_max = 2.0 * k * g_max.powf(0.2);
-                        Law::Exact {
-                            delta_per_g15: k,
-                            table: Box::new(RestitutionTable::new(delta_max)),
-                        }
-                    }
+                    _ => Law::Exact {
+                        delta_per_g15: delta_per_g15(e, d),
+                        // Universal panels, each computed on first use in the process.
+                        table: RestitutionTable::new(0.0),
+                    },
                 };
                 let rates = IntegralRates::new(params.charge_exchange_exponent);
-                // Largest δ_th = D E^{−3/5}(2√(T/m))^{1/5}/d met: monomers at 2 T0 (margin for
-                // aggregation heating); beyond, the direct quadrature is used.
-                let delta_th_max = delta_per_g15(e, d)
-                    * (2.0 * (2.0 * params.initial_temperature).sqrt()).powf(0.2);
-                let fast = Box::new(FastRates::build(&rates, &law, delta_th_max));
+                let fast = Box::new(FastRates::build(&rates, &law));
                 Model::Integrals {
                     rates: Box::new(rates),
                     law,
@@ -274,7 +317,7 @@ impl KineticRhs {
         let d_t = match law {
             Law::Series { c_eps } => {
                 let s_t = fast
-                    .and_then(|f| f.s_t.as_ref())
+                    .and_then(|f| f.s_t)
                     .and_then(|t| t.eval_ln(ln_b))
                     .unwrap_or_else(|| rates.dissipation_series(b));
                 10.0 / 21.0 * c_eps / d * (2.0 * vth).powf(0.2) * s_t
@@ -284,8 +327,9 @@ impl KineticRhs {
                 table,
             } => {
                 let delta_th = delta_per_g15 * (2.0 * vth).powf(0.2) / d;
-                fast.and_then(|f| f.d_t.as_ref())
-                    .and_then(|t| t.eval_ln(ln_b, delta_th))
+                fast.and_then(|f| f.d_t)
+                    .and_then(|t| t.eval(b, ln_b, delta_th))
+                    .map(|per_delta| delta_th * per_delta)
                     .unwrap_or_else(|| rates.dissipation_exact(b, delta_th, table))
             }
         };
@@ -299,7 +343,7 @@ impl KineticRhs {
                 * c
                 * g.powf(1.0 + 2.0 * eta)
                 * fast
-                    .and_then(|f| f.q2.eval_ln(ln_b))
+                    .and_then(|f| f.exchange.q2.eval_ln(ln_b))
                     .unwrap_or_else(|| rates.exchange_quadratic(b))
                 / (2.0 + 2.0 * eta);
             let lin = if s > 0.0 {
@@ -307,7 +351,7 @@ impl KineticRhs {
                     * s.sqrt()
                     * g.powf(1.0 + eta)
                     * fast
-                        .and_then(|f| f.q1.eval_ln(ln_b))
+                        .and_then(|f| f.exchange.q1.eval_ln(ln_b))
                         .unwrap_or_else(|| rates.exchange_linear(b))
                     / (2.0 + eta)
             } else {
@@ -322,9 +366,20 @@ impl KineticRhs {
                 tab.and_then(|t| t.eval_ln(ln_b)).unwrap_or_else(|| slow(b))
             };
             (
-                collision * or(fast.map(|f| &f.a_n), &|b| rates.aggregation_number(b)),
-                -collision * t * or(fast.map(|f| &f.a_e), &|b| rates.aggregation_energy(b)),
-                2.0 * collision * s * or(fast.map(|f| &f.a_q), &|b| rates.aggregation_charge(b)),
+                collision
+                    * or(fast.map(|f| &f.aggregation.a_n), &|b| {
+                        rates.aggregation_number(b)
+                    }),
+                -collision
+                    * t
+                    * or(fast.map(|f| &f.aggregation.a_e), &|b| {
+                        rates.aggregation_energy(b)
+                    }),
+                2.0 * collision
+                    * s
+                    * or(fast.map(|f| &f.aggregation.a_q), &|b| {
+                        rates.aggregation_charge(b)
+                    }),
             )
         } else {
             (0.0, 0.0, 0.0)

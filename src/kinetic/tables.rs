@@ -1,10 +1,11 @@
-//! Per-instance interpolation tables that make the `integrals` right-hand side cheap: Chebyshev
+//! Interpolation tables that make the `integrals` right-hand side cheap: Chebyshev
 //! interpolants on panels of x = ln B (each panel spans a factor 4 in B, 24 nodes). The rate
 //! functions are analytic in B off the negative real axis, i.e. in the strip |Im x| < π/2 or
 //! wider, which makes such panels converge to ~1e-16 (docs/kinetic-rhs-tables.md). Outside the
 //! tabulated range the callers fall back to the direct quadratures.
 
 use std::f64::consts::PI;
+use std::sync::OnceLock;
 
 /// Chebyshev nodes per panel in ln B.
 pub(crate) const NODES: usize = 24;
@@ -126,73 +127,127 @@ impl LogTable {
 /// Chebyshev nodes in δ of the two-dimensional table.
 pub(crate) const DELTA_NODES: usize = 24;
 
-/// f(B, δ) on [b_lo, b_hi] × [0, δ_max]: ln-B panels as [`LogTable`], one Chebyshev panel in δ.
-#[derive(Clone, Debug)]
-pub(crate) struct LogDeltaTable {
+/// Coefficients of one (ln-B panel, δ panel) cell: `c[i][j]` of T_i(t_B) T_j(t_δ).
+type Cell = [[f64; DELTA_NODES]; NODES];
+
+/// f(B, δ) on [b_lo, b_hi] × [δ_0, δ_K] for a universal f (no parameters): ln-B panels as
+/// [`LogTable`] times the δ panels [δ_k, δ_{k+1}] of `delta_edges`, plus the row B = 0 (one
+/// δ interpolant per δ panel). Each cell is computed on first use and never changed; its values
+/// depend only on its position, so the grid is a lazily evaluated constant (the same whichever
+/// instance or thread asks first), meant to live in a `static`.
+pub(crate) struct LazyLogDeltaGrid {
     x_lo: f64,
     panels: usize,
-    delta_max: f64,
-    coeffs: Vec<[[f64; DELTA_NODES]; NODES]>,
+    delta_edges: &'static [f64],
+    /// `f(B, δs, out)` fills out[j] = f(B, δs[j]) for all δ nodes at once.
+    f: fn(f64, &[f64], &mut [f64]),
+    /// Cell of B panel p, δ panel k at k·panels + p.
+    cells: Vec<OnceLock<Box<Cell>>>,
+    /// f(0, δ) per δ panel.
+    zero: Vec<OnceLock<[f64; DELTA_NODES]>>,
 }
 
-impl LogDeltaTable {
-    /// `f(B, δs, out)` fills out[j] = f(B, δs[j]) for all δ nodes at once.
-    pub fn build(
+impl std::fmt::Debug for LazyLogDeltaGrid {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let ready = self.cells.iter().filter(|c| c.get().is_some()).count();
+        f.debug_struct("LazyLogDeltaGrid")
+            .field("x_lo", &self.x_lo)
+            .field("panels", &self.panels)
+            .field("delta_edges", &self.delta_edges)
+            .field("cells_ready", &ready)
+            .finish()
+    }
+}
+
+impl LazyLogDeltaGrid {
+    /// An empty grid (nothing computed yet).
+    pub fn new(
         b_lo: f64,
         b_hi: f64,
-        delta_max: f64,
-        f: impl Fn(f64, &[f64], &mut [f64]),
+        delta_edges: &'static [f64],
+        f: fn(f64, &[f64], &mut [f64]),
     ) -> Self {
         let x_lo = b_lo.ln();
         let panels = ((b_hi.ln() - x_lo) / WIDTH).ceil().max(1.0) as usize;
-        let nb = cheb_nodes(NODES);
-        let nd = cheb_nodes(DELTA_NODES);
-        let coeffs = (0..panels)
-            .map(|p| {
-                let a = x_lo + p as f64 * WIDTH;
-                // values[i][j] at B node i, δ node j
-                let deltas: Vec<f64> = nd.iter().map(|td| 0.5 * delta_max * (1.0 + td)).collect();
-                let vals: Vec<Vec<f64>> = nb
-                    .iter()
-                    .map(|tb| {
-                        let b = (a + 0.5 * WIDTH * (1.0 + tb)).exp();
-                        let mut row = vec![0.0; DELTA_NODES];
-                        f(b, &deltas, &mut row);
-                        row
-                    })
-                    .collect();
-                // Transform along δ, then along B.
-                let along_d: Vec<Vec<f64>> = vals.iter().map(|row| cheb_coeffs(row)).collect();
-                let mut out = [[0.0; DELTA_NODES]; NODES];
-                for j in 0..DELTA_NODES {
-                    let col: Vec<f64> = along_d.iter().map(|r| r[j]).collect();
-                    let c = cheb_coeffs(&col);
-                    for i in 0..NODES {
-                        out[i][j] = c[i];
-                    }
-                }
-                out
-            })
-            .collect();
+        let dp = delta_edges.len().saturating_sub(1);
         Self {
             x_lo,
             panels,
-            delta_max,
-            coeffs,
+            delta_edges,
+            f,
+            cells: (0..panels * dp).map(|_| OnceLock::new()).collect(),
+            zero: (0..dp).map(|_| OnceLock::new()).collect(),
         }
     }
 
+    /// δ nodes of δ panel k.
+    fn delta_nodes(&self, k: usize) -> Vec<f64> {
+        let (lo, hi) = (self.delta_edges[k], self.delta_edges[k + 1]);
+        cheb_nodes(DELTA_NODES)
+            .iter()
+            .map(|td| lo + 0.5 * (hi - lo) * (1.0 + td))
+            .collect()
+    }
+
+    fn build_cell(&self, p: usize, k: usize) -> Box<Cell> {
+        let a = self.x_lo + p as f64 * WIDTH;
+        let deltas = self.delta_nodes(k);
+        // values[i][j] at B node i, δ node j
+        let vals: Vec<Vec<f64>> = cheb_nodes(NODES)
+            .iter()
+            .map(|tb| {
+                let b = (a + 0.5 * WIDTH * (1.0 + tb)).exp();
+                let mut row = vec![0.0; DELTA_NODES];
+                (self.f)(b, &deltas, &mut row);
+                row
+            })
+            .collect();
+        // Transform along δ, then along B.
+        let along_d: Vec<Vec<f64>> = vals.iter().map(|row| cheb_coeffs(row)).collect();
+        let mut out = Box::new([[0.0; DELTA_NODES]; NODES]);
+        for j in 0..DELTA_NODES {
+            let col: Vec<f64> = along_d.iter().map(|r| r[j]).collect();
+            let c = cheb_coeffs(&col);
+            for i in 0..NODES {
+                out[i][j] = c[i];
+            }
+        }
+        out
+    }
+
+    fn build_zero(&self, k: usize) -> [f64; DELTA_NODES] {
+        let mut row = [0.0; DELTA_NODES];
+        (self.f)(0.0, &self.delta_nodes(k), &mut row);
+        let mut out = [0.0; DELTA_NODES];
+        out.copy_from_slice(&cheb_coeffs(&row));
+        out
+    }
+
+    /// δ panel of δ and the local coordinate t ∈ [−1, 1], if tabulated.
     #[inline]
-    /// f(B, δ) from ln B, if tabulated.
-    pub fn eval_ln(&self, ln_b: f64, delta: f64) -> Option<f64> {
-        if delta.is_nan() || delta < 0.0 || delta > self.delta_max {
+    fn locate_delta(&self, delta: f64) -> Option<(usize, f64)> {
+        let e = self.delta_edges;
+        if delta.is_nan() || delta < e[0] {
             return None;
         }
-        let (p, tb) = LogTable::locate(self.x_lo, self.panels, ln_b)?;
-        let td = 2.0 * delta / self.delta_max - 1.0;
-        let kb = chebyshev_basis::<NODES>(tb);
+        let k = e.windows(2).position(|w| delta <= w[1])?;
+        let (lo, hi) = (e[k], e[k + 1]);
+        Some((k, (2.0 * delta - lo - hi) / (hi - lo)))
+    }
+
+    /// f(B, δ) with ln B given (NaN for B ≤ 0; `b` itself only tells B = 0 apart), if
+    /// tabulated; computes the cell first if no one has yet.
+    #[inline]
+    pub fn eval(&self, b: f64, ln_b: f64, delta: f64) -> Option<f64> {
+        let (k, td) = self.locate_delta(delta)?;
         let kd = chebyshev_basis::<DELTA_NODES>(td);
-        let c = &self.coeffs[p];
+        if b == 0.0 {
+            let c = self.zero[k].get_or_init(|| self.build_zero(k));
+            return Some(c.iter().zip(&kd).map(|(c, t)| c * t).sum());
+        }
+        let (p, tb) = LogTable::locate(self.x_lo, self.panels, ln_b)?;
+        let kb = chebyshev_basis::<NODES>(tb);
+        let c = self.cells[k * self.panels + p].get_or_init(|| self.build_cell(p, k));
         let mut s = 0.0;
         for i in 0..NODES {
             let row = &c[i];
