@@ -380,3 +380,163 @@ fn extreme_contact_constants_build_and_never_return_nan() {
         }
     }
 }
+
+/// Two parameter sets differing in E, D, η and T0 (and their δ_th panels: 0 and 2).
+fn instance_params(which: char) -> KineticParams {
+    match which {
+        'A' => KineticParams {
+            charge_exchange: 0.05,
+            ..Default::default()
+        },
+        _ => KineticParams {
+            elastic_strength: 100.0,
+            dissipative_strength: 50.0,
+            charge_exchange_exponent: 0.5,
+            initial_temperature: 1.0,
+            charge_exchange: 0.05,
+            ..Default::default()
+        },
+    }
+}
+
+/// The RHS of instance `which` on states with B = 0 … 40, as bit patterns.
+fn rhs_bits(which: char, rhs: &KineticRhs) -> Vec<u64> {
+    let n0 = rhs.initial_number_density();
+    let mut out = Vec::new();
+    for (n, t) in [(n0, 0.5), (0.2 * n0, 0.02)] {
+        for b in [0.0, 1e-3, 0.3, 5.0, 40.0] {
+            let y = [n, t, b * t * rhs.diameter(n)];
+            let f = rhs.rhs(0.0, &y).unwrap_or_else(|e| panic!("{which}: {e}"));
+            out.extend(f.iter().map(|v| v.to_bits()));
+        }
+    }
+    out
+}
+
+fn build_and_eval(which: char) -> Vec<u64> {
+    let rhs = KineticRhs::new(&instance_params(which)).unwrap();
+    rhs_bits(which, &rhs)
+}
+
+/// What a fresh process running `scenario` computes: "A" or "B" alone, "AB" / "BA" built in
+/// that order, "par" both from two threads at once.
+fn in_fresh_process(scenario: &str) -> Vec<(char, Vec<u64>)> {
+    let out = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "instances_never_affect_each_other",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env("KINETIC_RHS_SCENARIO", scenario)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{scenario}: {out:?}");
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        // The harness may print "test … ... " on the same line first.
+        .filter_map(|l| l.find("RHS ").map(|i| &l[i + 4..]))
+        .map(|l| {
+            let mut it = l.split_whitespace();
+            let which = it.next().unwrap().chars().next().unwrap();
+            (
+                which,
+                it.map(|h| u64::from_str_radix(h, 16).unwrap()).collect(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn instances_never_affect_each_other() {
+    // docs/kinetic-rhs-tables.md: the tables shared by the process are lazily computed
+    // constants. Whatever was built before, in which order or on which thread, an instance gives
+    // bit-identical numbers to one built alone in a fresh process.
+    if let Ok(scenario) = std::env::var("KINETIC_RHS_SCENARIO") {
+        // Child: compute the scenario, print bit patterns, let the parent judge.
+        let results: Vec<(char, Vec<u64>)> = if scenario == "par" {
+            let barrier = std::sync::Barrier::new(2);
+            std::thread::scope(|s| {
+                let handles: Vec<_> = ['A', 'B']
+                    .map(|w| {
+                        let barrier = &barrier;
+                        s.spawn(move || {
+                            barrier.wait();
+                            (w, build_and_eval(w))
+                        })
+                    })
+                    .into_iter()
+                    .collect();
+                handles.into_iter().map(|h| h.join().unwrap()).collect()
+            })
+        } else {
+            scenario.chars().map(|w| (w, build_and_eval(w))).collect()
+        };
+        for (w, bits) in results {
+            let hex: Vec<String> = bits.iter().map(|b| format!("{b:x}")).collect();
+            println!("RHS {w} {}", hex.join(" "));
+        }
+        return;
+    }
+    let alone_a = in_fresh_process("A");
+    let alone_b = in_fresh_process("B");
+    assert_eq!(alone_a.len(), 1);
+    assert_eq!(alone_b.len(), 1);
+    let alone = |w: char| {
+        if w == 'A' {
+            &alone_a[0].1
+        } else {
+            &alone_b[0].1
+        }
+    };
+    assert_ne!(alone('A'), alone('B'), "the two parameter sets must differ");
+    for scenario in ["AB", "BA", "par"] {
+        let got = in_fresh_process(scenario);
+        assert_eq!(got.len(), 2, "{scenario}");
+        for (w, bits) in &got {
+            assert_eq!(bits, alone(*w), "instance {w} in scenario {scenario}");
+        }
+    }
+    // And in this process, whatever the other tests running beside this one built.
+    for w in ['B', 'A'] {
+        assert_eq!(
+            &build_and_eval(w),
+            alone(w),
+            "instance {w} in the test process"
+        );
+    }
+}
+
+#[test]
+fn interpolation_tables_hold_on_every_delta_panel() {
+    // docs/kinetic-rhs-tables.md: D_T/δ_th is tabulated on δ_th panels [0, 1.25], [1.25, 2.5],
+    // …, [10, 20]; contact constants whose δ_th (monomers at T0 = 1) fall in each of them, and
+    // one beyond (direct quadrature), against the direct RHS.
+    let n0 = KineticParams::default().initial_number_density();
+    let mut worst = 0.0_f64;
+    for d in [27.8, 55.0, 110.0, 220.0, 440.0, 1000.0] {
+        let p = KineticParams {
+            dissipative_strength: d,
+            initial_temperature: 1.0,
+            charge_exchange: 0.05,
+            ..Default::default()
+        };
+        let rhs = KineticRhs::new(&p).unwrap();
+        for b in [0.0, 2e-6, 1e-3, 0.4, 6.0, 300.0, 5e5] {
+            for (n, t) in [(n0, 1.0), (0.2 * n0, 0.05)] {
+                let y = [n, t, b * t * rhs.diameter(n)];
+                let fast = rhs.rhs(0.0, &y).unwrap();
+                let direct = rhs.rhs_direct(&y).unwrap();
+                for i in 0..3 {
+                    let err = (fast[i] - direct[i]).abs() / direct[i].abs().max(1e-300);
+                    worst = worst.max(err);
+                    assert!(
+                        err < 1e-12,
+                        "D = {d}, B = {b}, y = {y:?}, component {i}: {fast:?} vs {direct:?}"
+                    );
+                }
+            }
+        }
+    }
+    println!("worst relative difference tables vs direct over the δ panels: {worst:.1e}");
+}

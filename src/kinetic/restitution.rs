@@ -179,7 +179,7 @@ fn panel_edges(k: usize) -> (f64, f64) {
 /// Index of the panel holding 0 ≤ x ≤ [`TABLE_DELTA_CAP`], `None` outside (or NaN).
 #[inline]
 fn panel_of(x: f64) -> Option<usize> {
-    if x.is_nan() || x < 0.0 || x > TABLE_DELTA_CAP {
+    if !(0.0..=TABLE_DELTA_CAP).contains(&x) {
         return None;
     }
     Some(if x <= FIRST_PANEL {
