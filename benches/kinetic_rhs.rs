@@ -3,11 +3,14 @@
 //!
 //! - "first": the first `KineticRhs::new` in a fresh process (this binary re-runs itself with
 //!   `--first <config>`; best of 3 processes), i.e. including any process-wide table build.
+//! - "1st pass": in that fresh process, one pass of `rhs` over all the states below (123 calls),
+//!   which computes the D_T cells those states need on first use (docs/kinetic-rhs-tables.md).
 //! - "next": later instances in the same process (median of repeated builds).
 //! - "sweep": instances with E, D, T0 (and K, C_dq, phi) varied over a grid, in one process after
 //!   the first (what a parameter sweep pays per instance on average).
 //! - "rhs": ns per `rhs` call averaged over states with B = 0 and 1e-3 ≤ B ≤ 50, monomers and
-//!   aggregates (for `table` only B < 1: g5's pole is the edge of its domain).
+//!   aggregates; "rhs B<=10" over those with 1e-3 ≤ B ≤ 10 only (for `table` only B < 1: g5's
+//!   pole is the edge of its domain).
 //!
 //! Times are CPU time of the calling thread (`CLOCK_THREAD_CPUTIME_ID`), so other load on the
 //! machine inflates them less than wall time.
@@ -63,8 +66,20 @@ fn time_new(p: &KineticParams) -> f64 {
     t
 }
 
-/// The first construction in a fresh process: best of 3 child processes.
-fn first_in_process(config: &str) -> f64 {
+/// In a fresh process: one `new` and one cold pass of `rhs` over [`states`] (CPU seconds).
+fn child(config: &str) -> (f64, f64) {
+    let p = params(config);
+    let t_new = time_new(&p);
+    let rhs = KineticRhs::new(&p).expect("valid parameters");
+    let t0 = cpu_seconds();
+    for y in states(&rhs) {
+        black_box(rhs.rhs(0.0, black_box(&y)).ok());
+    }
+    (t_new, cpu_seconds() - t0)
+}
+
+/// The first construction and the first pass in a fresh process: best of 3 child processes.
+fn first_in_process(config: &str) -> (f64, f64) {
     let exe = std::env::current_exe().expect("own executable");
     (0..3)
         .map(|_| {
@@ -73,11 +88,18 @@ fn first_in_process(config: &str) -> f64 {
                 .output()
                 .expect("child process");
             let text = String::from_utf8_lossy(&out.stdout);
-            text.trim()
-                .parse::<f64>()
-                .unwrap_or_else(|_| panic!("child printed {text:?}"))
+            let v: Vec<f64> = text
+                .split_whitespace()
+                .map(|w| w.parse().unwrap_or(f64::NAN))
+                .collect();
+            match v[..] {
+                [a, b] => (a, b),
+                _ => panic!("child printed {text:?}"),
+            }
         })
-        .fold(f64::INFINITY, f64::min)
+        .fold((f64::INFINITY, f64::INFINITY), |(a, b), (c, d)| {
+            (a.min(c), b.min(d))
+        })
 }
 
 /// Median CPU time of later constructions (at most ~1 s of them).
@@ -130,12 +152,12 @@ fn states(rhs: &KineticRhs) -> Vec<[f64; 3]> {
     ys
 }
 
-/// Mean CPU ns per `rhs` call over `states` (repeated for ~0.3 s).
-fn ns_per_rhs(rhs: &KineticRhs) -> f64 {
+/// Mean CPU ns per `rhs` call over those `states` with B in `b_range` (repeated for ~0.3 s).
+fn ns_per_rhs(rhs: &KineticRhs, b_range: std::ops::RangeInclusive<f64>) -> f64 {
     // `table` with aggregation ends at g5's pole B = 1: only states inside the domain count.
     let ys: Vec<[f64; 3]> = states(rhs)
         .into_iter()
-        .filter(|y| rhs.rhs(0.0, y).is_ok())
+        .filter(|y| b_range.contains(&rhs.bjerrum(y)) && rhs.rhs(0.0, y).is_ok())
         .collect();
     let mut calls = 0usize;
     let t0 = cpu_seconds();
@@ -155,27 +177,37 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     if let Some(i) = args.iter().position(|a| a == "--first") {
         let config = args.get(i + 1).map(String::as_str).unwrap_or("");
-        println!("{:e}", time_new(&params(config)));
+        let (t_new, t_pass) = child(config);
+        println!("{t_new:e} {t_pass:e}");
         return;
     }
     println!("KineticRhs cost (CPU time of the calling thread, release build)");
     println!(
-        "{:<20} {:>12} {:>12} {:>16} {:>10}",
-        "configuration", "first [ms]", "next [ms]", "sweep [ms/inst]", "rhs [ns]"
+        "{:<20} {:>11} {:>14} {:>11} {:>16} {:>9} {:>14}",
+        "configuration",
+        "first [ms]",
+        "1st pass [ms]",
+        "next [ms]",
+        "sweep [ms/inst]",
+        "rhs [ns]",
+        "rhs B<=10 [ns]"
     );
     for config in CONFIGS {
         let p = params(config);
-        let first = first_in_process(config);
+        let (first, first_pass) = first_in_process(config);
         let next = next_in_process(&p);
         let (sweep_mean, _) = sweep(&p);
         let rhs = KineticRhs::new(&p).expect("valid parameters");
-        let ns = ns_per_rhs(&rhs);
+        let ns = ns_per_rhs(&rhs, 0.0..=f64::INFINITY);
+        let ns_mid = ns_per_rhs(&rhs, 1e-3..=10.0);
         println!(
-            "{config:<20} {:>12.3} {:>12.4} {:>16.3} {:>10.0}",
+            "{config:<20} {:>11.3} {:>14.1} {:>11.4} {:>16.4} {:>9.0} {:>14.0}",
             first * 1e3,
+            first_pass * 1e3,
             next * 1e3,
             sweep_mean * 1e3,
-            ns
+            ns,
+            ns_mid
         );
     }
     println!(

@@ -147,15 +147,15 @@ pub(crate) struct LazyLogDeltaGrid {
     zero: Vec<OnceLock<[f64; DELTA_NODES]>>,
 }
 
+/// Shows the layout only: which cells are ready depends on what the process has evaluated, and
+/// an instance's `Debug` output must not depend on other instances.
 impl std::fmt::Debug for LazyLogDeltaGrid {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let ready = self.cells.iter().filter(|c| c.get().is_some()).count();
         f.debug_struct("LazyLogDeltaGrid")
             .field("x_lo", &self.x_lo)
             .field("panels", &self.panels)
             .field("delta_edges", &self.delta_edges)
-            .field("cells_ready", &ready)
-            .finish()
+            .finish_non_exhaustive()
     }
 }
 
