@@ -127,7 +127,6 @@ impl FastRates {
             Law::Exact { .. } => (None, Some(&*EXACT_DISSIPATION)),
         };
         // Exact comparison on purpose: only η = 0.8 itself shares the default tables.
-        #[allow(clippy::float_cmp)]
         let exchange = if rates.eta() == DEFAULT_ETA {
             Cow::Borrowed(&*DEFAULT_EXCHANGE)
         } else {
