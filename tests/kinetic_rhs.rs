@@ -540,3 +540,37 @@ fn interpolation_tables_hold_on_every_delta_panel() {
     }
     println!("worst relative difference tables vs direct over the δ panels: {worst:.1e}");
 }
+
+#[test]
+fn interpolation_tables_hold_for_every_eta() {
+    // docs/kinetic-rhs-tables.md: η = 0.8 has its own shared Q₂, Q₁ tables, other η in [0, 4]
+    // slice the η-universal grids, larger η tabulate their own quadratures; all against the
+    // direct RHS (series law: only Q₂, Q₁ differ between these instances).
+    let n0 = KineticParams::default().initial_number_density();
+    let mut worst = 0.0_f64;
+    for eta in [0.0, 0.5, 0.8, 1.0, 1.7, 2.5, 3.99, 4.0, 5.0] {
+        let p = KineticParams {
+            charge_exchange_exponent: eta,
+            charge_exchange: 0.05,
+            restitution: Restitution::Series,
+            ..Default::default()
+        };
+        let rhs = KineticRhs::new(&p).unwrap();
+        for b in [0.0, 2e-6, 1e-3, 0.4, 6.0, 300.0, 5e5] {
+            for (n, t) in [(n0, 0.3), (0.2 * n0, 0.01)] {
+                let y = [n, t, b * t * rhs.diameter(n)];
+                let fast = rhs.rhs(0.0, &y).unwrap();
+                let direct = rhs.rhs_direct(&y).unwrap();
+                for i in 0..3 {
+                    let err = (fast[i] - direct[i]).abs() / direct[i].abs().max(1e-300);
+                    worst = worst.max(err);
+                    assert!(
+                        err < 1e-12,
+                        "η = {eta}, B = {b}, y = {y:?}, component {i}: {fast:?} vs {direct:?}"
+                    );
+                }
+            }
+        }
+    }
+    println!("worst relative difference tables vs direct over η: {worst:.1e}");
+}

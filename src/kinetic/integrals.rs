@@ -258,6 +258,29 @@ impl IntegralRates {
         }
     }
 
+    /// Q₂ at one B > 0 for several η at once (whatever `self`'s η): `out[j]` for `etas[j]`.
+    /// Used to build the η-universal tables of the right-hand side.
+    pub fn exchange_quadratic_many(&self, b: f64, etas: &[f64], out: &mut [f64]) {
+        for (o, &eta) in out.iter_mut().zip(etas) {
+            *o = self.power_restitution(b, 2.0 + eta, libm::tgamma(2.0 + eta));
+        }
+    }
+
+    /// Q₁ at one B > 0 for several η at once (whatever `self`'s η), sharing the speed nodes
+    /// and L: the weight of u^{3+η} is that of u³ times s^{η/2}, s = u².
+    pub fn exchange_linear_many(&self, b: f64, etas: &[f64], out: &mut [f64]) {
+        let mut nodes = [(0.0, 0.0); MAX_SPEED_NODES];
+        let n = self.speed_nodes(b, 3.0, &mut nodes);
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for &(u, w) in &nodes[..n] {
+            let s = u * u;
+            let wl = w * abs_diff_barrier(b / s);
+            for (o, eta) in out.iter_mut().zip(etas) {
+                *o += wl * s.powf(0.5 * eta);
+            }
+        }
+    }
+
     /// Q₁ = E[|x−y| u^{1+η}(1 − a/u²) 1_res] = ∫ (4/√π)u^{3+η}e^{−u²} L(B/u²) du.
     pub fn exchange_linear(&self, b: f64) -> f64 {
         if b == 0.0 {

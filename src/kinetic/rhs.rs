@@ -75,6 +75,10 @@ struct AggregationTables {
 
 /// η of the FMU default, whose exchange tables are shared by the whole process.
 const DEFAULT_ETA: f64 = 0.8;
+/// η panels of the η-universal Q₂(B, η), Q₁(B, η) from which other η get their 1-D tables
+/// (both are entire in η: e.g. Q₂ = (2/√π)Γ(2+η)[1 − ⟨(p/(1+p))^{2+η}⟩]); beyond 4 they are
+/// built per instance from the direct quadratures.
+const ETA_EDGES: [f64; 5] = [0.0, 1.0, 2.0, 3.0, 4.0];
 
 /// Process-wide tables of universal functions (no parameter, or η = [`DEFAULT_ETA`]): each is
 /// computed once, on first use, from fixed inputs and never changed afterwards, so it is a lazily
@@ -93,6 +97,18 @@ static SERIES_DISSIPATION: LazyLock<LogTable> =
     LazyLock::new(|| LogTable::build(B_LO, B_HI, |b| DEFAULT_RATES.dissipation_series(b)));
 static DEFAULT_EXCHANGE: LazyLock<ExchangeTables> =
     LazyLock::new(|| ExchangeTables::build(&DEFAULT_RATES));
+/// Q₂(B, η), Q₁(B, η): cells computed when the first instance with an η of that panel needs
+/// them.
+static EXCHANGE_QUADRATIC: LazyLock<LazyLogDeltaGrid> = LazyLock::new(|| {
+    LazyLogDeltaGrid::new(B_LO, B_HI, &ETA_EDGES, |b, etas, out| {
+        DEFAULT_RATES.exchange_quadratic_many(b, etas, out)
+    })
+});
+static EXCHANGE_LINEAR: LazyLock<LazyLogDeltaGrid> = LazyLock::new(|| {
+    LazyLogDeltaGrid::new(B_LO, B_HI, &ETA_EDGES, |b, etas, out| {
+        DEFAULT_RATES.exchange_linear_many(b, etas, out)
+    })
+});
 /// D_T(B, δ_th)/δ_th of the exact law: cells computed when an RHS call first needs them.
 static EXACT_DISSIPATION: LazyLock<LazyLogDeltaGrid> =
     LazyLock::new(|| LazyLogDeltaGrid::new(B_LO, B_HI, &DT_DELTA_EDGES, exact_dissipation_nodes));
@@ -126,9 +142,15 @@ impl FastRates {
             Law::Series { .. } => (Some(&*SERIES_DISSIPATION), None),
             Law::Exact { .. } => (None, Some(&*EXACT_DISSIPATION)),
         };
-        // Exact comparison on purpose: only η = 0.8 itself shares the default tables.
-        let exchange = if rates.eta() == DEFAULT_ETA {
+        // Exact comparison on purpose: only η = 0.8 itself shares the default tables; other η
+        // in [0, 4] slice the η-universal grids, larger η tabulate their own quadratures.
+        let eta = rates.eta();
+        let exchange = if eta == DEFAULT_ETA {
             Cow::Borrowed(&*DEFAULT_EXCHANGE)
+        } else if let (Some(q2), Some(q1)) =
+            (EXCHANGE_QUADRATIC.slice(eta), EXCHANGE_LINEAR.slice(eta))
+        {
+            Cow::Owned(ExchangeTables { q2, q1 })
         } else {
             Cow::Owned(ExchangeTables::build(rates))
         };

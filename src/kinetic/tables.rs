@@ -130,7 +130,8 @@ pub(crate) const DELTA_NODES: usize = 24;
 /// Coefficients of one (ln-B panel, δ panel) cell: `c[i][j]` of T_i(t_B) T_j(t_δ).
 type Cell = [[f64; DELTA_NODES]; NODES];
 
-/// f(B, δ) on [b_lo, b_hi] × [δ_0, δ_K] for a universal f (no parameters): ln-B panels as
+/// f(B, δ) on [b_lo, b_hi] × [δ_0, δ_K] for a universal f (no parameters; δ is any second
+/// variable: δ_th for D_T, η for Q₂ and Q₁): ln-B panels as
 /// [`LogTable`] times the δ panels [δ_k, δ_{k+1}] of `delta_edges`, plus the row B = 0 (one
 /// δ interpolant per δ panel). Each cell is computed on first use and never changed; its values
 /// depend only on its position, so the grid is a lazily evaluated constant (the same whichever
@@ -221,6 +222,29 @@ impl LazyLogDeltaGrid {
         let mut out = [0.0; DELTA_NODES];
         out.copy_from_slice(&cheb_coeffs(&row));
         out
+    }
+
+    /// The 1-D table in ln B of f(·, δ) for one δ: the cells of δ's panel (computed first if
+    /// no one has yet) contracted with the δ basis. Same values as [`Self::eval`] up to
+    /// rounding, at the cost of a [`LogTable`] evaluation; `None` if δ is not tabulated.
+    pub fn slice(&self, delta: f64) -> Option<LogTable> {
+        let (k, td) = self.locate_delta(delta)?;
+        let kd = chebyshev_basis::<DELTA_NODES>(td);
+        let coeffs = (0..self.panels)
+            .map(|p| {
+                let c = self.cells[k * self.panels + p].get_or_init(|| self.build_cell(p, k));
+                let mut out = [0.0; NODES];
+                for (o, row) in out.iter_mut().zip(c.iter()) {
+                    *o = row.iter().zip(&kd).map(|(c, t)| c * t).sum();
+                }
+                out
+            })
+            .collect();
+        Some(LogTable {
+            x_lo: self.x_lo,
+            panels: self.panels,
+            coeffs,
+        })
     }
 
     /// δ panel of δ and the local coordinate t ∈ [−1, 1], if tabulated.
