@@ -275,8 +275,9 @@ impl IntegralRates {
         for &(u, w) in &nodes[..n] {
             let s = u * u;
             let wl = w * abs_diff_barrier(b / s);
+            let half_ln_s = 0.5 * s.ln();
             for (o, eta) in out.iter_mut().zip(etas) {
-                *o += wl * s.powf(0.5 * eta);
+                *o += wl * (eta * half_ln_s).exp();
             }
         }
     }
