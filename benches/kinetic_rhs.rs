@@ -30,10 +30,11 @@ fn cpu_seconds() -> f64 {
     ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
 }
 
-const CONFIGS: [&str; 4] = [
+const CONFIGS: [&str; 5] = [
     "integrals/exact",
     "integrals/series",
     "integrals/eta=0.5",
+    "integrals/eta=5",
     "table",
 ];
 
@@ -47,6 +48,11 @@ fn params(config: &str) -> KineticParams {
         },
         "integrals/eta=0.5" => KineticParams {
             charge_exchange_exponent: 0.5,
+            ..d
+        },
+        // Beyond the η-universal grids (η ≤ 4): tabulates its own Q₂, Q₁.
+        "integrals/eta=5" => KineticParams {
+            charge_exchange_exponent: 5.0,
             ..d
         },
         "table" => KineticParams {
