@@ -245,6 +245,8 @@ impl IntegralRates {
         for o in out.iter_mut() {
             *o = 0.0;
         }
+        let mut args = vec![0.0; deltas.len()];
+        let mut moments = vec![0.0; deltas.len()];
         for &(u, w) in &nodes[..n] {
             let wp = if b == 0.0 {
                 w
@@ -252,8 +254,12 @@ impl IntegralRates {
                 w * self.prob(u * u / b)
             };
             let u15 = u.powf(SERIES_EXPONENT);
-            for (o, d) in out.iter_mut().zip(deltas) {
-                *o += wp * table.loss_moment(d * u15);
+            for (a, d) in args.iter_mut().zip(deltas) {
+                *a = d * u15;
+            }
+            table.loss_moment_many(&args, &mut moments);
+            for (o, j) in out.iter_mut().zip(&moments) {
+                *o += wp * j;
             }
         }
     }

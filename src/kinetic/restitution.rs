@@ -308,6 +308,41 @@ impl RestitutionTable {
         }
     }
 
+    /// [`Self::loss_moment`] at several δ at once (`out[i]` for `deltas[i]`), bit-identical to
+    /// it: the Clenshaw sums of up to 8 arguments run in lockstep, so that their latency-bound
+    /// chains overlap (this is the inner loop of the D_T tables' construction).
+    pub fn loss_moment_many(&self, deltas: &[f64], out: &mut [f64]) {
+        const LANES: usize = 8;
+        for (ds, os) in deltas.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            let mut coeffs: [&[f64; PANEL_NODES]; LANES] = [&[0.0; PANEL_NODES]; LANES];
+            let mut t = [0.0; LANES];
+            let mut tabulated = [false; LANES];
+            for (l, &d) in ds.iter().enumerate() {
+                if let Some(k) = panel_of(d) {
+                    let (a, b) = panel_edges(k);
+                    coeffs[l] = &panel(k).moment;
+                    t[l] = (2.0 * d - a - b) / (b - a);
+                    tabulated[l] = true;
+                }
+            }
+            let (mut b1, mut b2) = ([0.0; LANES], [0.0; LANES]);
+            for j in (1..PANEL_NODES).rev() {
+                for l in 0..LANES {
+                    let b0 = 2.0 * t[l] * b1[l] - b2[l] + coeffs[l][j];
+                    b2[l] = b1[l];
+                    b1[l] = b0;
+                }
+            }
+            for (l, (o, &d)) in os.iter_mut().zip(ds).enumerate() {
+                *o = if tabulated[l] {
+                    d * (t[l] * b1[l] - b2[l] + coeffs[l][0])
+                } else {
+                    self.loss_moment(d)
+                };
+            }
+        }
+    }
+
     /// J(δ) = ∫₀¹ c³ (1 − ε(δ c^{1/5})²) dc: the normal-impact moment of the energy loss.
     #[inline]
     pub fn loss_moment(&self, delta: f64) -> f64 {
@@ -347,6 +382,18 @@ mod tests {
             let tab = t.epsilon(d);
             assert!((tab - exact).abs() < 1e-14, "δ = {d}: {tab} vs {exact}");
             assert!((direct.epsilon - exact).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn batched_loss_moment_is_bit_identical_to_one_at_a_time() {
+        let t = RestitutionTable::new(2.0);
+        // Mixed panels, both ends, and beyond the table (direct) in one batch of 11.
+        let ds = [0.0, 1e-9, 0.3, 0.5, 0.51, 1.0, 1.7, 3.9, 12.0, 63.9, 70.0];
+        let mut out = [0.0; 11];
+        t.loss_moment_many(&ds, &mut out);
+        for (d, o) in ds.iter().zip(&out) {
+            assert_eq!(o.to_bits(), t.loss_moment(*d).to_bits(), "δ = {d}");
         }
     }
 }

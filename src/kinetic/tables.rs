@@ -3,6 +3,9 @@
 //! functions are analytic in B off the negative real axis, i.e. in the strip |Im x| < π/2 or
 //! wider, which makes such panels converge to ~1e-16 (docs/kinetic-rhs-tables.md). Outside the
 //! tabulated range the callers fall back to the direct quadratures.
+//!
+//! [`LogTable`] is built eagerly from a closure; [`LazyLogDeltaGrid`] (two variables, for
+//! process-wide `static`s of universal functions) computes each cell on first use.
 
 use std::f64::consts::PI;
 use std::sync::OnceLock;
