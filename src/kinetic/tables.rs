@@ -8,7 +8,7 @@
 //! process-wide `static`s of universal functions) computes each cell on first use.
 
 use std::f64::consts::PI;
-use std::sync::OnceLock;
+use std::sync::{LazyLock, OnceLock};
 
 /// Chebyshev nodes per panel in ln B.
 pub(crate) const NODES: usize = 24;
@@ -21,15 +21,29 @@ fn cheb_nodes(n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// cos(πj(k + ½)/n) of the Chebyshev transform.
+fn transform_cos(j: usize, k: usize, n: usize) -> f64 {
+    (PI * j as f64 * (k as f64 + 0.5) / n as f64).cos()
+}
+
+/// [`transform_cos`] for n = [`NODES`] (= [`DELTA_NODES`]), row-major in j: computed once (a
+/// constant of the program), it saves a cosine per node and coefficient in every table built.
+static TRANSFORM_COS: LazyLock<Vec<f64>> = LazyLock::new(|| {
+    (0..NODES * NODES)
+        .map(|i| transform_cos(i / NODES, i % NODES, NODES))
+        .collect()
+});
+
 /// Chebyshev coefficients from values at `cheb_nodes(n)`.
 fn cheb_coeffs(vals: &[f64]) -> Vec<f64> {
     let n = vals.len();
+    let matrix = (n == NODES).then(|| &*TRANSFORM_COS);
     (0..n)
         .map(|j| {
             let s: f64 = vals
                 .iter()
                 .enumerate()
-                .map(|(k, v)| v * (PI * j as f64 * (k as f64 + 0.5) / n as f64).cos())
+                .map(|(k, v)| v * matrix.map_or_else(|| transform_cos(j, k, n), |m| m[j * n + k]))
                 .sum();
             if j == 0 {
                 s / n as f64
@@ -129,6 +143,8 @@ impl LogTable {
 
 /// Chebyshev nodes in δ of the two-dimensional table.
 pub(crate) const DELTA_NODES: usize = 24;
+// The transform's cosine table serves both directions.
+const _: () = assert!(DELTA_NODES == NODES);
 
 /// Coefficients of one (ln-B panel, δ panel) cell: `c[i][j]` of T_i(t_B) T_j(t_δ).
 type Cell = [[f64; DELTA_NODES]; NODES];
