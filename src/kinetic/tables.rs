@@ -291,15 +291,13 @@ impl LazyLogDeltaGrid {
         let (p, tb) = LogTable::locate(self.x_lo, self.panels, ln_b)?;
         let kb = chebyshev_basis::<NODES>(tb);
         let c = self.cells[k * self.panels + p].get_or_init(|| self.build_cell(p, k));
-        let mut s = 0.0;
-        for i in 0..NODES {
-            let row = &c[i];
-            let mut r = 0.0;
-            for j in 0..DELTA_NODES {
-                r += row[j] * kd[j];
+        // Contract along B first: 24 independent accumulators (vectorisable), then along δ.
+        let mut r = [0.0; DELTA_NODES];
+        for (row, kb_i) in c.iter().zip(&kb) {
+            for (r_j, c_ij) in r.iter_mut().zip(row) {
+                *r_j += c_ij * kb_i;
             }
-            s += r * kb[i];
         }
-        Some(s)
+        Some(r.iter().zip(&kd).map(|(r_j, kd_j)| r_j * kd_j).sum())
     }
 }
