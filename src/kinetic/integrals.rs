@@ -29,6 +29,7 @@ use super::restitution::RestitutionTable;
 use super::special::{abs_diff_barrier, prob_product_below};
 use super::tables::LogTable;
 use std::f64::consts::{FRAC_PI_2, PI};
+use std::sync::LazyLock;
 
 /// Exponent 1/5 of the viscoelastic series.
 const SERIES_EXPONENT: f64 = 0.2;
@@ -47,9 +48,12 @@ pub struct IntegralRates {
     first_panel: GaussLegendre,
     panel: GaussLegendre,
     speed: GaussLegendre,
-    /// P(z) tabulated on ln-z panels for 1e-10 ≤ z ≤ 700 (direct outside).
-    prob: LogTable,
 }
+
+/// P(z) tabulated on ln-z panels for 1e-10 ≤ z ≤ 700 (direct outside): a universal function,
+/// computed once per process on first use and never changed (a lazily evaluated constant).
+static PROB: LazyLock<LogTable> =
+    LazyLock::new(|| LogTable::build(1e-10, 700.0, prob_product_below));
 
 impl IntegralRates {
     pub fn new(eta: f64) -> Self {
@@ -61,13 +65,17 @@ impl IntegralRates {
             first_panel: GaussLegendre::new(16),
             panel: GaussLegendre::new(12),
             speed: GaussLegendre::new(10),
-            prob: LogTable::build(1e-10, 700.0, prob_product_below),
         }
+    }
+
+    /// The charge-exchange exponent η.
+    pub fn eta(&self) -> f64 {
+        self.eta
     }
 
     #[inline]
     fn prob(&self, z: f64) -> f64 {
-        self.prob.eval(z).unwrap_or_else(|| prob_product_below(z))
+        PROB.eval(z).unwrap_or_else(|| prob_product_below(z))
     }
 
     /// (2/π)∫₀^{π/2} h(B sin φ, sin φ) dφ: panel [0, φ_c] (φ_c = min(π/2, 1/B)) mapped by
@@ -237,6 +245,8 @@ impl IntegralRates {
         for o in out.iter_mut() {
             *o = 0.0;
         }
+        let mut args = vec![0.0; deltas.len()];
+        let mut moments = vec![0.0; deltas.len()];
         for &(u, w) in &nodes[..n] {
             let wp = if b == 0.0 {
                 w
@@ -244,8 +254,36 @@ impl IntegralRates {
                 w * self.prob(u * u / b)
             };
             let u15 = u.powf(SERIES_EXPONENT);
-            for (o, d) in out.iter_mut().zip(deltas) {
-                *o += wp * table.loss_moment(d * u15);
+            for (a, d) in args.iter_mut().zip(deltas) {
+                *a = d * u15;
+            }
+            table.loss_moment_many(&args, &mut moments);
+            for (o, j) in out.iter_mut().zip(&moments) {
+                *o += wp * j;
+            }
+        }
+    }
+
+    /// Q₂ at one B > 0 for several η at once (whatever `self`'s η): `out[j]` for `etas[j]`.
+    /// Used to build the η-universal tables of the right-hand side.
+    pub fn exchange_quadratic_many(&self, b: f64, etas: &[f64], out: &mut [f64]) {
+        for (o, &eta) in out.iter_mut().zip(etas) {
+            *o = self.power_restitution(b, 2.0 + eta, libm::tgamma(2.0 + eta));
+        }
+    }
+
+    /// Q₁ at one B > 0 for several η at once (whatever `self`'s η), sharing the speed nodes
+    /// and L: the weight of u^{3+η} is that of u³ times s^{η/2}, s = u².
+    pub fn exchange_linear_many(&self, b: f64, etas: &[f64], out: &mut [f64]) {
+        let mut nodes = [(0.0, 0.0); MAX_SPEED_NODES];
+        let n = self.speed_nodes(b, 3.0, &mut nodes);
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for &(u, w) in &nodes[..n] {
+            let s = u * u;
+            let wl = w * abs_diff_barrier(b / s);
+            let half_ln_s = 0.5 * s.ln();
+            for (o, eta) in out.iter_mut().zip(etas) {
+                *o += wl * (eta * half_ln_s).exp();
             }
         }
     }
