@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Work-precision report of the ODE integrator, in one command:
 
-    .venv/bin/python benches/work_precision.py [--diffsol] [--no-build]
+    .venv/bin/python benches/work_precision.py [--diffsol] [--no-build] [--group generic|kinetic|all]
 
 1. builds the C ABI of the benchmark scenes (`cargo build --release --example work_precision_ffi`),
 2. runs the Rust bench (`cargo bench --bench work_precision`, with `--features bench-diffsol`
@@ -9,11 +9,18 @@
    target/work_precision/,
 3. runs SciPy's solve_ivp (Radau, BDF, LSODA) on the *same compiled* right-hand side and
    Jacobian through ctypes, at the same tolerances and output times,
-4. prints the tables, writes docs/solver-work-precision-table.md and docs/solver-work-precision.png.
+4. prints the tables and writes, per group of scenes, a table and a plot:
+   generic (haff, robertson, chain) → docs/solver-work-precision-table.md / .png,
+   kinetic (kinetic_haff, table_stiff, integrals_default: the kinetic model exactly as
+   KineticSim integrates it) → docs/kinetic-work-precision-table.md / .png.
+   `--group` (default all) runs one group only and leaves the other group's files alone.
 
-Error: max over the 100 output times and the components of |y − y_ref| / (|y_ref| + scale_i)
+Error: max over the 100 output times and the components of |y − y_ref| / (|y_ref| + floor_i) of
+the observed state (kinetic scenes: (n, T, <dq^2>) of the integrated z = (ln n, ln T, <dq^2>))
 against the closed form, or against the tightest Rust run where there is none (see
-benches/work_precision/scenes.rs). Time: process CPU time of one whole run (setup included),
+benches/work_precision/scenes.rs). The kinetic scenes are integrated in KineticSim's log time
+s = ln(1 + t/t_c) by every solver. Time: process CPU time of one whole run (setup included;
+the kinetic right-hand side is built once per scene, before any timing),
 minimum over repetitions (Rust: ≥ 3, until 0.2 s are spent; SciPy: ≥ 3 until 0.3 s are
 spent, or a single run where one takes > 0.1 s).
 Needs numpy, scipy, matplotlib (`python3 -m venv .venv && .venv/bin/pip install numpy scipy
@@ -41,30 +48,41 @@ DOCS = ROOT / "docs"
 RTOLS = [10.0**-k for k in range(3, 13)]
 SCIPY_METHODS = ["Radau", "BDF", "LSODA"]
 N = 3
+GROUPS = {
+    "generic": ["haff", "robertson", "chain"],
+    "kinetic": ["kinetic_haff", "table_stiff", "integrals_default"],
+}
+DOC_STEM = {"generic": "solver-work-precision", "kinetic": "kinetic-work-precision"}
 
 
-def build(diffsol: bool) -> None:
+def build(diffsol: bool, names) -> None:
     subprocess.run(["cargo", "build", "--release", "--example", "work_precision_ffi"],
                    cwd=ROOT, check=True)
     cmd = ["cargo", "bench", "--bench", "work_precision"]
     if diffsol:
         cmd += ["--features", "bench-diffsol"]
-    subprocess.run(cmd + ["--", "--out", str(OUT)], cwd=ROOT, check=True)
+    subprocess.run(cmd + ["--", "--out", str(OUT), "--only", ",".join(names)], cwd=ROOT, check=True)
 
 
 class Scene:
     """One scene: metadata from scenes.csv, f and J from the compiled Rust code."""
 
-    def __init__(self, lib, index, row):
+    def __init__(self, lib, row):
         self.lib = lib
+        index = int(row["index"])
+        # Builds the scene's RHS once (kinetic: ≈ 0.1 s); timed runs only call it.
         self.handle = ctypes.c_void_p(lib.wp_scene_new(index))
         assert self.handle.value, f"no scene {index} in the cdylib"
         self.name = row["scene"]
         self.t_end = float(row["t_end"])
         self.y0 = np.array([float(row[f"y0_{i}"]) for i in range(N)])
         self.scale = np.array([float(row[f"scale_{i}"]) for i in range(N)])
+        self.floor = np.array([float(row[f"floor_{i}"]) for i in range(N)])
+        self.rtols = [r for r in RTOLS if r >= float(row["tightest_rtol"]) * (1 - 1e-9)]
         ref = np.loadtxt(OUT / f"reference_{self.name}.csv", delimiter=",", skiprows=1)
-        self.times, self.reference = ref[:, 0], ref[:, 1:]
+        # t: output times; t_int: the solvers' independent variable there (log time for the
+        # kinetic scenes); reference: observed state.
+        self.times, self.t_int, self.reference = ref[:, 0], ref[:, 1], ref[:, 2:]
         self._dbl3 = ctypes.POINTER(ctypes.c_double)
 
     def fun(self, t, y):
@@ -79,32 +97,45 @@ class Scene:
         self.lib.wp_jac(self.handle, t, y.ctypes.data_as(self._dbl3), out.ctypes.data_as(self._dbl3))
         return out
 
+    def observe(self, ys):
+        """The observed state of integrated states ys (rows), through the cdylib's wp_observe."""
+        obs = np.empty_like(ys)
+        for k in range(ys.shape[0]):
+            y = np.ascontiguousarray(ys[k], dtype=np.float64)
+            o = np.empty(N)
+            self.lib.wp_observe(self.handle, y.ctypes.data_as(self._dbl3), o.ctypes.data_as(self._dbl3))
+            obs[k] = o
+        return obs
+
     def error(self, ys):
-        """ys: array (len(times), N)."""
+        """ys: integrated states, array (len(times), N)."""
         if ys.shape != self.reference.shape or not np.all(np.isfinite(ys)):
             return math.inf
-        return float(np.max(np.abs(ys - self.reference) / (np.abs(self.reference) + self.scale)))
+        obs = self.observe(ys)
+        return float(np.max(np.abs(obs - self.reference) / (np.abs(self.reference) + self.floor)))
 
 
-def load_scenes():
+def load_scenes(names):
     lib = ctypes.CDLL(str(LIB))
     dbl_p = ctypes.POINTER(ctypes.c_double)
     for name in ("wp_rhs", "wp_jac"):
         fn = getattr(lib, name)
         fn.argtypes = [ctypes.c_void_p, ctypes.c_double, dbl_p, dbl_p]
         fn.restype = ctypes.c_int32
+    lib.wp_observe.argtypes = [ctypes.c_void_p, dbl_p, dbl_p]
+    lib.wp_observe.restype = ctypes.c_int32
     lib.wp_scene_new.argtypes = [ctypes.c_uint32]
     lib.wp_scene_new.restype = ctypes.c_void_p
     lib.wp_scene_free.argtypes = [ctypes.c_void_p]
     lib.wp_scene_count.restype = ctypes.c_uint32
     with open(OUT / "scenes.csv") as f:
-        rows = list(csv.DictReader(f))
-    assert len(rows) == lib.wp_scene_count(), "scenes.csv and the cdylib disagree"
-    return [Scene(lib, i, row) for i, row in enumerate(rows)]
+        rows = [r for r in csv.DictReader(f) if r["scene"] in names]
+    assert all(int(r["index"]) < lib.wp_scene_count() for r in rows), "scenes.csv and the cdylib disagree"
+    return [Scene(lib, row) for row in rows]
 
 
 def run_scipy(scene, method, rtol):
-    sol = solve_ivp(scene.fun, (0.0, scene.t_end), scene.y0, method=method, t_eval=scene.times,
+    sol = solve_ivp(scene.fun, (0.0, scene.t_int[-1]), scene.y0, method=method, t_eval=scene.t_int,
                     rtol=rtol, atol=rtol * scene.scale, jac=scene.jac)
     if sol.status != 0:
         return None, sol
@@ -127,7 +158,7 @@ def scipy_rows(scenes):
     rows = []
     for scene in scenes:
         for method in SCIPY_METHODS:
-            for rtol in RTOLS:
+            for rtol in scene.rtols:
                 ys, sol = run_scipy(scene, method, rtol)
                 err = scene.error(ys) if ys is not None else math.inf
                 cpu = min_cpu_time(lambda: run_scipy(scene, method, rtol)) if math.isfinite(err) else math.nan
@@ -138,11 +169,11 @@ def scipy_rows(scenes):
     return rows
 
 
-def rust_rows():
+def rust_rows(names):
     with open(OUT / "rust.csv") as f:
         return [dict(solver=r["solver"], scene=r["scene"], rtol=float(r["rtol"]),
                      error=float(r["error"]), cpu_s=float(r["cpu_s"]), steps=int(r["steps"]),
-                     rhs_evals=int(r["rhs_evals"])) for r in csv.DictReader(f)]
+                     rhs_evals=int(r["rhs_evals"])) for r in csv.DictReader(f) if r["scene"] in names]
 
 
 def time_at_error(points, error):
@@ -168,11 +199,12 @@ def report(scenes, rows):
     solvers = list(dict.fromkeys(r["solver"] for r in rows))
     lines = []
     for scene in scenes:
-        lines.append(f"\n### Scene `{scene.name}` (t = 0 → {scene.t_end:g}, 100 outputs)\n")
+        spacing = "log-spaced from 1e-2" if scene.name in GROUPS["kinetic"] else "equidistant"
+        lines.append(f"\n### Scene `{scene.name}` (t = 0 → {scene.t_end:g}, 100 outputs {spacing})\n")
         lines.append("Each cell: global error / CPU time in µs.\n")
         lines.append("| rtol | " + " | ".join(solvers) + " |")
         lines.append("|---|" + "---|" * len(solvers))
-        for rtol in RTOLS:
+        for rtol in scene.rtols:
             cells = []
             for s in solvers:
                 r = next((r for r in rows if r["solver"] == s and r["scene"] == scene.name
@@ -254,23 +286,30 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--diffsol", action="store_true", help="include diffsol (cargo feature bench-diffsol)")
     ap.add_argument("--no-build", action="store_true", help="reuse target/work_precision/ and the cdylib")
+    ap.add_argument("--group", choices=["generic", "kinetic", "all"], default="all",
+                    help="which scenes to run and which docs to write (default: all)")
     args = ap.parse_args()
+    groups = list(GROUPS) if args.group == "all" else [args.group]
+    names = [n for g in groups for n in GROUPS[g]]
     if not args.no_build:
-        build(args.diffsol)
-    scenes = load_scenes()
-    print("SciPy solve_ivp on the same compiled RHS:")
-    rows = rust_rows() + scipy_rows(scenes)
-    text = report(scenes, rows)
-    print(text)
+        build(args.diffsol, names)
     DOCS.mkdir(exist_ok=True)
-    header = ("<!-- Generated by `.venv/bin/python benches/work_precision.py"
-              + (" --diffsol" if args.diffsol else "") + "`; do not edit. -->\n"
-              f"Machine: {platform.machine()}, {cpu_model()}, {os.cpu_count()} cores, "
-              f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}; "
-              "Rust: `cargo bench` (release profile).\n")
-    (DOCS / "solver-work-precision-table.md").write_text(header + text)
-    plot(scenes, rows, DOCS / "solver-work-precision.png")
-    print(f"wrote {DOCS / 'solver-work-precision-table.md'} and {DOCS / 'solver-work-precision.png'}")
+    for group in groups:
+        scenes = load_scenes(GROUPS[group])
+        print(f"SciPy solve_ivp on the same compiled RHS ({group} scenes):")
+        rows = rust_rows(GROUPS[group]) + scipy_rows(scenes)
+        text = report(scenes, rows)
+        print(text)
+        header = ("<!-- Generated by `.venv/bin/python benches/work_precision.py"
+                  + (" --diffsol" if args.diffsol else "")
+                  + (f" --group {args.group}" if args.group != "all" else "") + "`; do not edit. -->\n"
+                  f"Machine: {platform.machine()}, {cpu_model()}, {os.cpu_count()} cores, "
+                  f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}; "
+                  "Rust: `cargo bench` (release profile).\n")
+        stem = DOC_STEM[group]
+        (DOCS / f"{stem}-table.md").write_text(header + text)
+        plot(scenes, rows, DOCS / f"{stem}.png")
+        print(f"wrote {DOCS / (stem + '-table.md')} and {DOCS / (stem + '.png')}")
 
 
 if __name__ == "__main__":

@@ -21,8 +21,6 @@ use std::path::PathBuf;
 pub const RTOLS: [f64; 10] = [
     1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12,
 ];
-/// The reference for scenes without a closed form: Rodas5P at this rtol (and atol = rtol·scale).
-const REFERENCE_RTOL: f64 = 1e-14;
 
 /// Process CPU time in seconds.
 pub fn cpu_time() -> f64 {
@@ -52,11 +50,13 @@ pub fn min_cpu_time(mut run: impl FnMut()) -> f64 {
     best
 }
 
-/// max over outputs and components of |y − ref| / (|ref| + scale).
+/// max over outputs and components of |obs − ref| / (|ref| + error_floor), on the observed
+/// state (`Scene::observe` of the integrated `ys`; `reference` is observed already).
 pub fn global_error(scene: &Scene, ys: &[[f64; N]], reference: &[[f64; N]]) -> f64 {
-    let scale = scene.spec().scale;
+    let scale = scene.spec().error_floor;
     let mut worst: f64 = 0.0;
     for (y, r) in ys.iter().zip(reference) {
+        let y = scene.observe(y);
         for i in 0..N {
             let e = (y[i] - r[i]).abs() / (r[i].abs() + scale[i]);
             worst = worst.max(if e.is_nan() { f64::INFINITY } else { e });
@@ -83,7 +83,7 @@ fn run_rodas(
     let mut ig = Integrator::with_settings(0.0, spec.y0, tolerances(scene, rtol), settings)
         .map_err(|e| e.to_string())?;
     let ys = ig
-        .solve_at(scene, &scene.output_times())
+        .solve_at(scene, &scene.integration_output_times())
         .map_err(|e| e.to_string())?;
     Ok((
         ys,
@@ -104,34 +104,48 @@ pub struct Row {
 
 fn main() {
     let mut out = PathBuf::from("target/work_precision");
+    let mut only: Option<Vec<String>> = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         if a == "--out" {
             out = PathBuf::from(args.next().expect("--out DIR"));
+        } else if a == "--only" {
+            let names = args.next().expect("--only NAME[,NAME…]");
+            only = Some(names.split(',').map(str::to_owned).collect());
         }
     }
     std::fs::create_dir_all(&out).expect("create the output directory");
 
-    let mut scenes_csv = String::from("scene,t_end,y0_0,y0_1,y0_2,scale_0,scale_1,scale_2\n");
+    let mut scenes_csv = String::from(
+        "index,scene,t_end,y0_0,y0_1,y0_2,scale_0,scale_1,scale_2,floor_0,floor_1,floor_2,\
+         tightest_rtol\n",
+    );
     let mut rows: Vec<Row> = Vec::new();
-    for scene in Scene::all() {
-        let scene = &scene;
+    let mut f_cost: Vec<(&'static str, f64)> = Vec::new();
+    for (index, scene) in Scene::all().iter().enumerate() {
         let spec = scene.spec();
+        if only
+            .as_ref()
+            .is_some_and(|o| !o.iter().any(|n| n == spec.name))
+        {
+            continue;
+        }
         let times = scene.output_times();
         let reference: Vec<[f64; N]> = match scene.exact(0.0) {
             Some(_) => times
                 .iter()
                 .map(|&t| scene.exact(t).expect("exact"))
                 .collect(),
-            None => {
-                run_rodas(scene, Method::Rodas5P, REFERENCE_RTOL)
-                    .expect("reference run")
-                    .0
-            }
+            None => run_rodas(scene, Method::Rodas5P, spec.reference_rtol)
+                .expect("reference run")
+                .0
+                .iter()
+                .map(|y| scene.observe(y))
+                .collect(),
         };
         let _ = writeln!(
             scenes_csv,
-            "{},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+            "{index},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
             spec.name,
             spec.t_end,
             spec.y0[0],
@@ -139,16 +153,40 @@ fn main() {
             spec.y0[2],
             spec.scale[0],
             spec.scale[1],
-            spec.scale[2]
+            spec.scale[2],
+            spec.error_floor[0],
+            spec.error_floor[1],
+            spec.error_floor[2],
+            spec.tightest_rtol
         );
-        let mut ref_csv = String::from("t,y0,y1,y2\n");
+        if let Scene::Kinetic(k) = scene {
+            // Cost of one f evaluation, averaged over the reference trajectory's states.
+            let states: Vec<[f64; N]> = reference
+                .iter()
+                .map(chargedgas::kinetic::sim::LogCoordinates::to_z)
+                .collect();
+            let cpu = min_cpu_time(|| {
+                for z in &states {
+                    let _ = std::hint::black_box(chargedgas::ode::OdeSystem::rhs(
+                        scene,
+                        0.0,
+                        std::hint::black_box(z),
+                    ));
+                }
+            });
+            f_cost.push((k.name, cpu / states.len() as f64));
+        }
+        // t: output time; t_int: the solvers' independent variable there (log time for the
+        // kinetic scenes); y: the observed reference state.
+        let mut ref_csv = String::from("t,t_int,y0,y1,y2\n");
         for (t, r) in times.iter().zip(&reference) {
-            let _ = writeln!(ref_csv, "{t:e},{:e},{:e},{:e}", r[0], r[1], r[2]);
+            let t_int = scene.integration_time(*t);
+            let _ = writeln!(ref_csv, "{t:e},{t_int:e},{:e},{:e},{:e}", r[0], r[1], r[2]);
         }
         std::fs::write(out.join(format!("reference_{}.csv", spec.name)), ref_csv).expect("write");
 
         for (method, name) in [(Method::Rodas5P, "rodas5p"), (Method::Rodas4, "rodas4")] {
-            for rtol in RTOLS {
+            for rtol in RTOLS.into_iter().filter(|&r| r >= spec.tightest_rtol) {
                 let (error, steps, rhs_evals) = match run_rodas(scene, method, rtol) {
                     Ok((ys, steps, evals)) => (global_error(scene, &ys, &reference), steps, evals),
                     Err(e) => {
@@ -208,6 +246,12 @@ fn main() {
             r.scene,
             r.cpu_s * 1e6,
             if r.cpu_s < 1e-3 { "met" } else { "NOT met" }
+        );
+    }
+    for (name, cost) in &f_cost {
+        println!(
+            "  f evaluation ({name}, mean over the reference states): {:.2} µs",
+            cost * 1e6
         );
     }
     println!("CSV written to {}", out.display());

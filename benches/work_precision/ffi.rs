@@ -12,20 +12,20 @@ mod scenes;
 use chargedgas::ode::OdeSystem;
 use scenes::{Scene, N};
 
-/// Number of scenes; index `i` is `Scene::all()[i]` (names and data in `scenes.csv`).
+/// Number of scenes; index `i` is `Scene::new(i)` (names and data in `scenes.csv`).
 #[no_mangle]
 pub extern "C" fn wp_scene_count() -> u32 {
-    Scene::all().len() as u32
+    Scene::count() as u32
 }
 
 /// A new handle to scene `index`, or null for an unknown index. Free it with `wp_scene_free`.
+/// Builds the scene's right-hand side once (a kinetic scene: ≈ 0.1 s); `wp_rhs`/`wp_jac` then
+/// only evaluate it.
 #[no_mangle]
 pub extern "C" fn wp_scene_new(index: u32) -> *mut Scene {
-    let mut all = Scene::all();
-    if (index as usize) < all.len() {
-        Box::into_raw(Box::new(all.swap_remove(index as usize)))
-    } else {
-        std::ptr::null_mut()
+    match Scene::new(index as usize) {
+        Some(scene) => Box::into_raw(Box::new(scene)),
+        None => std::ptr::null_mut(),
     }
 }
 
@@ -87,4 +87,20 @@ pub unsafe extern "C" fn wp_jac(scene: *const Scene, t: f64, y: *const f64, jac:
             1
         }
     }
+}
+
+/// The observed state of an integrated one (kinetic scenes: (n, T, ⟨δq²⟩) of
+/// z = (ln n, ln T, ⟨δq²⟩); other scenes: a copy). Returns 0, or 2 for a null handle.
+///
+/// # Safety
+/// `scene` must be a live handle; `y` must point to N readable and `obs` to N writable f64.
+#[no_mangle]
+pub unsafe extern "C" fn wp_observe(scene: *const Scene, y: *const f64, obs: *mut f64) -> i32 {
+    // SAFETY: the caller guarantees a live handle and N valid f64 behind each pointer.
+    let Some(scene) = (unsafe { scene.as_ref() }) else {
+        return 2;
+    };
+    let (y, obs) = unsafe { (&*(y as *const [f64; N]), &mut *(obs as *mut [f64; N])) };
+    *obs = scene.observe(y);
+    0
 }

@@ -53,7 +53,7 @@ fn solve(scene: &Scene, which: Which, rtol: f64) -> Result<Vec<[f64; N]>, String
         .map_err(|e| e.to_string())?;
     // The default cap (5000 steps per solve) stops tight-tolerance runs; ours is 1e5 per output.
     problem.ode_options.max_number_timesteps = 10_000_000;
-    let times = scene.output_times();
+    let times = scene.integration_output_times();
     let out = match which {
         Which::Bdf => problem.bdf::<LS>().and_then(|mut s| s.solve_dense(&times)),
         Which::TrBdf2 => problem
@@ -77,7 +77,10 @@ pub fn rows(scene: &Scene, reference: &[[f64; N]]) -> Vec<Row> {
         (Which::TrBdf2, "diffsol-trbdf2"),
         (Which::Esdirk34, "diffsol-esdirk34"),
     ] {
-        for rtol in RTOLS {
+        for rtol in RTOLS
+            .into_iter()
+            .filter(|&r| r >= scene.spec().tightest_rtol)
+        {
             let error = match solve(scene, which, rtol) {
                 Ok(ys) => global_error(scene, &ys, reference),
                 Err(e) => {

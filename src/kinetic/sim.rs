@@ -4,12 +4,20 @@
 //! The integrator works on z = (ln n, ln T, ⟨δq²⟩): n and T change by orders of magnitude
 //! (T falls like t^{−5/3}), and in logarithms one relative tolerance controls their relative
 //! error at every scale, while positivity holds by construction. ⟨δq²⟩ starts at exactly 0, so
-//! it stays linear with an absolute tolerance (`docs/kinetic-integration.md`).
+//! it stays linear with an absolute tolerance.
+//!
+//! It steps in logarithmic time s = ln(1 + (t − t0)/t_c), t_c the initial mean free time
+//! ([`LogTime`]): the gas's time scales grow like t (Haff's law, the aggregation), so in t the
+//! step size must grow every step, and the integrator's PI controller then settles at an error
+//! norm far below 1 that depends on rtol — the global error stopped being proportional to rtol
+//! (measured: 15× per 100× rtol from 1e-6 to 1e-8). In s the steps are nearly constant and the
+//! error follows rtol (`docs/kinetic-integration.md`).
 
 use super::restitution::series_coefficient;
 use super::rhs::KineticRhs;
 use super::{KineticParams, ParamError};
 use crate::ode::{Integrator, IntegratorState, OdeSystem, OutOfDomain, SolveError, Tolerances};
+use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// Absolute tolerance of ⟨δq²⟩ (q_ref²) per unit of rtol.
@@ -101,10 +109,67 @@ impl OdeSystem<3> for LogCoordinates<'_> {
     }
 }
 
+/// [`LogCoordinates`] in logarithmic time s = ln(1 + (t − t0)/t_c): dz/ds = t_c e^s f(z)
+/// (Eqs. 5–7 are autonomous, so t0 does not enter f). The system KineticSim integrates.
+pub struct LogTime<'a> {
+    pub system: LogCoordinates<'a>,
+    /// Time scale t_c (reduced units).
+    pub time_scale: f64,
+}
+
+impl LogTime<'_> {
+    /// s of t for a run started at t0.
+    pub fn s_of(&self, t0: f64, t: f64) -> f64 {
+        ((t - t0) / self.time_scale).ln_1p()
+    }
+    /// t of s for a run started at t0.
+    pub fn t_of(&self, t0: f64, s: f64) -> f64 {
+        t0 + self.time_scale * s.exp_m1()
+    }
+}
+
+impl OdeSystem<3> for LogTime<'_> {
+    fn rhs(&self, s: f64, z: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
+        let dt_ds = self.time_scale * s.exp();
+        Ok(self.system.rhs(0.0, z)?.map(|v| v * dt_ds))
+    }
+
+    /// ∂/∂s of t_c e^s f(z) is the right-hand side itself.
+    fn time_derivative(
+        &self,
+        _s: f64,
+        _z: &[f64; 3],
+        f0: &[f64; 3],
+    ) -> Result<[f64; 3], OutOfDomain> {
+        Ok(*f0)
+    }
+}
+
+/// The time scale t_c of [`LogTime`]: the initial mean free time of the monomers,
+/// 1/(4√π n0 d0² √(T0/m0)) (1.68 for the defaults).
+pub fn initial_mean_free_time(params: &KineticParams) -> f64 {
+    let n0 = params.initial_number_density();
+    1.0 / (4.0 * std::f64::consts::PI.sqrt() * n0 * params.initial_temperature.sqrt())
+}
+
+/// What [`KineticSim::save`] writes: the integrator's state in s and the physical clock.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+struct SavedState {
+    t: f64,
+    t0: f64,
+    time_scale: f64,
+    integrator: IntegratorState<3>,
+}
+
 /// A running kinetic simulation.
 #[derive(Clone, Debug)]
 pub struct KineticSim {
     rhs: KineticRhs,
+    /// Start time t0 and time scale t_c of s = ln(1 + (t − t0)/t_c).
+    t0: f64,
+    time_scale: f64,
+    /// The current time exactly as requested (s ↦ t does not round-trip bit for bit).
+    t: f64,
     integrator: Integrator<3>,
 }
 
@@ -112,24 +177,81 @@ impl KineticSim {
     /// Starts the gas of `params` (validated) at reduced time `t0`.
     pub fn new(params: &KineticParams, t0: f64) -> Result<Self, KineticError> {
         let rhs = KineticRhs::new(params)?;
+        if !t0.is_finite() {
+            return Err(SolveError::NonFiniteTime {
+                name: "t0",
+                value: t0,
+            }
+            .into());
+        }
         let y0 = rhs.initial_state();
         let z0 = LogCoordinates::to_z(&y0);
         let rtol = params.rtol;
         let tolerances = Tolerances::new(rtol, [rtol, rtol, rtol * DQ2_ATOL_PER_RTOL])?;
-        let integrator = Integrator::new(t0, z0, tolerances)?;
-        Ok(Self { rhs, integrator })
+        let integrator = Integrator::new(0.0, z0, tolerances)?;
+        Ok(Self {
+            rhs,
+            t0,
+            time_scale: initial_mean_free_time(params),
+            t: t0,
+            integrator,
+        })
+    }
+
+    fn system(&self) -> LogTime<'_> {
+        LogTime {
+            system: LogCoordinates(&self.rhs),
+            time_scale: self.time_scale,
+        }
     }
 
     /// Advances to reduced time `t` (≥ the current time), landing on it exactly.
     pub fn advance_to(&mut self, t: f64) -> Result<(), KineticError> {
-        self.integrator
-            .advance_to(&LogCoordinates(&self.rhs), t)
-            .map_err(KineticError::from)
+        if !t.is_finite() {
+            return Err(SolveError::NonFiniteTime {
+                name: "t_end",
+                value: t,
+            }
+            .into());
+        }
+        if t < self.t {
+            return Err(SolveError::EndBeforeCurrent {
+                t: self.t,
+                t_end: t,
+            }
+            .into());
+        }
+        if t == self.t {
+            return Ok(());
+        }
+        let system = LogTime {
+            system: LogCoordinates(&self.rhs),
+            time_scale: self.time_scale,
+        };
+        // s of t is increasing, so t > self.t gives s_end ≥ the integrator's s.
+        let s_end = system.s_of(self.t0, t).max(self.integrator.t());
+        match self.integrator.advance_to(&system, s_end) {
+            Ok(()) => {
+                self.t = t;
+                Ok(())
+            }
+            Err(e) => {
+                // The state is at the last accepted step: report its time.
+                self.t = self.t_of_integrator();
+                Err(KineticError::from(e))
+            }
+        }
+    }
+
+    fn t_of_integrator(&self) -> f64 {
+        self.system()
+            .t_of(self.t0, self.integrator.t())
+            .clamp(self.t0, f64::MAX)
     }
 
     /// Current reduced time t*.
     pub fn time(&self) -> f64 {
-        self.integrator.t()
+        self.t
     }
 
     /// Current state (n, T, ⟨δq²⟩) in reduced units.
@@ -163,21 +285,47 @@ impl KineticSim {
     /// The dynamic state as a self-contained blob (the right-hand side is rebuilt from the
     /// parameters on restore).
     pub fn save(&self) -> Vec<u8> {
-        bincode::serialize(&self.integrator.state()).unwrap_or_default()
+        let saved = SavedState {
+            t: self.t,
+            t0: self.t0,
+            time_scale: self.time_scale,
+            integrator: self.integrator.state(),
+        };
+        bincode::serialize(&saved).unwrap_or_default()
     }
 
     /// Rebuilds a simulation from its parameters and a blob written by [`KineticSim::save`].
     pub fn restore(params: &KineticParams, bytes: &[u8]) -> Result<Self, KineticError> {
         let rhs = KineticRhs::new(params)?;
-        let state: IntegratorState<3> =
+        let saved: SavedState =
             bincode::deserialize(bytes).map_err(|e| KineticError::State(e.to_string()))?;
-        if state.tolerances.rtol != params.rtol {
+        if saved.integrator.tolerances.rtol != params.rtol {
             return Err(KineticError::State(format!(
                 "the state was saved with rtol = {}, the parameters say {}",
-                state.tolerances.rtol, params.rtol
+                saved.integrator.tolerances.rtol, params.rtol
             )));
         }
-        let integrator = Integrator::from_state(state)?;
-        Ok(Self { rhs, integrator })
+        let time_scale = initial_mean_free_time(params);
+        if saved.time_scale != time_scale {
+            return Err(KineticError::State(format!(
+                "the state was saved with time scale t_c = {}, the parameters give {time_scale} \
+                 (phi or T0_star changed)",
+                saved.time_scale
+            )));
+        }
+        if !(saved.t.is_finite() && saved.t0.is_finite() && saved.t >= saved.t0) {
+            return Err(KineticError::State(format!(
+                "saved times t = {}, t0 = {} are not finite with t >= t0",
+                saved.t, saved.t0
+            )));
+        }
+        let integrator = Integrator::from_state(saved.integrator)?;
+        Ok(Self {
+            rhs,
+            t0: saved.t0,
+            time_scale,
+            t: saved.t,
+            integrator,
+        })
     }
 }
