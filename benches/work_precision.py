@@ -134,9 +134,20 @@ def load_scenes(names):
     return [Scene(lib, row) for row in rows]
 
 
+class Failed:
+    """Stands in for a solve_ivp result where SciPy raised (e.g. a NaN Jacobian: the Rust RHS
+    reports a state outside the model's domain as NaN)."""
+
+    def __init__(self, error):
+        self.message, self.nfev, self.status = f"raised {error!r}", 0, -1
+
+
 def run_scipy(scene, method, rtol):
-    sol = solve_ivp(scene.fun, (0.0, scene.t_int[-1]), scene.y0, method=method, t_eval=scene.t_int,
-                    rtol=rtol, atol=rtol * scene.scale, jac=scene.jac)
+    try:
+        sol = solve_ivp(scene.fun, (0.0, scene.t_int[-1]), scene.y0, method=method,
+                        t_eval=scene.t_int, rtol=rtol, atol=rtol * scene.scale, jac=scene.jac)
+    except (ValueError, ArithmeticError, np.linalg.LinAlgError) as error:
+        return None, Failed(error)
     if sol.status != 0:
         return None, sol
     return sol.y.T, sol
