@@ -271,13 +271,15 @@ def plot(scenes, rows, path):
                 e, t = zip(*pts)
                 style = "o-" if s.startswith("rodas") else ("s--" if s.startswith("scipy") else "^:")
                 ax.loglog(e, t, style, label=s, ms=4)
-        ax.set_title(f"{scene.name}: t = 0 → {scene.t_end:g}, 100 outputs")
+        spacing = "log-spaced" if scene.name in GROUPS["kinetic"] else "equidistant"
+        ax.set_title(f"{scene.name}: t = 0 → {scene.t_end:g}, 100 {spacing} outputs\n"
+                     f"rtol 1e-3 … {scene.rtols[-1]:.0e}", fontsize=10)
         ax.set_xlabel("global error (max rel., floor = scale)")
         ax.set_ylabel("CPU time per run [s]")
         ax.grid(True, which="both", alpha=0.3)
         ax.invert_xaxis()
     axes[0][0].legend(fontsize=8)
-    fig.suptitle(f"Work-precision, rtol 1e-3 … 1e-12 ({platform.machine()}, "
+    fig.suptitle(f"Work-precision ({platform.machine()}, "
                  f"SciPy {scipy.__version__} via ctypes on the Rust RHS)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
