@@ -189,10 +189,22 @@ impl KineticSim {
         let rtol = params.rtol;
         let tolerances = Tolerances::new(rtol, [rtol, rtol, rtol * DQ2_ATOL_PER_RTOL])?;
         let integrator = Integrator::new(0.0, z0, tolerances)?;
+        let time_scale = initial_mean_free_time(params);
+        if !(time_scale.is_finite() && time_scale > 0.0) {
+            return Err(ParamError {
+                name: "phi",
+                value: format!(
+                    "{} (with T0_star = {})",
+                    params.phi, params.initial_temperature
+                ),
+                valid: "phi·√T0_star large enough for a finite mean free time".into(),
+            }
+            .into());
+        }
         Ok(Self {
             rhs,
             t0,
-            time_scale: initial_mean_free_time(params),
+            time_scale,
             t: t0,
             integrator,
         })
