@@ -10,7 +10,7 @@
 //! ([`LogTime`]): the gas's time scales grow like t (Haff's law, the aggregation), so in t the
 //! step size must grow every step, and the integrator's PI controller then settles at an error
 //! norm far below 1 that depends on rtol — the global error stopped being proportional to rtol
-//! (measured: 10–38× per 100× rtol between 1e-6 and 1e-10). In s the steps are nearly constant
+//! (measured: 10–33× per 100× rtol from rtol 1e-4 … 1e-7 on). In s the steps are nearly constant
 //! and the error follows rtol (`docs/kinetic-integration.md`).
 
 use super::restitution::series_coefficient;
