@@ -32,7 +32,7 @@ static DESCRIPTION: ModelDescription = ModelDescription {
     default_experiment: DefaultExperiment {
         start_time: 0.0,
         stop_time: 1.0,
-        tolerance: 1e-6,
+        tolerance: Some(1e-6),
         step_size: 0.1,
     },
     units: &[],
@@ -60,11 +60,8 @@ impl Model for Idle {
     fn get_real(&mut self, _: u32) -> Result<f64, ModelError> {
         Ok(self.t)
     }
-    fn try_clone(&self) -> Result<Self, ModelError> {
-        Ok(Self { ..*self })
-    }
-    fn save(&self) -> Vec<u8> {
-        Vec::new()
+    fn save(&self) -> Result<Vec<u8>, ModelError> {
+        Ok(Vec::new())
     }
     fn restore(_: &ParameterValues, _: &[u8]) -> Result<Self, ModelError> {
         Ok(Idle { t: 0.0 })

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasKinetic" guid="{5b0e7f52-3c1a-4d8e-9a61-kinetic00001}" description="Reduced kinetic model of a charged, aggregating granular gas (Singh &amp; Mazza, Eqs. 5-8): n, T, &lt;dq^2&gt;, B, d" version="0.1.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasKinetic" guid="{f448af27-ac08-409d-a281-16d1a5085e31}" description="Reduced kinetic model of a charged, aggregating granular gas (Singh &amp; Mazza, Eqs. 5-8): n, T, &lt;dq^2&gt;, B, d" version="0.1.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChargedGasKinetic" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m"><BaseUnit m="1"/></Unit>
@@ -32,7 +32,7 @@
     <Category name="logStatusError" description="Errors: the rejected call, the variable, its value and what is valid"/>
     <Category name="logAll" description="Everything"/>
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="47.800000000000004" tolerance="1e-8" stepSize="0.0478"/>
+  <DefaultExperiment startTime="0" stopTime="47.8" stepSize="0.047799999999999995"/>
   <ModelVariables>
     <ScalarVariable name="phi" valueReference="0" description="Monomer filling fraction; valid 0 &lt; phi &lt;= 0.5" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="0.5" start="0.076"/>

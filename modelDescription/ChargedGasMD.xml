@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasMD" guid="{a4d5c2e1-9b37-4f60-8e12-md0000000001}" description="3-D molecular dynamics of a charged, aggregating granular gas (Singh &amp; Mazza): Hertz contacts, collisional charging, Ewald Coulomb, cluster analysis" version="0.1.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasMD" guid="{81bcadf2-dff4-4388-8ced-c037e69715bc}" description="3-D molecular dynamics of a charged, aggregating granular gas (Singh &amp; Mazza): Hertz contacts, collisional charging, Ewald Coulomb, cluster analysis" version="0.1.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChargedGasMD" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m"><BaseUnit m="1"/></Unit>
@@ -17,7 +17,7 @@
     <Category name="logStatusError" description="Errors: the rejected call, the variable, its value and what is valid"/>
     <Category name="logAll" description="Everything"/>
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="0.47800000000000004" tolerance="0.0001" stepSize="0.00478"/>
+  <DefaultExperiment startTime="0" stopTime="0.478" stepSize="0.0047799999999999995"/>
   <ModelVariables>
     <ScalarVariable name="phi" valueReference="0" description="Monomer filling fraction; valid 0 &lt; phi &lt;= 0.5" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="0.5" start="0.076"/>
@@ -50,7 +50,7 @@
       <Real unit="m/s" min="0" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="N" valueReference="10" description="Number of monomers; the box edge follows from N and phi" causality="parameter" variability="fixed" initial="exact">
-      <Integer min="2" start="2000"/>
+      <Integer min="2" max="2000000" start="2000"/>
     </ScalarVariable>
     <ScalarVariable name="seed" valueReference="11" description="Seed of the start state and of the random charge-exchange signs" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" start="1"/>
@@ -58,7 +58,7 @@
     <ScalarVariable name="coulomb_accuracy" valueReference="12" description="Target relative RMS Coulomb force error of the Ewald sum" causality="parameter" variability="fixed" initial="exact">
       <Real min="1e-12" max="0.1" start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="dt_star" valueReference="13" description="MD time step in d0/v_ref; 0 = automatic (1/50 of a contact at the start)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dt_star" valueReference="13" description="MD time step in d0/v_ref; 0 = automatic (1/50 of a contact at the start), else &gt;= 1e-6" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="threads" valueReference="14" description="Size of this instance&apos;s own thread pool (results do not depend on it)" causality="parameter" variability="fixed" initial="exact">

@@ -248,7 +248,7 @@ fn save_and_restore_continue_bit_identically() {
     let p = KineticParams::default();
     let mut a = KineticSim::new(&p, 0.0).unwrap();
     a.advance_to(50.0).unwrap();
-    let blob = a.save();
+    let blob = a.save().unwrap();
     a.advance_to(500.0).unwrap();
     let mut b = KineticSim::restore(&p, &blob).unwrap();
     assert_eq!(b.time(), 50.0);

@@ -17,8 +17,9 @@ use std::process::ExitCode;
 /// FMI 2.0 platform folder and library file extension of this build target.
 fn platform() -> Result<(&'static str, &'static str), String> {
     match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") | ("linux", "aarch64") => Ok(("linux64", "so")),
-        ("macos", _) => Ok(("darwin64", "dylib")),
+        // FMI 2.0 names only x86 platforms: linux64/darwin64/win64 mean x86_64.
+        ("linux", "x86_64") => Ok(("linux64", "so")),
+        ("macos", "x86_64") => Ok(("darwin64", "dylib")),
         ("windows", "x86_64") => Ok(("win64", "dll")),
         (os, arch) => Err(format!("no FMI 2.0 platform name for {os}/{arch}")),
     }

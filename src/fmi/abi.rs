@@ -9,7 +9,7 @@
 
 use super::c_types::*;
 use super::description::ModelDescription;
-use super::instance::{str_arg, Failure, FmuInstance, Instance, Logger, Outcome, Phase};
+use super::instance::{str_arg, Failure, FmuInstance, Instance, Logger, Outcome};
 use super::model::{Model, ModelError, ParameterValues};
 use std::any::Any;
 use std::os::raw::c_char;
@@ -660,7 +660,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     kind: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetBooleanStatus", |i| {
+    with_instance(c, "fmi2GetBooleanStatus", |_| {
         if value.is_null() {
             return Err(Failure::error("argument value is null"));
         }
@@ -670,7 +670,9 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
                  ({FMI2_TERMINATED})"
             )));
         }
-        *value = fmi2Boolean::from(i.phase() == Phase::Terminated);
+        // fmi2Terminated asks whether the slave wants the simulation to end; this one never
+        // does on its own (a failed step returns fmi2Error instead).
+        *value = FMI2_FALSE;
         Ok(())
     })
 }

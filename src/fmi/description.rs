@@ -232,7 +232,9 @@ pub struct UnitDefinition {
 pub struct DefaultExperiment {
     pub start_time: f64,
     pub stop_time: f64,
-    pub tolerance: f64,
+    /// Omitted where the model has its own tolerance parameter (the importer's would be
+    /// ignored).
+    pub tolerance: Option<f64>,
     pub step_size: f64,
 }
 
@@ -337,12 +339,15 @@ impl ModelDescription {
         }
         x.push_str("  </LogCategories>\n");
         let d = &self.default_experiment;
+        let tolerance = d
+            .tolerance
+            .map(|t| format!(r#" tolerance="{}""#, fmt_real(t)))
+            .unwrap_or_default();
         let _ = writeln!(
             x,
-            r#"  <DefaultExperiment startTime="{}" stopTime="{}" tolerance="{}" stepSize="{}"/>"#,
+            r#"  <DefaultExperiment startTime="{}" stopTime="{}"{tolerance} stepSize="{}"/>"#,
             fmt_real(d.start_time),
             fmt_real(d.stop_time),
-            fmt_real(d.tolerance),
             fmt_real(d.step_size)
         );
         x.push_str("  <ModelVariables>\n");

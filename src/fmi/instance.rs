@@ -146,7 +146,12 @@ impl Logger {
             self.categories = [on; LOG_CATEGORIES.len()];
             return Ok(());
         }
-        let mut enabled = self.categories;
+        // With categories named, logging on enables exactly those; logging off disables them.
+        let mut enabled = if on {
+            [false; LOG_CATEGORIES.len()]
+        } else {
+            self.categories
+        };
         for c in categories {
             match LOG_CATEGORIES.iter().position(|(name, _)| name == c) {
                 Some(i) => enabled[i] = on,
@@ -211,33 +216,31 @@ pub trait FmuInstance: Send {
     fn deserialize_state(&self, bytes: &[u8]) -> Outcome<Box<dyn Any + Send>>;
 }
 
-/// Everything that FMU-state save/restore covers.
-struct Snapshot<M: Model> {
+/// The FMI part of an instance's state: phase, parameters, times.
+#[derive(Clone, Debug, PartialEq)]
+struct Core {
     phase: Phase,
     params: ParameterValues,
     start_time: f64,
     stop_time: Option<f64>,
     time: f64,
-    model: Option<M>,
 }
 
-impl<M: Model> Snapshot<M> {
-    fn try_clone(&self) -> Outcome<Self> {
-        Ok(Self {
-            phase: self.phase,
-            params: self.params.clone(),
-            start_time: self.start_time,
-            stop_time: self.stop_time,
-            time: self.time,
-            model: self.model.as_ref().map(M::try_clone).transpose()?,
-        })
-    }
+/// An FMU state (fmi2GetFMUstate): plain data only — the FMI part and the model's own blob — so
+/// taking one never builds a second live model (an MD copy would need its own thread pool and
+/// Coulomb solver); the model is rebuilt from the blob on fmi2SetFMUstate.
+struct Snapshot {
+    /// The GUID of the FMU that took it (a state of another FMU type is refused).
+    guid: &'static str,
+    core: Core,
+    model: Option<Vec<u8>>,
 }
 
 /// The generic instance.
 pub struct Instance<M: Model> {
     logger: Logger,
-    s: Snapshot<M>,
+    s: Core,
+    model: Option<M>,
 }
 
 /// Magic bytes and layout version of serialized FMU states. Bump the version whenever the
@@ -258,17 +261,17 @@ impl<M: Model> Instance<M> {
         Self {
             logger,
             s: Self::fresh(),
+            model: None,
         }
     }
 
-    fn fresh() -> Snapshot<M> {
-        Snapshot {
+    fn fresh() -> Core {
+        Core {
             phase: Phase::Instantiated,
             params: ParameterValues::defaults(M::description()),
             start_time: 0.0,
             stop_time: None,
             time: 0.0,
-            model: None,
         }
     }
 
@@ -291,18 +294,17 @@ impl<M: Model> Instance<M> {
     /// The model, built from the current parameters if it does not exist yet (initialization
     /// mode reads outputs before the model is final).
     fn model(&mut self) -> Outcome<&mut M> {
-        if self.s.model.is_none() {
-            self.s.model = Some(M::new(&self.s.params, self.s.start_time)?);
+        if self.model.is_none() {
+            self.model = Some(M::new(&self.s.params, self.s.start_time)?);
         }
-        self.s
-            .model
+        self.model
             .as_mut()
             .ok_or_else(|| Failure::error("internal: model missing"))
     }
 
-    /// Sets parameters one by one; each value is validated with all others before it is kept,
-    /// so a rejected call leaves every earlier value of the same call in place and the
-    /// offending one unchanged.
+    /// Sets parameters: every value is checked (type, finiteness, enumeration item), then the
+    /// whole new set is validated by the model once, then committed — or the call is refused
+    /// and nothing changes.
     fn set_values(&mut self, vrs: &[u32], values: &[Value], type_name: &str) -> Outcome {
         self.require("fmi2Set", &[Phase::Instantiated, Phase::Initialization])
             .map_err(|f| {
@@ -312,6 +314,7 @@ impl<M: Model> Instance<M> {
                 ))
             })?;
         let description = M::description();
+        let mut candidate = self.s.params.clone();
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = description.variable(vr).ok_or_else(|| {
                 Failure::error(format!(
@@ -362,14 +365,18 @@ impl<M: Model> Instance<M> {
                     )));
                 }
             }
-            let mut candidate = self.s.params.clone();
-            candidate.set(vr, value);
-            M::validate(&candidate)?;
+            if !candidate.set(vr, value) {
+                return Err(Failure::error(format!(
+                    "internal: parameter {} has no value slot",
+                    var.name
+                )));
+            }
             self.logger
                 .trace(|| format!("set {} = {value:?}", var.name));
-            self.s.params = candidate;
-            self.s.model = None;
         }
+        M::validate(&candidate)?;
+        self.s.params = candidate;
+        self.model = None;
         Ok(())
     }
 
@@ -450,13 +457,16 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn snapshot_of(state: &(dyn Any + Send)) -> Outcome<&Snapshot<M>> {
-        state.downcast_ref::<Snapshot<M>>().ok_or_else(|| {
-            Failure::error(format!(
-                "the FMU state was not created by a {} instance",
-                M::description().model_name
-            ))
-        })
+    fn snapshot_of(state: &(dyn Any + Send)) -> Outcome<&Snapshot> {
+        state
+            .downcast_ref::<Snapshot>()
+            .filter(|s| s.guid == M::description().guid)
+            .ok_or_else(|| {
+                Failure::error(format!(
+                    "the FMU state was not created by a {} instance",
+                    M::description().model_name
+                ))
+            })
     }
 }
 
@@ -500,7 +510,7 @@ impl<M: Model> FmuInstance for Instance<M> {
         self.s.start_time = start;
         self.s.time = start;
         self.s.stop_time = stop;
-        self.s.model = None;
+        self.model = None;
         Ok(())
     }
 
@@ -525,6 +535,7 @@ impl<M: Model> FmuInstance for Instance<M> {
 
     fn reset(&mut self) -> Outcome {
         self.s = Self::fresh();
+        self.model = None;
         Ok(())
     }
 
@@ -614,14 +625,25 @@ impl<M: Model> FmuInstance for Instance<M> {
         if !M::description().can_get_and_set_fmu_state {
             return Err(Failure::error("this FMU cannot get and set its state"));
         }
-        Ok(Box::new(self.s.try_clone()?))
+        let model = self.model.as_ref().map(M::save).transpose()?;
+        Ok(Box::new(Snapshot {
+            guid: M::description().guid,
+            core: self.s.clone(),
+            model,
+        }))
     }
 
     fn set_state(&mut self, state: &(dyn Any + Send)) -> Outcome {
         if !M::description().can_get_and_set_fmu_state {
             return Err(Failure::error("this FMU cannot get and set its state"));
         }
-        self.s = Self::snapshot_of(state)?.try_clone()?;
+        let snapshot = Self::snapshot_of(state)?;
+        let model = match &snapshot.model {
+            Some(blob) => Some(M::restore(&snapshot.core.params, blob)?),
+            None => None,
+        };
+        self.s = snapshot.core.clone();
+        self.model = model;
         Ok(())
     }
 
@@ -629,7 +651,8 @@ impl<M: Model> FmuInstance for Instance<M> {
         if !M::description().can_serialize_fmu_state {
             return Err(Failure::error("this FMU cannot serialize its state"));
         }
-        let s = Self::snapshot_of(state)?;
+        let snapshot = Self::snapshot_of(state)?;
+        let s = &snapshot.core;
         let mut out = Vec::new();
         out.extend_from_slice(STATE_MAGIC);
         out.extend_from_slice(&STATE_FORMAT_VERSION.to_le_bytes());
@@ -642,13 +665,12 @@ impl<M: Model> FmuInstance for Instance<M> {
         out.extend_from_slice(&s.stop_time.unwrap_or(0.0).to_le_bytes());
         out.extend_from_slice(&s.time.to_le_bytes());
         s.params.write_bytes(&mut out);
-        match &s.model {
+        match &snapshot.model {
             None => out.push(0),
-            Some(m) => {
+            Some(blob) => {
                 out.push(1);
-                let blob = m.save();
                 out.extend_from_slice(&(blob.len() as u64).to_le_bytes());
-                out.extend_from_slice(&blob);
+                out.extend_from_slice(blob);
             }
         }
         Ok(out)
@@ -707,18 +729,36 @@ impl<M: Model> FmuInstance for Instance<M> {
                         .map_err(|_| malformed())?,
                 ) as usize;
                 let blob = take(&mut b, len).ok_or_else(malformed)?;
-                Some(M::restore(&params, blob)?)
+                // Refuse a blob the model cannot read now, not at fmi2SetFMUstate.
+                M::restore(&params, blob)?;
+                Some(blob.to_vec())
             }
         };
         if !b.is_empty() {
             return Err(malformed());
         }
-        Ok(Box::new(Snapshot::<M> {
-            phase,
-            params,
-            start_time,
-            stop_time: has_stop.then_some(stop),
-            time,
+        let stop_time = has_stop.then_some(stop);
+        let times_valid = start_time.is_finite()
+            && time.is_finite()
+            && time >= start_time
+            && stop_time.map_or(true, |stop| {
+                stop.is_finite() && time <= stop * (1.0 + TIME_RTOL)
+            });
+        if !times_valid {
+            return Err(Failure::error(format!(
+                "serialized FMU state has inconsistent times (start {start_time}, current \
+                 {time}, stop {stop_time:?})"
+            )));
+        }
+        Ok(Box::new(Snapshot {
+            guid: M::description().guid,
+            core: Core {
+                phase,
+                params,
+                start_time,
+                stop_time,
+                time,
+            },
             model,
         }))
     }

@@ -179,12 +179,9 @@ pub trait Model: Sized + Send + 'static {
         )))
     }
 
-    /// An independent copy (for fmi2GetFMUstate); fallible because a copy may need resources
-    /// of its own (a thread pool, a Coulomb solver).
-    fn try_clone(&self) -> Result<Self, ModelError>;
-
-    /// The model's full dynamic state as a self-contained byte blob (no pointers).
-    fn save(&self) -> Vec<u8>;
+    /// The model's full dynamic state as a self-contained byte blob (no pointers): FMU states
+    /// (get/set and serialized) are made of it.
+    fn save(&self) -> Result<Vec<u8>, ModelError>;
 
     /// Rebuilds a model from `params` and a blob written by [`Model::save`].
     fn restore(params: &ParameterValues, bytes: &[u8]) -> Result<Self, ModelError>;

@@ -33,7 +33,7 @@ static DESCRIPTION: ModelDescription = ModelDescription {
     default_experiment: DefaultExperiment {
         start_time: 0.0,
         stop_time: 1.0,
-        tolerance: 1e-6,
+        tolerance: Some(1e-6),
         step_size: 0.1,
     },
     units: &[UnitDefinition {
@@ -85,14 +85,11 @@ impl Model for Decay {
             _ => Err(ModelError(format!("no output {vr}"))),
         }
     }
-    fn try_clone(&self) -> Result<Self, ModelError> {
-        Ok(Self { ..*self })
-    }
-    fn save(&self) -> Vec<u8> {
-        [self.y, self.t]
+    fn save(&self) -> Result<Vec<u8>, ModelError> {
+        Ok([self.y, self.t]
             .iter()
             .flat_map(|x| x.to_le_bytes())
-            .collect()
+            .collect())
     }
     fn restore(p: &ParameterValues, b: &[u8]) -> Result<Self, ModelError> {
         if b.len() != 16 {
@@ -476,4 +473,43 @@ fn xml_lists_every_variable_with_its_value_reference() {
         assert_eq!(v.attribute("valueReference"), Some(i.to_string().as_str()));
         assert_eq!(v.attribute("name"), Some(VARIABLES[i].name));
     }
+}
+
+#[test]
+fn a_refused_multi_value_set_changes_none_of_its_values() {
+    let f = Fmu::new();
+    let vrs = [Y0, K];
+    let values = [5.0, -1.0];
+    assert_eq!(
+        unsafe { fmi2SetReal(f.c, vrs.as_ptr(), 2, values.as_ptr()) },
+        fmi2Status::Error
+    );
+    f.init(None);
+    assert_eq!(f.get(Y0).1, 1.0, "y0 of the refused call must not be kept");
+    assert_eq!(f.get(K).1, 1.0);
+}
+
+#[test]
+fn naming_a_log_category_enables_only_that_one() {
+    let mut f = Fmu::new();
+    f.init(None);
+    let cat = CString::new("logStatusError").unwrap();
+    let cats = [cat.as_ptr()];
+    unsafe {
+        assert_eq!(fmi2SetDebugLogging(f.c, 1, 1, cats.as_ptr()), fmi2Status::OK);
+    }
+    f.step(0.0, 0.1);
+    assert!(
+        f.log.messages.iter().all(|m| m.1 != "logEvents"),
+        "call traces must stay off: {:?}",
+        f.log.messages
+    );
+    f.log.messages.clear();
+    let ev = CString::new("logEvents").unwrap();
+    let evs = [ev.as_ptr()];
+    unsafe {
+        assert_eq!(fmi2SetDebugLogging(f.c, 1, 1, evs.as_ptr()), fmi2Status::OK);
+    }
+    f.step(0.1, 0.1);
+    assert!(f.log.messages.iter().any(|m| m.1 == "logEvents"));
 }

@@ -7,7 +7,7 @@ use crate::fmi::{
     Variable,
 };
 use crate::kinetic::{KineticParams, KineticSim, Restitution, Variant};
-use crate::units::{ReferenceScales, DEFAULT_D0, DEFAULT_V_REF};
+use crate::units::ReferenceScales;
 
 pub static VARIANT_TYPE: EnumType = EnumType {
     name: "Variant",
@@ -99,19 +99,19 @@ crate::variable_table! {
 }
 
 /// Stop time of the default experiment: t* = 1e4 with the default scales (Table III).
-const DEFAULT_STOP: f64 = 1e4 * DEFAULT_D0 / DEFAULT_V_REF;
+const DEFAULT_STOP: f64 = 47.8;
 
 pub static DESCRIPTION: ModelDescription = ModelDescription {
     model_name: "ChargedGasKinetic",
     model_identifier: "ChargedGasKinetic",
-    guid: "{5b0e7f52-3c1a-4d8e-9a61-kinetic00001}",
+    guid: "{f448af27-ac08-409d-a281-16d1a5085e31}",
     description: "Reduced kinetic model of a charged, aggregating granular gas \
                   (Singh & Mazza, Eqs. 5-8): n, T, <dq^2>, B, d",
     version: env!("CARGO_PKG_VERSION"),
     default_experiment: DefaultExperiment {
         start_time: 0.0,
         stop_time: DEFAULT_STOP,
-        tolerance: 1e-8,
+        tolerance: None,
         step_size: DEFAULT_STOP / 1000.0,
     },
     units: common::UNITS,
@@ -236,12 +236,8 @@ impl Model for KineticFmu {
         }
     }
 
-    fn try_clone(&self) -> Result<Self, ModelError> {
-        Ok(self.clone())
-    }
-
-    fn save(&self) -> Vec<u8> {
-        self.sim.save()
+    fn save(&self) -> Result<Vec<u8>, ModelError> {
+        Ok(self.sim.save()?)
     }
 
     fn restore(p: &ParameterValues, bytes: &[u8]) -> Result<Self, ModelError> {

@@ -13,7 +13,8 @@ use crate::fmi::{
     Bounds, DefaultExperiment, Model, ModelDescription, ModelError, ParameterValues, Variable,
 };
 use crate::md::{MdParams, MdState, Simulation};
-use crate::units::{ReferenceScales, DEFAULT_D0, DEFAULT_V_REF};
+use crate::params::ParamError;
+use crate::units::ReferenceScales;
 
 crate::variable_table! {
     /// Value references of ChargedGasMD.
@@ -33,7 +34,7 @@ crate::variable_table! {
         N => Variable::integer_parameter(
             "N",
             2000,
-            Bounds::min(2.0),
+            Bounds::between(2.0, MAX_FMU_PARTICLES as f64),
             "Number of monomers; the box edge follows from N and phi",
         ),
         Seed => Variable::integer_parameter(
@@ -54,7 +55,8 @@ crate::variable_table! {
             0.0,
             "",
             Bounds::min(0.0),
-            "MD time step in d0/v_ref; 0 = automatic (1/50 of a contact at the start)",
+            "MD time step in d0/v_ref; 0 = automatic (1/50 of a contact at the start), \
+             else >= 1e-6",
         ),
         Threads => Variable::integer_parameter(
             "threads",
@@ -128,13 +130,20 @@ crate::variable_table! {
     }
 }
 
-/// Stop time of the default experiment: t* = 100 with the default scales.
-const DEFAULT_STOP: f64 = 100.0 * DEFAULT_D0 / DEFAULT_V_REF;
+/// Most monomers one FMU instance accepts (memory: ~0.5 kB per monomer with its neighbour list
+/// and analysis buffers; an allocation failure would abort the host, so the bound is explicit).
+pub const MAX_FMU_PARTICLES: i32 = 2_000_000;
+
+/// Smallest explicit time step (a smaller one would make one communication step endless).
+const MIN_TIME_STEP: f64 = 1e-6;
+
+/// Stop time of the default experiment: t* = 100 with the default scales (100 · d0/v_ref).
+const DEFAULT_STOP: f64 = 0.478;
 
 pub static DESCRIPTION: ModelDescription = ModelDescription {
     model_name: "ChargedGasMD",
     model_identifier: "ChargedGasMD",
-    guid: "{a4d5c2e1-9b37-4f60-8e12-md0000000001}",
+    guid: "{81bcadf2-dff4-4388-8ced-c037e69715bc}",
     description: "3-D molecular dynamics of a charged, aggregating granular gas \
                   (Singh & Mazza): Hertz contacts, collisional charging, Ewald Coulomb, \
                   cluster analysis",
@@ -142,7 +151,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
     default_experiment: DefaultExperiment {
         start_time: 0.0,
         stop_time: DEFAULT_STOP,
-        tolerance: 1e-4,
+        tolerance: None,
         step_size: DEFAULT_STOP / 100.0,
     },
     units: common::UNITS,
@@ -329,6 +338,20 @@ impl MdFmu {
     }
 }
 
+/// A parameter error with the engine's field name replaced by the FMU variable's name.
+fn fmu_names(mut e: ParamError) -> ParamError {
+    e.name = match e.name {
+        "cutoff" => "cluster_cutoff",
+        "dt" => "dt_star",
+        other => other,
+    };
+    e.valid = e
+        .valid
+        .replace(" cutoff ", " cluster_cutoff ")
+        .replace(" dt ", " dt_star ");
+    e
+}
+
 /// An FMI Integer from a count (saturating).
 fn integer(x: impl TryInto<i32>) -> i32 {
     x.try_into().unwrap_or(i32::MAX)
@@ -354,14 +377,23 @@ impl Model for MdFmu {
                 )));
             }
         }
-        if p.real(Var::TimeStep) < 0.0 {
+        let dt = p.real(Var::TimeStep);
+        if dt != 0.0 && dt < MIN_TIME_STEP {
             return Err(ModelError(format!(
-                "parameter dt_star = {} is invalid; valid: 0 (automatic) or > 0",
-                p.real(Var::TimeStep)
+                "parameter dt_star = {dt} is invalid; valid: 0 (automatic) or \
+                 {MIN_TIME_STEP:e} <= dt_star"
             )));
         }
-        md.validate()?;
-        analysis_params(p).validate_for_box(md.box_length(), true)?;
+        if p.integer(Var::N) > MAX_FMU_PARTICLES {
+            return Err(ModelError(format!(
+                "parameter N = {} is invalid; valid: 2 <= N <= {MAX_FMU_PARTICLES}",
+                p.integer(Var::N)
+            )));
+        }
+        md.validate().map_err(fmu_names)?;
+        analysis_params(p)
+            .validate_for_box(md.box_length(), true)
+            .map_err(fmu_names)?;
         scales(p)?;
         Ok(())
     }
@@ -436,18 +468,9 @@ impl Model for MdFmu {
         }
     }
 
-    fn try_clone(&self) -> Result<Self, ModelError> {
-        Ok(Self {
-            sim: self.sim.try_clone()?,
-            analyzer: Analyzer::new(*self.analyzer.params())?,
-            scales: self.scales,
-            t0_star: self.t0_star,
-            cache: None,
-        })
-    }
-
-    fn save(&self) -> Vec<u8> {
-        bincode::serialize(&(self.t0_star, self.sim.state())).unwrap_or_default()
+    fn save(&self) -> Result<Vec<u8>, ModelError> {
+        bincode::serialize(&(self.t0_star, self.sim.state()))
+            .map_err(|e| ModelError(format!("the MD state could not be serialized: {e}")))
     }
 
     fn restore(p: &ParameterValues, bytes: &[u8]) -> Result<Self, ModelError> {

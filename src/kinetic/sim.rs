@@ -296,14 +296,14 @@ impl KineticSim {
 
     /// The dynamic state as a self-contained blob (the right-hand side is rebuilt from the
     /// parameters on restore).
-    pub fn save(&self) -> Vec<u8> {
+    pub fn save(&self) -> Result<Vec<u8>, KineticError> {
         let saved = SavedState {
             t: self.t,
             t0: self.t0,
             time_scale: self.time_scale,
             integrator: self.integrator.state(),
         };
-        bincode::serialize(&saved).unwrap_or_default()
+        bincode::serialize(&saved).map_err(|e| KineticError::State(e.to_string()))
     }
 
     /// Rebuilds a simulation from its parameters and a blob written by [`KineticSim::save`].
