@@ -14,10 +14,13 @@
 /// can never land two cells apart through rounding of `x / edge`.
 const CELL_MARGIN: f64 = 1e-9;
 
-/// The forward half of the 26 neighbour cells, visiting each unordered pair of adjacent cells
-/// once: the cell to the right (x + 1) in the own row, and the three cells x − 1 ..= x + 1 (one
-/// contiguous slot range) of each of these (y, z) rows.
-const FORWARD_ROWS: [[i32; 2]; 4] = [[1, 0], [-1, 1], [0, 1], [1, 1]];
+/// The forward half of the 8 neighbour columns (offsets in y, z), visiting each unordered pair of
+/// adjacent columns once; the own column is swept separately.
+const FORWARD_COLUMNS: [[i32; 2]; 4] = [[1, 0], [-1, 1], [0, 1], [1, 1]];
+
+/// Bound on the number of cell-list bins (columns × x-bins) per monomer: memory and the cost of
+/// scanning empty bins.
+const BINS_PER_MONOMER: usize = 4;
 
 /// Wraps a coordinate into [0, L). Works for unwrapped input of any magnitude (precision is that of
 /// the input).
@@ -44,60 +47,6 @@ fn min_image(d: f64, box_len: f64, half: f64) -> f64 {
         d + box_len
     } else {
         d
-    }
-}
-
-/// Candidates tested per branch-free selection pass.
-const PARTNER_CHUNK: usize = 64;
-
-/// The distance test between cell-ordered slots.
-struct PairTest<'a> {
-    pos: &'a [[f64; 3]],
-    box_len: f64,
-    half: f64,
-    cutoff_sq: f64,
-}
-
-impl PairTest<'_> {
-    /// Joins slot `s` with every slot of `others` whose centre is ≤ cutoff away (minimum image).
-    /// The magnitude min(|d|, L − |d|) is the same floating-point value as the signed minimum
-    /// image; the sign is only worked out for the pairs that bond.
-    #[inline(always)]
-    fn against<const OFF: bool>(
-        &self,
-        sets: &mut DisjointSets,
-        hits: &mut [u8; PARTNER_CHUNK],
-        s: usize,
-        others: std::ops::Range<usize>,
-    ) {
-        let (l, half) = (self.box_len, self.half);
-        let [x, y, z] = self.pos[s];
-        let first = others.start;
-        let others = &self.pos[others];
-        let within = |t: &[f64; 3]| {
-            let (ax, ay, az) = ((t[0] - x).abs(), (t[1] - y).abs(), (t[2] - z).abs());
-            let (mx, my, mz) = (ax.min(l - ax), ay.min(l - ay), az.min(l - az));
-            mx * mx + my * my + mz * mz <= self.cutoff_sq
-        };
-        // Branch-free selection of the partners, in chunks (clustered input makes the
-        // accept/reject branch unpredictable); then the unions.
-        for (c, chunk) in others.chunks(PARTNER_CHUNK).enumerate() {
-            let mut k = 0;
-            for (j, t) in chunk.iter().enumerate() {
-                hits[k] = j as u8;
-                k += usize::from(within(t));
-            }
-            for &j in &hits[..k] {
-                let t = &chunk[j as usize];
-                let bond = [
-                    min_image(t[0] - x, l, half),
-                    min_image(t[1] - y, l, half),
-                    min_image(t[2] - z, l, half),
-                ];
-                let partner = first + c * PARTNER_CHUNK + j as usize;
-                sets.union::<OFF>(s as u32, partner as u32, bond, half);
-            }
-        }
     }
 }
 
@@ -189,17 +138,78 @@ impl DisjointSets {
     }
 }
 
+/// Candidates tested per fixed-width, branch-free pass. A slot's partner range in one column
+/// holds less than one monomer on average at the paper's densities, so one pass of a fixed trip
+/// count (almost always the only one) replaces a short variable-length loop whose exit the branch
+/// predictor keeps missing.
+const LANES: usize = 4;
+
+/// The exact contact test between cell-ordered slots, and the union of the pairs that pass.
+struct PairTest<'a> {
+    /// Wrapped positions in slot order, followed by `LANES` padding entries (never accepted).
+    pos: &'a [[f64; 3]],
+    box_len: f64,
+    half: f64,
+    cutoff_sq: f64,
+}
+
+impl PairTest<'_> {
+    /// Joins slot `s` with every slot of `others` whose centre is ≤ cutoff away (minimum image).
+    /// The magnitude min(|d|, L − |d|) is the same floating-point value as the signed minimum
+    /// image; the sign is only worked out for the pairs that bond.
+    #[inline(always)]
+    fn against<const OFF: bool>(&self, sets: &mut DisjointSets, s: usize, first: u32, end: u32) {
+        let (l, half) = (self.box_len, self.half);
+        let [x, y, z] = self.pos[s];
+        let within = |t: &[f64; 3]| {
+            let (ax, ay, az) = ((t[0] - x).abs(), (t[1] - y).abs(), (t[2] - z).abs());
+            let (mx, my, mz) = (ax.min(l - ax), ay.min(l - ay), az.min(l - az));
+            mx * mx + my * my + mz * mz <= self.cutoff_sq
+        };
+        let (mut first, end) = (first as usize, end as usize);
+        // One pass even for an empty range (its mask is zero): no branch on the range length.
+        loop {
+            let len = end.saturating_sub(first);
+            let Some(lanes) = self.pos.get(first..first + LANES) else {
+                return;
+            };
+            let mut mask = 0u32;
+            for (j, t) in lanes.iter().enumerate() {
+                mask |= (u32::from(within(t)) & u32::from(j < len)) << j;
+            }
+            while mask != 0 {
+                let j = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let t = &lanes[j];
+                let bond = [
+                    min_image(t[0] - x, l, half),
+                    min_image(t[1] - y, l, half),
+                    min_image(t[2] - z, l, half),
+                ];
+                sets.union::<OFF>(s as u32, (first + j) as u32, bond, half);
+            }
+            first += LANES;
+            if first >= end {
+                return;
+            }
+        }
+    }
+}
+
 /// Reusable buffers for cluster identification.
 #[derive(Default)]
 pub(crate) struct ClusterFinder {
-    /// Wrapped positions in cell order.
+    /// Wrapped positions in slot order (by column, i.e. (y, z) cell, then by x-bin), followed by
+    /// `LANES` padding entries.
     pos: Vec<[f64; 3]>,
-    /// Cell of every monomer (original order).
-    cell_of: Vec<u32>,
-    /// `cell_start[c]..cell_start[c + 1]` are the slots of cell c.
-    cell_start: Vec<u32>,
-    /// Cells per box edge of the current cell list.
-    cells_per_edge: usize,
+    /// Bin (column and x-bin) of every monomer, original order.
+    bin_of: Vec<u32>,
+    /// `bin_start[b]..bin_start[b + 1]` are the slots of bin b; a column's bins are consecutive.
+    bin_start: Vec<u32>,
+    /// Columns per box edge (in y and in z) of the current cell list.
+    columns_per_edge: usize,
+    /// Bins per column (along x) of the current cell list.
+    x_bins: usize,
     /// Slot of every original index.
     monomer_slot: Vec<u32>,
     sets: DisjointSets,
@@ -235,70 +245,78 @@ impl ClusterFinder {
         self.label(n, unwrap)
     }
 
-    fn cells_per_edge(g: &Geometry<'_>) -> usize {
+    /// Columns per edge (y, z) and x-bins per column. Columns are at least a cutoff wide, so
+    /// contacts only join a column to itself and its 8 neighbours; along x, the bins only narrow
+    /// down each slot's candidate range to the bins within a cutoff of it (any bin width works).
+    fn grid(g: &Geometry<'_>) -> (usize, usize) {
         let n = g.x.len();
-        let by_cutoff = (g.box_len / (g.cutoff * (1.0 + CELL_MARGIN))).floor();
-        // Bound the cell array (memory and the cost of scanning empty cells) by ~4 cells per
-        // monomer: as fast as 8 or 16 on the benchmark, faster than 1 or 2. Larger cells stay
-        // correct, only slower.
-        let max_cells = (4 * n).max(1 << 12) as f64;
-        let by_memory = max_cells.cbrt().floor();
-        let nc = by_cutoff.min(by_memory).max(1.0) as usize;
-        // The half stencil needs three distinct cells per edge; below that, one cell (all pairs).
+        let by_cutoff = (g.box_len / (g.cutoff * (1.0 + CELL_MARGIN)))
+            .floor()
+            .max(1.0);
+        // Bound the bin array (memory and the cost of clearing it) by ~4 bins per monomer.
+        let max_bins = BINS_PER_MONOMER * n + (1 << 12);
+        let nc = by_cutoff.min((max_bins as f64).sqrt().floor()).max(1.0) as usize;
+        // The half stencil needs three distinct columns per edge; below that, one column and all
+        // pairs.
         if nc < 3 {
-            1
-        } else {
-            nc
+            return (1, 1);
         }
+        let nb = (by_cutoff as usize).min(max_bins / (nc * nc)).max(1);
+        (nc, nb)
     }
 
+    /// Counting sort of the wrapped positions by bin.
     fn build_cells(&mut self, g: &Geometry<'_>) {
         let n = g.x.len();
-        let nc = Self::cells_per_edge(g);
-        self.cells_per_edge = nc;
-        let inv_edge = nc as f64 / g.box_len;
-        let cells = nc * nc * nc;
-        let coord = |w: f64| ((w * inv_edge) as usize).min(nc - 1);
-
-        self.cell_of.clear();
-        self.cell_start.clear();
-        self.cell_start.resize(cells + 1, 0);
-        for i in 0..n {
-            let (x, y, z) = (
+        let (nc, nb) = Self::grid(g);
+        self.columns_per_edge = nc;
+        self.x_bins = nb;
+        let (col_inv, bin_inv) = (nc as f64 / g.box_len, nb as f64 / g.box_len);
+        let bins = nc * nc * nb;
+        let col = |w: f64| ((w * col_inv) as usize).min(nc - 1);
+        let xbin = |w: f64| ((w * bin_inv) as usize).min(nb - 1);
+        let wrapped = |i: usize| {
+            [
                 wrap(g.x[i], g.box_len),
                 wrap(g.y[i], g.box_len),
                 wrap(g.z[i], g.box_len),
-            );
-            let c = (coord(z) * nc + coord(y)) * nc + coord(x);
-            self.cell_of.push(c as u32);
-            self.cell_start[c + 1] += 1;
+            ]
+        };
+
+        self.bin_of.clear();
+        self.bin_start.clear();
+        self.bin_start.resize(bins + 1, 0);
+        for i in 0..n {
+            let [x, y, z] = wrapped(i);
+            let b = ((col(z) * nc + col(y)) * nb) + xbin(x);
+            self.bin_of.push(b as u32);
+            self.bin_start[b + 1] += 1;
         }
         let mut running = 0;
-        for start in &mut self.cell_start {
+        for start in &mut self.bin_start {
             running += *start;
             *start = running;
         }
         self.pos.clear();
-        self.pos.resize(n, [0.0; 3]);
+        // The padding lets every pass read `LANES` entries.
+        self.pos.resize(n + LANES, [0.0; 3]);
         self.monomer_slot.clear();
         self.monomer_slot.resize(n, 0);
-        // Counting-sort scatter; a running cursor per cell, kept in `root_cluster` temporarily.
+        // Counting-sort scatter; a running cursor per bin, kept in `root_cluster` temporarily.
         self.root_cluster.clear();
-        self.root_cluster
-            .extend_from_slice(&self.cell_start[..cells]);
+        self.root_cluster.extend_from_slice(&self.bin_start[..bins]);
         for i in 0..n {
-            let c = self.cell_of[i] as usize;
-            let s = self.root_cluster[c] as usize;
-            self.root_cluster[c] += 1;
-            self.pos[s] = [
-                wrap(g.x[i], g.box_len),
-                wrap(g.y[i], g.box_len),
-                wrap(g.z[i], g.box_len),
-            ];
+            let b = self.bin_of[i] as usize;
+            let s = self.root_cluster[b] as usize;
+            self.root_cluster[b] += 1;
+            self.pos[s] = wrapped(i);
             self.monomer_slot[i] = s as u32;
         }
     }
 
+    /// Every pair of the half stencil: for every slot, the later slots of its own column and the
+    /// slots of 4 of its 8 neighbour columns, each over the x-bins within a cutoff of it (one or,
+    /// across the periodic boundary in x, two contiguous slot ranges).
     fn join_pairs<const OFF: bool>(&mut self, g: &Geometry<'_>) {
         let n = g.x.len();
         let pairs = PairTest {
@@ -308,17 +326,27 @@ impl ClusterFinder {
             cutoff_sq: g.cutoff * g.cutoff,
         };
         let sets = &mut self.sets;
-        let mut hits = [0u8; PARTNER_CHUNK];
-        if self.cells_per_edge == 1 {
+        let nc = self.columns_per_edge;
+        if nc == 1 {
             for s in 0..n {
-                pairs.against::<OFF>(sets, &mut hits, s, s + 1..n);
+                pairs.against::<OFF>(sets, s, s as u32 + 1, n as u32);
             }
             return;
         }
-        let nc = self.cells_per_edge;
-        let start = &self.cell_start;
-        // Slots of the consecutive cells first..=last.
-        let slots = |first: usize, last: usize| start[first] as usize..start[last + 1] as usize;
+        let (start, nb) = (&self.bin_start[..], self.x_bins);
+        let (l, reach) = (g.box_len, g.cutoff * (1.0 + CELL_MARGIN));
+        let bin_inv = nb as f64 / l;
+        // Bin of a coordinate in [−reach, L + reach), wrapped back into 0..nb. Rounding can only
+        // widen the range by a bin, never drop a partner: the exact test decides.
+        let bin_of = |w: f64| -> (usize, bool) {
+            if w < 0.0 {
+                ((((w + l) * bin_inv) as usize).min(nb - 1), true)
+            } else if w >= l {
+                ((((w - l) * bin_inv) as usize).min(nb - 1), true)
+            } else {
+                (((w * bin_inv) as usize).min(nb - 1), false)
+            }
+        };
         // Neighbour coordinate c + o (o ∈ {−1, 0, 1}) wrapped into 0..nc, without a division.
         let shifted = |c: usize, o: i32| match o {
             -1 if c == 0 => nc - 1,
@@ -329,49 +357,32 @@ impl ClusterFinder {
         };
         for cz in 0..nc {
             for cy in 0..nc {
-                let row = (cz * nc + cy) * nc;
-                let rows =
-                    FORWARD_ROWS.map(|[oy, oz]| (shifted(cz, oz) * nc + shifted(cy, oy)) * nc);
-                for cx in 0..nc {
-                    let c = row + cx;
-                    let own = slots(c, c);
-                    if own.is_empty() {
-                        continue;
+                let own = (cz * nc + cy) * nb;
+                let own_slots = start[own] as usize..start[own + nb] as usize;
+                if own_slots.is_empty() {
+                    continue;
+                }
+                let bases =
+                    FORWARD_COLUMNS.map(|[oy, oz]| (shifted(cz, oz) * nc + shifted(cy, oy)) * nb);
+                for s in own_slots {
+                    let x = pairs.pos[s][0];
+                    let (lo, lo_wraps) = bin_of(x - reach);
+                    let (hi, hi_wraps) = bin_of(x + reach);
+                    // Own column: the later slots up to the last bin in reach, and the first
+                    // bins when the reach wraps past L (earlier slots: found again from their
+                    // side only when the box is a few bins long, a harmless repeat).
+                    let own_end = if hi_wraps { own + nb } else { own + hi + 1 };
+                    pairs.against::<OFF>(sets, s, s as u32 + 1, start[own_end]);
+                    if hi_wraps {
+                        pairs.against::<OFF>(sets, s, start[own], start[own + hi + 1]);
                     }
-                    // At most 9 neighbour slot ranges (4 rows, each possibly split by the wrap,
-                    // plus the next cell in the own row when it wraps), computed once per cell.
-                    let mut ranges = [(0, 0); 9];
-                    let mut k = 0;
-                    let mut push = |r: std::ops::Range<usize>| {
-                        if !r.is_empty() {
-                            ranges[k] = (r.start, r.end);
-                            k += 1;
-                        }
-                    };
-                    let next_in_row = cx + 1 < nc;
-                    if !next_in_row {
-                        push(slots(row, row));
-                    }
-                    for base in rows {
-                        let (lo, hi) = (base + shifted(cx, -1), base + shifted(cx, 1));
-                        if lo < hi {
-                            push(slots(lo, hi));
+                    for base in bases {
+                        if lo_wraps || hi_wraps {
+                            // Two pieces: from lo to the column's end, from its start to hi.
+                            pairs.against::<OFF>(sets, s, start[base + lo], start[base + nb]);
+                            pairs.against::<OFF>(sets, s, start[base], start[base + hi + 1]);
                         } else {
-                            // The x-range wraps around the box: two pieces.
-                            push(slots(lo, base + nc - 1));
-                            push(slots(base, hi));
-                        }
-                    }
-                    // The rest of the own cell, and the next cell when it is contiguous.
-                    let rest_end = if next_in_row {
-                        start[c + 2] as usize
-                    } else {
-                        own.end
-                    };
-                    for s in own {
-                        pairs.against::<OFF>(sets, &mut hits, s, s + 1..rest_end);
-                        for &(b0, b1) in &ranges[..k] {
-                            pairs.against::<OFF>(sets, &mut hits, s, b0..b1);
+                            pairs.against::<OFF>(sets, s, start[base + lo], start[base + hi + 1]);
                         }
                     }
                 }
