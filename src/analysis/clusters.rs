@@ -154,17 +154,30 @@ struct PairTest<'a> {
 }
 
 impl PairTest<'_> {
-    /// Joins slot `s` with every slot of `others` whose centre is ≤ cutoff away (minimum image).
-    /// The magnitude min(|d|, L − |d|) is the same floating-point value as the signed minimum
-    /// image; the sign is only worked out for the pairs that bond.
+    /// Joins slot `s` with every slot of `first..end` whose centre is ≤ cutoff away. With
+    /// `PERIODIC` the distance is the minimum image: the magnitude min(|d|, L − |d|) is the same
+    /// floating-point value as the signed minimum image, and the sign is only worked out for the
+    /// pairs that bond. Without it the plain difference is used, which is the same value for
+    /// pairs that cannot straddle the boundary (|d| ≤ a few cutoffs < L/2), the callers' case.
     #[inline(always)]
-    fn against<const OFF: bool>(&self, sets: &mut DisjointSets, s: usize, first: u32, end: u32) {
+    fn against<const OFF: bool, const PERIODIC: bool>(
+        &self,
+        sets: &mut DisjointSets,
+        s: usize,
+        first: u32,
+        end: u32,
+    ) {
         let (l, half) = (self.box_len, self.half);
         let [x, y, z] = self.pos[s];
         let within = |t: &[f64; 3]| {
-            let (ax, ay, az) = ((t[0] - x).abs(), (t[1] - y).abs(), (t[2] - z).abs());
-            let (mx, my, mz) = (ax.min(l - ax), ay.min(l - ay), az.min(l - az));
-            mx * mx + my * my + mz * mz <= self.cutoff_sq
+            let (dx, dy, dz) = (t[0] - x, t[1] - y, t[2] - z);
+            if PERIODIC {
+                let (ax, ay, az) = (dx.abs(), dy.abs(), dz.abs());
+                let (mx, my, mz) = (ax.min(l - ax), ay.min(l - ay), az.min(l - az));
+                mx * mx + my * my + mz * mz <= self.cutoff_sq
+            } else {
+                dx * dx + dy * dy + dz * dz <= self.cutoff_sq
+            }
         };
         let (mut first, end) = (first as usize, end as usize);
         // One pass even for an empty range (its mask is zero): no branch on the range length.
@@ -181,11 +194,12 @@ impl PairTest<'_> {
                 let j = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 let t = &lanes[j];
-                let bond = [
-                    min_image(t[0] - x, l, half),
-                    min_image(t[1] - y, l, half),
-                    min_image(t[2] - z, l, half),
-                ];
+                let d = [t[0] - x, t[1] - y, t[2] - z];
+                let bond = if PERIODIC {
+                    d.map(|d| min_image(d, l, half))
+                } else {
+                    d
+                };
                 sets.union::<OFF>(s as u32, (first + j) as u32, bond, half);
             }
             first += LANES;
@@ -329,7 +343,7 @@ impl ClusterFinder {
         let nc = self.columns_per_edge;
         if nc == 1 {
             for s in 0..n {
-                pairs.against::<OFF>(sets, s, s as u32 + 1, n as u32);
+                pairs.against::<OFF, true>(sets, s, s as u32 + 1, n as u32);
             }
             return;
         }
@@ -362,27 +376,41 @@ impl ClusterFinder {
                 if own_slots.is_empty() {
                     continue;
                 }
-                let bases =
-                    FORWARD_COLUMNS.map(|[oy, oz]| (shifted(cz, oz) * nc + shifted(cy, oy)) * nb);
+                // Neighbour columns, and whether the pair of columns straddles the periodic
+                // boundary in y or z.
+                let neighbours = FORWARD_COLUMNS.map(|[oy, oz]| {
+                    let (ny, nz) = (shifted(cy, oy), shifted(cz, oz));
+                    let wraps = ny.abs_diff(cy) > 1 || nz.abs_diff(cz) > 1;
+                    ((nz * nc + ny) * nb, wraps)
+                });
                 for s in own_slots {
                     let x = pairs.pos[s][0];
                     let (lo, lo_wraps) = bin_of(x - reach);
                     let (hi, hi_wraps) = bin_of(x + reach);
+                    let x_wraps = lo_wraps || hi_wraps;
                     // Own column: the later slots up to the last bin in reach, and the first
                     // bins when the reach wraps past L (earlier slots: found again from their
                     // side only when the box is a few bins long, a harmless repeat).
-                    let own_end = if hi_wraps { own + nb } else { own + hi + 1 };
-                    pairs.against::<OFF>(sets, s, s as u32 + 1, start[own_end]);
-                    if hi_wraps {
-                        pairs.against::<OFF>(sets, s, start[own], start[own + hi + 1]);
+                    if x_wraps {
+                        let own_end = if hi_wraps { own + nb } else { own + hi + 1 };
+                        pairs.against::<OFF, true>(sets, s, s as u32 + 1, start[own_end]);
+                        if hi_wraps {
+                            pairs.against::<OFF, true>(sets, s, start[own], start[own + hi + 1]);
+                        }
+                    } else {
+                        pairs.against::<OFF, false>(sets, s, s as u32 + 1, start[own + hi + 1]);
                     }
-                    for base in bases {
-                        if lo_wraps || hi_wraps {
+                    for (base, yz_wraps) in neighbours {
+                        if x_wraps {
                             // Two pieces: from lo to the column's end, from its start to hi.
-                            pairs.against::<OFF>(sets, s, start[base + lo], start[base + nb]);
-                            pairs.against::<OFF>(sets, s, start[base], start[base + hi + 1]);
+                            pairs.against::<OFF, true>(sets, s, start[base + lo], start[base + nb]);
+                            pairs.against::<OFF, true>(sets, s, start[base], start[base + hi + 1]);
+                        } else if yz_wraps {
+                            let (a, b) = (start[base + lo], start[base + hi + 1]);
+                            pairs.against::<OFF, true>(sets, s, a, b);
                         } else {
-                            pairs.against::<OFF>(sets, s, start[base + lo], start[base + hi + 1]);
+                            let (a, b) = (start[base + lo], start[base + hi + 1]);
+                            pairs.against::<OFF, false>(sets, s, a, b);
                         }
                     }
                 }
