@@ -20,7 +20,7 @@ const FORWARD_COLUMNS: [[i32; 2]; 4] = [[1, 0], [-1, 1], [0, 1], [1, 1]];
 
 /// Bound on the number of cell-list bins (columns × x-bins) per monomer: memory and the cost of
 /// scanning empty bins.
-const BINS_PER_MONOMER: usize = 4;
+const BINS_PER_MONOMER: usize = 2;
 
 /// Wraps a coordinate into [0, L). Works for unwrapped input of any magnitude (precision is that of
 /// the input).
@@ -233,6 +233,12 @@ pub(crate) struct ClusterFinder {
     pub(crate) labels: Vec<u32>,
     /// Root slot of every cluster.
     pub(crate) cluster_root: Vec<u32>,
+    /// With unwrapping: displacement of every monomer (original order) from its cluster's anchor.
+    monomer_offset: Vec<[f64; 3]>,
+    /// With unwrapping: wrapped position of every cluster's anchor (its root monomer).
+    cluster_anchor: Vec<[f64; 3]>,
+    /// With unwrapping: whether every cluster contains a winding loop.
+    cluster_winds: Vec<bool>,
 }
 
 /// Positions, box and cutoff for one cluster search.
@@ -424,10 +430,17 @@ impl ClusterFinder {
         self.root_cluster.resize(n, u32::MAX);
         self.labels.clear();
         self.cluster_root.clear();
+        self.monomer_offset.clear();
+        self.cluster_anchor.clear();
+        self.cluster_winds.clear();
         for i in 0..n {
             let s = self.monomer_slot[i];
             let root = if unwrap {
-                self.sets.find::<true>(s).0
+                // The displacement from the root comes with the search: kept in monomer order,
+                // so the geometry pass reads it sequentially.
+                let (root, offset) = self.sets.find::<true>(s);
+                self.monomer_offset.push(offset);
+                root
             } else {
                 self.sets.find::<false>(s).0
             };
@@ -435,6 +448,10 @@ impl ClusterFinder {
             if *id == u32::MAX {
                 *id = self.cluster_root.len() as u32;
                 self.cluster_root.push(root);
+                if unwrap {
+                    self.cluster_anchor.push(self.pos[root as usize]);
+                    self.cluster_winds.push(self.sets.winds[root as usize]);
+                }
             }
             self.labels.push(*id);
         }
@@ -445,19 +462,19 @@ impl ClusterFinder {
     /// Valid after `find(.., unwrap = true)`.
     #[inline]
     pub(crate) fn offset(&self, i: usize) -> [f64; 3] {
-        self.sets.offset[self.monomer_slot[i] as usize]
+        self.monomer_offset[i]
     }
 
-    /// Wrapped position of cluster `k`'s anchor (its root monomer).
+    /// Wrapped position of cluster `k`'s anchor (its root monomer). Valid after
+    /// `find(.., unwrap = true)`.
     #[inline]
     pub(crate) fn anchor(&self, k: usize) -> [f64; 3] {
-        let s = self.cluster_root[k] as usize;
-        self.pos[s]
+        self.cluster_anchor[k]
     }
 
     /// Whether cluster `k` contains a winding loop. Valid after `find(.., unwrap = true)`.
     #[inline]
     pub(crate) fn percolates(&self, k: usize) -> bool {
-        self.sets.winds[self.cluster_root[k] as usize]
+        self.cluster_winds[k]
     }
 }
