@@ -69,15 +69,22 @@ impl DisjointSets {
         self.size.resize(n, 1);
         self.winds.clear();
         self.winds.resize(n, false);
-        self.offset.clear();
-        if with_offsets {
-            self.offset.resize(n, [0.0; 3]);
-        }
+        // Only non-roots' offsets are ever read, and each is written when its node stops being a
+        // root: stale values from an earlier search need no clearing.
+        let offsets = if with_offsets { n } else { 0 };
+        self.offset.resize(offsets, [0.0; 3]);
     }
 
     /// Root of `i` and, with `OFF`, the displacement of `i` from the root. Compresses the path.
     #[inline]
     fn find<const OFF: bool>(&mut self, i: u32) -> (u32, [f64; 3]) {
+        // Fast path: `i` is a root or a child of one (the common case after compression);
+        // nothing to compress.
+        // (Measured slower with offsets; kept to the plain search.)
+        let parent = self.parent[i as usize];
+        if !OFF && self.parent[parent as usize] == parent {
+            return (parent, [0.0; 3]);
+        }
         let mut root = i;
         let mut acc = [0.0; 3];
         while self.parent[root as usize] != root {
@@ -142,7 +149,7 @@ impl DisjointSets {
 /// holds less than one monomer on average at the paper's densities, so one pass of a fixed trip
 /// count (almost always the only one) replaces a short variable-length loop whose exit the branch
 /// predictor keeps missing.
-const LANES: usize = 4;
+const LANES: usize = 3;
 
 /// The exact contact test between cell-ordered slots, and the union of the pairs that pass.
 struct PairTest<'a> {
@@ -317,10 +324,9 @@ impl ClusterFinder {
             running += *start;
             *start = running;
         }
-        self.pos.clear();
-        // The padding lets every pass read `LANES` entries.
+        // The scatter below writes every slot (a permutation), so stale values from an earlier
+        // search need no clearing; the padding lets every pass read `LANES` entries.
         self.pos.resize(n + LANES, [0.0; 3]);
-        self.monomer_slot.clear();
         self.monomer_slot.resize(n, 0);
         // Counting-sort scatter; a running cursor per bin, kept in `root_cluster` temporarily.
         self.root_cluster.clear();
