@@ -128,35 +128,27 @@ impl AggregateBuffers {
     /// the order of the box size.
     pub(crate) fn compute_geometry(&mut self, finder: &ClusterFinder, box_len: f64) {
         let n_clusters = self.mass.len();
-        refill(&mut self.x, n_clusters, 0.0);
-        refill(&mut self.y, n_clusters, 0.0);
-        refill(&mut self.z, n_clusters, 0.0);
-        refill(&mut self.rg, n_clusters, 0.0);
-        for (i, &k) in finder.labels.iter().enumerate() {
-            let k = k as usize;
-            let o = finder.offset(i);
-            self.x[k] += o[0];
-            self.y[k] += o[1];
-            self.z[k] += o[2];
-            self.rg[k] += o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
-        }
+        self.x.clear();
+        self.y.clear();
+        self.z.clear();
+        self.rg.clear();
         self.percolates.clear();
         for k in 0..n_clusters {
             let inv = 1.0 / self.mass[k] as f64;
-            let mean = [self.x[k] * inv, self.y[k] * inv, self.z[k] * inv];
+            let sums = finder.offset_sums(k);
+            let mean = [sums[0] * inv, sums[1] * inv, sums[2] * inv];
             let a = finder.anchor(k);
-            self.x[k] = wrap(a[0] + mean[0], box_len);
-            self.y[k] = wrap(a[1] + mean[1], box_len);
-            self.z[k] = wrap(a[2] + mean[2], box_len);
+            self.x.push(wrap(a[0] + mean[0], box_len));
+            self.y.push(wrap(a[1] + mean[1], box_len));
+            self.z.push(wrap(a[2] + mean[2], box_len));
             let percolates = finder.percolates(k);
             self.percolates.push(percolates);
-            let rg2 =
-                self.rg[k] * inv - (mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]);
-            self.rg[k] = if percolates {
+            let rg2 = sums[3] * inv - (mean[0] * mean[0] + mean[1] * mean[1] + mean[2] * mean[2]);
+            self.rg.push(if percolates {
                 f64::NAN
             } else {
                 rg2.max(0.0).sqrt()
-            };
+            });
         }
     }
 }

@@ -76,14 +76,18 @@ impl DisjointSets {
     }
 
     /// Root of `i` and, with `OFF`, the displacement of `i` from the root. Compresses the path.
-    #[inline]
+    #[inline(always)]
     fn find<const OFF: bool>(&mut self, i: u32) -> (u32, [f64; 3]) {
         // Fast path: `i` is a root or a child of one (the common case after compression);
         // nothing to compress.
-        // (Measured slower with offsets; kept to the plain search.)
         let parent = self.parent[i as usize];
-        if !OFF && self.parent[parent as usize] == parent {
-            return (parent, [0.0; 3]);
+        if self.parent[parent as usize] == parent {
+            let offset = if OFF && parent != i {
+                self.offset[i as usize]
+            } else {
+                [0.0; 3]
+            };
+            return (parent, offset);
         }
         let mut root = i;
         let mut acc = [0.0; 3];
@@ -240,8 +244,9 @@ pub(crate) struct ClusterFinder {
     pub(crate) labels: Vec<u32>,
     /// Root slot of every cluster.
     pub(crate) cluster_root: Vec<u32>,
-    /// With unwrapping: displacement of every monomer (original order) from its cluster's anchor.
-    monomer_offset: Vec<[f64; 3]>,
+    /// With unwrapping: per cluster, the sums over its monomers (in monomer order) of the
+    /// displacement from the anchor and of its square: [Σx, Σy, Σz, Σ|r|²].
+    cluster_sums: Vec<[f64; 4]>,
     /// With unwrapping: wrapped position of every cluster's anchor (its root monomer).
     cluster_anchor: Vec<[f64; 3]>,
     /// With unwrapping: whether every cluster contains a winding loop.
@@ -436,19 +441,15 @@ impl ClusterFinder {
         self.root_cluster.resize(n, u32::MAX);
         self.labels.clear();
         self.cluster_root.clear();
-        self.monomer_offset.clear();
+        self.cluster_sums.clear();
         self.cluster_anchor.clear();
         self.cluster_winds.clear();
         for i in 0..n {
             let s = self.monomer_slot[i];
-            let root = if unwrap {
-                // The displacement from the root comes with the search: kept in monomer order,
-                // so the geometry pass reads it sequentially.
-                let (root, offset) = self.sets.find::<true>(s);
-                self.monomer_offset.push(offset);
-                root
+            let (root, o) = if unwrap {
+                self.sets.find::<true>(s)
             } else {
-                self.sets.find::<false>(s).0
+                self.sets.find::<false>(s)
             };
             let id = &mut self.root_cluster[root as usize];
             if *id == u32::MAX {
@@ -457,9 +458,20 @@ impl ClusterFinder {
                 if unwrap {
                     self.cluster_anchor.push(self.pos[root as usize]);
                     self.cluster_winds.push(self.sets.winds[root as usize]);
+                    self.cluster_sums.push([0.0; 4]);
                 }
             }
-            self.labels.push(*id);
+            let id = *id;
+            if unwrap {
+                // The displacement from the anchor comes with the search: the geometry sums are
+                // taken here rather than in a second pass over the monomers.
+                let sum = &mut self.cluster_sums[id as usize];
+                sum[0] += o[0];
+                sum[1] += o[1];
+                sum[2] += o[2];
+                sum[3] += o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
+            }
+            self.labels.push(id);
         }
         self.cluster_root.len()
     }
@@ -468,7 +480,15 @@ impl ClusterFinder {
     /// Valid after `find(.., unwrap = true)`.
     #[inline]
     pub(crate) fn offset(&self, i: usize) -> [f64; 3] {
-        self.monomer_offset[i]
+        // Every path is compressed by then: the offset is the one to the root.
+        self.sets.offset[self.monomer_slot[i] as usize]
+    }
+
+    /// Sums over cluster `k`'s monomers (in monomer order) of the displacement from the anchor
+    /// and of its square, [Σx, Σy, Σz, Σ|r|²]. Valid after `find(.., unwrap = true)`.
+    #[inline]
+    pub(crate) fn offset_sums(&self, k: usize) -> [f64; 4] {
+        self.cluster_sums[k]
     }
 
     /// Wrapped position of cluster `k`'s anchor (its root monomer). Valid after
