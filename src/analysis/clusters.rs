@@ -2,6 +2,14 @@
 //! centres at distance ≤ the cutoff, a disjoint-set forest (union by size, full path compression)
 //! joins them transitively.
 //!
+//! The cell list is a grid of (y, z) columns at least a cutoff wide, each cut into x-bins; one
+//! counting sort puts the monomers in column-then-bin order. Every monomer is tested against the
+//! slots of its own column and of 4 of the 8 neighbour columns (a half stencil) that lie in the
+//! x-bins within a cutoff of it: one contiguous slot range per column (two across the boundary in
+//! x), tested in fixed-width branch-free passes. The minimum image is only taken for ranges that
+//! can straddle the periodic boundary; elsewhere the plain difference is the same floating-point
+//! value. See docs/analysis-benchmark.md for the measured speed.
+//!
 //! When geometry is wanted the forest also carries, for every node, its displacement from its
 //! parent in unwrapped space (a "weighted" union-find). Each bond contributes its minimum-image
 //! vector, so after the pass every monomer's unwrapped position is `anchor + offset`, the anchor
