@@ -2,6 +2,14 @@
 //! centres at distance ≤ the cutoff, a disjoint-set forest (union by size, full path compression)
 //! joins them transitively.
 //!
+//! The cell list is a grid of (y, z) columns at least a cutoff wide, each cut into x-bins; one
+//! counting sort puts the monomers in column-then-bin order. Every monomer is tested against the
+//! slots of its own column and of 4 of the 8 neighbour columns (a half stencil) that lie in the
+//! x-bins within a cutoff of it: one contiguous slot range per column (two across the boundary in
+//! x), tested in fixed-width branch-free passes. The minimum image is only taken for ranges that
+//! can straddle the periodic boundary; elsewhere the plain difference is the same floating-point
+//! value. See docs/analysis-benchmark.md for the measured speed.
+//!
 //! When geometry is wanted the forest also carries, for every node, its displacement from its
 //! parent in unwrapped space (a "weighted" union-find). Each bond contributes its minimum-image
 //! vector, so after the pass every monomer's unwrapped position is `anchor + offset`, the anchor
@@ -14,10 +22,13 @@
 /// can never land two cells apart through rounding of `x / edge`.
 const CELL_MARGIN: f64 = 1e-9;
 
-/// The forward half of the 26 neighbour cells, visiting each unordered pair of adjacent cells
-/// once: the cell to the right (x + 1) in the own row, and the three cells x − 1 ..= x + 1 (one
-/// contiguous slot range) of each of these (y, z) rows.
-const FORWARD_ROWS: [[i32; 2]; 4] = [[1, 0], [-1, 1], [0, 1], [1, 1]];
+/// The forward half of the 8 neighbour columns (offsets in y, z), visiting each unordered pair of
+/// adjacent columns once; the own column is swept separately.
+const FORWARD_COLUMNS: [[i32; 2]; 4] = [[1, 0], [-1, 1], [0, 1], [1, 1]];
+
+/// Bound on the number of cell-list bins (columns × x-bins) per monomer: memory and the cost of
+/// scanning empty bins.
+const BINS_PER_MONOMER: usize = 2;
 
 /// Wraps a coordinate into [0, L). Works for unwrapped input of any magnitude (precision is that of
 /// the input).
@@ -47,60 +58,6 @@ fn min_image(d: f64, box_len: f64, half: f64) -> f64 {
     }
 }
 
-/// Candidates tested per branch-free selection pass.
-const PARTNER_CHUNK: usize = 64;
-
-/// The distance test between cell-ordered slots.
-struct PairTest<'a> {
-    pos: &'a [[f64; 3]],
-    box_len: f64,
-    half: f64,
-    cutoff_sq: f64,
-}
-
-impl PairTest<'_> {
-    /// Joins slot `s` with every slot of `others` whose centre is ≤ cutoff away (minimum image).
-    /// The magnitude min(|d|, L − |d|) is the same floating-point value as the signed minimum
-    /// image; the sign is only worked out for the pairs that bond.
-    #[inline(always)]
-    fn against<const OFF: bool>(
-        &self,
-        sets: &mut DisjointSets,
-        hits: &mut [u8; PARTNER_CHUNK],
-        s: usize,
-        others: std::ops::Range<usize>,
-    ) {
-        let (l, half) = (self.box_len, self.half);
-        let [x, y, z] = self.pos[s];
-        let first = others.start;
-        let others = &self.pos[others];
-        let within = |t: &[f64; 3]| {
-            let (ax, ay, az) = ((t[0] - x).abs(), (t[1] - y).abs(), (t[2] - z).abs());
-            let (mx, my, mz) = (ax.min(l - ax), ay.min(l - ay), az.min(l - az));
-            mx * mx + my * my + mz * mz <= self.cutoff_sq
-        };
-        // Branch-free selection of the partners, in chunks (clustered input makes the
-        // accept/reject branch unpredictable); then the unions.
-        for (c, chunk) in others.chunks(PARTNER_CHUNK).enumerate() {
-            let mut k = 0;
-            for (j, t) in chunk.iter().enumerate() {
-                hits[k] = j as u8;
-                k += usize::from(within(t));
-            }
-            for &j in &hits[..k] {
-                let t = &chunk[j as usize];
-                let bond = [
-                    min_image(t[0] - x, l, half),
-                    min_image(t[1] - y, l, half),
-                    min_image(t[2] - z, l, half),
-                ];
-                let partner = first + c * PARTNER_CHUNK + j as usize;
-                sets.union::<OFF>(s as u32, partner as u32, bond, half);
-            }
-        }
-    }
-}
-
 /// Disjoint sets over monomer slots, optionally carrying unwrapped displacements.
 #[derive(Default)]
 struct DisjointSets {
@@ -120,15 +77,26 @@ impl DisjointSets {
         self.size.resize(n, 1);
         self.winds.clear();
         self.winds.resize(n, false);
-        self.offset.clear();
-        if with_offsets {
-            self.offset.resize(n, [0.0; 3]);
-        }
+        // Only non-roots' offsets are ever read, and each is written when its node stops being a
+        // root: stale values from an earlier search need no clearing.
+        let offsets = if with_offsets { n } else { 0 };
+        self.offset.resize(offsets, [0.0; 3]);
     }
 
     /// Root of `i` and, with `OFF`, the displacement of `i` from the root. Compresses the path.
-    #[inline]
+    #[inline(always)]
     fn find<const OFF: bool>(&mut self, i: u32) -> (u32, [f64; 3]) {
+        // Fast path: `i` is a root or a child of one (the common case after compression);
+        // nothing to compress.
+        let parent = self.parent[i as usize];
+        if self.parent[parent as usize] == parent {
+            let offset = if OFF && parent != i {
+                self.offset[i as usize]
+            } else {
+                [0.0; 3]
+            };
+            return (parent, offset);
+        }
         let mut root = i;
         let mut acc = [0.0; 3];
         while self.parent[root as usize] != root {
@@ -189,17 +157,92 @@ impl DisjointSets {
     }
 }
 
+/// Candidates tested per fixed-width, branch-free pass. A slot's partner range in one column
+/// holds less than one monomer on average at the paper's densities, so one pass of a fixed trip
+/// count (almost always the only one) replaces a short variable-length loop whose exit the branch
+/// predictor keeps missing.
+const LANES: usize = 3;
+
+/// The exact contact test between cell-ordered slots, and the union of the pairs that pass.
+struct PairTest<'a> {
+    /// Wrapped positions in slot order, followed by `LANES` padding entries (never accepted).
+    pos: &'a [[f64; 3]],
+    box_len: f64,
+    half: f64,
+    cutoff_sq: f64,
+}
+
+impl PairTest<'_> {
+    /// Joins slot `s` with every slot of `first..end` whose centre is ≤ cutoff away. With
+    /// `PERIODIC` the distance is the minimum image: the magnitude min(|d|, L − |d|) is the same
+    /// floating-point value as the signed minimum image, and the sign is only worked out for the
+    /// pairs that bond. Without it the plain difference is used, which is the same value for
+    /// pairs that cannot straddle the boundary (|d| ≤ a few cutoffs < L/2), the callers' case.
+    #[inline(always)]
+    fn against<const OFF: bool, const PERIODIC: bool>(
+        &self,
+        sets: &mut DisjointSets,
+        s: usize,
+        first: u32,
+        end: u32,
+    ) {
+        let (l, half) = (self.box_len, self.half);
+        let [x, y, z] = self.pos[s];
+        let within = |t: &[f64; 3]| {
+            let (dx, dy, dz) = (t[0] - x, t[1] - y, t[2] - z);
+            if PERIODIC {
+                let (ax, ay, az) = (dx.abs(), dy.abs(), dz.abs());
+                let (mx, my, mz) = (ax.min(l - ax), ay.min(l - ay), az.min(l - az));
+                mx * mx + my * my + mz * mz <= self.cutoff_sq
+            } else {
+                dx * dx + dy * dy + dz * dz <= self.cutoff_sq
+            }
+        };
+        let (mut first, end) = (first as usize, end as usize);
+        // One pass even for an empty range (its mask is zero): no branch on the range length.
+        loop {
+            let len = end.saturating_sub(first);
+            let Some(lanes) = self.pos.get(first..first + LANES) else {
+                return;
+            };
+            let mut mask = 0u32;
+            for (j, t) in lanes.iter().enumerate() {
+                mask |= (u32::from(within(t)) & u32::from(j < len)) << j;
+            }
+            while mask != 0 {
+                let j = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let t = &lanes[j];
+                let d = [t[0] - x, t[1] - y, t[2] - z];
+                let bond = if PERIODIC {
+                    d.map(|d| min_image(d, l, half))
+                } else {
+                    d
+                };
+                sets.union::<OFF>(s as u32, (first + j) as u32, bond, half);
+            }
+            first += LANES;
+            if first >= end {
+                return;
+            }
+        }
+    }
+}
+
 /// Reusable buffers for cluster identification.
 #[derive(Default)]
 pub(crate) struct ClusterFinder {
-    /// Wrapped positions in cell order.
+    /// Wrapped positions in slot order (by column, i.e. (y, z) cell, then by x-bin), followed by
+    /// `LANES` padding entries.
     pos: Vec<[f64; 3]>,
-    /// Cell of every monomer (original order).
-    cell_of: Vec<u32>,
-    /// `cell_start[c]..cell_start[c + 1]` are the slots of cell c.
-    cell_start: Vec<u32>,
-    /// Cells per box edge of the current cell list.
-    cells_per_edge: usize,
+    /// Bin (column and x-bin) of every monomer, original order.
+    bin_of: Vec<u32>,
+    /// `bin_start[b]..bin_start[b + 1]` are the slots of bin b; a column's bins are consecutive.
+    bin_start: Vec<u32>,
+    /// Columns per box edge (in y and in z) of the current cell list.
+    columns_per_edge: usize,
+    /// Bins per column (along x) of the current cell list.
+    x_bins: usize,
     /// Slot of every original index.
     monomer_slot: Vec<u32>,
     sets: DisjointSets,
@@ -209,6 +252,13 @@ pub(crate) struct ClusterFinder {
     pub(crate) labels: Vec<u32>,
     /// Root slot of every cluster.
     pub(crate) cluster_root: Vec<u32>,
+    /// With unwrapping: per cluster, the sums over its monomers (in monomer order) of the
+    /// displacement from the anchor and of its square: [Σx, Σy, Σz, Σ|r|²].
+    cluster_sums: Vec<[f64; 4]>,
+    /// With unwrapping: wrapped position of every cluster's anchor (its root monomer).
+    cluster_anchor: Vec<[f64; 3]>,
+    /// With unwrapping: whether every cluster contains a winding loop.
+    cluster_winds: Vec<bool>,
 }
 
 /// Positions, box and cutoff for one cluster search.
@@ -235,70 +285,77 @@ impl ClusterFinder {
         self.label(n, unwrap)
     }
 
-    fn cells_per_edge(g: &Geometry<'_>) -> usize {
+    /// Columns per edge (y, z) and x-bins per column. Columns are at least a cutoff wide, so
+    /// contacts only join a column to itself and its 8 neighbours; along x, the bins only narrow
+    /// down each slot's candidate range to the bins within a cutoff of it (any bin width works).
+    fn grid(g: &Geometry<'_>) -> (usize, usize) {
         let n = g.x.len();
-        let by_cutoff = (g.box_len / (g.cutoff * (1.0 + CELL_MARGIN))).floor();
-        // Bound the cell array (memory and the cost of scanning empty cells) by ~4 cells per
-        // monomer: as fast as 8 or 16 on the benchmark, faster than 1 or 2. Larger cells stay
-        // correct, only slower.
-        let max_cells = (4 * n).max(1 << 12) as f64;
-        let by_memory = max_cells.cbrt().floor();
-        let nc = by_cutoff.min(by_memory).max(1.0) as usize;
-        // The half stencil needs three distinct cells per edge; below that, one cell (all pairs).
+        let by_cutoff = (g.box_len / (g.cutoff * (1.0 + CELL_MARGIN)))
+            .floor()
+            .max(1.0);
+        // Bound the bin array (memory and the cost of clearing it) by ~4 bins per monomer.
+        let max_bins = BINS_PER_MONOMER * n + (1 << 12);
+        let nc = by_cutoff.min((max_bins as f64).sqrt().floor()).max(1.0) as usize;
+        // The half stencil needs three distinct columns per edge; below that, one column and all
+        // pairs.
         if nc < 3 {
-            1
-        } else {
-            nc
+            return (1, 1);
         }
+        let nb = (by_cutoff as usize).min(max_bins / (nc * nc)).max(1);
+        (nc, nb)
     }
 
+    /// Counting sort of the wrapped positions by bin.
     fn build_cells(&mut self, g: &Geometry<'_>) {
         let n = g.x.len();
-        let nc = Self::cells_per_edge(g);
-        self.cells_per_edge = nc;
-        let inv_edge = nc as f64 / g.box_len;
-        let cells = nc * nc * nc;
-        let coord = |w: f64| ((w * inv_edge) as usize).min(nc - 1);
-
-        self.cell_of.clear();
-        self.cell_start.clear();
-        self.cell_start.resize(cells + 1, 0);
-        for i in 0..n {
-            let (x, y, z) = (
+        let (nc, nb) = Self::grid(g);
+        self.columns_per_edge = nc;
+        self.x_bins = nb;
+        let (col_inv, bin_inv) = (nc as f64 / g.box_len, nb as f64 / g.box_len);
+        let bins = nc * nc * nb;
+        let col = |w: f64| ((w * col_inv) as usize).min(nc - 1);
+        let xbin = |w: f64| ((w * bin_inv) as usize).min(nb - 1);
+        let wrapped = |i: usize| {
+            [
                 wrap(g.x[i], g.box_len),
                 wrap(g.y[i], g.box_len),
                 wrap(g.z[i], g.box_len),
-            );
-            let c = (coord(z) * nc + coord(y)) * nc + coord(x);
-            self.cell_of.push(c as u32);
-            self.cell_start[c + 1] += 1;
+            ]
+        };
+
+        self.bin_of.clear();
+        self.bin_start.clear();
+        self.bin_start.resize(bins + 1, 0);
+        for i in 0..n {
+            let [x, y, z] = wrapped(i);
+            let b = ((col(z) * nc + col(y)) * nb) + xbin(x);
+            self.bin_of.push(b as u32);
+            self.bin_start[b + 1] += 1;
         }
         let mut running = 0;
-        for start in &mut self.cell_start {
+        for start in &mut self.bin_start {
             running += *start;
             *start = running;
         }
-        self.pos.clear();
-        self.pos.resize(n, [0.0; 3]);
-        self.monomer_slot.clear();
+        // The scatter below writes every slot (a permutation), so stale values from an earlier
+        // search need no clearing; the padding lets every pass read `LANES` entries.
+        self.pos.resize(n + LANES, [0.0; 3]);
         self.monomer_slot.resize(n, 0);
-        // Counting-sort scatter; a running cursor per cell, kept in `root_cluster` temporarily.
+        // Counting-sort scatter; a running cursor per bin, kept in `root_cluster` temporarily.
         self.root_cluster.clear();
-        self.root_cluster
-            .extend_from_slice(&self.cell_start[..cells]);
+        self.root_cluster.extend_from_slice(&self.bin_start[..bins]);
         for i in 0..n {
-            let c = self.cell_of[i] as usize;
-            let s = self.root_cluster[c] as usize;
-            self.root_cluster[c] += 1;
-            self.pos[s] = [
-                wrap(g.x[i], g.box_len),
-                wrap(g.y[i], g.box_len),
-                wrap(g.z[i], g.box_len),
-            ];
+            let b = self.bin_of[i] as usize;
+            let s = self.root_cluster[b] as usize;
+            self.root_cluster[b] += 1;
+            self.pos[s] = wrapped(i);
             self.monomer_slot[i] = s as u32;
         }
     }
 
+    /// Every pair of the half stencil: for every slot, the later slots of its own column and the
+    /// slots of 4 of its 8 neighbour columns, each over the x-bins within a cutoff of it (one or,
+    /// across the periodic boundary in x, two contiguous slot ranges).
     fn join_pairs<const OFF: bool>(&mut self, g: &Geometry<'_>) {
         let n = g.x.len();
         let pairs = PairTest {
@@ -308,17 +365,27 @@ impl ClusterFinder {
             cutoff_sq: g.cutoff * g.cutoff,
         };
         let sets = &mut self.sets;
-        let mut hits = [0u8; PARTNER_CHUNK];
-        if self.cells_per_edge == 1 {
+        let nc = self.columns_per_edge;
+        if nc == 1 {
             for s in 0..n {
-                pairs.against::<OFF>(sets, &mut hits, s, s + 1..n);
+                pairs.against::<OFF, true>(sets, s, s as u32 + 1, n as u32);
             }
             return;
         }
-        let nc = self.cells_per_edge;
-        let start = &self.cell_start;
-        // Slots of the consecutive cells first..=last.
-        let slots = |first: usize, last: usize| start[first] as usize..start[last + 1] as usize;
+        let (start, nb) = (&self.bin_start[..], self.x_bins);
+        let (l, reach) = (g.box_len, g.cutoff * (1.0 + CELL_MARGIN));
+        let bin_inv = nb as f64 / l;
+        // Bin of a coordinate in [−reach, L + reach), wrapped back into 0..nb. Rounding can only
+        // widen the range by a bin, never drop a partner: the exact test decides.
+        let bin_of = |w: f64| -> (usize, bool) {
+            if w < 0.0 {
+                ((((w + l) * bin_inv) as usize).min(nb - 1), true)
+            } else if w >= l {
+                ((((w - l) * bin_inv) as usize).min(nb - 1), true)
+            } else {
+                (((w * bin_inv) as usize).min(nb - 1), false)
+            }
+        };
         // Neighbour coordinate c + o (o ∈ {−1, 0, 1}) wrapped into 0..nc, without a division.
         let shifted = |c: usize, o: i32| match o {
             -1 if c == 0 => nc - 1,
@@ -329,49 +396,46 @@ impl ClusterFinder {
         };
         for cz in 0..nc {
             for cy in 0..nc {
-                let row = (cz * nc + cy) * nc;
-                let rows =
-                    FORWARD_ROWS.map(|[oy, oz]| (shifted(cz, oz) * nc + shifted(cy, oy)) * nc);
-                for cx in 0..nc {
-                    let c = row + cx;
-                    let own = slots(c, c);
-                    if own.is_empty() {
-                        continue;
-                    }
-                    // At most 9 neighbour slot ranges (4 rows, each possibly split by the wrap,
-                    // plus the next cell in the own row when it wraps), computed once per cell.
-                    let mut ranges = [(0, 0); 9];
-                    let mut k = 0;
-                    let mut push = |r: std::ops::Range<usize>| {
-                        if !r.is_empty() {
-                            ranges[k] = (r.start, r.end);
-                            k += 1;
+                let own = (cz * nc + cy) * nb;
+                let own_slots = start[own] as usize..start[own + nb] as usize;
+                if own_slots.is_empty() {
+                    continue;
+                }
+                // Neighbour columns, and whether the pair of columns straddles the periodic
+                // boundary in y or z.
+                let neighbours = FORWARD_COLUMNS.map(|[oy, oz]| {
+                    let (ny, nz) = (shifted(cy, oy), shifted(cz, oz));
+                    let wraps = ny.abs_diff(cy) > 1 || nz.abs_diff(cz) > 1;
+                    ((nz * nc + ny) * nb, wraps)
+                });
+                for s in own_slots {
+                    let x = pairs.pos[s][0];
+                    let (lo, lo_wraps) = bin_of(x - reach);
+                    let (hi, hi_wraps) = bin_of(x + reach);
+                    let x_wraps = lo_wraps || hi_wraps;
+                    // Own column: the later slots up to the last bin in reach, and the first
+                    // bins when the reach wraps past L (earlier slots: found again from their
+                    // side only when the box is a few bins long, a harmless repeat).
+                    if x_wraps {
+                        let own_end = if hi_wraps { own + nb } else { own + hi + 1 };
+                        pairs.against::<OFF, true>(sets, s, s as u32 + 1, start[own_end]);
+                        if hi_wraps {
+                            pairs.against::<OFF, true>(sets, s, start[own], start[own + hi + 1]);
                         }
-                    };
-                    let next_in_row = cx + 1 < nc;
-                    if !next_in_row {
-                        push(slots(row, row));
-                    }
-                    for base in rows {
-                        let (lo, hi) = (base + shifted(cx, -1), base + shifted(cx, 1));
-                        if lo < hi {
-                            push(slots(lo, hi));
-                        } else {
-                            // The x-range wraps around the box: two pieces.
-                            push(slots(lo, base + nc - 1));
-                            push(slots(base, hi));
-                        }
-                    }
-                    // The rest of the own cell, and the next cell when it is contiguous.
-                    let rest_end = if next_in_row {
-                        start[c + 2] as usize
                     } else {
-                        own.end
-                    };
-                    for s in own {
-                        pairs.against::<OFF>(sets, &mut hits, s, s + 1..rest_end);
-                        for &(b0, b1) in &ranges[..k] {
-                            pairs.against::<OFF>(sets, &mut hits, s, b0..b1);
+                        pairs.against::<OFF, false>(sets, s, s as u32 + 1, start[own + hi + 1]);
+                    }
+                    for (base, yz_wraps) in neighbours {
+                        if x_wraps {
+                            // Two pieces: from lo to the column's end, from its start to hi.
+                            pairs.against::<OFF, true>(sets, s, start[base + lo], start[base + nb]);
+                            pairs.against::<OFF, true>(sets, s, start[base], start[base + hi + 1]);
+                        } else if yz_wraps {
+                            let (a, b) = (start[base + lo], start[base + hi + 1]);
+                            pairs.against::<OFF, true>(sets, s, a, b);
+                        } else {
+                            let (a, b) = (start[base + lo], start[base + hi + 1]);
+                            pairs.against::<OFF, false>(sets, s, a, b);
                         }
                     }
                 }
@@ -385,19 +449,37 @@ impl ClusterFinder {
         self.root_cluster.resize(n, u32::MAX);
         self.labels.clear();
         self.cluster_root.clear();
+        self.cluster_sums.clear();
+        self.cluster_anchor.clear();
+        self.cluster_winds.clear();
         for i in 0..n {
             let s = self.monomer_slot[i];
-            let root = if unwrap {
-                self.sets.find::<true>(s).0
+            let (root, o) = if unwrap {
+                self.sets.find::<true>(s)
             } else {
-                self.sets.find::<false>(s).0
+                self.sets.find::<false>(s)
             };
             let id = &mut self.root_cluster[root as usize];
             if *id == u32::MAX {
                 *id = self.cluster_root.len() as u32;
                 self.cluster_root.push(root);
+                if unwrap {
+                    self.cluster_anchor.push(self.pos[root as usize]);
+                    self.cluster_winds.push(self.sets.winds[root as usize]);
+                    self.cluster_sums.push([0.0; 4]);
+                }
             }
-            self.labels.push(*id);
+            let id = *id;
+            if unwrap {
+                // The displacement from the anchor comes with the search: the geometry sums are
+                // taken here rather than in a second pass over the monomers.
+                let sum = &mut self.cluster_sums[id as usize];
+                sum[0] += o[0];
+                sum[1] += o[1];
+                sum[2] += o[2];
+                sum[3] += o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
+            }
+            self.labels.push(id);
         }
         self.cluster_root.len()
     }
@@ -406,19 +488,27 @@ impl ClusterFinder {
     /// Valid after `find(.., unwrap = true)`.
     #[inline]
     pub(crate) fn offset(&self, i: usize) -> [f64; 3] {
+        // Every path is compressed by then: the offset is the one to the root.
         self.sets.offset[self.monomer_slot[i] as usize]
     }
 
-    /// Wrapped position of cluster `k`'s anchor (its root monomer).
+    /// Sums over cluster `k`'s monomers (in monomer order) of the displacement from the anchor
+    /// and of its square, [Σx, Σy, Σz, Σ|r|²]. Valid after `find(.., unwrap = true)`.
+    #[inline]
+    pub(crate) fn offset_sums(&self, k: usize) -> [f64; 4] {
+        self.cluster_sums[k]
+    }
+
+    /// Wrapped position of cluster `k`'s anchor (its root monomer). Valid after
+    /// `find(.., unwrap = true)`.
     #[inline]
     pub(crate) fn anchor(&self, k: usize) -> [f64; 3] {
-        let s = self.cluster_root[k] as usize;
-        self.pos[s]
+        self.cluster_anchor[k]
     }
 
     /// Whether cluster `k` contains a winding loop. Valid after `find(.., unwrap = true)`.
     #[inline]
     pub(crate) fn percolates(&self, k: usize) -> bool {
-        self.sets.winds[self.cluster_root[k] as usize]
+        self.cluster_winds[k]
     }
 }
