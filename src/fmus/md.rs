@@ -384,7 +384,7 @@ impl Model for MdFmu {
                  {MIN_TIME_STEP:e} <= dt_star"
             )));
         }
-        if p.integer(Var::N) > MAX_FMU_PARTICLES {
+        if !(2..=MAX_FMU_PARTICLES).contains(&p.integer(Var::N)) {
             return Err(ModelError(format!(
                 "parameter N = {} is invalid; valid: 2 <= N <= {MAX_FMU_PARTICLES}",
                 p.integer(Var::N)

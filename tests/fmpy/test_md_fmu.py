@@ -43,6 +43,12 @@ def test_short_run_gives_every_output_on_the_common_contract():
     assert res["N_agg"][0] == SMALL["N"] and res["d_star"][0] == 1.0
     assert res["T_star"][0] == pytest.approx(1 / 3, rel=0.15)  # a Maxwellian sample of 400
     assert np.all(np.diff(res["collisions"]) >= 0) and res["collisions"][-1] > 0
+    assert np.all((1 <= res["largest_cluster"]) & (res["largest_cluster"] <= SMALL["N"]))
+    assert np.all(res["N_agg"] <= SMALL["N"])
+    # B = K <dq2>*/(T* d*) with K = 1 at every point, from the outputs themselves.
+    np.testing.assert_allclose(
+        res["B"], res["dq2_star"] / (res["T_star"] * res["d_star"]), rtol=1e-12
+    )
     assert np.all(res["dq2_star"][1:] > 0)  # collisions charge the gas
     # The MD advances in whole time steps: each communication point within half a step.
     half_step = 0.5 * res["dt_used"][0] / T_REF
@@ -90,7 +96,13 @@ def test_state_serialization_continues_bit_identically(md):
 
 @pytest.mark.parametrize(
     "name,value,fragment",
-    [("N", 1, "N"), ("threads", 0, "threads"), ("min_fit_mass", 1, "min_fit_mass"), ("N", -3, "N = -3")],
+    [
+        ("N", 1, "2 <= N"),
+        ("N", 3_000_000, "N <= 2000000"),
+        ("threads", 0, "1 <= threads"),
+        ("min_fit_mass", 1, "min_fit_mass >= 2"),
+        ("N", -3, "N = -3"),
+    ],
 )
 def test_bad_integer_parameters_are_refused(md, name, value, fragment):
     s = md.instantiate()
@@ -99,16 +111,22 @@ def test_bad_integer_parameters_are_refused(md, name, value, fragment):
     assert md.log.errors() and fragment in md.log.errors()[-1], md.log.errors()
 
 
-def test_a_gas_too_dense_to_insert_fails_at_initialization_with_a_message(md):
+def test_the_densest_gas_starts_and_an_impossible_insertion_fails_with_a_message(md):
+    # phi = 0.5 with N = 2000 starts (from a shuffled lattice); L follows from N and phi.
+    res = simulate_fmu(
+        fmu_path(NAME), stop_time=T_REF, output_interval=T_REF,
+        start_values={"N": 2000, "phi": 0.5, "K": 0.0}, output=["L", "N_agg"],
+    )
+    assert res["L"][0] == pytest.approx(4.78e-3 * (2000 * math.pi / 3.0) ** (1 / 3), rel=1e-12)
+    # Nine spheres in a box of edge 2.1 at phi = 0.5 cannot be placed: initialization fails
+    # with the engine's reason, and the library instantiates again afterwards.
     s = md.instantiate()
     s.setReal([md.vr["phi"]], [0.5])
-    s.setInteger([md.vr["N"]], [2000])
+    s.setInteger([md.vr["N"]], [9])
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
-    try:
+    with pytest.raises(FMICallException):
         s.exitInitializationMode()
-    except FMICallException:
-        assert any("phi" in m or "insert" in m for m in md.log.errors()), md.log.errors()
-    else:
-        # Insertion succeeded: then the gas must really be at phi = 0.5.
-        assert s.getReal([md.vr["n_star"]])[0] == pytest.approx(6 * 0.5 / math.pi)
+    assert any("cannot place N = 9" in m for m in md.log.errors()), md.log.errors()
+    md.free_instance()
+    md.instantiate()
