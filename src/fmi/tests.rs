@@ -496,7 +496,10 @@ fn naming_a_log_category_enables_only_that_one() {
     let cat = CString::new("logStatusError").unwrap();
     let cats = [cat.as_ptr()];
     unsafe {
-        assert_eq!(fmi2SetDebugLogging(f.c, 1, 1, cats.as_ptr()), fmi2Status::OK);
+        assert_eq!(
+            fmi2SetDebugLogging(f.c, 1, 1, cats.as_ptr()),
+            fmi2Status::OK
+        );
     }
     f.step(0.0, 0.1);
     assert!(
