@@ -39,13 +39,14 @@ fn charged_gas(n: usize, phi: f64, d: f64, q: f64, threads: usize) -> Simulation
     Simulation::with_particles(&p, particles).unwrap()
 }
 
-/// Particles in the energy test: 250 by default (plain Ewald at 1e-4 costs ~5 ms per step there,
-/// ~40 ms at N = 1000); `MD_COULOMB_TEST_N=1000` runs the size (docs/md-integrator.md).
+/// Particles in the energy test: the N = 1000 (≈ 63 s for the 1e4 steps at Ewald 1e-6
+/// with 2 threads on the quiet 2-core VM; worst relative energy error 1.9e-5);
+/// `MD_COULOMB_TEST_N` overrides it (docs/md-integrator.md).
 fn energy_test_size() -> usize {
     std::env::var("MD_COULOMB_TEST_N")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(250)
+        .unwrap_or(1000)
 }
 
 #[test]
