@@ -153,6 +153,19 @@ unsafe fn slice_arg_mut<'a, T>(p: *mut T, n: usize, name: &str) -> Outcome<&'a m
     }
 }
 
+/// Hands an FMU state to the importer: a new object when `*state` is null, else the importer's
+/// earlier one is reused, as the standard allows.
+///
+/// # Safety
+/// `state` must be non-null; `*state` null or a state this library made.
+unsafe fn store_state(state: *mut fmi2FMUstate, snapshot: State) {
+    if (*state).is_null() {
+        *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
+    } else {
+        *((*state) as *mut State) = snapshot;
+    }
+}
+
 fn unsupported(what: &str) -> Outcome {
     Err(Failure::error(format!(
         "{what} is not supported by this FMU (FMI 2.0 co-simulation only, no inputs)"
@@ -360,13 +373,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUst
         if state.is_null() {
             return Err(Failure::error("argument FMUstate is null"));
         }
-        let snapshot = i.get_state()?;
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
-        } else {
-            // Reuse the importer's earlier state object, as the standard allows.
-            *((*state) as *mut State) = snapshot;
-        }
+        store_state(state, i.get_state()?);
         Ok(())
     })
 }
@@ -448,12 +455,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             return Err(Failure::error("argument FMUstate is null"));
         }
         let blob = slice_arg(bytes as *const u8, size, "serializedState")?;
-        let snapshot = i.deserialize_state(blob)?;
-        if (*state).is_null() {
-            *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
-        } else {
-            *((*state) as *mut State) = snapshot;
-        }
+        store_state(state, i.deserialize_state(blob)?);
         Ok(())
     })
 }

@@ -516,3 +516,26 @@ fn naming_a_log_category_enables_only_that_one() {
     f.step(0.1, 0.1);
     assert!(f.log.messages.iter().any(|m| m.1 == "logEvents"));
 }
+
+#[test]
+fn get_fmu_state_reuses_the_importers_earlier_state_object() {
+    let f = Fmu::new();
+    f.init(None);
+    let mut state: fmi2FMUstate = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(fmi2GetFMUstate(f.c, &mut state), fmi2Status::OK);
+        let first = state;
+        f.step(0.0, 0.5);
+        let at_half = f.get(Y).1;
+        assert_eq!(fmi2GetFMUstate(f.c, &mut state), fmi2Status::OK);
+        assert_eq!(state, first, "the same object must be reused");
+        f.step(0.5, 0.5);
+        assert_eq!(fmi2SetFMUstate(f.c, state), fmi2Status::OK);
+        assert_eq!(
+            f.get(Y).1.to_bits(),
+            at_half.to_bits(),
+            "it holds the newer state"
+        );
+        assert_eq!(fmi2FreeFMUstate(f.c, &mut state), fmi2Status::OK);
+    }
+}
