@@ -1,7 +1,7 @@
 //! The part of the FMU contract (`interface.md`) that both FMUs share: the common parameters,
 //! the common outputs, the units, and the conversion of reduced results into SI outputs.
 
-use crate::fmi::{Bounds, UnitDefinition, Variable};
+use crate::fmi::{Bounds, ModelDescription, ModelError, ParameterValues, UnitDefinition, Variable};
 use crate::kinetic::params::DEFAULT_CHARGE_EXCHANGE;
 use crate::params::ParamError;
 use crate::params::Range;
@@ -114,6 +114,30 @@ pub const UNITS: &[UnitDefinition] = &[
 
 const fn unit(name: &'static str, kg: i32, m: i32, s: i32, a: i32) -> UnitDefinition {
     UnitDefinition { name, kg, m, s, a }
+}
+
+/// The reference scales from an FMU's common parameters (`d0`, `m0`, `v_ref`, `K`), validated.
+pub fn scales_of(
+    p: &ParameterValues,
+    description: &ModelDescription,
+) -> Result<ReferenceScales, ModelError> {
+    let value = |name: &str| {
+        description
+            .value_reference(name)
+            .map(|vr| p.real(vr))
+            .ok_or_else(|| {
+                ModelError(format!(
+                    "internal: {} has no parameter {name}",
+                    description.model_name
+                ))
+            })
+    };
+    Ok(reference_scales(
+        value("d0")?,
+        value("m0")?,
+        value("v_ref")?,
+        value("K")?,
+    )?)
 }
 
 /// The reference scales from the parameter values, validated.

@@ -180,12 +180,7 @@ fn kinetic_params(p: &ParameterValues) -> KineticParams {
 }
 
 fn scales(p: &ParameterValues) -> Result<ReferenceScales, ModelError> {
-    Ok(common::reference_scales(
-        p.real(Var::D0),
-        p.real(Var::M0),
-        p.real(Var::VRef),
-        p.real(Var::K),
-    )?)
+    common::scales_of(p, &DESCRIPTION)
 }
 
 impl KineticFmu {

@@ -224,25 +224,23 @@ fn analysis_params(p: &ParameterValues) -> AnalysisParams {
 }
 
 fn scales(p: &ParameterValues) -> Result<ReferenceScales, ModelError> {
-    Ok(common::reference_scales(
-        p.real(Var::D0),
-        p.real(Var::M0),
-        p.real(Var::VRef),
-        p.real(Var::K),
-    )?)
+    common::scales_of(p, &DESCRIPTION)
 }
 
-/// What the analysis must have computed to answer `var`.
+/// The analysis depth behind T, B and Ma.
+const FLOW: Request = Request {
+    local_flow: true,
+    ..Request::POPULATION
+};
+/// The analysis depth behind D_f.
+const FRACTAL: Request = Request {
+    geometry: true,
+    fractal_dimension: true,
+    ..Request::POPULATION
+};
+
+/// What the analysis must have computed to answer `var` (`None`: no analysis needed).
 fn needed(var: Var) -> Option<Request> {
-    let flow = Request {
-        local_flow: true,
-        ..Request::POPULATION
-    };
-    let fractal = Request {
-        geometry: true,
-        fractal_dimension: true,
-        ..Request::POPULATION
-    };
     match var {
         Var::NOut
         | Var::NStar
@@ -252,8 +250,8 @@ fn needed(var: Var) -> Option<Request> {
         | Var::DStar
         | Var::NAgg
         | Var::LargestCluster => Some(Request::POPULATION),
-        Var::T | Var::TemperatureStar | Var::B | Var::Mach => Some(flow),
-        Var::FractalDimension | Var::FractalDimensionError | Var::FractalClusters => Some(fractal),
+        Var::T | Var::TemperatureStar | Var::B | Var::Mach => Some(FLOW),
+        Var::FractalDimension | Var::FractalDimensionError | Var::FractalClusters => Some(FRACTAL),
         _ => None,
     }
 }
@@ -416,13 +414,9 @@ impl Model for MdFmu {
         match var {
             Var::BoxLength => Ok(scales.length_to_si(self.sim.box_length())),
             Var::TimeStepUsed => Ok(scales.time_to_si(self.sim.time_step())),
-            Var::Mach => Ok(self
-                .analysed(needed(var).unwrap_or(Request::POPULATION))?
-                .flow
-                .mach
-                .unwrap_or(0.0)),
+            Var::Mach => Ok(self.analysed(FLOW)?.flow.mach.unwrap_or(0.0)),
             Var::FractalDimension | Var::FractalDimensionError => {
-                let o = self.analysed(needed(var).unwrap_or(Request::POPULATION))?;
+                let o = self.analysed(FRACTAL)?;
                 let fit = o.fractal_dimension.as_ref().and_then(|f| f.fit());
                 Ok(match (var, fit) {
                     (Var::FractalDimension, Some(f)) => f.dimension,
