@@ -129,7 +129,7 @@ fn opposite_charges_attract_with_k_q1_q2_over_r_squared() {
 struct Counting(Arc<AtomicUsize>);
 
 impl CoulombSolver for Counting {
-    fn add_accelerations(
+    fn add_short_range(
         &mut self,
         _particles: ChargeSet<'_>,
         _prefactor: f64,
@@ -137,6 +137,16 @@ impl CoulombSolver for Counting {
         _pool: &rayon::ThreadPool,
     ) -> f64 {
         self.0.fetch_add(1, Ordering::SeqCst);
+        0.0
+    }
+
+    fn add_long_range(
+        &mut self,
+        _particles: ChargeSet<'_>,
+        _prefactor: f64,
+        _acc: Accelerations<'_>,
+        _pool: &rayon::ThreadPool,
+    ) -> f64 {
         0.0
     }
 }

@@ -79,18 +79,10 @@ impl Ewald {
     }
 }
 
-impl CoulombSolver for Ewald {
+impl Ewald {
     /// Panics if the slices of `particles` and `acc` differ in length (a programming error of
-    /// the caller, not bad input). Positions outside [0, L) are wrapped; coincident particles
-    /// give non-finite results. Any particle count works; the accuracy estimate assumes
-    /// `n_particles`.
-    fn add_accelerations(
-        &mut self,
-        particles: ChargeSet<'_>,
-        prefactor: f64,
-        mut acc: Accelerations<'_>,
-        pool: &rayon::ThreadPool,
-    ) -> f64 {
+    /// the caller, not bad input).
+    fn check_lengths(particles: &ChargeSet<'_>, acc: &Accelerations<'_>) {
         let n = particles.q.len();
         for len in [
             particles.x.len(),
@@ -105,7 +97,42 @@ impl CoulombSolver for Ewald {
                 "Ewald: every coordinate/charge/acceleration slice needs the same length"
             );
         }
-        if prefactor == 0.0 || particles.q.iter().all(|&q| q == 0.0) {
+    }
+}
+
+/// Nothing to do: no prefactor or no charge.
+fn inactive(particles: &ChargeSet<'_>, prefactor: f64) -> bool {
+    prefactor == 0.0 || particles.q.iter().all(|&q| q == 0.0)
+}
+
+/// Positions outside [0, L) are wrapped; coincident particles give non-finite results. Any
+/// particle count works; the accuracy estimate assumes `n_particles`. Slices of different
+/// lengths panic (a programming error of the caller).
+impl CoulombSolver for Ewald {
+    fn add_short_range(
+        &mut self,
+        particles: ChargeSet<'_>,
+        prefactor: f64,
+        mut acc: Accelerations<'_>,
+        pool: &rayon::ThreadPool,
+    ) -> f64 {
+        Self::check_lengths(&particles, &acc);
+        if inactive(&particles, prefactor) {
+            return 0.0;
+        }
+        self.real
+            .add_accelerations(particles, prefactor, &mut acc, pool)
+    }
+
+    fn add_long_range(
+        &mut self,
+        particles: ChargeSet<'_>,
+        prefactor: f64,
+        mut acc: Accelerations<'_>,
+        pool: &rayon::ThreadPool,
+    ) -> f64 {
+        Self::check_lengths(&particles, &acc);
+        if inactive(&particles, prefactor) {
             return 0.0;
         }
         let alpha = self.params.alpha;
@@ -113,12 +140,9 @@ impl CoulombSolver for Ewald {
         let q2_sum: f64 = particles.q.iter().map(|q| q * q).sum();
         let e_self = -alpha / PI.sqrt() * q2_sum;
         let e_background = -PI * q_sum * q_sum / (2.0 * self.box_len.powi(3) * alpha * alpha);
-        let e_real = self
-            .real
-            .add_accelerations(particles, prefactor, &mut acc, pool);
         let e_recip = self
             .recip
             .add_accelerations(particles, prefactor, &mut acc, pool);
-        e_real + e_recip + prefactor * (e_self + e_background)
+        e_recip + prefactor * (e_self + e_background)
     }
 }

@@ -19,6 +19,12 @@ pub struct Accelerations<'a> {
 }
 
 /// A periodic Coulomb solver for a fixed box and particle count.
+///
+/// The interaction is split (Ewald splitting, parameter α) into a **short-range** part (the
+/// real-space sum of erfc(αr)/r, which changes on the contact time scale) and a **long-range**
+/// part (k-space or mesh sum, plus the constant self and background terms, which changes on the
+/// mean-free-time scale). Multiple time stepping evaluates them at different rates;
+/// [`CoulombSolver::add_accelerations`] is their sum.
 pub trait CoulombSolver: Send + Sync + std::fmt::Debug {
     /// Adds `prefactor · Σ_k Σ_b' q_i q_k (r_ki + bL)/|r_ki + bL|³` (paper, MD equation of motion,
     /// with prefactor = K and unit masses) to `acc`, and returns the Coulomb energy
@@ -27,9 +33,42 @@ pub trait CoulombSolver: Send + Sync + std::fmt::Debug {
         &mut self,
         particles: ChargeSet<'_>,
         prefactor: f64,
+        mut acc: Accelerations<'_>,
+        pool: &rayon::ThreadPool,
+    ) -> f64 {
+        let short = self.add_short_range(particles, prefactor, acc.reborrow(), pool);
+        short + self.add_long_range(particles, prefactor, acc, pool)
+    }
+
+    /// Adds the short-range (real-space) forces to `acc` and returns their energy.
+    fn add_short_range(
+        &mut self,
+        particles: ChargeSet<'_>,
+        prefactor: f64,
         acc: Accelerations<'_>,
         pool: &rayon::ThreadPool,
     ) -> f64;
+
+    /// Adds the long-range forces to `acc` and returns their energy, including the constant
+    /// self and neutralising-background terms (so short + long = total).
+    fn add_long_range(
+        &mut self,
+        particles: ChargeSet<'_>,
+        prefactor: f64,
+        acc: Accelerations<'_>,
+        pool: &rayon::ThreadPool,
+    ) -> f64;
+}
+
+impl Accelerations<'_> {
+    /// A shorter-lived view of the same buffers.
+    pub fn reborrow(&mut self) -> Accelerations<'_> {
+        Accelerations {
+            ax: self.ax,
+            ay: self.ay,
+            az: self.az,
+        }
+    }
 }
 
 pub mod estimate;
