@@ -223,3 +223,73 @@ pub fn check_parameters(
         recip_error: reciprocal_error(alpha, 2.0 * PI * f64::from(k_max_index) / box_len, spacing),
     })
 }
+
+// ---- the one accuracy measure, in absolute terms ------------------------------------------
+
+/// Accepted targets for the absolute RMS force error (inclusive), in units of
+/// K·q_rms²/d0² (see [`relative_from_absolute`]).
+pub const ABSOLUTE_ACCURACY_RANGE: (f64, f64) = (1e-12, 1e-2);
+
+/// The relative error ε = ΔF_rms/F_s that a requested **absolute** RMS force error means.
+///
+/// The project's one accuracy measure (docs/md-coulomb-accuracy.md) is
+///   ε_abs = ΔF_rms / (K q_rms²/d0²),   q_rms² = Σq²/N,
+/// the RMS force error in units of the force between two r.m.s. charges one diameter apart.
+/// For unit charges it is LAMMPS' `kspace_style … accuracy` (force between unit charges at unit
+/// distance). Since F_s = K q_rms²/a² with a the mean spacing in d0, ε = ε_abs · a², capped at
+/// 0.1 (a dilute box asked for a loose absolute error gets 10 % relative, never worse).
+pub fn relative_from_absolute(
+    absolute: f64,
+    box_len: f64,
+    n_particles: usize,
+) -> Result<f64, CoulombError> {
+    check_box(box_len, n_particles)?;
+    CoulombError::check(
+        "rms_force_error",
+        absolute,
+        ABSOLUTE_ACCURACY_RANGE.0,
+        ABSOLUTE_ACCURACY_RANGE.1,
+        "1e-12 <= rms_force_error <= 1e-2 (units K q_rms^2/d0^2)",
+    )?;
+    let relative = (absolute * mean_spacing(box_len, n_particles).powi(2)).min(ACCURACY_RANGE.1);
+    CoulombError::check(
+        "rms_force_error",
+        absolute,
+        ACCURACY_RANGE.0 / mean_spacing(box_len, n_particles).powi(2),
+        ABSOLUTE_ACCURACY_RANGE.1,
+        "rms_force_error * a^2 >= 1e-10 (a: mean spacing in d0)",
+    )?;
+    Ok(relative)
+}
+
+// ---- shifted-force real space --------------------------------------------------------------
+
+/// Estimated relative RMS force error of a real-space sum with the **shifted force**
+/// f(r) − f(r_c) inside r_c: the truncation error of [`real_space_error`] plus, in quadrature,
+/// the shift itself, which acts on every partner within r_c with random sign. By the same
+/// random-phase argument (ε² = a ∫ 4πr² δf² dr for uncorrelated uniform partners), the shift
+/// adds ε_shift² = a (4π/3) r_c³ f(r_c)², f(r_c) the unit-charge screened force at r_c.
+pub fn real_space_error_shifted(alpha: f64, r_cut: f64, spacing: f64) -> f64 {
+    let f_c = super::special::screened_force(alpha, r_cut);
+    let shift2 = spacing * 4.0 * PI / 3.0 * r_cut.powi(3) * f_c * f_c;
+    real_space_error(alpha, r_cut, spacing).hypot(shift2.sqrt())
+}
+
+/// α such that the shifted-force real-space error at `r_cut` is `target` (bisection; the
+/// error falls monotonically in α over the bracket).
+pub fn alpha_for_shifted_error(r_cut: f64, spacing: f64, target: f64) -> f64 {
+    let (mut lo, mut hi) = (1.0 / r_cut, 2.0 / r_cut);
+    while real_space_error_shifted(hi, r_cut, spacing) > target && hi < 1e3 / r_cut {
+        lo = hi;
+        hi *= 2.0;
+    }
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if real_space_error_shifted(mid, r_cut, spacing) > target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}

@@ -11,7 +11,6 @@ use super::estimate::{self, EwaldParameters};
 use super::real_space::RealSpace;
 use super::reciprocal::Reciprocal;
 use super::{Accelerations, ChargeSet, CoulombError, CoulombSolver};
-use std::f64::consts::PI;
 
 /// Ewald sum for a fixed cubic box of edge `box_len`.
 #[derive(Clone, Debug)]
@@ -79,32 +78,6 @@ impl Ewald {
     }
 }
 
-impl Ewald {
-    /// Panics if the slices of `particles` and `acc` differ in length (a programming error of
-    /// the caller, not bad input).
-    fn check_lengths(particles: &ChargeSet<'_>, acc: &Accelerations<'_>) {
-        let n = particles.q.len();
-        for len in [
-            particles.x.len(),
-            particles.y.len(),
-            particles.z.len(),
-            acc.ax.len(),
-            acc.ay.len(),
-            acc.az.len(),
-        ] {
-            assert_eq!(
-                len, n,
-                "Ewald: every coordinate/charge/acceleration slice needs the same length"
-            );
-        }
-    }
-}
-
-/// Nothing to do: no prefactor or no charge.
-fn inactive(particles: &ChargeSet<'_>, prefactor: f64) -> bool {
-    prefactor == 0.0 || particles.q.iter().all(|&q| q == 0.0)
-}
-
 /// Positions outside [0, L) are wrapped; coincident particles give non-finite results. Any
 /// particle count works; the accuracy estimate assumes `n_particles`. Slices of different
 /// lengths panic (a programming error of the caller).
@@ -116,8 +89,8 @@ impl CoulombSolver for Ewald {
         mut acc: Accelerations<'_>,
         pool: &rayon::ThreadPool,
     ) -> f64 {
-        Self::check_lengths(&particles, &acc);
-        if inactive(&particles, prefactor) {
+        super::check_lengths(&particles, &acc);
+        if super::inactive(&particles, prefactor) {
             return 0.0;
         }
         self.real
@@ -131,18 +104,15 @@ impl CoulombSolver for Ewald {
         mut acc: Accelerations<'_>,
         pool: &rayon::ThreadPool,
     ) -> f64 {
-        Self::check_lengths(&particles, &acc);
-        if inactive(&particles, prefactor) {
+        super::check_lengths(&particles, &acc);
+        if super::inactive(&particles, prefactor) {
             return 0.0;
         }
-        let alpha = self.params.alpha;
-        let q_sum: f64 = particles.q.iter().sum();
-        let q2_sum: f64 = particles.q.iter().map(|q| q * q).sum();
-        let e_self = -alpha / PI.sqrt() * q2_sum;
-        let e_background = -PI * q_sum * q_sum / (2.0 * self.box_len.powi(3) * alpha * alpha);
         let e_recip = self
             .recip
             .add_accelerations(particles, prefactor, &mut acc, pool);
-        e_recip + prefactor * (e_self + e_background)
+        e_recip
+            + prefactor
+                * super::self_and_background_energy(self.params.alpha, self.box_len, particles.q)
     }
 }

@@ -73,12 +73,49 @@ impl Accelerations<'_> {
 
 pub mod estimate;
 pub mod ewald;
+mod fft3;
+pub mod influence;
+pub mod pme;
 pub mod real_space;
 mod reciprocal;
 pub mod special;
 
-pub use estimate::{EwaldParameters, ACCURACY_RANGE};
+pub use estimate::{EwaldParameters, ABSOLUTE_ACCURACY_RANGE, ACCURACY_RANGE};
 pub use ewald::Ewald;
+pub use pme::{MeshParameters, Pme};
+
+/// Panics if the slices of `particles` and `acc` differ in length (a programming error of the
+/// caller, not bad input).
+fn check_lengths(particles: &ChargeSet<'_>, acc: &Accelerations<'_>) {
+    let n = particles.q.len();
+    for len in [
+        particles.x.len(),
+        particles.y.len(),
+        particles.z.len(),
+        acc.ax.len(),
+        acc.ay.len(),
+        acc.az.len(),
+    ] {
+        assert_eq!(
+            len, n,
+            "Coulomb solver: every coordinate/charge/acceleration slice needs the same length"
+        );
+    }
+}
+
+/// Nothing to do: no prefactor or no charge.
+fn inactive(particles: &ChargeSet<'_>, prefactor: f64) -> bool {
+    prefactor == 0.0 || particles.q.iter().all(|&q| q == 0.0)
+}
+
+/// The constant terms of an Ewald splitting α in a cube of edge `box_len` (prefactor 1):
+/// E_self = −(α/√π) Σ q_i² and the neutralising background E_bg = −π (Σ q_i)²/(2Vα²).
+fn self_and_background_energy(alpha: f64, box_len: f64, q: &[f64]) -> f64 {
+    let q_sum: f64 = q.iter().sum();
+    let q2_sum: f64 = q.iter().map(|q| q * q).sum();
+    let pi = std::f64::consts::PI;
+    -alpha / pi.sqrt() * q2_sum - pi * q_sum * q_sum / (2.0 * box_len.powi(3) * alpha * alpha)
+}
 
 /// Invalid input to a Coulomb solver: the parameter's name, its value and the valid range.
 #[derive(Clone, Debug, PartialEq)]

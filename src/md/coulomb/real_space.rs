@@ -30,6 +30,7 @@ pub struct RealSpace {
     box_len: f64,
     r_cut: f64,
     table: KernelTable,
+    truncation: Truncation,
     /// Cells per side, and the half-shell neighbour rows (o_x, o_y, o_z from, o_z to): cells
     /// that can hold partners within r_cut and come after the home cell in the order
     /// (o_x, o_y, o_z) > 0; the home cell itself is handled apart (pairs j > i).
@@ -51,9 +52,50 @@ pub struct RealSpace {
     out: Vec<[f64; 3]>,
 }
 
+/// How the pair interaction ends at r_c.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cutoff {
+    /// erfc(αr)/r cut at r_c: the force jumps there, so energy is not conserved exactly
+    /// (the reference solver's choice: no extra error inside r_c).
+    Truncated,
+    /// Shifted force: f(r) − f(r_c) inside r_c, with the energy that is its integral, so the
+    /// force is minus the gradient of the energy and both vanish continuously at r_c
+    /// (docs/md-coulomb-mesh.md; the extra error is in `estimate::real_space_error_shifted`).
+    ShiftedForce,
+}
+
+/// The shift constants for unit charges: force magnitude and energy at r_c (zero when the
+/// sum is only truncated).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Truncation {
+    force_at_cut: f64,
+    energy_at_cut: f64,
+}
+
 impl RealSpace {
     /// `alpha` is the Ewald splitting parameter; `n_particles` only sizes the cell grid.
     pub fn new(box_len: f64, alpha: f64, r_cut: f64, n_particles: usize) -> Self {
+        Self::with_cutoff(box_len, alpha, r_cut, n_particles, Cutoff::Truncated)
+    }
+
+    /// As [`RealSpace::new`] with the given treatment of the cutoff.
+    pub fn with_cutoff(
+        box_len: f64,
+        alpha: f64,
+        r_cut: f64,
+        n_particles: usize,
+        cutoff: Cutoff,
+    ) -> Self {
+        let truncation = match cutoff {
+            Cutoff::Truncated => Truncation {
+                force_at_cut: 0.0,
+                energy_at_cut: 0.0,
+            },
+            Cutoff::ShiftedForce => Truncation {
+                force_at_cut: super::special::screened_force(alpha, r_cut),
+                energy_at_cut: super::special::screened_potential(alpha, r_cut),
+            },
+        };
         // Cells at least r_cut/CELLS_PER_CUTOFF wide, and not many more cells than particles.
         let by_cutoff = (CELLS_PER_CUTOFF * box_len / r_cut).floor().max(1.0);
         let by_count = (2.0 * n_particles as f64).cbrt().ceil().max(1.0);
@@ -86,6 +128,7 @@ impl RealSpace {
             box_len,
             r_cut,
             table: KernelTable::new(alpha, r_cut),
+            truncation,
             n_side,
             rows,
             reach: reach as usize,
@@ -174,6 +217,8 @@ impl RealSpace {
             n_side: ns as i64,
             rows: &self.rows,
             table: &self.table,
+            truncation: self.truncation,
+            r_cut: self.r_cut,
             cell_start: &self.cell_start,
             xs: &self.xs,
             ys: &self.ys,
@@ -265,6 +310,8 @@ struct CellView<'a> {
     n_side: i64,
     rows: &'a [(i64, i64, i64, i64)],
     table: &'a KernelTable,
+    truncation: Truncation,
+    r_cut: f64,
     cell_start: &'a [usize],
     xs: &'a [f64],
     ys: &'a [f64],
@@ -382,18 +429,25 @@ impl CellView<'_> {
                 }
             }
             let (mut fx, mut fy, mut fz) = (0.0, 0.0, 0.0);
+            // Shifted force: f(r) − f_c along r̂, energy U(r) − U_c + (r − r_c) f_c (both zero
+            // for a plain truncation, which then computes exactly the unshifted values).
+            let Truncation {
+                force_at_cut: f_c,
+                energy_at_cut: u_c,
+            } = self.truncation;
+            let r_cut = self.r_cut;
             for m in 0..count {
                 let s = bs[m];
                 let r_inv = 1.0 / s.sqrt();
                 let (g, h) = self.table.eval(s);
                 let qq = qi * bq[m];
-                let f = qq * (r_inv * r_inv * r_inv - h);
+                let f = qq * (r_inv * r_inv * r_inv - h - f_c * r_inv);
                 let (gx, gy, gz) = (f * bx[m], f * by[m], f * bz[m]);
                 fx -= gx;
                 fy -= gy;
                 fz -= gz;
                 region.add(bj[m], [gx, gy, gz]);
-                energy += qq * (r_inv - g);
+                energy += qq * ((r_inv - g) - u_c + (s * r_inv - r_cut) * f_c);
             }
             region.add(i, [fx, fy, fz]);
         }

@@ -51,6 +51,17 @@ fn h_of_s(alpha: f64, s: f64) -> f64 {
     alpha.powi(3) * 2.0 / PI.sqrt() * (-x2).exp() * erf_series(x2, 1)
 }
 
+/// The screened pair potential erfc(αr)/r of unit charges (r > 0).
+pub fn screened_potential(alpha: f64, r: f64) -> f64 {
+    1.0 / r - erf_over_r(alpha, r)
+}
+
+/// The magnitude of the screened pair force of unit charges,
+/// erfc(αr)/r² + (2α/√π) e^{−α²r²}/r = r (1/r³ − H(r)) (r > 0).
+pub fn screened_force(alpha: f64, r: f64) -> f64 {
+    r * (1.0 / (r * r * r) - erf_residual_over_r3(alpha, r))
+}
+
 /// erf(x) for x ≥ 0 (used by tests and by [`erfc`]).
 pub fn erf(x: f64) -> f64 {
     x * erf_over_r(1.0, x)

@@ -1,0 +1,544 @@
+//! Particle-mesh Ewald (tin-foil boundary) as a [`CoulombSolver`]: the same splitting as
+//! [`super::Ewald`], with the k-space sum replaced by a mesh (docs/md-coulomb-mesh.md):
+//! - charges spread onto an M³ mesh with cardinal B-splines of order p (smooth PME);
+//! - one real-to-complex FFT, multiplication by the optimal influence function for analytical
+//!   differentiation ([`super::influence`], P3M-ad), one inverse FFT: the mesh potential;
+//! - forces by differentiating the B-spline weights (so they are exactly minus the gradient of
+//!   the mesh energy: energy is conserved by the integrator), minus their mean (the mesh breaks
+//!   translation invariance by a force of the order of its error; removing the mean makes
+//!   momentum exact);
+//! - real space with the shifted force ([`Cutoff::ShiftedForce`]), so the short-range force is
+//!   continuous at r_c and also the gradient of its energy.
+//!
+//! α, r_c, M and p come from [`MeshParameters::choose`] for a requested absolute RMS force
+//! error, at least modelled cost. O(N) + O(M³ log M); M³ ∝ N at fixed accuracy and density.
+
+use super::estimate::{self, mean_spacing};
+use super::fft3::RealFft3;
+use super::influence::{self, AxisFactors};
+use super::real_space::{Cutoff, RealSpace};
+use super::{Accelerations, ChargeSet, CoulombError, CoulombSolver};
+use rayon::prelude::*;
+use rustfft::num_complex::Complex;
+use std::f64::consts::PI;
+
+/// Assignment orders considered by the automatic choice (B-spline order p: p points per axis).
+pub const ORDERS: std::ops::RangeInclusive<usize> = 3..=7;
+/// Mesh sizes considered: products of 2, 3 and 5 in this range (at most ≈ 270 MB of buffers).
+pub const MESH_RANGE: (usize, usize) = (8, 256);
+/// The parameters are chosen for an estimated error of `SAFETY × target` (the estimates
+/// assume uncorrelated charges; the tests measure the actual error against Ewald).
+pub const SAFETY: f64 = 0.8;
+
+/// Modelled cost of the parts, relative to one real-space pair (computed once, both forces),
+/// measured with `cargo bench --bench coulomb` (docs/md-coulomb-mesh.md): a particle's
+/// B-spline point (spreading plus force interpolation), and a mesh point per log₂ of the mesh
+/// size in the forward and inverse 3-D FFT, plus the per-point passes (influence, transposes).
+pub const COST_PER_PAIR: f64 = 1.0;
+pub const COST_PER_SPLINE_POINT: f64 = 0.25;
+pub const COST_PER_FFT_POINT_LOG: f64 = 0.15;
+pub const COST_PER_MESH_POINT: f64 = 0.5;
+
+/// Splitting parameter, real-space cutoff, mesh and assignment order, with the error each
+/// part is expected to contribute (relative ε, see [`estimate`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeshParameters {
+    pub alpha: f64,
+    pub r_cut: f64,
+    /// Mesh points per side, M.
+    pub mesh: usize,
+    /// B-spline order p.
+    pub order: usize,
+    pub real_error: f64,
+    pub mesh_error: f64,
+}
+
+impl MeshParameters {
+    /// Estimated total relative RMS force error.
+    pub fn estimated_error(&self) -> f64 {
+        self.real_error.hypot(self.mesh_error)
+    }
+
+    /// Parameters for an absolute RMS force error `rms_force_error` (units K q_rms²/d0²,
+    /// [`estimate::relative_from_absolute`]) of `n_particles` random charges in a cube of edge
+    /// `box_len`: for r_c on a grid in [a/2, L] and three splits of the error budget between
+    /// real space (shifted force) and mesh, α follows from the real-space estimate and, for
+    /// each order, the smallest mesh meeting the mesh estimate; the cheapest by the cost model
+    /// wins.
+    pub fn choose(
+        box_len: f64,
+        n_particles: usize,
+        rms_force_error: f64,
+    ) -> Result<Self, CoulombError> {
+        let relative = estimate::relative_from_absolute(rms_force_error, box_len, n_particles)?;
+        let spacing = mean_spacing(box_len, n_particles);
+        let density = n_particles as f64 / box_len.powi(3);
+        let budget = SAFETY * relative;
+        let meshes = mesh_sizes();
+        let (r_lo, r_hi) = ((0.5 * spacing).min(box_len), box_len);
+        let candidates = 32;
+        let mut best: Option<(f64, MeshParameters)> = None;
+        for c in 0..=candidates {
+            let r_cut = r_lo * (r_hi / r_lo).powf(f64::from(c) / f64::from(candidates));
+            for split in [0.5, 0.7, 0.85] {
+                let real_budget = split * budget;
+                let mesh_budget = (1.0 - split * split).sqrt() * budget;
+                let alpha = estimate::alpha_for_shifted_error(r_cut, spacing, real_budget);
+                let real_error = estimate::real_space_error_shifted(alpha, r_cut, spacing);
+                let real_cost =
+                    COST_PER_PAIR * n_particles as f64 * density * 2.0 * PI / 3.0 * r_cut.powi(3);
+                for order in ORDERS {
+                    let error =
+                        |m: usize| influence::mesh_error(alpha, box_len / m as f64, order, spacing);
+                    // Smallest mesh within budget (the error falls with M).
+                    let Some(&largest) = meshes.last() else {
+                        continue;
+                    };
+                    if error(largest) > mesh_budget {
+                        continue;
+                    }
+                    let (mut lo, mut hi) = (0, meshes.len() - 1);
+                    while lo < hi {
+                        let mid = (lo + hi) / 2;
+                        if error(meshes[mid]) <= mesh_budget {
+                            hi = mid;
+                        } else {
+                            lo = mid + 1;
+                        }
+                    }
+                    let mesh = meshes[hi];
+                    let points = (mesh * mesh * mesh) as f64;
+                    let cost = real_cost
+                        + COST_PER_SPLINE_POINT * n_particles as f64 * (order.pow(3) as f64)
+                        + points * (COST_PER_FFT_POINT_LOG * points.log2() + COST_PER_MESH_POINT);
+                    let params = MeshParameters {
+                        alpha,
+                        r_cut,
+                        mesh,
+                        order,
+                        real_error,
+                        mesh_error: error(mesh),
+                    };
+                    if best.is_none_or(|(b, _)| cost < b) {
+                        best = Some((cost, params));
+                    }
+                }
+            }
+        }
+        best.map(|(_, p)| p).ok_or(CoulombError {
+            name: "rms_force_error",
+            value: rms_force_error,
+            valid: "an accuracy the mesh reaches with at most 256^3 points; use the Ewald solver",
+        })
+    }
+
+    /// Checks explicitly given parameters (for tests, benches and expert use).
+    pub fn given(
+        box_len: f64,
+        n_particles: usize,
+        alpha: f64,
+        r_cut: f64,
+        mesh: usize,
+        order: usize,
+    ) -> Result<Self, CoulombError> {
+        // Reuses the Ewald checks of box, α and r_c.
+        estimate::check_parameters(box_len, n_particles, alpha, r_cut, 1)?;
+        if !(MESH_RANGE.0..=MESH_RANGE.1).contains(&mesh) {
+            return Err(CoulombError {
+                name: "mesh",
+                value: mesh as f64,
+                valid: "8 <= mesh <= 256",
+            });
+        }
+        if !(2..=10).contains(&order) || order > mesh {
+            return Err(CoulombError {
+                name: "order",
+                value: order as f64,
+                valid: "2 <= order <= 10, order <= mesh",
+            });
+        }
+        let spacing = mean_spacing(box_len, n_particles);
+        Ok(MeshParameters {
+            alpha,
+            r_cut,
+            mesh,
+            order,
+            real_error: estimate::real_space_error_shifted(alpha, r_cut, spacing),
+            mesh_error: influence::mesh_error(alpha, box_len / mesh as f64, order, spacing),
+        })
+    }
+}
+
+/// 2^a 3^b 5^c within [`MESH_RANGE`], ascending (sizes rustfft transforms fastest).
+pub fn mesh_sizes() -> Vec<usize> {
+    let mut out = Vec::new();
+    let mut p2 = 1;
+    while p2 <= MESH_RANGE.1 {
+        let mut p3 = p2;
+        while p3 <= MESH_RANGE.1 {
+            let mut p5 = p3;
+            while p5 <= MESH_RANGE.1 {
+                if p5 >= MESH_RANGE.0 {
+                    out.push(p5);
+                }
+                p5 *= 5;
+            }
+            p3 *= 3;
+        }
+        p2 *= 2;
+    }
+    out.sort_unstable();
+    out
+}
+
+/// Weights M_p(t + j) and their derivatives M_p'(t + j), j = 0..p, of the cardinal B-spline of
+/// order p at fractional offset t ∈ [0, 1): the charge at mesh coordinate u = f + t goes to
+/// points f − j. Recursion M_n(x) = [x M_{n−1}(x) + (n − x) M_{n−1}(x − 1)]/(n − 1),
+/// M_n'(x) = M_{n−1}(x) − M_{n−1}(x − 1), from M_2(x) = 1 − |x − 1|.
+#[inline]
+fn bspline(t: f64, order: usize, w: &mut [f64; MAX_ORDER], dw: &mut [f64; MAX_ORDER]) {
+    w[0] = t;
+    w[1] = 1.0 - t;
+    for n in 3..=order {
+        if n == order {
+            dw[0] = w[0];
+            for j in 1..n - 1 {
+                dw[j] = w[j] - w[j - 1];
+            }
+            dw[n - 1] = -w[n - 2];
+        }
+        let inv = 1.0 / (n - 1) as f64;
+        w[n - 1] = (n as f64 - t - (n - 1) as f64) * w[n - 2] * inv;
+        for j in (1..n - 1).rev() {
+            w[j] = ((t + j as f64) * w[j] + (n as f64 - t - j as f64) * w[j - 1]) * inv;
+        }
+        w[0] *= t * inv;
+    }
+    if order == 2 {
+        dw[0] = 1.0;
+        dw[1] = -1.0;
+    }
+}
+
+/// Largest supported B-spline order.
+const MAX_ORDER: usize = 10;
+/// Particles per parallel task in the force interpolation (fixed: no thread-count effect).
+const CHUNK: usize = 1024;
+
+/// Where a particle's B-spline lands on the mesh.
+#[derive(Clone, Copy, Debug)]
+struct Stencil {
+    m: usize,
+    order: usize,
+    cells_per_length: f64,
+}
+
+impl Stencil {
+    /// Weights, derivatives (per mesh coordinate) and mesh indices f − j (mod M), j = 0..p, of
+    /// a coordinate (wrapped into the box).
+    #[inline]
+    fn at(
+        &self,
+        x: f64,
+        w: &mut [f64; MAX_ORDER],
+        dw: &mut [f64; MAX_ORDER],
+        index: &mut [usize; MAX_ORDER],
+    ) {
+        let m = self.m as f64;
+        let u = (x * self.cells_per_length).rem_euclid(m);
+        let f = (u as usize).min(self.m - 1);
+        bspline((u - f as f64).clamp(0.0, 1.0), self.order, w, dw);
+        for (j, o) in index.iter_mut().enumerate().take(self.order) {
+            *o = (f + self.m * MAX_ORDER - j) % self.m;
+        }
+    }
+}
+
+/// The mesh part: spreading, FFTs, influence function, interpolation.
+#[derive(Clone, Debug)]
+struct Mesh {
+    m: usize,
+    order: usize,
+    box_len: f64,
+    fft: RealFft3,
+    /// G_opt/V in the spectrum layout of [`RealFft3`] (ky, kz, kx), with the weight of each
+    /// stored kz (1 for kz = 0 and the Nyquist plane, else 2) in `energy_weight`.
+    influence: Vec<f64>,
+    energy_weight: Vec<f64>,
+    charge: Vec<f64>,
+    spectrum: Vec<Complex<f64>>,
+    force: [Vec<f64>; 3],
+}
+
+impl Mesh {
+    fn new(box_len: f64, alpha: f64, m: usize, order: usize) -> Self {
+        let fft = RealFft3::new(m);
+        let h = m / 2 + 1;
+        let factors = AxisFactors::new(m, box_len, order, alpha);
+        let volume = box_len.powi(3);
+        let mut influence = vec![0.0; fft.spectrum_len()];
+        let mut energy_weight = vec![0.0; fft.spectrum_len()];
+        for ky in 0..m {
+            for kz in 0..h {
+                let weight = if kz == 0 || (m % 2 == 0 && kz == h - 1) {
+                    1.0
+                } else {
+                    2.0
+                };
+                for kx in 0..m {
+                    let i = (ky * h + kz) * m + kx;
+                    influence[i] = influence::influence(&factors, kx, ky, kz) / volume;
+                    energy_weight[i] = weight;
+                }
+            }
+        }
+        Self {
+            m,
+            order,
+            box_len,
+            charge: vec![0.0; m * m * m],
+            spectrum: vec![Complex::new(0.0, 0.0); fft.spectrum_len()],
+            fft,
+            influence,
+            energy_weight,
+            force: [Vec::new(), Vec::new(), Vec::new()],
+        }
+    }
+
+    fn stencil(&self) -> Stencil {
+        Stencil {
+            m: self.m,
+            order: self.order,
+            cells_per_length: self.m as f64 / self.box_len,
+        }
+    }
+
+    /// Mesh energy ½ Σ ρ φ and the unit-prefactor forces (mean removed) in `self.force`.
+    fn solve(&mut self, p: ChargeSet<'_>, pool: &rayon::ThreadPool) -> f64 {
+        let (m, order) = (self.m, self.order);
+        let stencil = self.stencil();
+        // Spreading, sequential in particle order (deterministic).
+        self.charge.fill(0.0);
+        let (mut wx, mut wy, mut wz) = ([0.0; MAX_ORDER], [0.0; MAX_ORDER], [0.0; MAX_ORDER]);
+        let mut dw = [0.0; MAX_ORDER];
+        let (mut ix, mut iy, mut iz) = ([0; MAX_ORDER], [0; MAX_ORDER], [0; MAX_ORDER]);
+        for i in 0..p.q.len() {
+            let q = p.q[i];
+            if q == 0.0 {
+                continue;
+            }
+            stencil.at(p.x[i], &mut wx, &mut dw, &mut ix);
+            stencil.at(p.y[i], &mut wy, &mut dw, &mut iy);
+            stencil.at(p.z[i], &mut wz, &mut dw, &mut iz);
+            for a in 0..order {
+                let qa = q * wx[a];
+                for b in 0..order {
+                    let qab = qa * wy[b];
+                    let row = &mut self.charge[(ix[a] * m + iy[b]) * m..][..m];
+                    for c in 0..order {
+                        row[iz[c]] += qab * wz[c];
+                    }
+                }
+            }
+        }
+        self.fft.forward(&mut self.charge, &mut self.spectrum, pool);
+        // E = (1/2V) Σ_k G |ρ̂|²; then ρ̂ ← G ρ̂ / V (the potential's spectrum).
+        let (influence, weight) = (&self.influence, &self.energy_weight);
+        let block = m * (m / 2 + 1);
+        let energies: Vec<f64> = pool.install(|| {
+            self.spectrum
+                .par_chunks_mut(block)
+                .zip(influence.par_chunks(block))
+                .zip(weight.par_chunks(block))
+                .map(|((s, g), w)| {
+                    let mut e = 0.0;
+                    for ((s, g), w) in s.iter_mut().zip(g).zip(w) {
+                        e += w * g * s.norm_sqr();
+                        *s *= *g;
+                    }
+                    e
+                })
+                .collect()
+        });
+        let energy = 0.5 * energies.iter().sum::<f64>();
+        self.fft.inverse(&mut self.spectrum, &mut self.charge, pool);
+        // Forces −q Σ ∇W φ, per particle (independent, so any chunking gives the same bits).
+        let n = p.q.len();
+        for f in &mut self.force {
+            f.clear();
+            f.resize(n, 0.0);
+        }
+        let inv_h = stencil.cells_per_length;
+        let phi = &self.charge;
+        let [force_x, force_y, force_z] = &mut self.force;
+        let sums: Vec<[f64; 3]> = pool.install(|| {
+            force_x
+                .par_chunks_mut(CHUNK)
+                .zip(force_y.par_chunks_mut(CHUNK))
+                .zip(force_z.par_chunks_mut(CHUNK))
+                .enumerate()
+                .map(|(chunk, ((gx, gy), gz))| {
+                    let (mut wx, mut wy, mut wz) =
+                        ([0.0; MAX_ORDER], [0.0; MAX_ORDER], [0.0; MAX_ORDER]);
+                    let (mut dx, mut dy, mut dz) =
+                        ([0.0; MAX_ORDER], [0.0; MAX_ORDER], [0.0; MAX_ORDER]);
+                    let (mut ix, mut iy, mut iz) = ([0; MAX_ORDER], [0; MAX_ORDER], [0; MAX_ORDER]);
+                    let mut sum = [0.0; 3];
+                    for k in 0..gx.len() {
+                        let i = chunk * CHUNK + k;
+                        let q = p.q[i];
+                        if q == 0.0 {
+                            continue;
+                        }
+                        stencil.at(p.x[i], &mut wx, &mut dx, &mut ix);
+                        stencil.at(p.y[i], &mut wy, &mut dy, &mut iy);
+                        stencil.at(p.z[i], &mut wz, &mut dz, &mut iz);
+                        let mut g = [0.0; 3];
+                        for a in 0..order {
+                            for b in 0..order {
+                                let row = &phi[(ix[a] * m + iy[b]) * m..][..m];
+                                let (mut s, mut sz) = (0.0, 0.0);
+                                for c in 0..order {
+                                    let v = row[iz[c]];
+                                    s += wz[c] * v;
+                                    sz += dz[c] * v;
+                                }
+                                g[0] += dx[a] * wy[b] * s;
+                                g[1] += wx[a] * dy[b] * s;
+                                g[2] += wx[a] * wy[b] * sz;
+                            }
+                        }
+                        let scale = -q * inv_h;
+                        gx[k] = scale * g[0];
+                        gy[k] = scale * g[1];
+                        gz[k] = scale * g[2];
+                        sum[0] += gx[k];
+                        sum[1] += gy[k];
+                        sum[2] += gz[k];
+                    }
+                    sum
+                })
+                .collect()
+        });
+        let mut mean = [0.0; 3];
+        for s in &sums {
+            for c in 0..3 {
+                mean[c] += s[c];
+            }
+        }
+        for (c, f) in self.force.iter_mut().enumerate() {
+            let m = mean[c] / n as f64;
+            f.iter_mut().for_each(|v| *v -= m);
+        }
+        energy
+    }
+}
+
+/// Particle-mesh Ewald for a fixed cubic box of edge `box_len`.
+#[derive(Clone, Debug)]
+pub struct Pme {
+    box_len: f64,
+    n_particles: usize,
+    params: MeshParameters,
+    real: RealSpace,
+    mesh: Mesh,
+}
+
+impl Pme {
+    /// Mesh solver for an absolute RMS force error `rms_force_error` (units K q_rms²/d0²,
+    /// [`estimate::ABSOLUTE_ACCURACY_RANGE`]), parameters from [`MeshParameters::choose`].
+    pub fn new(
+        box_len: f64,
+        n_particles: usize,
+        rms_force_error: f64,
+    ) -> Result<Self, CoulombError> {
+        let params = MeshParameters::choose(box_len, n_particles, rms_force_error)?;
+        Ok(Self::build(box_len, n_particles, params))
+    }
+
+    /// Mesh solver with explicitly given parameters ([`MeshParameters::given`]).
+    pub fn with_parameters(
+        box_len: f64,
+        n_particles: usize,
+        params: MeshParameters,
+    ) -> Result<Self, CoulombError> {
+        let checked = MeshParameters::given(
+            box_len,
+            n_particles,
+            params.alpha,
+            params.r_cut,
+            params.mesh,
+            params.order,
+        )?;
+        Ok(Self::build(box_len, n_particles, checked))
+    }
+
+    fn build(box_len: f64, n_particles: usize, params: MeshParameters) -> Self {
+        Self {
+            box_len,
+            n_particles,
+            params,
+            real: RealSpace::with_cutoff(
+                box_len,
+                params.alpha,
+                params.r_cut,
+                n_particles,
+                Cutoff::ShiftedForce,
+            ),
+            mesh: Mesh::new(box_len, params.alpha, params.mesh, params.order),
+        }
+    }
+
+    pub fn parameters(&self) -> &MeshParameters {
+        &self.params
+    }
+
+    pub fn box_len(&self) -> f64 {
+        self.box_len
+    }
+
+    /// The particle count the parameters were chosen for.
+    pub fn n_particles(&self) -> usize {
+        self.n_particles
+    }
+}
+
+/// Positions outside [0, L) are wrapped. Slices of different lengths panic (a programming
+/// error of the caller).
+impl CoulombSolver for Pme {
+    fn add_short_range(
+        &mut self,
+        particles: ChargeSet<'_>,
+        prefactor: f64,
+        mut acc: Accelerations<'_>,
+        pool: &rayon::ThreadPool,
+    ) -> f64 {
+        super::check_lengths(&particles, &acc);
+        if super::inactive(&particles, prefactor) {
+            return 0.0;
+        }
+        self.real
+            .add_accelerations(particles, prefactor, &mut acc, pool)
+    }
+
+    fn add_long_range(
+        &mut self,
+        particles: ChargeSet<'_>,
+        prefactor: f64,
+        acc: Accelerations<'_>,
+        pool: &rayon::ThreadPool,
+    ) -> f64 {
+        super::check_lengths(&particles, &acc);
+        if super::inactive(&particles, prefactor) {
+            return 0.0;
+        }
+        let e_mesh = self.mesh.solve(particles, pool);
+        let [fx, fy, fz] = &self.mesh.force;
+        for (a, f) in [(acc.ax, fx), (acc.ay, fy), (acc.az, fz)] {
+            a.iter_mut().zip(f).for_each(|(a, f)| *a += prefactor * f);
+        }
+        prefactor
+            * (e_mesh
+                + super::self_and_background_energy(self.params.alpha, self.box_len, particles.q))
+    }
+}
