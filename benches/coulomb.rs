@@ -147,10 +147,11 @@ fn scan_cutoff(n: usize, target: f64) {
         .num_threads(1)
         .build()
         .expect("pool");
-    let auto = *Ewald::new(g.box_len, n, target)
+    let auto = *Ewald::with_relative_accuracy(g.box_len, n, target)
         .expect("valid parameters")
         .parameters();
-    let mut reference = Ewald::new(g.box_len, n, target / 100.0).expect("valid parameters");
+    let mut reference =
+        Ewald::with_relative_accuracy(g.box_len, n, target / 100.0).expect("valid parameters");
     let (_, rx, ry, rz) = forces(
         &mut |p, a| reference.add_accelerations(p, 1.0, a, &pool),
         &g,
@@ -202,7 +203,8 @@ fn main() {
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for n in sizes {
         let g = gas(n, 7);
-        let mut ewald = Ewald::new(g.box_len, n, target).expect("valid parameters");
+        let mut ewald =
+            Ewald::with_relative_accuracy(g.box_len, n, target).expect("valid parameters");
         let par = *ewald.parameters();
         let pool1 = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
@@ -213,7 +215,8 @@ fn main() {
             .build()
             .expect("pool");
         // Accuracy against a 100× more accurate Ewald sum.
-        let mut reference = Ewald::new(g.box_len, n, target / 100.0).expect("valid parameters");
+        let mut reference =
+            Ewald::with_relative_accuracy(g.box_len, n, target / 100.0).expect("valid parameters");
         let (_, rx, ry, rz) = forces(
             &mut |p, a| reference.add_accelerations(p, 1.0, a, &pool2),
             &g,

@@ -55,8 +55,8 @@
     <ScalarVariable name="seed" valueReference="11" description="Seed of the start state and of the random charge-exchange signs" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="coulomb_accuracy" valueReference="12" description="Target relative RMS Coulomb force error of the Ewald sum" causality="parameter" variability="fixed" initial="exact">
-      <Real min="1e-12" max="0.1" start="0.0001"/>
+    <ScalarVariable name="coulomb_accuracy" valueReference="12" description="Target RMS Coulomb force error in units of K q_rms^2/d0^2 (the force between two r.m.s. charges one diameter apart; for unit charges LAMMPS&apos; kspace accuracy)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="1e-12" max="0.01" start="3e-5"/>
     </ScalarVariable>
     <ScalarVariable name="dt_star" valueReference="13" description="MD time step in d0/v_ref; 0 = automatic (1/50 of a contact at the start), else &gt;= 1e-6" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
@@ -135,6 +135,9 @@
     </ScalarVariable>
     <ScalarVariable name="collisions" valueReference="38" description="Contacts begun so far (each exchanges charge once); saturates at 2^31-1" causality="output" variability="discrete" initial="calculated">
       <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="coulomb_solver" valueReference="39" description="Periodic Coulomb solver: mesh (particle-mesh Ewald, default) or ewald (plain Ewald, the reference)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="CoulombSolver" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -230,7 +230,7 @@ fn madelung_constant_of_rock_salt() {
                 }
             }
         }
-        let mut ewald = Ewald::new(s.box_len, s.n(), 1e-10).expect("valid");
+        let mut ewald = Ewald::with_relative_accuracy(s.box_len, s.n(), 1e-10).expect("valid");
         let r = evaluate(&mut ewald, &s, &pool(1));
         // E = −N M/(2 r0) with r0 = 1.
         let m = -2.0 * r.energy / s.n() as f64;
@@ -265,7 +265,8 @@ fn forces_match_image_sum_at_requested_accuracy() {
     for target in [1e-3, 1e-4, 1e-6] {
         let mut sum_sq = 0.0;
         let mut count = 0.0;
-        let mut ewald = Ewald::new(systems[0].box_len, 40, target).expect("valid");
+        let mut ewald =
+            Ewald::with_relative_accuracy(systems[0].box_len, 40, target).expect("valid");
         for (s, reference) in systems.iter().zip(&references) {
             let r = evaluate(&mut ewald, s, &p);
             let scale = force_scale(s.box_len, &s.q);
@@ -292,7 +293,7 @@ fn forces_match_image_sum_at_requested_accuracy() {
         );
     }
     // A very accurate Ewald agrees with the image sum (R = 20) to 1e-8 in force and energy.
-    let mut ewald = Ewald::new(systems[0].box_len, 40, 1e-10).expect("valid");
+    let mut ewald = Ewald::with_relative_accuracy(systems[0].box_len, 40, 1e-10).expect("valid");
     for (s, reference) in systems.iter().zip(&references) {
         let r = evaluate(&mut ewald, s, &p);
         let err = relative_rms_error(s, &r, reference);
@@ -313,7 +314,7 @@ fn forces_match_image_sum_at_requested_accuracy() {
 #[test]
 fn image_sum_converges_to_ewald() {
     let s = System::random(40, 0.076, 11, true);
-    let mut ewald = Ewald::new(s.box_len, 40, 1e-10).expect("valid");
+    let mut ewald = Ewald::with_relative_accuracy(s.box_len, 40, 1e-10).expect("valid");
     let r = evaluate(&mut ewald, &s, &pool(1));
     let reference = image_sum_reference(&s, 32.0);
     let err = relative_rms_error(&s, &r, &reference);
@@ -337,7 +338,7 @@ fn accurate_ewald(s: &System, alpha: f64) -> Ewald {
 fn larger_system_against_high_accuracy_ewald_with_other_alpha() {
     let s = System::random(500, 0.076, 5, true);
     let p = pool(2);
-    let auto = Ewald::new(s.box_len, s.n(), 1e-10).expect("valid");
+    let auto = Ewald::with_relative_accuracy(s.box_len, s.n(), 1e-10).expect("valid");
     let mut reference_solver = accurate_ewald(&s, 0.5 * auto.parameters().alpha);
     let reference = evaluate(&mut reference_solver, &s, &p);
     let r = evaluate(&mut auto.clone(), &s, &p);
@@ -351,7 +352,7 @@ fn larger_system_against_high_accuracy_ewald_with_other_alpha() {
         reference.energy
     );
     for target in [1e-3, 1e-4, 1e-6] {
-        let mut ewald = Ewald::new(s.box_len, s.n(), target).expect("valid");
+        let mut ewald = Ewald::with_relative_accuracy(s.box_len, s.n(), target).expect("valid");
         let measured = relative_rms_error(&s, &evaluate(&mut ewald, &s, &p), &reference);
         let par = ewald.parameters();
         println!(
@@ -371,7 +372,7 @@ fn larger_system_against_high_accuracy_ewald_with_other_alpha() {
 #[test]
 fn forces_are_minus_energy_gradient() {
     let s = System::random(30, 0.076, 3, false);
-    let mut ewald = Ewald::new(s.box_len, s.n(), 1e-10).expect("valid");
+    let mut ewald = Ewald::with_relative_accuracy(s.box_len, s.n(), 1e-10).expect("valid");
     let p = pool(1);
     let r = evaluate(&mut ewald, &s, &p);
     let h = 1e-4;
@@ -401,7 +402,7 @@ fn forces_are_minus_energy_gradient() {
 #[test]
 fn translation_invariance_wrapping_and_zero_total_force() {
     let s = System::random(200, 0.076, 8, true);
-    let mut ewald = Ewald::new(s.box_len, s.n(), 1e-6).expect("valid");
+    let mut ewald = Ewald::with_relative_accuracy(s.box_len, s.n(), 1e-6).expect("valid");
     let p = pool(2);
     let r = evaluate(&mut ewald, &s, &p);
     let mut moved = s.clone();
@@ -441,7 +442,7 @@ fn translation_invariance_wrapping_and_zero_total_force() {
 fn one_and_two_threads_bit_identical() {
     let s = System::random(3000, 0.076, 21, true);
     let solvers = [
-        Ewald::new(s.box_len, s.n(), 1e-4).expect("valid"),
+        Ewald::with_relative_accuracy(s.box_len, s.n(), 1e-4).expect("valid"),
         Ewald::with_parameters(s.box_len, s.n(), 0.6, 5.0, 8).expect("valid"),
     ];
     for mut ewald in solvers {
@@ -479,7 +480,7 @@ fn non_neutral_box_uses_neutralising_background() {
 #[test]
 fn zero_prefactor_or_charges_do_nothing_and_prefactor_scales() {
     let s = System::random(50, 0.076, 9, true);
-    let mut ewald = Ewald::new(s.box_len, s.n(), 1e-4).expect("valid");
+    let mut ewald = Ewald::with_relative_accuracy(s.box_len, s.n(), 1e-4).expect("valid");
     let p = pool(1);
     let n = s.n();
     let (mut ax, mut ay, mut az) = (vec![1.0; n], vec![2.0; n], vec![3.0; n]);
@@ -529,12 +530,15 @@ fn bad_input_is_a_typed_error() {
     use chargedgas::md::coulomb::CoulombError;
     let name = |r: std::result::Result<Ewald, CoulombError>| r.map(|_| ()).unwrap_err().name;
     for l in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-        assert_eq!(name(Ewald::new(l, 10, 1e-4)), "box_len");
+        assert_eq!(name(Ewald::with_relative_accuracy(l, 10, 1e-4)), "box_len");
     }
-    assert_eq!(name(Ewald::new(10.0, 0, 1e-4)), "n_particles");
+    assert_eq!(
+        name(Ewald::with_relative_accuracy(10.0, 0, 1e-4)),
+        "n_particles"
+    );
     for t in [0.0, 0.5, 1e-11, f64::NAN, -1e-4] {
         assert_eq!(
-            name(Ewald::new(10.0, 10, t)),
+            name(Ewald::with_relative_accuracy(10.0, 10, t)),
             "target_relative_rms_force_error"
         );
     }
@@ -550,7 +554,7 @@ fn bad_input_is_a_typed_error() {
         name(Ewald::with_parameters(10.0, 10, 1.0, 3.0, 0)),
         "k_max_index"
     );
-    let err = Ewald::new(10.0, 10, 0.5).unwrap_err();
+    let err = Ewald::with_relative_accuracy(10.0, 10, 0.5).unwrap_err();
     assert!(err.to_string().contains("0.5") && err.to_string().contains("1e-1"));
 }
 
@@ -560,7 +564,7 @@ fn bad_input_is_a_typed_error() {
 fn automatic_choice_respects_k_space_limit() {
     use chargedgas::md::coulomb::estimate::MAX_K_INDEX;
     let l = (1e9 * PI / (6.0 * 0.076)).cbrt();
-    let e = Ewald::new(l, 1_000_000_000, 1e-10).expect("valid");
+    let e = Ewald::with_relative_accuracy(l, 1_000_000_000, 1e-10).expect("valid");
     assert!(
         e.parameters().k_max_index <= MAX_K_INDEX,
         "{:?}",

@@ -75,7 +75,8 @@ fn forces(solver: &mut dyn CoulombSolver, c: &Config, threads: usize) -> ([Vec<f
 /// Reference forces: plain Ewald at relative accuracy 1e-10.
 fn reference(c: &Config) -> ([Vec<f64>; 3], f64) {
     let tight = 1e-10;
-    let mut ewald = Ewald::new(c.box_len, c.n(), tight).expect("valid reference");
+    let mut ewald =
+        Ewald::with_relative_accuracy(c.box_len, c.n(), tight).expect("valid reference");
     forces(&mut ewald, c, 2)
 }
 

@@ -7,17 +7,14 @@ use chargedgas::md::{CoulombFactory, CoulombSetup, MdParams, Particles, Simulati
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-/// The default start state with fixed charges ±q on random halves (C_dq = 0 keeps them fixed).
-/// Ewald at 1e-6: at 1e-4 the truncated real-space sum (forces not the gradient of a continuous
-/// energy) adds a random walk of ~5e-5 over 1e4 steps on top of the integrator's ~1e-5
-/// (docs/md-integrator.md).
+/// The default start state with fixed charges ±q on random halves (C_dq = 0 keeps them fixed),
+/// with the default Coulomb solver (mesh, shifted-force real space) at the default accuracy.
 fn charged_gas(n: usize, phi: f64, d: f64, q: f64, threads: usize) -> Simulation {
     let p = MdParams {
         n_particles: n,
         phi,
         dissipative_strength: d,
         coulomb_strength: 1.0,
-        coulomb_accuracy: 1e-6,
         charge_exchange: 0.0,
         seed: 11,
         threads,
@@ -68,7 +65,7 @@ fn elastic_charged_gas_conserves_energy_and_momentum() {
         sim.coulomb_energy()
     );
     assert!(sim.collisions() > 2 * sim.n_particles() as u64);
-    assert!(worst < 1e-4, "{worst}");
+    assert!(worst < 4e-5, "{worst}");
     assert!(p_norm < 1e-9, "{p:?}");
     assert_eq!(sim.total_charge(), 0.0);
 }

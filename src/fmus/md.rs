@@ -9,12 +9,29 @@
 
 use super::common::{self, CommonOutputs};
 use crate::analysis::{AnalysisParams, Analyzer, FitMethod, Observables, Request, Snapshot};
+use crate::fmi::EnumType;
 use crate::fmi::{
     Bounds, DefaultExperiment, Model, ModelDescription, ModelError, ParameterValues, Variable,
 };
-use crate::md::{MdParams, MdState, Simulation};
+use crate::md::coulomb::ABSOLUTE_ACCURACY_RANGE;
+use crate::md::params::DEFAULT_COULOMB_ACCURACY;
+use crate::md::{CoulombMethod, MdParams, MdState, Simulation};
 use crate::params::ParamError;
 use crate::units::ReferenceScales;
+
+pub static COULOMB_SOLVER_TYPE: EnumType = EnumType {
+    name: "CoulombSolver",
+    items: &[
+        (
+            "mesh",
+            "Particle-mesh Ewald: B-spline mesh with the optimal influence function, O(N log N)",
+        ),
+        (
+            "ewald",
+            "Plain Ewald summation, O(N^1.5): the reference solver",
+        ),
+    ],
+};
 
 crate::variable_table! {
     /// Value references of ChargedGasMD.
@@ -45,10 +62,11 @@ crate::variable_table! {
         ),
         CoulombAccuracy => Variable::real_parameter(
             "coulomb_accuracy",
-            1e-4,
+            DEFAULT_COULOMB_ACCURACY,
             "",
-            Bounds::between(1e-12, 0.1),
-            "Target relative RMS Coulomb force error of the Ewald sum",
+            Bounds::between(ABSOLUTE_ACCURACY_RANGE.0, ABSOLUTE_ACCURACY_RANGE.1),
+            "Target RMS Coulomb force error in units of K q_rms^2/d0^2 (the force between two \
+             r.m.s. charges one diameter apart; for unit charges LAMMPS' kspace accuracy)",
         ),
         TimeStep => Variable::real_parameter(
             "dt_star",
@@ -127,6 +145,14 @@ crate::variable_table! {
             "collisions",
             "Contacts begun so far (each exchanges charge once); saturates at 2^31-1",
         ),
+        // Added after the first release: appended, so earlier value references stay valid.
+        CoulombSolver => Variable::enum_parameter(
+            "coulomb_solver",
+            &COULOMB_SOLVER_TYPE,
+            1,
+            "Periodic Coulomb solver: mesh (particle-mesh Ewald, default) or ewald (plain Ewald, \
+             the reference)",
+        ),
     }
 }
 
@@ -166,7 +192,8 @@ const DOCUMENTATION: &str = "\
 <h2>Model</h2>\
 <p>N monomers (diameter d0, mass m0) in a periodic cube at filling fraction phi, with \
 viscoelastic Hertz contacts (E, D), charge exchange dq = C_dq |v.n|^eta once per collision, and \
-periodic Coulomb forces of strength K (Ewald summation to coulomb_accuracy; none at K = 0). \
+periodic Coulomb forces of strength K (particle-mesh or plain Ewald, coulomb_solver, to \
+coulomb_accuracy in K q_rms^2/d0^2; none at K = 0). \
 The start is random and non-overlapping, Maxwellian at T0_star, neutral. Same parameters and \
 seed give the same numbers whatever the thread count.</p>\
 <h2>Outputs</h2>\
@@ -210,6 +237,10 @@ fn md_params(p: &ParameterValues) -> MdParams {
         time_step: (dt != 0.0).then_some(dt),
         threads: p.integer(Var::Threads).max(0) as usize,
         coulomb_accuracy: p.real(Var::CoulombAccuracy),
+        coulomb_solver: match p.integer(Var::CoulombSolver) {
+            2 => CoulombMethod::Ewald,
+            _ => CoulombMethod::Mesh,
+        },
     }
 }
 

@@ -18,7 +18,7 @@ pub mod rng;
 pub mod simulation;
 pub mod start;
 
-pub use params::{MdError, MdParams};
+pub use params::{CoulombMethod, MdError, MdParams};
 pub use simulation::{
     default_coulomb_factory, default_time_step, hertz_contact_duration, CoulombFactory,
     CoulombSetup, MdState, Particles, Simulation,

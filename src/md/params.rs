@@ -33,9 +33,26 @@ pub struct MdParams {
     pub time_step: Option<f64>,
     /// `threads`: size of the simulation's own thread pool (1 ≤ threads ≤ 1024).
     pub threads: usize,
-    /// `coulomb_accuracy`: target relative RMS Coulomb force error (1e-10 ≤ · ≤ 0.1).
+    /// `coulomb_accuracy`: target absolute RMS Coulomb force error in K·q_rms²/d0² (the one
+    /// accuracy measure, docs/md-coulomb-accuracy.md; 1e-12 ≤ · ≤ 1e-2).
     pub coulomb_accuracy: f64,
+    /// `coulomb_solver`: particle-mesh Ewald (default) or plain Ewald (the reference).
+    pub coulomb_solver: CoulombMethod,
 }
+
+/// Which periodic Coulomb solver a simulation uses (both to `coulomb_accuracy`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CoulombMethod {
+    /// Particle-mesh Ewald, O(N log N) ([`crate::md::coulomb::Pme`]).
+    #[default]
+    Mesh,
+    /// Plain Ewald summation, O(N^{3/2}) ([`crate::md::coulomb::Ewald`]): the reference.
+    Ewald,
+}
+
+/// Default `coulomb_accuracy`: 3e-5 K·q_rms²/d0², the accuracy class of the earlier default
+/// (relative 1e-4 at φ = 0.076 measured 2.2e-5 absolute).
+pub const DEFAULT_COULOMB_ACCURACY: f64 = 3e-5;
 
 impl Default for MdParams {
     fn default() -> Self {
@@ -51,17 +68,18 @@ impl Default for MdParams {
             seed: 1,
             time_step: None,
             threads: 1,
-            coulomb_accuracy: 1e-4,
+            coulomb_accuracy: DEFAULT_COULOMB_ACCURACY,
+            coulomb_solver: CoulombMethod::Mesh,
         }
     }
 }
 
-/// Valid range of the requested Coulomb accuracy (the Ewald solver's range).
+/// Valid range of the requested Coulomb accuracy (absolute, the solvers' range).
 pub(crate) const COULOMB_ACCURACY_RANGE: Range = Range {
     name: "coulomb_accuracy",
-    lo: crate::md::coulomb::ACCURACY_RANGE.0,
+    lo: crate::md::coulomb::ABSOLUTE_ACCURACY_RANGE.0,
     lo_inclusive: true,
-    hi: crate::md::coulomb::ACCURACY_RANGE.1,
+    hi: crate::md::coulomb::ABSOLUTE_ACCURACY_RANGE.1,
     hi_inclusive: true,
 };
 

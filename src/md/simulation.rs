@@ -14,7 +14,7 @@ use super::cells::{min_image, wrap, wrap_near};
 use super::contact::{elastic_energy, normal_force, ChargeExchange};
 use super::coulomb::{Accelerations, ChargeSet, CoulombSolver};
 use super::neighbours::{VerletList, CHUNK, DEFAULT_SKIN};
-use super::params::{MdError, MdParams};
+use super::params::{CoulombMethod, MdError, MdParams};
 use super::start;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -25,21 +25,28 @@ use std::sync::Arc;
 pub struct CoulombSetup {
     pub box_length: f64,
     pub n_particles: usize,
-    /// Target relative RMS force error.
+    /// Target absolute RMS force error (K·q_rms²/d0²).
     pub accuracy: f64,
+    pub method: CoulombMethod,
 }
 
 /// Builds the Coulomb solver of a simulation (called again on clone and restore).
 pub type CoulombFactory =
     Arc<dyn Fn(&CoulombSetup) -> Result<Box<dyn CoulombSolver>, String> + Send + Sync>;
 
-/// The production Coulomb solver for `K > 0`: Ewald summation with parameters chosen for the
-/// requested relative RMS force error ([`super::coulomb::Ewald`]).
+/// The production Coulomb solver for `K > 0`, as `method` says: particle-mesh Ewald
+/// ([`super::coulomb::Pme`]) or plain Ewald ([`super::coulomb::Ewald`]), with parameters
+/// chosen for the requested absolute RMS force error.
 pub fn default_coulomb_factory() -> CoulombFactory {
     Arc::new(|setup: &CoulombSetup| {
-        super::coulomb::Ewald::new(setup.box_length, setup.n_particles, setup.accuracy)
-            .map(|e| Box::new(e) as Box<dyn CoulombSolver>)
-            .map_err(|e| e.to_string())
+        let (l, n, accuracy) = (setup.box_length, setup.n_particles, setup.accuracy);
+        let solver = match setup.method {
+            CoulombMethod::Mesh => super::coulomb::Pme::new(l, n, accuracy)
+                .map(|s| Box::new(s) as Box<dyn CoulombSolver>),
+            CoulombMethod::Ewald => super::coulomb::Ewald::new(l, n, accuracy)
+                .map(|s| Box::new(s) as Box<dyn CoulombSolver>),
+        };
+        solver.map_err(|e| e.to_string())
     })
 }
 
@@ -291,6 +298,7 @@ impl Simulation {
                 box_length: l,
                 n_particles: n,
                 accuracy: p.coulomb_accuracy,
+                method: p.coulomb_solver,
             };
             Some(factory(&setup).map_err(MdError::Coulomb)?)
         } else {

@@ -23,10 +23,21 @@ pub struct Ewald {
 }
 
 impl Ewald {
-    /// Ewald solver whose parameters give an estimated relative RMS force error
-    /// `target_relative_rms_force_error` (in [`estimate::ACCURACY_RANGE`]) for
+    /// Ewald solver whose parameters give an estimated absolute RMS force error
+    /// `rms_force_error` (units K·q_rms²/d0², [`estimate::relative_from_absolute`]) for
     /// `n_particles` random charges in a cube of edge `box_len`.
     pub fn new(
+        box_len: f64,
+        n_particles: usize,
+        rms_force_error: f64,
+    ) -> Result<Self, CoulombError> {
+        let relative = estimate::relative_from_absolute(rms_force_error, box_len, n_particles)?;
+        Self::with_relative_accuracy(box_len, n_particles, relative)
+    }
+
+    /// As [`Ewald::new`] for a target relative error ε = ΔF_rms/F_s (in
+    /// [`estimate::ACCURACY_RANGE`]), the measure the estimates are written in.
+    pub fn with_relative_accuracy(
         box_len: f64,
         n_particles: usize,
         target_relative_rms_force_error: f64,

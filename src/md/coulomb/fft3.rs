@@ -4,8 +4,11 @@
 //!
 //! Layouts (M mesh points per side, H = M/2 + 1 kept wavenumbers along z):
 //! - real mesh: `r[(x·M + y)·M + z]`;
-//! - spectrum: `t[(ky·H + kz)·M + kx]` (x innermost, so the last forward pass and the first
-//!   inverse pass run on contiguous lines); unnormalised, forward e^{−2πi k·j/M}.
+//! - spectrum, as seen by the kernel of [`RealFft3::convolve`]: `t[(ky·H + kz)·M + kx]`;
+//!   unnormalised, forward e^{−2πi k·j/M}.
+//!
+//! The x pass, the kernel and the inverse x pass run per ky block in one task, which gathers
+//! its rows from the (x, y, kz) planes into a cache-resident block and writes them back.
 
 use rayon::prelude::*;
 use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
@@ -58,114 +61,131 @@ impl RealFft3 {
         self.m * self.m * self.h
     }
 
-    /// Forward transform of `real` (M³ values, overwritten as scratch) into `spectrum`.
-    pub fn forward(
+    /// Convolution on the periodic mesh: `real` ← IFFT(kernel · FFT(real)) (unnormalised
+    /// transforms), returning Σ_k weight(k)·kernel(k)·|FFT(real)(k)|² over the stored half
+    /// spectrum. `kernel` and `weight` have [`RealFft3::spectrum_len`] values in the layout
+    /// (ky, kz, kx) of the module docs.
+    pub fn convolve(
         &mut self,
         real: &mut [f64],
-        spectrum: &mut [Complex<f64>],
+        kernel: &[f64],
+        weight: &[f64],
         pool: &rayon::ThreadPool,
-    ) {
+    ) -> f64 {
         let (m, h) = (self.m, self.h);
         assert_eq!(real.len(), m * m * m, "RealFft3: real mesh of M³ values");
         assert_eq!(
-            spectrum.len(),
+            kernel.len(),
             m * m * h,
-            "RealFft3: spectrum of M²(M/2+1) values"
+            "RealFft3: kernel of M²(M/2+1) values"
         );
-        let (r2c, fwd) = (&self.r2c, &self.forward);
+        assert_eq!(
+            weight.len(),
+            m * m * h,
+            "RealFft3: weight of M²(M/2+1) values"
+        );
+        let (r2c, c2r) = (&self.r2c, &self.c2r);
+        let (fwd, inv) = (&self.forward, &self.inverse);
         let planes = &mut self.planes;
+        let plane_scratch = || {
+            let real_len = r2c.get_scratch_len().max(c2r.get_scratch_len());
+            let fft_len = fwd
+                .get_inplace_scratch_len()
+                .max(inv.get_inplace_scratch_len());
+            PlaneScratch::new(m, h, real_len, fft_len)
+        };
         pool.install(|| {
             // z (real → complex), then y, one x plane per task.
             real.par_chunks_mut(m * m)
                 .zip(planes.par_chunks_mut(m * h))
-                .for_each_init(
+                .for_each_init(plane_scratch, |s, (r_plane, c_plane)| {
+                    for (r_row, c_row) in r_plane.chunks_mut(m).zip(c_plane.chunks_mut(h)) {
+                        r2c.process_with_scratch(r_row, c_row, &mut s.real_scratch)
+                            .expect("realfft: lengths fixed at construction");
+                    }
+                    s.along_y(c_plane, fwd.as_ref(), m, h);
+                });
+            // Along x, the kernel, and back along x: one ky block per task. The block gathers
+            // the rows (x, ky, ·) of every plane; no two tasks touch the same row.
+            let shared = SharedRows(planes.as_mut_ptr());
+            let energy: Vec<f64> = (0..m)
+                .into_par_iter()
+                .map_init(
                     || {
-                        PlaneScratch::new(
-                            m,
-                            h,
-                            r2c.get_scratch_len(),
-                            fwd.get_inplace_scratch_len(),
+                        let len = fwd
+                            .get_inplace_scratch_len()
+                            .max(inv.get_inplace_scratch_len());
+                        (
+                            vec![Complex::new(0.0, 0.0); m * h],
+                            vec![Complex::new(0.0, 0.0); len],
                         )
                     },
-                    |s, (r_plane, c_plane)| {
-                        for (r_row, c_row) in r_plane.chunks_mut(m).zip(c_plane.chunks_mut(h)) {
-                            r2c.process_with_scratch(r_row, c_row, &mut s.real_scratch)
-                                .expect("realfft: lengths fixed at construction");
+                    |(block, scratch), ky| {
+                        let shared = &shared;
+                        for x in 0..m {
+                            // SAFETY: row (x, ky) lies inside `planes` and only task ky uses it.
+                            let row = unsafe { shared.row(x * m + ky, h) };
+                            for (kz, v) in row.iter().enumerate() {
+                                block[kz * m + x] = *v;
+                            }
                         }
-                        s.along_y(c_plane, fwd.as_ref(), m, h);
+                        fwd.process_with_scratch(block, scratch);
+                        let (g, w) = (
+                            &kernel[ky * h * m..][..h * m],
+                            &weight[ky * h * m..][..h * m],
+                        );
+                        let mut e = 0.0;
+                        for ((v, g), w) in block.iter_mut().zip(g).zip(w) {
+                            e += w * g * v.norm_sqr();
+                            *v *= *g;
+                        }
+                        inv.process_with_scratch(block, scratch);
+                        for x in 0..m {
+                            // SAFETY: as above.
+                            let row = unsafe { shared.row(x * m + ky, h) };
+                            for (kz, v) in row.iter_mut().enumerate() {
+                                *v = block[kz * m + x];
+                            }
+                        }
+                        e
                     },
-                );
-            // x, one ky block per task (gathered into the x-innermost layout).
-            let planes = &*planes;
-            spectrum.par_chunks_mut(h * m).enumerate().for_each_init(
-                || vec![Complex::new(0.0, 0.0); fwd.get_inplace_scratch_len()],
-                |scratch, (ky, block)| {
-                    for kz in 0..h {
-                        let line = &mut block[kz * m..(kz + 1) * m];
-                        for (x, v) in line.iter_mut().enumerate() {
-                            *v = planes[(x * m + ky) * h + kz];
-                        }
-                    }
-                    fwd.process_with_scratch(block, scratch);
-                },
-            );
-        });
-    }
-
-    /// Inverse (unnormalised) transform of `spectrum` (overwritten) into `real`.
-    pub fn inverse(
-        &mut self,
-        spectrum: &mut [Complex<f64>],
-        real: &mut [f64],
-        pool: &rayon::ThreadPool,
-    ) {
-        let (m, h) = (self.m, self.h);
-        assert_eq!(real.len(), m * m * m, "RealFft3: real mesh of M³ values");
-        assert_eq!(
-            spectrum.len(),
-            m * m * h,
-            "RealFft3: spectrum of M²(M/2+1) values"
-        );
-        let (c2r, inv) = (&self.c2r, &self.inverse);
-        let planes = &mut self.planes;
-        pool.install(|| {
-            spectrum.par_chunks_mut(h * m).for_each_init(
-                || vec![Complex::new(0.0, 0.0); inv.get_inplace_scratch_len()],
-                |scratch, block| inv.process_with_scratch(block, scratch),
-            );
-            let spectrum = &*spectrum;
+                )
+                .collect();
+            // Back along y, then z (complex → real).
             real.par_chunks_mut(m * m)
                 .zip(planes.par_chunks_mut(m * h))
-                .enumerate()
-                .for_each_init(
-                    || {
-                        PlaneScratch::new(
-                            m,
-                            h,
-                            c2r.get_scratch_len(),
-                            inv.get_inplace_scratch_len(),
-                        )
-                    },
-                    |s, (x, (r_plane, c_plane))| {
-                        for ky in 0..m {
-                            for kz in 0..h {
-                                c_plane[ky * h + kz] = spectrum[(ky * h + kz) * m + x];
-                            }
+                .for_each_init(plane_scratch, |s, (r_plane, c_plane)| {
+                    s.along_y(c_plane, inv.as_ref(), m, h);
+                    for (c_row, r_row) in c_plane.chunks_mut(h).zip(r_plane.chunks_mut(m)) {
+                        // The kz = 0 and Nyquist terms of a real mesh are real; round-off of
+                        // the x and y passes is dropped here.
+                        c_row[0].im = 0.0;
+                        if m % 2 == 0 {
+                            c_row[h - 1].im = 0.0;
                         }
-                        s.along_y(c_plane, inv.as_ref(), m, h);
-                        for (c_row, r_row) in c_plane.chunks_mut(h).zip(r_plane.chunks_mut(m)) {
-                            // The kz = 0 and Nyquist terms of a real mesh are real; round-off
-                            // of the x and y passes is dropped here.
-                            c_row[0].im = 0.0;
-                            if m % 2 == 0 {
-                                c_row[h - 1].im = 0.0;
-                            }
-                            c2r.process_with_scratch(c_row, r_row, &mut s.real_scratch)
-                                .expect("realfft: lengths fixed at construction");
-                        }
-                    },
-                );
-        });
+                        c2r.process_with_scratch(c_row, r_row, &mut s.real_scratch)
+                            .expect("realfft: lengths fixed at construction");
+                    }
+                });
+            energy.iter().sum()
+        })
+    }
+}
+
+/// The (x, y, kz) buffer shared by the x-pass tasks, each of which owns distinct rows.
+struct SharedRows(*mut Complex<f64>);
+
+// SAFETY: tasks only reach rows through `row`, and the callers guarantee disjoint rows.
+unsafe impl Sync for SharedRows {}
+
+impl SharedRows {
+    /// Row `r` (of length `h`).
+    ///
+    /// # Safety
+    /// `r·h + h` must not exceed the buffer, and no other live reference may cover row `r`.
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn row(&self, r: usize, h: usize) -> &mut [Complex<f64>] {
+        std::slice::from_raw_parts_mut(self.0.add(r * h), h)
     }
 }
 

@@ -240,13 +240,15 @@ mod tests {
 
     #[test]
     fn influence_tends_to_the_reference_for_fine_meshes() {
-        // At k ≪ π/h the aliases vanish and G_opt → φ̃(k) Ũ⁻² ≈ φ̃(k).
+        // At k ≪ π/h the aliases vanish and G_opt → φ̃(k)/Ũ²(k): the assignment deconvolved.
         let (l, m, p, alpha) = (20.0, 256, 5, 0.5);
         let f = AxisFactors::new(m, l, p, alpha);
         let k = 2.0 * PI / l;
-        let reference = 4.0 * PI * (-k * k / (4.0 * alpha * alpha)).exp() / (k * k);
+        let x = k * (l / m as f64) / 2.0;
+        let assignment2 = (x.sin() / x).powi(2 * p as i32);
+        let reference = 4.0 * PI * (-k * k / (4.0 * alpha * alpha)).exp() / (k * k) / assignment2;
         let g = influence(&f, 1, 0, 0);
-        assert!((g / reference - 1.0).abs() < 1e-4, "{g} vs {reference}");
+        assert!((g / reference - 1.0).abs() < 1e-9, "{g} vs {reference}");
         assert_eq!(influence(&f, 0, 0, 0), 0.0);
     }
 

@@ -19,7 +19,6 @@ use super::influence::{self, AxisFactors};
 use super::real_space::{Cutoff, RealSpace};
 use super::{Accelerations, ChargeSet, CoulombError, CoulombSolver};
 use rayon::prelude::*;
-use rustfft::num_complex::Complex;
 use std::f64::consts::PI;
 
 /// Assignment orders considered by the automatic choice (B-spline order p: p points per axis).
@@ -265,8 +264,8 @@ struct Mesh {
     /// stored kz (1 for kz = 0 and the Nyquist plane, else 2) in `energy_weight`.
     influence: Vec<f64>,
     energy_weight: Vec<f64>,
+    /// The charge mesh, then (after the convolution) the potential mesh.
     charge: Vec<f64>,
-    spectrum: Vec<Complex<f64>>,
     force: [Vec<f64>; 3],
 }
 
@@ -297,7 +296,6 @@ impl Mesh {
             order,
             box_len,
             charge: vec![0.0; m * m * m],
-            spectrum: vec![Complex::new(0.0, 0.0); fft.spectrum_len()],
             fft,
             influence,
             energy_weight,
@@ -341,27 +339,11 @@ impl Mesh {
                 }
             }
         }
-        self.fft.forward(&mut self.charge, &mut self.spectrum, pool);
-        // E = (1/2V) Σ_k G |ρ̂|²; then ρ̂ ← G ρ̂ / V (the potential's spectrum).
-        let (influence, weight) = (&self.influence, &self.energy_weight);
-        let block = m * (m / 2 + 1);
-        let energies: Vec<f64> = pool.install(|| {
-            self.spectrum
-                .par_chunks_mut(block)
-                .zip(influence.par_chunks(block))
-                .zip(weight.par_chunks(block))
-                .map(|((s, g), w)| {
-                    let mut e = 0.0;
-                    for ((s, g), w) in s.iter_mut().zip(g).zip(w) {
-                        e += w * g * s.norm_sqr();
-                        *s *= *g;
-                    }
-                    e
-                })
-                .collect()
-        });
-        let energy = 0.5 * energies.iter().sum::<f64>();
-        self.fft.inverse(&mut self.spectrum, &mut self.charge, pool);
+        // E = (1/2V) Σ_k G |ρ̂|² and φ = IFFT(G ρ̂)/V (the influence table holds G/V).
+        let energy = 0.5
+            * self
+                .fft
+                .convolve(&mut self.charge, &self.influence, &self.energy_weight, pool);
         // Forces −q Σ ∇W φ, per particle (independent, so any chunking gives the same bits).
         let n = p.q.len();
         for f in &mut self.force {

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 /// Cells per cutoff length: smaller cells waste fewer distance tests on pairs beyond r_cut
 /// (runs of cells along z are scanned as one range, so small cells cost little).
-const CELLS_PER_CUTOFF: f64 = 5.0;
+const CELLS_PER_CUTOFF: f64 = 3.0;
 
 /// Most slabs (parallel tasks) of the real-space sum; a fixed number, so results do not depend
 /// on the thread count. The window buffers hold about N (1 + MAX_SLABS · reach / n_side) forces.
