@@ -5,7 +5,7 @@
 
 use chargedgas::analysis::synthetic;
 use chargedgas::md::coulomb::{
-    estimate, Accelerations, ChargeSet, CoulombSolver, Ewald, MeshParameters, Pme,
+    estimate, Accelerations, ChargeSet, CoulombError, CoulombSolver, Ewald, MeshParameters, Pme,
 };
 use chargedgas::md::{start, MdParams, Simulation};
 
@@ -94,29 +94,180 @@ fn rms_error(f: &[Vec<f64>; 3], reference: &[Vec<f64>; 3], q: &[f64]) -> f64 {
     (sum / n).sqrt() / q2
 }
 
-#[test]
-fn measured_error_matches_request_on_random_gas() {
-    for (n, targets) in [
-        (1000, vec![1e-3, 1e-4, 1e-5, 1e-6]),
-        (5000, vec![1e-4, 1e-5]),
-    ] {
-        let c = Config::gas(n, 7);
-        let (f_ref, e_ref) = reference(&c);
-        for &target in &targets {
-            let mut pme = Pme::new(c.box_len, n, target).expect("valid");
-            let (f, e) = forces(&mut pme, &c, 2);
-            let err = rms_error(&f, &f_ref, &c.q);
-            let p = pme.parameters();
-            println!(
-                "N {n} target {target:.1e}: alpha {:.4} r_c {:.3} mesh {} order {} est {:.2e} (real {:.2e} mesh {:.2e}) measured {err:.3e} ratio {:.2} dE/E {:.1e}",
-                p.alpha, p.r_cut, p.mesh, p.order,
-                p.estimated_error() / estimate::mean_spacing(c.box_len, n).powi(2),
-                p.real_error, p.mesh_error, err / target, (e - e_ref).abs() / e_ref.abs()
-            );
-            assert!(
-                err <= 2.0 * target && err >= target / 2.0,
-                "{err} vs {target}"
-            );
+/// The gas after charge exchange has grown its charges: N monomers at φ = 0.076, K = 1,
+/// C_dq = 0.1, run for `steps` steps from the neutral start.
+fn exchanged(n: usize, steps: u64) -> Config {
+    let mut sim = Simulation::new(&MdParams {
+        n_particles: n,
+        phi: 0.076,
+        charge_exchange: 0.1,
+        seed: 3,
+        threads: 2,
+        ..Default::default()
+    })
+    .expect("valid");
+    sim.run_steps(steps);
+    let [x, y, z] = sim.positions();
+    Config {
+        box_len: sim.box_length(),
+        pos: [x.to_vec(), y.to_vec(), z.to_vec()],
+        q: sim.charges().to_vec(),
+    }
+}
+
+/// Aggregates: self-avoiding walks of touching unit spheres (50 monomers each) started at
+/// random points of the φ = 0.076 box; each aggregate carries a random net charge spread over
+/// its monomers plus monomer noise, the total shifted to zero. Charges are thus correlated
+/// with positions, unlike the random gas the estimates assume.
+fn clustered(n: usize, seed: u64) -> Config {
+    let mut rng = synthetic::SplitMix64::new(seed);
+    let box_len = synthetic::box_for_filling(n, 0.076);
+    let (mut pos, mut q): ([Vec<f64>; 3], Vec<f64>) = Default::default();
+    while q.len() < n {
+        let m = 50.min(n - q.len());
+        let walk = synthetic::self_avoiding_walk(m, 1.0, 0.999, &mut rng).expect("walk");
+        let start = [
+            rng.uniform() * box_len,
+            rng.uniform() * box_len,
+            rng.uniform() * box_len,
+        ];
+        let cluster_charge = 2.0 * rng.normal();
+        for p in walk {
+            for c in 0..3 {
+                pos[c].push((start[c] + p[c]).rem_euclid(box_len));
+            }
+            q.push(cluster_charge / m as f64 + 0.3 * rng.normal());
         }
+    }
+    let mean = q.iter().sum::<f64>() / n as f64;
+    q.iter_mut().for_each(|q| *q -= mean);
+    Config { box_len, pos, q }
+}
+
+/// Measures the mesh solver's error at `targets` on `c` against the 1e-10 Ewald reference and
+/// checks it is within a factor 2 of the request.
+fn check_accuracy(label: &str, c: &Config, targets: &[f64]) {
+    let (f_ref, e_ref) = reference(c);
+    for &target in targets {
+        let mut pme = Pme::new(c.box_len, c.n(), target).expect("valid");
+        let (f, e) = forces(&mut pme, c, 2);
+        let err = rms_error(&f, &f_ref, &c.q);
+        let p = pme.parameters();
+        let a2 = estimate::mean_spacing(c.box_len, c.n()).powi(2);
+        println!(
+            "{label} N {} target {target:.1e}: alpha {:.4} r_c {:.3} mesh {} order {}, \
+             estimate {:.2e}, measured {err:.3e}, measured/target {:.2}, energy rel. diff {:.1e}",
+            c.n(),
+            p.alpha,
+            p.r_cut,
+            p.mesh,
+            p.order,
+            p.estimated_error() / a2,
+            err / target,
+            (e - e_ref).abs() / e_ref.abs()
+        );
+        assert!(
+            err <= 2.0 * target && err >= target / 2.0,
+            "{label}: measured {err} for target {target}"
+        );
+    }
+}
+
+#[test]
+fn measured_error_within_factor_two_on_random_gas() {
+    check_accuracy(
+        "gas",
+        &Config::gas(1000, 7),
+        &[1e-3, 1e-4, 3e-5, 1e-5, 1e-6],
+    );
+    check_accuracy("gas", &Config::gas(5000, 8), &[1e-4, 3e-5, 1e-5]);
+}
+
+#[test]
+fn measured_error_within_factor_two_at_paper_size() {
+    check_accuracy("gas", &Config::gas(50_016, 9), &[3e-5]);
+}
+
+#[test]
+fn measured_error_within_factor_two_with_exchanged_charges() {
+    let c = exchanged(1000, 600);
+    assert!(c.q.iter().filter(|&&q| q != 0.0).count() > 300);
+    check_accuracy("exchanged", &c, &[1e-4, 3e-5, 1e-5]);
+}
+
+#[test]
+fn measured_error_within_factor_two_on_aggregates() {
+    check_accuracy("clustered", &clustered(5000, 4), &[1e-4, 3e-5, 1e-5]);
+}
+
+#[test]
+fn net_force_vanishes_and_results_do_not_depend_on_threads() {
+    let c = Config::gas(3000, 5);
+    let mut one = Pme::new(c.box_len, c.n(), 3e-5).expect("valid");
+    let mut two = one.clone();
+    let (f1, e1) = forces(&mut one, &c, 1);
+    let (f2, e2) = forces(&mut two, &c, 2);
+    assert_eq!(f1, f2);
+    assert_eq!(e1.to_bits(), e2.to_bits());
+    let rms = (f1.iter().flatten().map(|f| f * f).sum::<f64>() / c.n() as f64).sqrt();
+    for f in &f1 {
+        let total: f64 = f.iter().sum();
+        assert!(
+            total.abs() < 1e-12 * rms * c.n() as f64,
+            "net force {total}, rms {rms}"
+        );
+    }
+}
+
+#[test]
+fn forces_are_minus_the_energy_gradient_up_to_the_removed_mean() {
+    // Mesh (B-spline derivatives) and shifted-force real space are both exact gradients of
+    // the energy the solver returns; the solver then subtracts the mean mesh force (for exact
+    // momentum conservation), the same vector for every particle.
+    let mut c = Config::gas(500, 6);
+    let mut pme = Pme::new(c.box_len, c.n(), 1e-4).expect("valid");
+    let (f, _) = forces(&mut pme, &c, 1);
+    let h = 1e-5;
+    for (axis, f_axis) in f.iter().enumerate() {
+        let mut offsets = Vec::new();
+        for i in [0, 17, 250, 499] {
+            let x0 = c.pos[axis][i];
+            c.pos[axis][i] = x0 + h;
+            let (_, e_plus) = forces(&mut pme, &c, 1);
+            c.pos[axis][i] = x0 - h;
+            let (_, e_minus) = forces(&mut pme, &c, 1);
+            c.pos[axis][i] = x0;
+            offsets.push(-(e_plus - e_minus) / (2.0 * h) - f_axis[i]);
+        }
+        let spread = offsets
+            .iter()
+            .fold(0.0f64, |m, o| m.max((o - offsets[0]).abs()));
+        println!("axis {axis}: -dE/dx - F = {offsets:?}");
+        assert!(spread < 1e-7, "axis {axis}: offsets {offsets:?}");
+        assert!(offsets[0].abs() < 1e-4, "mean mesh force {}", offsets[0]);
+    }
+}
+
+#[test]
+fn bad_input_names_the_parameter() {
+    let name = |r: Result<Pme, CoulombError>| r.map(|_| ()).unwrap_err().name;
+    assert_eq!(name(Pme::new(f64::NAN, 10, 1e-4)), "box_len");
+    assert_eq!(name(Pme::new(10.0, 0, 1e-4)), "n_particles");
+    for bad in [0.0, -1.0, 1e-13, 0.1, f64::NAN, f64::INFINITY] {
+        assert_eq!(name(Pme::new(10.0, 100, bad)), "rms_force_error", "{bad}");
+    }
+    let good = MeshParameters::choose(10.0, 100, 1e-4).expect("valid");
+    for (mesh, order, what) in [
+        (4, 5, "mesh"),
+        (300, 5, "mesh"),
+        (32, 1, "order"),
+        (32, 11, "order"),
+    ] {
+        let p = MeshParameters {
+            mesh,
+            order,
+            ..good
+        };
+        assert_eq!(name(Pme::with_parameters(10.0, 100, p)), what);
     }
 }

@@ -118,7 +118,7 @@ impl MeshParameters {
                         real_error,
                         mesh_error: error(mesh),
                     };
-                    if best.is_none_or(|(b, _)| cost < b) {
+                    if best.map_or(true, |(b, _)| cost < b) {
                         best = Some((cost, params));
                     }
                 }
