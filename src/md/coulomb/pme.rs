@@ -27,16 +27,18 @@ pub const ORDERS: std::ops::RangeInclusive<usize> = 3..=7;
 pub const MESH_RANGE: (usize, usize) = (8, 256);
 /// The parameters are chosen for an estimated error of `SAFETY × target` (the estimates
 /// assume uncorrelated charges; the tests measure the actual error against Ewald).
-pub const SAFETY: f64 = 0.8;
+pub const SAFETY: f64 = 0.7;
 
-/// Modelled cost of the parts, relative to one real-space pair (computed once, both forces),
-/// measured with `cargo bench --bench coulomb` (docs/md-coulomb-mesh.md): a particle's
-/// B-spline point (spreading plus force interpolation), and a mesh point per log₂ of the mesh
-/// size in the forward and inverse 3-D FFT, plus the per-point passes (influence, transposes).
+/// Modelled cost of the parts, relative to one real-space pair (computed once, both forces):
+/// the per-particle overhead of the real-space cell scan, a particle's B-spline point
+/// (spreading plus force interpolation), and a mesh point (both 3-D FFTs, the influence
+/// function and the transposes; no visible log M growth for M = 64 … 128). Fitted to process
+/// CPU times of one thread at N = 50 016 (docs/md-coulomb-mesh.md): 17.5 ns per pair, 0.4 µs
+/// per particle, 2 ns per spline point, 22 ns per mesh point.
 pub const COST_PER_PAIR: f64 = 1.0;
-pub const COST_PER_SPLINE_POINT: f64 = 0.25;
-pub const COST_PER_FFT_POINT_LOG: f64 = 0.15;
-pub const COST_PER_MESH_POINT: f64 = 0.5;
+pub const COST_PER_PARTICLE: f64 = 23.0;
+pub const COST_PER_SPLINE_POINT: f64 = 0.11;
+pub const COST_PER_MESH_POINT: f64 = 1.25;
 
 /// Splitting parameter, real-space cutoff, mesh and assignment order, with the error each
 /// part is expected to contribute (relative ε, see [`estimate`]).
@@ -84,8 +86,9 @@ impl MeshParameters {
                 let mesh_budget = (1.0 - split * split).sqrt() * budget;
                 let alpha = estimate::alpha_for_shifted_error(r_cut, spacing, real_budget);
                 let real_error = estimate::real_space_error_shifted(alpha, r_cut, spacing);
-                let real_cost =
-                    COST_PER_PAIR * n_particles as f64 * density * 2.0 * PI / 3.0 * r_cut.powi(3);
+                let real_cost = n_particles as f64
+                    * (COST_PER_PARTICLE
+                        + COST_PER_PAIR * density * 2.0 * PI / 3.0 * r_cut.powi(3));
                 for order in ORDERS {
                     let error =
                         |m: usize| influence::mesh_error(alpha, box_len / m as f64, order, spacing);
@@ -109,7 +112,7 @@ impl MeshParameters {
                     let points = (mesh * mesh * mesh) as f64;
                     let cost = real_cost
                         + COST_PER_SPLINE_POINT * n_particles as f64 * (order.pow(3) as f64)
-                        + points * (COST_PER_FFT_POINT_LOG * points.log2() + COST_PER_MESH_POINT);
+                        + points * COST_PER_MESH_POINT;
                     let params = MeshParameters {
                         alpha,
                         r_cut,
@@ -190,66 +193,67 @@ pub fn mesh_sizes() -> Vec<usize> {
     out
 }
 
-/// Weights M_p(t + j) and their derivatives M_p'(t + j), j = 0..p, of the cardinal B-spline of
-/// order p at fractional offset t ∈ [0, 1): the charge at mesh coordinate u = f + t goes to
-/// points f − j. Recursion M_n(x) = [x M_{n−1}(x) + (n − x) M_{n−1}(x − 1)]/(n − 1),
-/// M_n'(x) = M_{n−1}(x) − M_{n−1}(x − 1), from M_2(x) = 1 − |x − 1|.
-#[inline]
-fn bspline(t: f64, order: usize, w: &mut [f64; MAX_ORDER], dw: &mut [f64; MAX_ORDER]) {
-    w[0] = t;
-    w[1] = 1.0 - t;
-    for n in 3..=order {
-        if n == order {
-            dw[0] = w[0];
+/// Weights and derivatives of the cardinal B-spline of order P for a charge at mesh
+/// coordinate u = f + t, t ∈ [0, 1), on the P points s, s + 1, …, s + P − 1 with s = f − P + 1
+/// (ascending): point s + i gets M_P(t + P − 1 − i), and d/du of it. Recursion
+/// M_n(x) = [x M_{n−1}(x) + (n − x) M_{n−1}(x − 1)]/(n − 1), M_n'(x) = M_{n−1}(x) − M_{n−1}(x − 1),
+/// from M_2(x) = 1 − |x − 1| (Essmann et al., J. Chem. Phys. 103, 8577 (1995), Eqs. 4.1–4.2).
+#[inline(always)]
+fn bspline<const P: usize>(t: f64) -> ([f64; P], [f64; P]) {
+    // a[j] = M_n(t + j), j = 0..n, built up from n = 2.
+    let mut a = [0.0; P];
+    let mut da = [0.0; P];
+    a[0] = t;
+    a[1] = 1.0 - t;
+    for n in 3..=P {
+        if n == P {
+            da[0] = a[0];
             for j in 1..n - 1 {
-                dw[j] = w[j] - w[j - 1];
+                da[j] = a[j] - a[j - 1];
             }
-            dw[n - 1] = -w[n - 2];
+            da[n - 1] = -a[n - 2];
         }
         let inv = 1.0 / (n - 1) as f64;
-        w[n - 1] = (n as f64 - t - (n - 1) as f64) * w[n - 2] * inv;
+        a[n - 1] = (1.0 - t) * a[n - 2] * inv;
         for j in (1..n - 1).rev() {
-            w[j] = ((t + j as f64) * w[j] + (n as f64 - t - j as f64) * w[j - 1]) * inv;
+            a[j] = ((t + j as f64) * a[j] + (n as f64 - t - j as f64) * a[j - 1]) * inv;
         }
-        w[0] *= t * inv;
+        a[0] *= t * inv;
     }
-    if order == 2 {
-        dw[0] = 1.0;
-        dw[1] = -1.0;
+    if P == 2 {
+        da[0] = 1.0;
+        da[1] = -1.0;
     }
+    let (mut w, mut dw) = ([0.0; P], [0.0; P]);
+    for i in 0..P {
+        w[i] = a[P - 1 - i];
+        dw[i] = da[P - 1 - i];
+    }
+    (w, dw)
 }
 
-/// Largest supported B-spline order.
-const MAX_ORDER: usize = 10;
 /// Particles per parallel task in the force interpolation (fixed: no thread-count effect).
 const CHUNK: usize = 1024;
+/// Most slabs of the parallel charge spreading (a fixed number: no thread-count effect).
+const MAX_SLABS: usize = 16;
 
-/// Where a particle's B-spline lands on the mesh.
+/// The first mesh point and the B-spline weights of one coordinate.
 #[derive(Clone, Copy, Debug)]
-struct Stencil {
-    m: usize,
-    order: usize,
-    cells_per_length: f64,
+struct Axis<const P: usize> {
+    start: usize,
+    w: [f64; P],
+    dw: [f64; P],
 }
 
-impl Stencil {
-    /// Weights, derivatives (per mesh coordinate) and mesh indices f − j (mod M), j = 0..p, of
-    /// a coordinate (wrapped into the box).
-    #[inline]
-    fn at(
-        &self,
-        x: f64,
-        w: &mut [f64; MAX_ORDER],
-        dw: &mut [f64; MAX_ORDER],
-        index: &mut [usize; MAX_ORDER],
-    ) {
-        let m = self.m as f64;
-        let u = (x * self.cells_per_length).rem_euclid(m);
-        let f = (u as usize).min(self.m - 1);
-        bspline((u - f as f64).clamp(0.0, 1.0), self.order, w, dw);
-        for (j, o) in index.iter_mut().enumerate().take(self.order) {
-            *o = (f + self.m * MAX_ORDER - j) % self.m;
-        }
+#[inline(always)]
+fn axis<const P: usize>(x: f64, m: usize, cells_per_length: f64) -> Axis<P> {
+    let u = (x * cells_per_length).rem_euclid(m as f64);
+    let f = (u as usize).min(m - 1);
+    let (w, dw) = bspline::<P>((u - f as f64).clamp(0.0, 1.0));
+    Axis {
+        start: (f + m * P - (P - 1)) % m,
+        w,
+        dw,
     }
 }
 
@@ -266,6 +270,11 @@ struct Mesh {
     energy_weight: Vec<f64>,
     /// The charge mesh, then (after the convolution) the potential mesh.
     charge: Vec<f64>,
+    /// Spreading slabs: first x plane of each (ascending, last = M), and per slab its charge
+    /// buffer (planes first .. next first + P − 1, unwrapped) and its particles.
+    slab_bounds: Vec<usize>,
+    slab_charge: Vec<Vec<f64>>,
+    slab_members: Vec<Vec<u32>>,
     force: [Vec<f64>; 3],
 }
 
@@ -291,6 +300,11 @@ impl Mesh {
                 }
             }
         }
+        let slabs = (m / order).clamp(1, MAX_SLABS);
+        let slab_bounds: Vec<usize> = (0..=slabs).map(|k| k * m / slabs).collect();
+        let slab_charge = (0..slabs)
+            .map(|k| vec![0.0; (slab_bounds[k + 1] - slab_bounds[k] + order - 1) * m * m])
+            .collect();
         Self {
             m,
             order,
@@ -299,58 +313,120 @@ impl Mesh {
             fft,
             influence,
             energy_weight,
+            slab_bounds,
+            slab_charge,
+            slab_members: vec![Vec::new(); slabs],
             force: [Vec::new(), Vec::new(), Vec::new()],
-        }
-    }
-
-    fn stencil(&self) -> Stencil {
-        Stencil {
-            m: self.m,
-            order: self.order,
-            cells_per_length: self.m as f64 / self.box_len,
         }
     }
 
     /// Mesh energy ½ Σ ρ φ and the unit-prefactor forces (mean removed) in `self.force`.
     fn solve(&mut self, p: ChargeSet<'_>, pool: &rayon::ThreadPool) -> f64 {
-        let (m, order) = (self.m, self.order);
-        let stencil = self.stencil();
-        // Spreading, sequential in particle order (deterministic).
-        self.charge.fill(0.0);
-        let (mut wx, mut wy, mut wz) = ([0.0; MAX_ORDER], [0.0; MAX_ORDER], [0.0; MAX_ORDER]);
-        let mut dw = [0.0; MAX_ORDER];
-        let (mut ix, mut iy, mut iz) = ([0; MAX_ORDER], [0; MAX_ORDER], [0; MAX_ORDER]);
-        for i in 0..p.q.len() {
-            let q = p.q[i];
-            if q == 0.0 {
-                continue;
-            }
-            stencil.at(p.x[i], &mut wx, &mut dw, &mut ix);
-            stencil.at(p.y[i], &mut wy, &mut dw, &mut iy);
-            stencil.at(p.z[i], &mut wz, &mut dw, &mut iz);
-            for a in 0..order {
-                let qa = q * wx[a];
-                for b in 0..order {
-                    let qab = qa * wy[b];
-                    let row = &mut self.charge[(ix[a] * m + iy[b]) * m..][..m];
-                    for c in 0..order {
-                        row[iz[c]] += qab * wz[c];
-                    }
-                }
-            }
+        match self.order {
+            3 => self.solve_order::<3>(p, pool),
+            4 => self.solve_order::<4>(p, pool),
+            5 => self.solve_order::<5>(p, pool),
+            6 => self.solve_order::<6>(p, pool),
+            7 => self.solve_order::<7>(p, pool),
+            8 => self.solve_order::<8>(p, pool),
+            9 => self.solve_order::<9>(p, pool),
+            10 => self.solve_order::<10>(p, pool),
+            _ => self.solve_order::<2>(p, pool),
         }
+    }
+
+    fn solve_order<const P: usize>(&mut self, p: ChargeSet<'_>, pool: &rayon::ThreadPool) -> f64 {
+        self.spread::<P>(p, pool);
         // E = (1/2V) Σ_k G |ρ̂|² and φ = IFFT(G ρ̂)/V (the influence table holds G/V).
         let energy = 0.5
             * self
                 .fft
                 .convolve(&mut self.charge, &self.influence, &self.energy_weight, pool);
-        // Forces −q Σ ∇W φ, per particle (independent, so any chunking gives the same bits).
+        self.interpolate::<P>(p, pool);
+        energy
+    }
+
+    /// Charge assignment: each slab task adds its particles (in index order) into its own
+    /// buffer; the buffers are then added plane by plane in slab order. The sums therefore run
+    /// in one fixed order whatever the thread count.
+    fn spread<const P: usize>(&mut self, p: ChargeSet<'_>, pool: &rayon::ThreadPool) {
+        let m = self.m;
+        let cpl = m as f64 / self.box_len;
+        let bounds = &self.slab_bounds;
+        for members in &mut self.slab_members {
+            members.clear();
+        }
+        for i in 0..p.q.len() {
+            if p.q[i] != 0.0 {
+                let start = axis::<P>(p.x[i], m, cpl).start;
+                let slab = bounds.partition_point(|&b| b <= start) - 1;
+                self.slab_members[slab].push(i as u32);
+            }
+        }
+        let members = &self.slab_members;
+        pool.install(|| {
+            self.slab_charge
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(k, buf)| {
+                    buf.fill(0.0);
+                    for &i in &members[k] {
+                        let i = i as usize;
+                        let (ax, ay, az) = (
+                            axis::<P>(p.x[i], m, cpl),
+                            axis::<P>(p.y[i], m, cpl),
+                            axis::<P>(p.z[i], m, cpl),
+                        );
+                        let plane0 = ax.start - bounds[k];
+                        for a in 0..P {
+                            let qa = p.q[i] * ax.w[a];
+                            let plane = &mut buf[(plane0 + a) * m * m..][..m * m];
+                            for b in 0..P {
+                                let qab = qa * ay.w[b];
+                                let row = &mut plane[((ay.start + b) % m) * m..][..m];
+                                if az.start + P <= m {
+                                    let run = &mut row[az.start..az.start + P];
+                                    for c in 0..P {
+                                        run[c] += qab * az.w[c];
+                                    }
+                                } else {
+                                    for c in 0..P {
+                                        row[(az.start + c) % m] += qab * az.w[c];
+                                    }
+                                }
+                            }
+                        }
+                    }
+                });
+            let buffers = &self.slab_charge;
+            self.charge
+                .par_chunks_mut(m * m)
+                .enumerate()
+                .for_each(|(g, plane)| {
+                    plane.fill(0.0);
+                    for (k, buf) in buffers.iter().enumerate() {
+                        // A slab buffer longer than the mesh wraps onto a plane more than once.
+                        let mut local = (g + m - bounds[k]) % m;
+                        while local * m * m < buf.len() {
+                            let src = &buf[local * m * m..][..m * m];
+                            plane.iter_mut().zip(src).for_each(|(d, s)| *d += s);
+                            local += m;
+                        }
+                    }
+                });
+        });
+    }
+
+    /// Forces −q Σ ∇W φ per particle (independent, so any chunking gives the same bits), then
+    /// the mean subtracted.
+    fn interpolate<const P: usize>(&mut self, p: ChargeSet<'_>, pool: &rayon::ThreadPool) {
+        let m = self.m;
+        let cpl = m as f64 / self.box_len;
         let n = p.q.len();
         for f in &mut self.force {
             f.clear();
             f.resize(n, 0.0);
         }
-        let inv_h = stencil.cells_per_length;
         let phi = &self.charge;
         let [force_x, force_y, force_z] = &mut self.force;
         let sums: Vec<[f64; 3]> = pool.install(|| {
@@ -360,11 +436,6 @@ impl Mesh {
                 .zip(force_z.par_chunks_mut(CHUNK))
                 .enumerate()
                 .map(|(chunk, ((gx, gy), gz))| {
-                    let (mut wx, mut wy, mut wz) =
-                        ([0.0; MAX_ORDER], [0.0; MAX_ORDER], [0.0; MAX_ORDER]);
-                    let (mut dx, mut dy, mut dz) =
-                        ([0.0; MAX_ORDER], [0.0; MAX_ORDER], [0.0; MAX_ORDER]);
-                    let (mut ix, mut iy, mut iz) = ([0; MAX_ORDER], [0; MAX_ORDER], [0; MAX_ORDER]);
                     let mut sum = [0.0; 3];
                     for k in 0..gx.len() {
                         let i = chunk * CHUNK + k;
@@ -372,25 +443,36 @@ impl Mesh {
                         if q == 0.0 {
                             continue;
                         }
-                        stencil.at(p.x[i], &mut wx, &mut dx, &mut ix);
-                        stencil.at(p.y[i], &mut wy, &mut dy, &mut iy);
-                        stencil.at(p.z[i], &mut wz, &mut dz, &mut iz);
+                        let (ax, ay, az) = (
+                            axis::<P>(p.x[i], m, cpl),
+                            axis::<P>(p.y[i], m, cpl),
+                            axis::<P>(p.z[i], m, cpl),
+                        );
                         let mut g = [0.0; 3];
-                        for a in 0..order {
-                            for b in 0..order {
-                                let row = &phi[(ix[a] * m + iy[b]) * m..][..m];
+                        for a in 0..P {
+                            let plane = &phi[((ax.start + a) % m) * m * m..][..m * m];
+                            for b in 0..P {
+                                let row = &plane[((ay.start + b) % m) * m..][..m];
                                 let (mut s, mut sz) = (0.0, 0.0);
-                                for c in 0..order {
-                                    let v = row[iz[c]];
-                                    s += wz[c] * v;
-                                    sz += dz[c] * v;
+                                if az.start + P <= m {
+                                    let run = &row[az.start..az.start + P];
+                                    for c in 0..P {
+                                        s += az.w[c] * run[c];
+                                        sz += az.dw[c] * run[c];
+                                    }
+                                } else {
+                                    for c in 0..P {
+                                        let v = row[(az.start + c) % m];
+                                        s += az.w[c] * v;
+                                        sz += az.dw[c] * v;
+                                    }
                                 }
-                                g[0] += dx[a] * wy[b] * s;
-                                g[1] += wx[a] * dy[b] * s;
-                                g[2] += wx[a] * wy[b] * sz;
+                                g[0] += ax.dw[a] * ay.w[b] * s;
+                                g[1] += ax.w[a] * ay.dw[b] * s;
+                                g[2] += ax.w[a] * ay.w[b] * sz;
                             }
                         }
-                        let scale = -q * inv_h;
+                        let scale = -q * cpl;
                         gx[k] = scale * g[0];
                         gy[k] = scale * g[1];
                         gz[k] = scale * g[2];
@@ -412,7 +494,6 @@ impl Mesh {
             let m = mean[c] / n as f64;
             f.iter_mut().for_each(|v| *v -= m);
         }
-        energy
     }
 }
 
