@@ -386,8 +386,8 @@ impl Mesh {
                                 let row = &mut plane[((ay.start + b) % m) * m..][..m];
                                 if az.start + P <= m {
                                     let run = &mut row[az.start..az.start + P];
-                                    for c in 0..P {
-                                        run[c] += qab * az.w[c];
+                                    for (r, w) in run.iter_mut().zip(&az.w) {
+                                        *r += qab * w;
                                     }
                                 } else {
                                     for c in 0..P {
@@ -456,9 +456,9 @@ impl Mesh {
                                 let (mut s, mut sz) = (0.0, 0.0);
                                 if az.start + P <= m {
                                     let run = &row[az.start..az.start + P];
-                                    for c in 0..P {
-                                        s += az.w[c] * run[c];
-                                        sz += az.dw[c] * run[c];
+                                    for ((v, w), dw) in run.iter().zip(&az.w).zip(&az.dw) {
+                                        s += w * v;
+                                        sz += dw * v;
                                     }
                                 } else {
                                     for c in 0..P {
