@@ -1,0 +1,517 @@
+//! A paper-scale MD run (issue 13, item 8): N = 50 016 monomers at φ = 0.076 (the paper's L = 70),
+//! K = 1, C_Δq = 0.1, from t* = 0 to t* = 1000, with
+//! - a progress line (t*, steps/s, ETA) every few seconds on stderr,
+//! - a checkpoint of the serialized state (`Simulation::state()`, bincode) every few minutes and at
+//!   the end, written atomically (temp file + rename),
+//! - `--resume FILE`: continues bit for bit (same trajectory as an uninterrupted run) and appends to
+//!   the CSV without duplicating rows,
+//! - the MD FMU's outputs (computed by the same `analysis::Analyzer` with the FMU's default analysis
+//!   parameters) as CSV every Δt* = 1.
+//!
+//! ```text
+//! cargo run --release --example paper_run                        # the paper's scene
+//! cargo run --release --example paper_run -- --n 2000 --t-end 5  # a small one
+//! cargo run --release --example paper_run -- --resume paper_run.ckpt
+//! cargo run --release --example paper_run -- --help
+//! ```
+//! See docs/md-paper-run.md.
+
+use chargedgas::analysis::{AnalysisParams, Analyzer, Request, Snapshot};
+use chargedgas::md::{MdParams, MdState, Simulation};
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+const USAGE: &str = "\
+paper_run: a paper-scale MD run with progress, checkpoints and CSV outputs
+
+  --n N                 monomers (default 50016)
+  --phi PHI             filling fraction (default 0.076)
+  --k K                 Coulomb strength (default 1)
+  --c-dq C              charge-exchange coefficient C_dq (default 0.1)
+  --seed S              seed of the start state (default 1)
+  --coulomb-accuracy A  Coulomb solver accuracy parameter (default: the engine's)
+  --dt DT               time step in t* (default: automatic)
+  --threads T           thread pool size (default 2; results do not depend on it)
+  --t-end T             end time t* (default 1000)
+  --out-dt D            CSV output interval in t* (default 1)
+  --csv FILE            output table (default paper_run.csv)
+  --checkpoint FILE     checkpoint file (default paper_run.ckpt)
+  --checkpoint-every S  wall seconds between checkpoints (default 300; one is also written at the end)
+  --progress-every S    wall seconds between progress lines (default 5)
+  --resume FILE         continue from a checkpoint (parameters come from it; --t-end, --out-dt
+                        must match or extend it; --csv/--checkpoint default to the stored paths)
+  --force               overwrite an existing CSV or checkpoint of a fresh run
+  --quiet               no progress lines
+  --help                this text
+";
+
+/// CSV columns (reduced units, the MD FMU's outputs).
+pub const CSV_HEADER: &str = "t_star,n,T,dq2,B,d,N_agg,largest_cluster,D_f,Ma,collisions,\
+                              dt_used,wall_s";
+
+/// Everything a run needs, from the command line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    pub params: MdParams,
+    pub t_end: f64,
+    pub out_dt: f64,
+    pub csv: PathBuf,
+    pub checkpoint: PathBuf,
+    pub checkpoint_every: f64,
+    pub progress_every: f64,
+    pub resume: Option<PathBuf>,
+    pub force: bool,
+    pub quiet: bool,
+    /// Flags given explicitly (to refuse physics flags with --resume).
+    given: Vec<String>,
+}
+
+/// The checkpoint file's content.
+#[derive(Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub format: u32,
+    pub state: MdState,
+    /// Index k of the next CSV row (at t* = k·out_dt); rows 0..k are in the CSV.
+    pub next_output: u64,
+    pub out_dt: f64,
+    pub t_end: f64,
+    /// Wall seconds spent in all sessions so far.
+    pub wall_s: f64,
+    pub csv: PathBuf,
+}
+
+const CHECKPOINT_FORMAT: u32 = 1;
+
+/// Physics flags, fixed by the checkpoint on resume.
+const PHYSICS_FLAGS: &[&str] = &[
+    "--n",
+    "--phi",
+    "--k",
+    "--c-dq",
+    "--seed",
+    "--coulomb-accuracy",
+    "--dt",
+    "--threads",
+];
+
+fn value<'a>(flag: &str, it: &mut impl Iterator<Item = &'a String>) -> Result<&'a str, String> {
+    it.next()
+        .map(String::as_str)
+        .ok_or_else(|| format!("{flag} needs a value (see --help)"))
+}
+
+fn number<T: std::str::FromStr>(flag: &str, v: &str, what: &str) -> Result<T, String> {
+    v.parse()
+        .map_err(|_| format!("{flag}: expected {what}, got '{v}'"))
+}
+
+fn positive(flag: &str, v: &str) -> Result<f64, String> {
+    let x: f64 = number(flag, v, "a positive number")?;
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("{flag}: expected a positive number, got '{v}'"))
+    }
+}
+
+fn non_negative(flag: &str, v: &str) -> Result<f64, String> {
+    let x: f64 = number(flag, v, "a number >= 0")?;
+    if x.is_finite() && x >= 0.0 {
+        Ok(x)
+    } else {
+        Err(format!("{flag}: expected a number >= 0, got '{v}'"))
+    }
+}
+
+/// Parses the command line (without the program name). `Ok(None)`: `--help` was asked for.
+pub fn parse_args(args: &[String]) -> Result<Option<Config>, String> {
+    let mut p = MdParams {
+        n_particles: 50_016,
+        phi: 0.076,
+        coulomb_strength: 1.0,
+        charge_exchange: 0.1,
+        seed: 1,
+        threads: 2,
+        ..MdParams::default()
+    };
+    let mut c = Config {
+        params: p,
+        t_end: 1000.0,
+        out_dt: 1.0,
+        csv: "paper_run.csv".into(),
+        checkpoint: "paper_run.ckpt".into(),
+        checkpoint_every: 300.0,
+        progress_every: 5.0,
+        resume: None,
+        force: false,
+        quiet: false,
+        given: Vec::new(),
+    };
+    let mut it = args.iter();
+    while let Some(flag) = it.next() {
+        let f = flag.as_str();
+        match f {
+            "--help" | "-h" => return Ok(None),
+            "--force" => c.force = true,
+            "--quiet" => c.quiet = true,
+            "--n" => {
+                p.n_particles = number(f, value(f, &mut it)?, "a whole number of monomers")?;
+            }
+            "--phi" => p.phi = positive(f, value(f, &mut it)?)?,
+            "--k" => p.coulomb_strength = non_negative(f, value(f, &mut it)?)?,
+            "--c-dq" => p.charge_exchange = non_negative(f, value(f, &mut it)?)?,
+            "--seed" => p.seed = number(f, value(f, &mut it)?, "a whole number >= 0")?,
+            "--coulomb-accuracy" => p.coulomb_accuracy = positive(f, value(f, &mut it)?)?,
+            "--dt" => p.time_step = Some(positive(f, value(f, &mut it)?)?),
+            "--threads" => p.threads = number(f, value(f, &mut it)?, "a whole number >= 1")?,
+            "--t-end" => c.t_end = non_negative(f, value(f, &mut it)?)?,
+            "--out-dt" => c.out_dt = positive(f, value(f, &mut it)?)?,
+            "--csv" => c.csv = value(f, &mut it)?.into(),
+            "--checkpoint" => c.checkpoint = value(f, &mut it)?.into(),
+            "--checkpoint-every" => c.checkpoint_every = positive(f, value(f, &mut it)?)?,
+            "--progress-every" => c.progress_every = positive(f, value(f, &mut it)?)?,
+            "--resume" => c.resume = Some(value(f, &mut it)?.into()),
+            other => return Err(format!("unknown argument '{other}' (see --help)")),
+        }
+        c.given.push(f.to_string());
+    }
+    if c.resume.is_some() {
+        if let Some(f) = c.given.iter().find(|g| PHYSICS_FLAGS.contains(&g.as_str())) {
+            return Err(format!(
+                "{f} cannot be combined with --resume: the parameters come from the checkpoint"
+            ));
+        }
+    } else {
+        p.validate()
+            .map_err(|e| format!("invalid parameters: {e}"))?;
+    }
+    c.params = p;
+    Ok(Some(c))
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug)]
+pub struct Summary {
+    pub t_star: f64,
+    pub steps: u64,
+    pub rows_written: u64,
+    pub wall_s: f64,
+}
+
+/// The MD FMU's outputs at the current step, as one CSV row.
+fn output_row(sim: &Simulation, analyzer: &mut Analyzer, wall_s: f64) -> Result<String, String> {
+    let [x, y, z] = sim.positions();
+    let [vx, vy, vz] = sim.velocities();
+    let snapshot = Snapshot {
+        x,
+        y,
+        z,
+        vx,
+        vy,
+        vz,
+        q: sim.charges(),
+        box_len: sim.box_length(),
+    };
+    // The FMU's deepest analysis (local flow for T, B, Ma; geometry and fit for D_f).
+    let request = Request {
+        size_distribution: false,
+        ..Request::ALL
+    };
+    let o = analyzer
+        .analyze(&snapshot, &request)
+        .map_err(|e| format!("analysis failed at t* = {}: {e}", sim.time()))?;
+    let d_f = o
+        .fractal_dimension
+        .as_ref()
+        .and_then(|f| f.fit())
+        .map_or(0.0, |f| f.dimension);
+    Ok(format!(
+        "{:.6},{:e},{:e},{:e},{:e},{:e},{},{},{:.6},{:e},{},{:e},{:.1}",
+        sim.time(),
+        o.number_density,
+        o.flow.temperature.unwrap_or(0.0),
+        o.charge_variance,
+        o.bjerrum.unwrap_or(0.0),
+        o.size,
+        o.aggregates,
+        o.largest_cluster,
+        d_f,
+        o.flow.mach.unwrap_or(0.0),
+        sim.collisions(),
+        sim.time_step(),
+        wall_s
+    ))
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file beside it, synced, then renamed.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+fn save_checkpoint(path: &Path, ck: &Checkpoint) -> Result<(), String> {
+    let bytes = bincode::serialize(ck).map_err(|e| format!("cannot serialize the state: {e}"))?;
+    write_atomically(path, &bytes)
+}
+
+pub fn load_checkpoint(path: &Path) -> Result<Checkpoint, String> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| format!("cannot read checkpoint {}: {e}", path.display()))?;
+    let ck: Checkpoint = bincode::deserialize(&bytes)
+        .map_err(|e| format!("{} is not a paper_run checkpoint: {e}", path.display()))?;
+    if ck.format != CHECKPOINT_FORMAT {
+        return Err(format!(
+            "{}: checkpoint format {} (this program reads {CHECKPOINT_FORMAT})",
+            path.display(),
+            ck.format
+        ));
+    }
+    Ok(ck)
+}
+
+/// Keeps the header and the first `rows` data rows of the CSV (rows written after the checkpoint
+/// was taken are dropped: they are computed again), rewritten atomically.
+fn truncate_csv(path: &Path, rows: u64) -> Result<(), String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {} to resume: {e}", path.display()))?;
+    let mut lines = text.lines();
+    if lines.next() != Some(CSV_HEADER) {
+        return Err(format!(
+            "{} does not start with the paper_run header",
+            path.display()
+        ));
+    }
+    let kept: Vec<&str> = lines.take(rows as usize).collect();
+    if (kept.len() as u64) < rows {
+        return Err(format!(
+            "{} has {} rows but the checkpoint says {rows} were written",
+            path.display(),
+            kept.len()
+        ));
+    }
+    let mut out = String::from(CSV_HEADER);
+    out.push('\n');
+    for l in kept {
+        out.push_str(l);
+        out.push('\n');
+    }
+    write_atomically(path, out.as_bytes())
+}
+
+fn hms(s: f64) -> String {
+    if !s.is_finite() {
+        return "?".into();
+    }
+    let s = s.max(0.0) as u64;
+    format!("{}h{:02}m{:02}s", s / 3600, s / 60 % 60, s % 60)
+}
+
+/// Runs (or continues) the simulation to `t_end`, writing CSV rows, progress and checkpoints.
+pub fn run(cfg: &Config) -> Result<Summary, String> {
+    let session = Instant::now();
+    let given = |f: &str| cfg.given.iter().any(|g| g == f);
+    let checkpoint_path = match &cfg.resume {
+        Some(file) if !given("--checkpoint") => file.clone(),
+        _ => cfg.checkpoint.clone(),
+    };
+    let (mut sim, mut next_output, wall0, csv_path, out_dt, t_end) = match &cfg.resume {
+        Some(file) => {
+            let ck = load_checkpoint(file)?;
+            let csv = if given("--csv") {
+                cfg.csv.clone()
+            } else {
+                ck.csv.clone()
+            };
+            let out_dt = if given("--out-dt") {
+                cfg.out_dt
+            } else {
+                ck.out_dt
+            };
+            if out_dt != ck.out_dt {
+                return Err(format!(
+                    "--out-dt {out_dt} differs from the checkpoint's {}",
+                    ck.out_dt
+                ));
+            }
+            let t_end = if given("--t-end") {
+                cfg.t_end
+            } else {
+                ck.t_end
+            };
+            truncate_csv(&csv, ck.next_output)?;
+            let sim = Simulation::from_state(ck.state)
+                .map_err(|e| format!("cannot restore the checkpoint: {e}"))?;
+            (sim, ck.next_output, ck.wall_s, csv, out_dt, t_end)
+        }
+        None => {
+            for path in [&cfg.csv, &cfg.checkpoint] {
+                if path.exists() && !cfg.force {
+                    return Err(format!(
+                        "{} exists: continue it with --resume {} or overwrite with --force",
+                        path.display(),
+                        cfg.checkpoint.display()
+                    ));
+                }
+            }
+            let t = Instant::now();
+            let sim = Simulation::new(&cfg.params)
+                .map_err(|e| format!("cannot set up the simulation: {e}"))?;
+            if !cfg.quiet {
+                eprintln!(
+                    "set up N = {} (L = {:.3}, dt = {}) in {:.1} s",
+                    cfg.params.n_particles,
+                    sim.box_length(),
+                    sim.time_step(),
+                    t.elapsed().as_secs_f64()
+                );
+            }
+            let mut header = String::from(CSV_HEADER);
+            header.push('\n');
+            write_atomically(&cfg.csv, header.as_bytes())?;
+            (sim, 0, 0.0, cfg.csv.clone(), cfg.out_dt, cfg.t_end)
+        }
+    };
+    let p = *sim.params();
+    let mut analyzer = Analyzer::new(AnalysisParams {
+        coulomb_strength: p.coulomb_strength,
+        ..AnalysisParams::default()
+    })
+    .map_err(|e| format!("analysis parameters: {e}"))?;
+    let mut csv = std::fs::OpenOptions::new()
+        .append(true)
+        .open(&csv_path)
+        .map_err(|e| format!("cannot open {}: {e}", csv_path.display()))?;
+    let h = sim.time_step();
+    let wall = |session: &Instant| wall0 + session.elapsed().as_secs_f64();
+    let checkpoint = |sim: &Simulation, next_output: u64, wall_s: f64| {
+        save_checkpoint(
+            &checkpoint_path,
+            &Checkpoint {
+                format: CHECKPOINT_FORMAT,
+                state: sim.state().clone(),
+                next_output,
+                out_dt,
+                t_end,
+                wall_s,
+                csv: csv_path.clone(),
+            },
+        )
+    };
+    let (step0, time0) = (sim.steps_taken(), sim.time());
+    let mut rows_written = 0;
+    let mut last_progress = Instant::now();
+    let mut last_checkpoint = Instant::now();
+    // Steps per chunk between clock checks: adapted to ≈ 1/5 of the progress interval.
+    let mut chunk: u64 = 1;
+    loop {
+        let t_out = next_output as f64 * out_dt;
+        // An output row when the clock is at its grid point (advance_to's rounding).
+        if t_out <= t_end + 0.5 * h && sim.time() >= t_out - 0.5 * h {
+            let mut row = output_row(&sim, &mut analyzer, wall(&session))?;
+            row.push('\n');
+            csv.write_all(row.as_bytes())
+                .and_then(|_| csv.flush())
+                .map_err(|e| format!("cannot write {}: {e}", csv_path.display()))?;
+            next_output += 1;
+            rows_written += 1;
+            continue;
+        }
+        if sim.time() >= t_end - 0.5 * h {
+            break;
+        }
+        let target = t_out.min(t_end).min(sim.time() + chunk as f64 * h);
+        let t = Instant::now();
+        let before = sim.steps_taken();
+        sim.advance_to(target)
+            .map_err(|e| format!("cannot advance to t* = {target}: {e}"))?;
+        let took = t.elapsed().as_secs_f64();
+        let done = sim.steps_taken() - before;
+        if done > 0 && took > 0.0 {
+            let wanted = (0.2 * cfg.progress_every * done as f64 / took) as u64;
+            chunk = wanted.clamp(1, chunk.saturating_mul(2).max(1));
+        } else {
+            chunk = chunk.saturating_mul(2);
+        }
+        if !cfg.quiet && last_progress.elapsed().as_secs_f64() >= cfg.progress_every {
+            last_progress = Instant::now();
+            let elapsed = session.elapsed().as_secs_f64();
+            let steps_s = (sim.steps_taken() - step0) as f64 / elapsed;
+            let rate_t = (sim.time() - time0) / elapsed;
+            eprintln!(
+                "t* = {:.3} / {t_end} ({:.1} %), {steps_s:.1} steps/s, {:.3} t*/s, ETA {}, \
+                 collisions {}",
+                sim.time(),
+                100.0 * sim.time() / t_end.max(f64::MIN_POSITIVE),
+                rate_t,
+                hms((t_end - sim.time()) / rate_t),
+                sim.collisions()
+            );
+        }
+        if last_checkpoint.elapsed().as_secs_f64() >= cfg.checkpoint_every {
+            checkpoint(&sim, next_output, wall(&session))?;
+            last_checkpoint = Instant::now();
+            if !cfg.quiet {
+                eprintln!(
+                    "checkpoint {} at t* = {:.3}",
+                    checkpoint_path.display(),
+                    sim.time()
+                );
+            }
+        }
+    }
+    checkpoint(&sim, next_output, wall(&session))?;
+    let summary = Summary {
+        t_star: sim.time(),
+        steps: sim.steps_taken(),
+        rows_written,
+        wall_s: wall(&session),
+    };
+    if !cfg.quiet {
+        let mut s = String::new();
+        let _ = write!(
+            s,
+            "done: t* = {:.3} after {} steps, {} rows to {}, wall {} (all sessions), checkpoint {}",
+            summary.t_star,
+            summary.steps,
+            summary.rows_written,
+            csv_path.display(),
+            hms(summary.wall_s),
+            checkpoint_path.display()
+        );
+        eprintln!("{s}");
+    }
+    Ok(summary)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let code = match parse_args(&args) {
+        Ok(None) => {
+            print!("{USAGE}");
+            0
+        }
+        Ok(Some(cfg)) => match run(&cfg) {
+            Ok(_) => 0,
+            Err(e) => {
+                eprintln!("paper_run: {e}");
+                1
+            }
+        },
+        Err(e) => {
+            eprintln!("paper_run: {e}");
+            2
+        }
+    };
+    std::process::exit(code);
+}
