@@ -68,8 +68,10 @@ fn ewald_factory() -> CoulombFactory {
 
 /// Engine modes of the cost-per-t* table: a name and how it changes the parameters. The first is
 /// the plain fixed step of the head-to-head rows. Hook: when multiple time stepping and the
-/// adaptive step land (wt-mts), add e.g. `("MTS + adaptive dt", |p| { p.… = …; })`; the table
-/// measures t* advanced per wall second, so a variable step is costed correctly.
+/// adaptive step land (wt-mts), add e.g.
+/// `("MTS + adaptive dt", |p| { p.adaptive_time_step = true; p.mts_interval = 0; })`
+/// (field names as on that branch); the table measures t* advanced per wall second, so a
+/// variable step is costed correctly.
 type ModeFn = fn(&mut MdParams);
 const ENGINE_MODES: &[(&str, ModeFn)] = &[("fixed dt", |_| {})];
 

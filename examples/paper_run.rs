@@ -392,7 +392,6 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
         .append(true)
         .open(&csv_path)
         .map_err(|e| format!("cannot open {}: {e}", csv_path.display()))?;
-    let h = sim.time_step();
     let wall = |session: &Instant| wall0 + session.elapsed().as_secs_f64();
     let checkpoint = |sim: &Simulation, next_output: u64, wall_s: f64| {
         save_checkpoint(
@@ -415,6 +414,8 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
     // Steps per chunk between clock checks: adapted to ≈ 1/5 of the progress interval.
     let mut chunk: u64 = 1;
     loop {
+        // Re-read every chunk: an adaptive step may change it.
+        let h = sim.time_step();
         let t_out = next_output as f64 * out_dt;
         // An output row when the clock is at its grid point (advance_to's rounding).
         if t_out <= t_end + 0.5 * h && sim.time() >= t_out - 0.5 * h {
