@@ -106,6 +106,15 @@ fn load_average() -> String {
         .unwrap_or_else(|_| "?".into())
 }
 
+/// The 1-minute load average.
+fn load1() -> String {
+    load_average()
+        .split_whitespace()
+        .next()
+        .unwrap_or("?")
+        .to_string()
+}
+
 /// CPUs online (not the affinity mask, which the bench narrows for 1-thread rows).
 fn online_cpus() -> usize {
     // SAFETY: sysconf has no preconditions.
@@ -131,8 +140,8 @@ fn cpu_times() -> Vec<(u64, u64)> {
         .collect()
 }
 
-/// The CPU that was most idle over the last 300 ms.
-fn most_idle_cpu() -> usize {
+/// Busy fraction of each CPU over the next 300 ms (before a row starts: the other jobs' share).
+fn busy_fractions() -> Vec<f64> {
     let a = cpu_times();
     std::thread::sleep(std::time::Duration::from_millis(300));
     let b = cpu_times();
@@ -142,9 +151,7 @@ fn most_idle_cpu() -> usize {
             let (busy, total) = (b.0.saturating_sub(a.0), b.1.saturating_sub(a.1));
             busy as f64 / total.max(1) as f64
         })
-        .enumerate()
-        .min_by(|x, y| x.1.total_cmp(&y.1))
-        .map_or(0, |(i, _)| i)
+        .collect()
 }
 
 /// Pins the calling thread (and the threads and processes it starts from now on) to `cpus`.
@@ -162,13 +169,22 @@ fn pin(cpus: &[usize]) {
     }
 }
 
-/// CPUs of a row: one (the most idle) for 1 thread, the first `threads` otherwise.
-fn cpus_for(threads: usize) -> Vec<usize> {
-    if threads == 1 {
-        vec![most_idle_cpu()]
+/// CPUs of a row, and how busy they were just before it (other jobs: the bench is idle then):
+/// one CPU, the more idle one, for 1 thread; the first `threads` otherwise.
+fn cpus_for(threads: usize) -> (Vec<usize>, f64) {
+    let busy = busy_fractions();
+    let cpus: Vec<usize> = if threads == 1 {
+        let idle = busy
+            .iter()
+            .enumerate()
+            .min_by(|x, y| x.1.total_cmp(y.1))
+            .map_or(0, |(i, _)| i);
+        vec![idle]
     } else {
         (0..threads.min(online_cpus())).collect()
-    }
+    };
+    let b = cpus.iter().filter_map(|&c| busy.get(c)).sum::<f64>() / cpus.len() as f64;
+    (cpus, b)
 }
 
 fn min_median(v: &[f64]) -> (f64, f64) {
@@ -570,6 +586,8 @@ struct Point {
     error: f64,
     ms_per_step: f64,
     note: String,
+    /// 1-minute load average when the point was measured.
+    load: String,
 }
 
 // ---- main --------------------------------------------------------------------------------------
@@ -598,17 +616,18 @@ fn main() {
     // (scene, n, threads) → (ours per step, ours per t*, LAMMPS per step)
     let mut costs: Vec<(Scene, usize, usize, f64, f64, Option<f64>)> = Vec::new();
     let header = format!(
-        "{:>8} {:>6} {:>3} {:>15} {:>15} {:>8} {:>17} {:>15} {:>8} {:>7}",
+        "{:>8} {:>6} {:>3} {:>19} {:>19} {:>6} {:>14} {:>12} {:>8} {:>5} {:>5}",
         "scene",
         "N",
         "thr",
         "ours ms/step",
         "LAMMPS ms/step",
-        "min",
+        "ratio",
         "ours error",
         "LAMMPS error",
-        "LAMMPS",
-        "load"
+        "pppm",
+        "load",
+        "busy"
     );
     for &n in sizes {
         let particles = start_particles(n);
@@ -644,7 +663,7 @@ fn main() {
                      in {:.1} s",
                     t.elapsed().as_secs_f64()
                 );
-                let one = cpus_for(1);
+                let (one, _) = cpus_for(1);
                 pin(&one);
                 for (k, s) in SOLVERS.iter().enumerate() {
                     let mut settings = s.sweep.to_vec();
@@ -675,6 +694,7 @@ fn main() {
                             error,
                             ms_per_step: timing.per_step * 1e3,
                             note: String::new(),
+                            load: load1(),
                         });
                         if k == 0 && acc == default_acc {
                             our_err = error;
@@ -703,6 +723,7 @@ fn main() {
                                 error,
                                 ms_per_step: ms,
                                 note: note.clone(),
+                                load: load1(),
                             });
                             Some((error, note))
                         }
@@ -769,9 +790,9 @@ fn main() {
                 if threads > cpus {
                     continue;
                 }
-                let row_cpus = cpus_for(threads);
+                let (row_cpus, busy) = cpus_for(threads);
                 pin(&row_cpus);
-                let load = load_average();
+                let load = load1();
                 let (mut ours_t, mut ours_pt, mut lmp_t) = (Vec::new(), Vec::new(), Vec::new());
                 let mut note = String::new();
                 let mut guess = lmp_guess.get(&threads).copied().unwrap_or(1e-3);
@@ -809,7 +830,7 @@ fn main() {
                     ("-".into(), "-".into(), "-".into())
                 };
                 let row = format!(
-                    "{:>8} {n:>6} {threads:>3} {:>15} {:>15} {:>8} {:>17} {:>15} {:>8} {:>7}",
+                    "{:>8} {n:>6} {threads:>3} {:>19} {:>19} {:>6} {:>14} {:>12} {:>8} {:>5} {:>4.0}%",
                     scene.name(),
                     format!("{:.3} / {:.3}", o_min * 1e3, o_med * 1e3),
                     lmp.map_or(note.clone(), |(m, d)| format!(
@@ -821,7 +842,8 @@ fn main() {
                     errs.0,
                     errs.1,
                     errs.2,
-                    load.split_whitespace().next().unwrap_or("?"),
+                    load,
+                    busy * 100.0,
                 );
                 println!("{header}\n{row}   (cpus {row_cpus:?})");
                 rows.push(row);
@@ -837,7 +859,12 @@ fn main() {
             pin(&(0..cpus).collect::<Vec<_>>());
         }
     }
-    println!("\nSummary (ms/step min / median; min = ours/LAMMPS of the minima, < 1: we are faster; errors: absolute RMS force error in K q^2/d0^2; LAMMPS = pppm setting)");
+    println!(
+        "\nSummary (ms/step min / median; ratio = ours/LAMMPS of the minima, < 1: we are faster; \
+         errors: absolute RMS Coulomb force error in K q^2/d0^2 against one reference; pppm: the \
+         LAMMPS accuracy setting matched to ours; load: 1-min load average at the row's start; \
+         busy: how busy the row's cores were just before it, i.e. other jobs)"
+    );
     println!("{header}");
     for r in &rows {
         println!("{r}");
@@ -845,8 +872,8 @@ fn main() {
     // Cost per unit t*: the user's figure.
     println!("\nCost per unit t* (wall seconds per t*, best of the repetitions; LAMMPS at its fixed dt; projected t* = 0 -> 1000 at the start state's cost)");
     println!(
-        "{:>8} {:>6} {:>3} {:>18} {:>10} {:>10} {:>10} {:>10}",
-        "scene", "N", "thr", "ours mode", "ours s/t*", "LAMMPS", "ours 1e3", "LAMMPS 1e3"
+        "{:>8} {:>6} {:>3} {:>18} {:>10} {:>10} {:>10} {:>11}",
+        "scene", "N", "thr", "ours mode", "ours s/t*", "LAMMPS", "ours 1000", "LAMMPS 1000"
     );
     let dt = chargedgas::md::default_time_step(&MdParams::default());
     for &(scene, n, threads, _, per_t, lmp) in &costs {
@@ -866,7 +893,7 @@ fn main() {
                 .per_time
             };
             println!(
-                "{:>8} {n:>6} {threads:>3} {mode:>18} {per_t:>10.3} {:>10} {:>9.2}h {:>10}",
+                "{:>8} {n:>6} {threads:>3} {mode:>18} {per_t:>10.3} {:>10} {:>9.2}h {:>11}",
                 scene.name(),
                 lmp.map_or("-".into(), |l| format!("{:.3}", l / dt)),
                 per_t * 1000.0 / 3600.0,
@@ -877,12 +904,12 @@ fn main() {
     if !points.is_empty() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/md-bench");
         let file = dir.join("error_cost.csv");
-        let mut csv = String::from("n,code,setting,rms_force_error,ms_per_step,note\n");
+        let mut csv = String::from("n,code,setting,rms_force_error,ms_per_step,note,load\n");
         for p in &points {
             let _ = writeln!(
                 csv,
-                "{},{},{:e},{:e},{:.4},{}",
-                p.n, p.code, p.setting, p.error, p.ms_per_step, p.note
+                "{},{},{:e},{:e},{:.4},{},{}",
+                p.n, p.code, p.setting, p.error, p.ms_per_step, p.note, p.load
             );
         }
         match std::fs::create_dir_all(&dir).and_then(|_| std::fs::write(&file, csv)) {
