@@ -450,11 +450,11 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
             let steps_s = (sim.steps_taken() - step0) as f64 / elapsed;
             let rate_t = (sim.time() - time0) / elapsed;
             eprintln!(
-                "t* = {:.3} / {t_end} ({:.1} %), {steps_s:.1} steps/s, {:.3} t*/s, ETA {}, \
+                "t* = {:.3} / {t_end} ({:.1} %), {steps_s:.2} steps/s, {:.2} t*/h, ETA {}, \
                  collisions {}",
                 sim.time(),
                 100.0 * sim.time() / t_end.max(f64::MIN_POSITIVE),
-                rate_t,
+                rate_t * 3600.0,
                 hms((t_end - sim.time()) / rate_t),
                 sim.collisions()
             );
