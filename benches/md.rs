@@ -2,8 +2,8 @@
 //! contact law (benches/lammps/*.in), at φ = 0.076, N = 5000 and 50 016 (the paper's L = 70).
 //! See docs/md-benchmark.md for the protocol and the figures.
 //!
-//! `cargo bench --bench md` (≈ 4 min on the 2-core box; `-- quick`: N = 5000 only, `-- contacts`:
-//! no Coulomb). Writes `target/md-bench/error_cost.csv` (the error-versus-cost points), plotted by
+//! `cargo bench --bench md` (401 s on the 2-core box at load ≈ 8; `-- quick`: N = 5000 only,
+//! `-- contacts`: no Coulomb). Writes `target/md-bench/error_cost.csv` (the error-versus-cost points), plotted by
 //! `benches/md_error_cost.py` into docs/md-benchmark-error-cost.png.
 //!
 //! Protocol:
@@ -408,6 +408,10 @@ fn lammps_once(
             "--oversubscribe",
             "--bind-to",
             "core",
+            // Yield instead of spinning while waiting: fairer on a shared box, ~free on an idle one.
+            "--mca",
+            "mpi_yield_when_idle",
+            "1",
             "-np",
             &ranks.to_string(),
             "lmp",
