@@ -572,14 +572,14 @@ fn our_error(
     box_len: f64,
     acc: f64,
     reference: &[Vec<f64>; 3],
-) -> f64 {
+) -> Result<f64, String> {
     let setup = CoulombSetup {
         box_length: box_len,
         n_particles: p.q.len(),
         accuracy: acc,
     };
-    let mut solver = ((s.factory)())(&setup).expect("valid solver setting");
-    rms_error(&coulomb_forces(solver.as_mut(), p), reference)
+    let mut solver = ((s.factory)())(&setup)?;
+    Ok(rms_error(&coulomb_forces(solver.as_mut(), p), reference))
 }
 
 /// One point of the error-versus-cost plot.
@@ -675,7 +675,15 @@ fn main() {
                         settings.push(default_acc);
                     }
                     for acc in settings {
-                        let error = our_error(s, &particles, box_len, acc, &reference);
+                        // A setting outside the solver's range (e.g. after a change of what the
+                        // parameter means) is reported and skipped, not fatal.
+                        let error = match our_error(s, &particles, box_len, acc, &reference) {
+                            Ok(e) => e,
+                            Err(e) => {
+                                println!("  ours {} setting {acc:e}: skipped ({e})", s.name);
+                                continue;
+                            }
+                        };
                         let timing = time_ours(&Ours {
                             scene,
                             particles: &particles,
