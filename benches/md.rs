@@ -25,7 +25,7 @@
 
 use chargedgas::md::coulomb::{Accelerations, ChargeSet, CoulombSolver, Ewald};
 use chargedgas::md::{default_coulomb_factory, CoulombFactory, CoulombSetup};
-use chargedgas::md::{MdParams, Particles, Simulation};
+use chargedgas::md::{CoulombMethod, MdParams, Particles, Simulation};
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -38,7 +38,7 @@ const MIN_WINDOW_S: f64 = 1.0;
 const REPEATS: usize = 3;
 /// LAMMPS coul/long real-space cutoff (the design note: ≈ 6 d0 is optimal at this density).
 const LAMMPS_COUL_CUTOFF: f64 = 6.0;
-/// Accuracy parameter of the reference forces (our Ewald; relative measure today).
+/// Relative accuracy of the reference forces (our plain Ewald, `Ewald::with_relative_accuracy`).
 const REFERENCE_ACCURACY: f64 = 1e-10;
 /// LAMMPS `kspace_style pppm` accuracies scanned for the error-versus-cost curve and the match.
 const PPPM_SCAN: &[f64] = &[1e-4, 4e-5, 2e-5, 1e-5, 5e-6];
@@ -54,16 +54,32 @@ struct OurSolver {
     sweep: &'static [f64],
 }
 
-/// Our solvers. When the particle-mesh solver lands, add its row here (first, if it becomes the
-/// default), e.g. `OurSolver { name: "PME", factory: pme_factory, sweep: &[…] }`.
-const SOLVERS: &[OurSolver] = &[OurSolver {
-    name: "Ewald",
-    factory: ewald_factory,
-    sweep: &[1e-3, 1e-4, 1e-5, 1e-6],
-}];
+/// Our solvers, the default (particle-mesh Ewald) first; accuracies in K·q_rms²/d0².
+const SOLVERS: &[OurSolver] = &[
+    OurSolver {
+        name: "PME",
+        factory: mesh_factory,
+        sweep: &[3e-4, 1e-4, 3e-5, 1e-5, 3e-6],
+    },
+    OurSolver {
+        name: "Ewald",
+        factory: ewald_factory,
+        sweep: &[3e-4, 3e-5, 3e-6],
+    },
+];
+
+/// The production factory with the solver forced to `method`.
+fn factory_for(method: CoulombMethod) -> CoulombFactory {
+    let inner = default_coulomb_factory();
+    std::sync::Arc::new(move |setup: &CoulombSetup| inner(&CoulombSetup { method, ..*setup }))
+}
+
+fn mesh_factory() -> CoulombFactory {
+    factory_for(CoulombMethod::Mesh)
+}
 
 fn ewald_factory() -> CoulombFactory {
-    default_coulomb_factory()
+    factory_for(CoulombMethod::Ewald)
 }
 
 /// Engine modes of the cost-per-t* table: a name and how it changes the parameters. The first is
@@ -577,6 +593,8 @@ fn our_error(
         box_length: box_len,
         n_particles: p.q.len(),
         accuracy: acc,
+        // The factory of `s` overrides it.
+        method: CoulombMethod::Mesh,
     };
     let mut solver = ((s.factory)())(&setup)?;
     Ok(rms_error(&coulomb_forces(solver.as_mut(), p), reference))
@@ -660,7 +678,8 @@ fn main() {
             if scene == Scene::Coulomb {
                 let t = Instant::now();
                 let mut reference_solver =
-                    Ewald::new(box_len, n, REFERENCE_ACCURACY).expect("reference Ewald");
+                    Ewald::with_relative_accuracy(box_len, n, REFERENCE_ACCURACY)
+                        .expect("reference Ewald");
                 let reference = coulomb_forces(&mut reference_solver, &particles);
                 println!(
                     "N = {n}: reference forces (Ewald, accuracy parameter {REFERENCE_ACCURACY:e}) \
