@@ -55,8 +55,8 @@ crate::variable_table! {
             0.0,
             "",
             Bounds::min(0.0),
-            "MD time step in d0/v_ref; 0 = automatic (1/50 of a contact at the start), \
-             else >= 1e-6",
+            "MD time step in d0/v_ref; 0 = adaptive (follows the fastest possible contact, \
+             lands on each communication point), else a fixed step >= 1e-6",
         ),
         Threads => Variable::integer_parameter(
             "threads",
@@ -127,6 +127,13 @@ crate::variable_table! {
             "collisions",
             "Contacts begun so far (each exchanges charge once); saturates at 2^31-1",
         ),
+        MtsInterval => Variable::integer_parameter(
+            "mts_interval",
+            crate::md::params::DEFAULT_MTS_INTERVAL as i32,
+            Bounds::between(0.0, crate::md::params::MAX_MTS_INTERVAL as f64),
+            "Multiple time stepping: long-range Coulomb force every k steps; \
+             0 = automatic k, 1 = off",
+        ),
     }
 }
 
@@ -174,8 +181,10 @@ seed give the same numbers whatever the thread count.</p>\
 cluster_cutoff, transitively, across the periodic boundary): n, d = d0 (N/N_agg)^(1/3) (Eq. 8), \
 &lt;dq^2&gt; and T of the aggregates, T with the local advective velocity (averaged over cells of \
 edge flow_cell) removed, B = K&lt;dq^2&gt;*/(T* d*), Ma, the largest cluster and the fractal \
-dimension D_f. Only the outputs that are read are computed. MD time advances in whole time \
-steps: each communication point is reached to within half a step.</p>";
+dimension D_f. Only the outputs that are read are computed. With dt_star = 0 the time step \
+adapts to the fastest possible contact and each communication point is reached exactly; with a \
+fixed dt_star the MD advances in whole steps and reaches each point to within half a step. \
+mts_interval sets how often the long-range Coulomb force is evaluated.</p>";
 
 /// The MD model behind the FMU: the simulation, the analysis engine, and the analysis of the
 /// current step once it has been asked for.
@@ -208,6 +217,8 @@ fn md_params(p: &ParameterValues) -> MdParams {
         initial_temperature: p.real(Var::T0Star),
         seed: p.integer(Var::Seed).max(0) as u64,
         time_step: (dt != 0.0).then_some(dt),
+        adaptive_time_step: dt == 0.0,
+        mts_interval: p.integer(Var::MtsInterval).max(0) as u32,
         threads: p.integer(Var::Threads).max(0) as usize,
         coulomb_accuracy: p.real(Var::CoulombAccuracy),
     }
@@ -367,6 +378,7 @@ impl Model for MdFmu {
             ("seed", Var::Seed, "seed >= 0"),
             ("threads", Var::Threads, "1 <= threads <= 1024"),
             ("min_fit_mass", Var::MinFitMass, "min_fit_mass >= 2"),
+            ("mts_interval", Var::MtsInterval, "0 <= mts_interval <= 64"),
         ] {
             if p.integer(vr) < 0 {
                 return Err(ModelError(format!(
@@ -378,7 +390,7 @@ impl Model for MdFmu {
         let dt = p.real(Var::TimeStep);
         if dt != 0.0 && dt < MIN_TIME_STEP {
             return Err(ModelError(format!(
-                "parameter dt_star = {dt} is invalid; valid: 0 (automatic) or \
+                "parameter dt_star = {dt} is invalid; valid: 0 (adaptive) or \
                  {MIN_TIME_STEP:e} <= dt_star"
             )));
         }

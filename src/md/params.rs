@@ -29,8 +29,19 @@ pub struct MdParams {
     pub initial_temperature: f64,
     /// `seed`: seeds the start state and the random charge-exchange signs.
     pub seed: u64,
-    /// Time step; `None` picks [`crate::md::default_time_step`] (docs/md-integrator.md).
+    /// Time step; `None` picks [`crate::md::default_time_step`] (docs/md-integrator.md), or
+    /// the adaptive step when `adaptive_time_step` is set.
     pub time_step: Option<f64>,
+    /// Adaptive time step (docs/md-adaptive-step.md): the step follows the contact duration of
+    /// the fastest possible contact and is changed only at outer-step starts. Requires
+    /// `time_step = None`.
+    #[serde(default)]
+    pub adaptive_time_step: bool,
+    /// `mts_interval`: multiple time stepping (docs/md-mts.md): the long-range Coulomb force
+    /// every k inner steps. 0 = automatic k ([`crate::md::simulation::auto_mts_interval`]),
+    /// 1 = off (plain velocity Verlet with the full force), k ≥ 2 = that k (≤ [`MAX_MTS_INTERVAL`]).
+    #[serde(default = "default_mts_interval")]
+    pub mts_interval: u32,
     /// `threads`: size of the simulation's own thread pool (1 ≤ threads ≤ 1024).
     pub threads: usize,
     /// `coulomb_accuracy`: target relative RMS Coulomb force error (1e-10 ≤ · ≤ 0.1).
@@ -50,6 +61,8 @@ impl Default for MdParams {
             initial_temperature: 1.0 / 3.0,
             seed: 1,
             time_step: None,
+            adaptive_time_step: false,
+            mts_interval: DEFAULT_MTS_INTERVAL,
             threads: 1,
             coulomb_accuracy: 1e-4,
         }
@@ -64,6 +77,16 @@ pub(crate) const COULOMB_ACCURACY_RANGE: Range = Range {
     hi: crate::md::coulomb::ACCURACY_RANGE.1,
     hi_inclusive: true,
 };
+
+/// Default of [`MdParams::mts_interval`] (docs/md-mts.md says why).
+pub const DEFAULT_MTS_INTERVAL: u32 = 1;
+
+/// Largest inner-step count of one multiple-time-stepping outer step.
+pub const MAX_MTS_INTERVAL: u32 = 64;
+
+fn default_mts_interval() -> u32 {
+    DEFAULT_MTS_INTERVAL
+}
 
 /// Largest thread pool a simulation may ask for.
 pub const MAX_THREADS: usize = 1024;
@@ -95,6 +118,22 @@ impl MdParams {
         Range::positive("T0_star").check(self.initial_temperature)?;
         if let Some(dt) = self.time_step {
             Range::positive("dt").check(dt)?;
+            if self.adaptive_time_step {
+                return Err(ParamError {
+                    name: "dt",
+                    value: dt.to_string(),
+                    valid: "unset (None) when the adaptive time step is on".into(),
+                });
+            }
+        }
+        if self.mts_interval > MAX_MTS_INTERVAL {
+            return Err(ParamError {
+                name: "mts_interval",
+                value: self.mts_interval.to_string(),
+                valid: format!(
+                    "0 (automatic), 1 (off) or 2 <= mts_interval <= {MAX_MTS_INTERVAL}"
+                ),
+            });
         }
         if !(1..=MAX_THREADS).contains(&self.threads) {
             return Err(ParamError {

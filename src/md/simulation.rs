@@ -9,6 +9,15 @@
 //!
 //! For velocity-independent forces this is exactly velocity Verlet (symplectic, time-reversible);
 //! with damping v̂ is off by O(h²), which keeps the scheme second order.
+//!
+//! Multiple time stepping (docs/md-mts.md, `MdParams::mts_interval`): an outer step of j inner
+//! steps kicks v += (j h/2)·a_long, runs j steps of the scheme above with the fast forces
+//! (contacts + short-range Coulomb), recomputes a_long at the new positions and kicks again
+//! (impulse r-RESPA, Tuckerman, Berne & Martyna 1992). Every call (`run_steps`, `advance_to`)
+//! ends on a whole outer step, so a returned state is always synchronised.
+//!
+//! Adaptive step (docs/md-adaptive-step.md, `MdParams::adaptive_time_step`): h is set at outer
+//! step starts from the fastest possible contact ([`adaptive_time_step`]).
 
 use super::cells::{min_image, wrap, wrap_near};
 use super::contact::{elastic_energy, normal_force, ChargeExchange};
@@ -62,6 +71,63 @@ pub fn default_time_step(params: &MdParams) -> f64 {
     hertz_contact_duration(params.elastic_strength, v_rms) / STEPS_PER_CONTACT
 }
 
+/// Inner steps per contact of the fastest possible contact in the adaptive step
+/// (docs/md-adaptive-step.md).
+pub const TAIL_STEPS_PER_CONTACT: f64 = 40.0;
+
+/// Largest relative growth of the adaptive step at one change.
+pub const STEP_GROWTH: f64 = 1.1;
+
+/// Steps between two growths of the adaptive step (shrinking happens at any outer-step start).
+pub const STEP_GROWTH_INTERVAL: u64 = 16;
+
+/// Smallest speed the adaptive step is computed for (a gas at rest would otherwise get an
+/// unbounded step; τ_H(1e-3)/40 = 0.025).
+const SPEED_FLOOR: f64 = 1e-3;
+
+/// Upper bound of the approach speed at contact of any pair (docs/md-adaptive-step.md):
+/// two particles approach at most at 2·v_max, and falling from afar onto contact the Coulomb
+/// attraction of opposite charges adds at most 2·K|q_i q_j|/m_eff = 4K q_max² to the squared
+/// relative speed (unit masses, m_eff = ½, contact at r = 1): v_c = √((2 v_max)² + 4 K q_max²).
+pub fn contact_speed_bound(v_max: f64, coulomb_strength: f64, q_max: f64) -> f64 {
+    ((2.0 * v_max).powi(2) + 4.0 * coulomb_strength * q_max * q_max).sqrt()
+}
+
+/// The adaptive step's target: [`TAIL_STEPS_PER_CONTACT`] steps in the elastic Hertz contact
+/// at the bound [`contact_speed_bound`] (τ_H ∝ v^{-1/5}: the step grows as the gas cools).
+pub fn adaptive_time_step(
+    elastic_strength: f64,
+    coulomb_strength: f64,
+    v_max: f64,
+    q_max: f64,
+) -> f64 {
+    let v = contact_speed_bound(v_max, coulomb_strength, q_max).max(SPEED_FLOOR);
+    hertz_contact_duration(elastic_strength, v) / TAIL_STEPS_PER_CONTACT
+}
+
+/// Largest displacement per outer step, as a fraction of the long-range length
+/// ([`CoulombSolver::long_range_length`]), in the automatic MTS interval (docs/md-mts.md).
+pub const MTS_DISPLACEMENT: f64 = 0.025;
+
+/// Largest automatic MTS interval: keeps the outer step (16 h ≈ 0.08 at the default h) well
+/// below the shortest contact (≈ 0.19 at the start), away from impulse-MTS resonances with
+/// contacts that persist inside aggregates (docs/md-mts.md).
+pub const MAX_AUTO_MTS_INTERVAL: u32 = 16;
+
+/// The automatic MTS interval: the largest k with k·h·v_max ≤ [`MTS_DISPLACEMENT`]·ℓ_long (the
+/// fastest particle moves at most that fraction of the length over which the long-range force
+/// varies), in 1 ..= [`MAX_AUTO_MTS_INTERVAL`]; 1 when the solver names no length.
+pub fn auto_mts_interval(long_range_length: Option<f64>, v_max: f64, h: f64) -> u32 {
+    let Some(length) = long_range_length else {
+        return 1;
+    };
+    let k = (MTS_DISPLACEMENT * length / (v_max * h)).floor();
+    if k.is_nan() {
+        return 1;
+    }
+    k.clamp(1.0, f64::from(MAX_AUTO_MTS_INTERVAL)) as u32
+}
+
 /// Particle data handed to [`Simulation::with_particles`], structure of arrays.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Particles {
@@ -88,7 +154,24 @@ pub struct MdState {
     contacts: Vec<u64>,
     collisions: u64,
     contact_energy: f64,
+    /// Coulomb energy: the total without MTS, the short-range part with it.
     coulomb_energy: f64,
+    /// Time since the start: accumulated with the adaptive step; with a fixed step the time is
+    /// `step · time_step` and this field is not used.
+    #[serde(default)]
+    time: f64,
+    /// With MTS: the long-range accelerations at the current positions (empty otherwise).
+    #[serde(default)]
+    acc_slow: [Vec<f64>; 3],
+    /// With MTS: the long-range Coulomb energy at the current positions (0 otherwise).
+    #[serde(default)]
+    long_range_energy: f64,
+    /// Step count at the last change of the adaptive step.
+    #[serde(default)]
+    last_step_change: u64,
+    /// The MTS interval planned for the last outer step (1 without MTS).
+    #[serde(default)]
+    mts_interval: u32,
 }
 
 impl MdState {
@@ -108,6 +191,8 @@ pub struct Simulation {
     factory: CoulombFactory,
     /// Whether any charge is non-zero (Coulomb is skipped entirely otherwise).
     charged: bool,
+    /// Multiple time stepping on: a Coulomb solver and `mts_interval != 1`.
+    split: bool,
     /// Predicted velocities v̂(t+h) and per-step charge gains (scratch).
     vel_pred: [Vec<f64>; 3],
     dq: Vec<f64>,
@@ -198,9 +283,16 @@ impl Simulation {
         fin.push(("q", &q));
         check_finite(&fin)?;
         let l = params.box_length();
-        let dt = params
-            .time_step
-            .unwrap_or_else(|| default_time_step(params));
+        let dt = match params.time_step {
+            Some(dt) => dt,
+            None if params.adaptive_time_step => adaptive_time_step(
+                params.elastic_strength,
+                params.coulomb_strength,
+                max_speed_serial(&vel),
+                q.iter().fold(0.0f64, |m, q| m.max(q.abs())),
+            ),
+            None => default_time_step(params),
+        };
         let fastest = vel.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
         if fastest * dt >= 0.5 * l {
             return Err(bad_state(format!(
@@ -222,11 +314,22 @@ impl Simulation {
             collisions: 0,
             contact_energy: 0.0,
             coulomb_energy: 0.0,
+            time: 0.0,
+            // Filled by `evaluate_slow` below when MTS is on.
+            acc_slow: if params.coulomb_strength > 0.0 && params.mts_interval != 1 {
+                [vec![0.0; n], vec![0.0; n], vec![0.0; n]]
+            } else {
+                Default::default()
+            },
+            long_range_energy: 0.0,
+            last_step_change: 0,
+            mts_interval: 1,
         };
         let mut sim = Self::assemble(state, factory)?;
         // Forces at t = 0; present overlaps become the contact bookkeeping without exchange.
         let vel_now = sim.state.vel.clone();
         sim.evaluate_forces(&vel_now, false);
+        sim.evaluate_slow();
         Ok(sim)
     }
 
@@ -274,7 +377,27 @@ impl Simulation {
                 state.time_step
             )));
         }
-        Self::assemble(state, factory)
+        if !(state.time.is_finite() && state.time >= 0.0) {
+            return Err(bad_state(format!("time {} is not >= 0", state.time)));
+        }
+        let sim = Self::assemble(state, factory)?;
+        if sim.split {
+            let s = &sim.state;
+            check_lengths(
+                n,
+                &[
+                    ("long-range acceleration x", s.acc_slow[0].len()),
+                    ("long-range acceleration y", s.acc_slow[1].len()),
+                    ("long-range acceleration z", s.acc_slow[2].len()),
+                ],
+            )?;
+            check_finite(&[
+                ("long-range acceleration x", &s.acc_slow[0]),
+                ("long-range acceleration y", &s.acc_slow[1]),
+                ("long-range acceleration z", &s.acc_slow[2]),
+            ])?;
+        }
+        Ok(sim)
     }
 
     /// Pool, Coulomb solver and neighbour list around a checked state.
@@ -299,6 +422,7 @@ impl Simulation {
         let mut list = VerletList::new(l, DEFAULT_SKIN);
         list.build([&state.pos[0], &state.pos[1], &state.pos[2]], l, &pool);
         let charged = state.q.iter().any(|&q| q != 0.0);
+        let split = coulomb.is_some() && p.mts_interval != 1;
         Ok(Self {
             state,
             box_length: l,
@@ -307,6 +431,7 @@ impl Simulation {
             coulomb,
             factory,
             charged,
+            split,
             vel_pred: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             dq: vec![0.0; n],
         })
@@ -352,18 +477,119 @@ impl Simulation {
         if self.charged {
             if let Some(solver) = self.coulomb.as_mut() {
                 let [ax, ay, az] = &mut s.acc;
-                s.coulomb_energy = solver.add_accelerations(
+                let charges = ChargeSet {
+                    x: &s.pos[0],
+                    y: &s.pos[1],
+                    z: &s.pos[2],
+                    q: &s.q,
+                };
+                let acc = Accelerations { ax, ay, az };
+                s.coulomb_energy = if self.split {
+                    solver.add_short_range(charges, p.coulomb_strength, acc, &self.pool)
+                } else {
+                    solver.add_accelerations(charges, p.coulomb_strength, acc, &self.pool)
+                };
+            }
+        }
+    }
+
+    /// With MTS: the long-range accelerations and energy at the current positions and charges
+    /// (overwriting the previous ones). Without MTS: nothing.
+    fn evaluate_slow(&mut self) {
+        if !self.split {
+            return;
+        }
+        let s = &mut self.state;
+        s.acc_slow.iter_mut().for_each(|a| a.fill(0.0));
+        s.long_range_energy = 0.0;
+        if self.charged {
+            if let Some(solver) = self.coulomb.as_mut() {
+                let [ax, ay, az] = &mut s.acc_slow;
+                s.long_range_energy = solver.add_long_range(
                     ChargeSet {
                         x: &s.pos[0],
                         y: &s.pos[1],
                         z: &s.pos[2],
                         q: &s.q,
                     },
-                    p.coulomb_strength,
+                    s.params.coulomb_strength,
                     Accelerations { ax, ay, az },
                     &self.pool,
                 );
             }
+        }
+    }
+
+    /// The largest particle speed (exact: a maximum does not depend on the reduction order).
+    fn max_speed(&self) -> f64 {
+        let work = chunks3(&self.state.vel);
+        let v2 = self.pool.install(|| {
+            work.into_par_iter()
+                .map(|[x, y, z]| {
+                    x.iter()
+                        .zip(y)
+                        .zip(z)
+                        .fold(0.0f64, |m, ((x, y), z)| m.max(x * x + y * y + z * z))
+                })
+                .reduce(|| 0.0, f64::max)
+        });
+        v2.sqrt()
+    }
+
+    /// At an outer-step start: updates the adaptive step (shrinks at once, grows by at most
+    /// [`STEP_GROWTH`] and only [`STEP_GROWTH_INTERVAL`] steps after the last change) and returns
+    /// the step h and the MTS interval k for the next outer step.
+    fn plan_outer_step(&mut self) -> (f64, u64) {
+        let p = self.state.params;
+        let automatic_k = self.split && p.mts_interval == 0;
+        let v_max = if p.adaptive_time_step || automatic_k {
+            self.max_speed()
+        } else {
+            0.0
+        };
+        if p.adaptive_time_step {
+            let s = &mut self.state;
+            let k_coulomb = if self.coulomb.is_some() {
+                p.coulomb_strength
+            } else {
+                0.0
+            };
+            let q_max = s.q.iter().fold(0.0f64, |m, q| m.max(q.abs()));
+            let target = adaptive_time_step(p.elastic_strength, k_coulomb, v_max, q_max);
+            if target < s.time_step {
+                s.time_step = target;
+                s.last_step_change = s.step;
+            } else if target > s.time_step && s.step - s.last_step_change >= STEP_GROWTH_INTERVAL
+            {
+                s.time_step = target.min(STEP_GROWTH * s.time_step);
+                s.last_step_change = s.step;
+            }
+        }
+        let h = self.state.time_step;
+        let k = if !self.split {
+            1
+        } else if automatic_k {
+            let length = self.coulomb.as_ref().and_then(|c| c.long_range_length());
+            auto_mts_interval(length, v_max, h)
+        } else {
+            p.mts_interval
+        };
+        self.state.mts_interval = k;
+        (h, u64::from(k))
+    }
+
+    /// One outer step of `j` inner steps of size `h` (without MTS: `j` plain steps).
+    fn outer_step(&mut self, j: u64, h: f64) {
+        let slow_half = 0.5 * j as f64 * h;
+        if self.split {
+            kick(&mut self.state.vel, &self.state.acc_slow, slow_half, &self.pool);
+        }
+        for _ in 0..j {
+            self.step_in_pool(h);
+        }
+        if self.split {
+            self.evaluate_slow();
+            kick(&mut self.state.vel, &self.state.acc_slow, slow_half, &self.pool);
         }
     }
 
@@ -372,20 +598,24 @@ impl Simulation {
         self.run_steps(1);
     }
 
-    /// Runs `n` steps.
+    /// Runs `n` steps (with MTS: outer steps of k, the last one shortened to end on step n).
     pub fn run_steps(&mut self, n: u64) {
         // Entering the pool once per call: nested parallel passes then run without cross-thread
         // hand-offs, which otherwise dominate the cost of small systems.
         let pool = Arc::clone(&self.pool);
         pool.install(|| {
-            for _ in 0..n {
-                self.step_in_pool();
+            let mut left = n;
+            while left > 0 {
+                let (h, k) = self.plan_outer_step();
+                let j = k.min(left);
+                self.outer_step(j, h);
+                left -= j;
             }
         });
     }
 
-    fn step_in_pool(&mut self) {
-        let h = self.state.time_step;
+    /// One inner step of size `h` with the fast forces (all forces without MTS).
+    fn step_in_pool(&mut self, h: f64) {
         let half = 0.5 * h;
         let l = self.box_length;
         let inv_l = 1.0 / l;
@@ -429,6 +659,9 @@ impl Simulation {
             f64::INFINITY
         };
         s.step += 1;
+        if s.params.adaptive_time_step {
+            s.time += h;
+        }
         if moved2 > self.list.rebuild_threshold2() {
             let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
             self.list.build(pos, l, &self.pool);
@@ -436,25 +669,18 @@ impl Simulation {
         let vel_pred = std::mem::take(&mut self.vel_pred);
         self.evaluate_forces(&vel_pred, true);
         self.vel_pred = vel_pred;
-        let s = &mut self.state;
-        let work: Vec<_> = chunks3_mut(&mut s.vel)
-            .into_iter()
-            .zip(chunks3(&s.acc))
-            .collect();
-        self.pool.install(|| {
-            work.into_par_iter().for_each(|(v, a)| {
-                for c in 0..3 {
-                    v[c].iter_mut()
-                        .zip(a[c].iter())
-                        .for_each(|(v, a)| *v += half * a);
-                }
-            })
-        });
+        kick(&mut self.state.vel, &self.state.acc, half, &self.pool);
     }
 
-    /// Advances to the time-step grid point nearest to `t` (so |time() − t| ≤ dt/2). The
-    /// trajectory does not depend on how a run is cut into calls.
+    /// Advances to `t`. With a fixed step: to the time-step grid point nearest to `t` (so
+    /// |time() − t| ≤ dt/2; without MTS the trajectory does not depend on how a run is cut into
+    /// calls). With the adaptive step: exactly to `t`, the last outer step shortened to land
+    /// (docs/md-adaptive-step.md); a `t` below the current time by at most 1e-12·max(1, t) is
+    /// taken as the current time.
     pub fn advance_to(&mut self, t: f64) -> Result<(), MdError> {
+        if self.state.params.adaptive_time_step {
+            return self.advance_adaptive(t);
+        }
         let h = self.state.time_step;
         let target = (t / h).round();
         if !t.is_finite() || target < self.state.step as f64 || target > u64::MAX as f64 {
@@ -468,6 +694,33 @@ impl Simulation {
         Ok(())
     }
 
+    fn advance_adaptive(&mut self, t: f64) -> Result<(), MdError> {
+        let now = self.state.time;
+        if !t.is_finite() || t < now - 1e-12 * t.abs().max(1.0) {
+            return Err(MdError::Param(crate::params::ParamError {
+                name: "t",
+                value: format!("{t}"),
+                valid: format!("finite, >= current time {now}"),
+            }));
+        }
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| {
+            while self.state.time < t {
+                let (h, k) = self.plan_outer_step();
+                let left = t - self.state.time;
+                if left <= k as f64 * h {
+                    // The last outer step: j ≤ k equal steps of h' = left/j ≤ h land on t.
+                    let j = (left / h).ceil().max(1.0);
+                    self.outer_step(j as u64, left / j);
+                    self.state.time = t;
+                } else {
+                    self.outer_step(k, h);
+                }
+            }
+        });
+        Ok(())
+    }
+
     // ---- read-only snapshot -------------------------------------------------------------
 
     pub fn params(&self) -> &MdParams {
@@ -478,10 +731,24 @@ impl Simulation {
         &self.state
     }
     pub fn time(&self) -> f64 {
-        self.state.step as f64 * self.state.time_step
+        if self.state.params.adaptive_time_step {
+            self.state.time
+        } else {
+            self.state.step as f64 * self.state.time_step
+        }
     }
+    /// The time step: the fixed one, or the adaptive step's current value (the step the next
+    /// outer step uses unless it is shortened to land on an `advance_to` target).
     pub fn time_step(&self) -> f64 {
         self.state.time_step
+    }
+    /// The MTS interval k of the last outer step (1 without MTS).
+    pub fn mts_interval(&self) -> u32 {
+        self.state.mts_interval
+    }
+    /// Whether multiple time stepping is on (a Coulomb solver and `mts_interval != 1`).
+    pub fn multiple_time_stepping(&self) -> bool {
+        self.split
     }
     pub fn steps_taken(&self) -> u64 {
         self.state.step
@@ -521,9 +788,15 @@ impl Simulation {
     pub fn contact_energy(&self) -> f64 {
         self.state.contact_energy
     }
-    /// Coulomb energy (K-weighted, tin-foil); 0 when K = 0 or all charges vanish.
+    /// Coulomb energy (K-weighted, tin-foil); 0 when K = 0 or all charges vanish. With MTS the
+    /// sum of the short-range part (every step) and the long-range part (at the last outer-step
+    /// end, which every call ends on).
     pub fn coulomb_energy(&self) -> f64 {
-        self.state.coulomb_energy
+        self.state.coulomb_energy + self.state.long_range_energy
+    }
+    /// The long-range part of [`Simulation::coulomb_energy`] with MTS (0 without).
+    pub fn long_range_energy(&self) -> f64 {
+        self.state.long_range_energy
     }
     pub fn total_energy(&self) -> f64 {
         self.kinetic_energy() + self.contact_energy() + self.coulomb_energy()
@@ -539,6 +812,31 @@ impl Simulation {
     pub fn total_charge(&self) -> f64 {
         self.state.q.iter().sum()
     }
+}
+
+/// v += c·a, in parallel over chunks (element-wise, so thread-count independent).
+fn kick(vel: &mut [Vec<f64>; 3], acc: &[Vec<f64>; 3], c: f64, pool: &rayon::ThreadPool) {
+    let work: Vec<_> = chunks3_mut(vel).into_iter().zip(chunks3(acc)).collect();
+    pool.install(|| {
+        work.into_par_iter().for_each(|(v, a)| {
+            for c3 in 0..3 {
+                v[c3]
+                    .iter_mut()
+                    .zip(a[c3].iter())
+                    .for_each(|(v, a)| *v += c * a);
+            }
+        })
+    });
+}
+
+/// The largest speed of `vel`, serially.
+fn max_speed_serial(vel: &[Vec<f64>; 3]) -> f64 {
+    let [x, y, z] = vel;
+    x.iter()
+        .zip(y)
+        .zip(z)
+        .fold(0.0f64, |m, ((x, y), z)| m.max(x * x + y * y + z * z))
+        .sqrt()
 }
 
 /// The three components of a vector field, cut into [`CHUNK`]-sized mutable pieces.

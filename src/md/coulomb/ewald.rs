@@ -145,4 +145,9 @@ impl CoulombSolver for Ewald {
             .add_accelerations(particles, prefactor, &mut acc, pool);
         e_recip + prefactor * (e_self + e_background)
     }
+
+    /// 1/α: the long-range potential erf(αr)/r bends over on this length.
+    fn long_range_length(&self) -> Option<f64> {
+        Some(1.0 / self.params.alpha)
+    }
 }

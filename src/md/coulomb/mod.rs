@@ -58,6 +58,14 @@ pub trait CoulombSolver: Send + Sync + std::fmt::Debug {
         acc: Accelerations<'_>,
         pool: &rayon::ThreadPool,
     ) -> f64;
+
+    /// The length over which the long-range force varies appreciably (1/α for an Ewald-type
+    /// splitting with the Gaussian screening erf(αr)/r), or `None` when the solver cannot say.
+    /// Multiple time stepping chooses its interval from it (docs/md-mts.md); `None` makes the
+    /// automatic interval 1.
+    fn long_range_length(&self) -> Option<f64> {
+        None
+    }
 }
 
 impl Accelerations<'_> {
