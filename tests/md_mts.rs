@@ -87,10 +87,12 @@ fn elastic_charged_gas_energy_with_mts_stays_as_bounded_as_without() {
     assert!(pk < 1e-9, "momentum {pk}");
 }
 
-/// T, ⟨δq²⟩ and B at `t` of the default (charging) scene, analysed as the FMU does.
+/// T, ⟨δq²⟩ and B at `t` of the default (charging) scene with the paper's C_Δq = 0.1, analysed
+/// as the FMU does (flow cells of 10 d0).
 fn observables_at(seed: u64, mts_interval: u32, t: f64) -> ([f64; 3], u32) {
     let mut sim = Simulation::new(&MdParams {
         n_particles: 1000,
+        charge_exchange: 0.1,
         seed,
         mts_interval,
         threads: 1,

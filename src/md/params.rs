@@ -79,7 +79,7 @@ pub(crate) const COULOMB_ACCURACY_RANGE: Range = Range {
 };
 
 /// Default of [`MdParams::mts_interval`] (docs/md-mts.md says why).
-pub const DEFAULT_MTS_INTERVAL: u32 = 1;
+pub const DEFAULT_MTS_INTERVAL: u32 = 0;
 
 /// Largest inner-step count of one multiple-time-stepping outer step.
 pub const MAX_MTS_INTERVAL: u32 = 64;
