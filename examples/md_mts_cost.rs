@@ -7,9 +7,10 @@
 //! `cargo run --release --example md_mts_cost -- cost N T_END`
 //!   the same scene but viscoelastic (D = 27.8): wall seconds per unit t* from t* = 0 to T_END
 //!   for k = 1 and the automatic k, fixed and adaptive step.
-//! `cargo run --release --example md_mts_cost -- cooling N T_END`
-//!   the default (charging) scene at N, fixed against adaptive step, k = 1: cost per t*, steps,
-//!   and the final step.
+//! `cargo run --release --example md_mts_cost -- cooling N T_END [K C_dq EVERY]`
+//!   the charging scene (defaults K = 1, C_dq = 0.1) at N from the default start: fixed against
+//!   adaptive step, k = 1 against automatic k (K = 0: the step only): cost per t*, steps, the
+//!   final step; a progress line every EVERY units of t*.
 //!
 //! Timings are wall clock on one thread; run it under `taskset -c 1` on a shared machine.
 
@@ -59,11 +60,7 @@ fn main() {
         "energy" => {
             let n = arg(&args, 1, 1000usize);
             let steps = arg(&args, 2, 5000u64);
-            let ks: Vec<u32> = args
-                .iter()
-                .skip(3)
-                .filter_map(|s| s.parse().ok())
-                .collect();
+            let ks: Vec<u32> = args.iter().skip(3).filter_map(|s| s.parse().ok()).collect();
             let ks = if ks.is_empty() { vec![1, 0] } else { ks };
             let probe = charged(n, 0.0, 1, false, 11);
             if let Ok(e) = chargedgas::md::coulomb::Ewald::new(
@@ -71,7 +68,11 @@ fn main() {
                 n,
                 probe.params().coulomb_accuracy,
             ) {
-                println!("Ewald: {:?}, 1/alpha = {:.3}", e.parameters(), 1.0 / e.parameters().alpha);
+                println!(
+                    "Ewald: {:?}, 1/alpha = {:.3}",
+                    e.parameters(),
+                    1.0 / e.parameters().alpha
+                );
             }
             for k in ks {
                 let mut sim = charged(n, 0.0, k, false, 11);
@@ -115,10 +116,20 @@ fn main() {
         "cooling" => {
             let n = arg(&args, 1, 5000usize);
             let t_end = arg(&args, 2, 20.0f64);
-            for (k, adaptive) in [(1, false), (1, true), (0, true)] {
+            let k_coulomb = arg(&args, 3, 1.0f64);
+            let c_dq = arg(&args, 4, 0.1f64);
+            let every = arg(&args, 5, 5u64);
+            let runs: &[(u32, bool)] = if k_coulomb > 0.0 {
+                &[(1, false), (0, false), (1, true), (0, true)]
+            } else {
+                &[(1, false), (1, true)]
+            };
+            for &(k, adaptive) in runs {
                 let mut sim = Simulation::new(&MdParams {
                     n_particles: n,
                     seed: 2024,
+                    coulomb_strength: k_coulomb,
+                    charge_exchange: c_dq,
                     mts_interval: k,
                     adaptive_time_step: adaptive,
                     ..Default::default()
@@ -129,7 +140,7 @@ fn main() {
                 while t < t_end {
                     t += 1.0;
                     sim.advance_to(t).expect("t > 0");
-                    if (t as u64) % 5 == 0 {
+                    if (t as u64) % every == 0 {
                         println!(
                             "  t* = {t}: T = {:.5}, h = {:.5}, k = {}, steps {}, wall {:.1} s",
                             sim.temperature(),

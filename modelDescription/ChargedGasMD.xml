@@ -58,7 +58,7 @@
     <ScalarVariable name="coulomb_accuracy" valueReference="12" description="Target relative RMS Coulomb force error of the Ewald sum" causality="parameter" variability="fixed" initial="exact">
       <Real min="1e-12" max="0.1" start="0.0001"/>
     </ScalarVariable>
-    <ScalarVariable name="dt_star" valueReference="13" description="MD time step in d0/v_ref; 0 = automatic (1/50 of a contact at the start), else &gt;= 1e-6" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dt_star" valueReference="13" description="MD time step in d0/v_ref; 0 = adaptive (follows the fastest possible contact, lands on each communication point), else a fixed step &gt;= 1e-6" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="threads" valueReference="14" description="Size of this instance&apos;s own thread pool (results do not depend on it)" causality="parameter" variability="fixed" initial="exact">
@@ -135,6 +135,9 @@
     </ScalarVariable>
     <ScalarVariable name="collisions" valueReference="38" description="Contacts begun so far (each exchanges charge once); saturates at 2^31-1" causality="output" variability="discrete" initial="calculated">
       <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="mts_interval" valueReference="39" description="Multiple time stepping: long-range Coulomb force every k steps; 0 = automatic k, 1 = off" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="64" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

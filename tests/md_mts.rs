@@ -80,10 +80,16 @@ fn elastic_charged_gas_energy_with_mts_stays_as_bounded_as_without() {
         calls * 100
     );
     assert_eq!(k1, 1);
-    assert!(kk >= 2, "the automatic interval should exceed 1 here, got {kk}");
+    assert!(
+        kk >= 2,
+        "the automatic interval should exceed 1 here, got {kk}"
+    );
     assert!(c1 > n as u64 && ck > n as u64);
     assert!(wk < 3e-4, "MTS energy error {wk:.2e}");
-    assert!(wk < 2.0 * w1.max(2e-5), "MTS {wk:.2e} against k = 1 {w1:.2e}");
+    assert!(
+        wk < 2.0 * w1.max(2e-5),
+        "MTS {wk:.2e} against k = 1 {w1:.2e}"
+    );
     assert!(pk < 1e-9, "momentum {pk}");
 }
 
@@ -127,10 +133,7 @@ fn observables_at(seed: u64, mts_interval: u32, t: f64) -> ([f64; 3], u32) {
         .analyze(&snap, &request)
         .unwrap();
     let temperature = o.flow.temperature.unwrap();
-    (
-        [temperature, o.charge_variance, o.bjerrum.unwrap()],
-        max_k,
-    )
+    ([temperature, o.charge_variance, o.bjerrum.unwrap()], max_k)
 }
 
 fn mean_and_variance(x: &[f64]) -> (f64, f64) {
@@ -180,7 +183,10 @@ fn temperature_charge_variance_and_b_at_t20_match_k1_within_seed_scatter() {
 fn automatic_interval_follows_the_documented_criterion() {
     // k·h·v_max ≤ 0.025·ℓ: ℓ = 2, h = 0.005, v_max = 2 → k = 5.
     assert_eq!(auto_mts_interval(Some(2.0), 2.0, 0.005), 5);
-    assert_eq!(auto_mts_interval(Some(2.0), 0.0, 0.005), MAX_AUTO_MTS_INTERVAL);
+    assert_eq!(
+        auto_mts_interval(Some(2.0), 0.0, 0.005),
+        MAX_AUTO_MTS_INTERVAL
+    );
     assert_eq!(auto_mts_interval(Some(2.0), 100.0, 0.005), 1);
     assert_eq!(auto_mts_interval(None, 2.0, 0.005), 1);
     // Without charges there is nothing to split: MTS is off for K = 0.
@@ -211,12 +217,20 @@ fn mts_and_adaptive_runs_are_thread_count_independent_and_restore_bit_for_bit() 
         let mut steps = Vec::new();
         for i in 1..=8 {
             sim.advance_to(0.05 * f64::from(i)).unwrap();
-            steps.push((sim.time_step().to_bits(), sim.steps_taken(), sim.mts_interval()));
+            steps.push((
+                sim.time_step().to_bits(),
+                sim.steps_taken(),
+                sim.mts_interval(),
+            ));
         }
         (bits(&sim), steps)
     };
     let (one, two) = (run(1), run(2));
-    assert!(one.1.iter().any(|s| s.2 >= 2), "MTS never engaged: {:?}", one.1);
+    assert!(
+        one.1.iter().any(|s| s.2 >= 2),
+        "MTS never engaged: {:?}",
+        one.1
+    );
     assert_eq!(one, two);
     // Save mid-run (after an advance_to that ended on a shortened step), restore, continue.
     let mut sim = Simulation::new(&p(2)).unwrap();
@@ -232,7 +246,10 @@ fn mts_and_adaptive_runs_are_thread_count_independent_and_restore_bit_for_bit() 
     restored.run_steps(7);
     assert_eq!(bits(&sim), bits(&restored));
     assert_eq!(sim.collisions(), restored.collisions());
-    assert_eq!(sim.coulomb_energy().to_bits(), restored.coulomb_energy().to_bits());
+    assert_eq!(
+        sim.coulomb_energy().to_bits(),
+        restored.coulomb_energy().to_bits()
+    );
 }
 
 #[test]

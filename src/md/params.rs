@@ -130,9 +130,7 @@ impl MdParams {
             return Err(ParamError {
                 name: "mts_interval",
                 value: self.mts_interval.to_string(),
-                valid: format!(
-                    "0 (automatic), 1 (off) or 2 <= mts_interval <= {MAX_MTS_INTERVAL}"
-                ),
+                valid: format!("0 (automatic), 1 (off) or 2 <= mts_interval <= {MAX_MTS_INTERVAL}"),
             });
         }
         if !(1..=MAX_THREADS).contains(&self.threads) {

@@ -559,8 +559,7 @@ impl Simulation {
             if target < s.time_step {
                 s.time_step = target;
                 s.last_step_change = s.step;
-            } else if target > s.time_step && s.step - s.last_step_change >= STEP_GROWTH_INTERVAL
-            {
+            } else if target > s.time_step && s.step - s.last_step_change >= STEP_GROWTH_INTERVAL {
                 s.time_step = target.min(STEP_GROWTH * s.time_step);
                 s.last_step_change = s.step;
             }
@@ -582,14 +581,24 @@ impl Simulation {
     fn outer_step(&mut self, j: u64, h: f64) {
         let slow_half = 0.5 * j as f64 * h;
         if self.split {
-            kick(&mut self.state.vel, &self.state.acc_slow, slow_half, &self.pool);
+            kick(
+                &mut self.state.vel,
+                &self.state.acc_slow,
+                slow_half,
+                &self.pool,
+            );
         }
         for _ in 0..j {
             self.step_in_pool(h);
         }
         if self.split {
             self.evaluate_slow();
-            kick(&mut self.state.vel, &self.state.acc_slow, slow_half, &self.pool);
+            kick(
+                &mut self.state.vel,
+                &self.state.acc_slow,
+                slow_half,
+                &self.pool,
+            );
         }
     }
 
