@@ -40,7 +40,8 @@ fn charged_gas(n: usize, phi: f64, d: f64, q: f64, threads: usize) -> Simulation
 }
 
 /// Particles in the energy test: the N = 1000 (≈ 63 s for the 1e4 steps at Ewald 1e-6
-/// with 2 threads on the quiet 2-core VM; worst relative energy error 1.9e-5);
+/// with 2 threads on the quiet 2-core VM; worst relative energy error 1.9e-5 without MTS, 3.6e-5
+/// with the default automatic MTS, docs/md-mts.md);
 /// `MD_COULOMB_TEST_N` overrides it (docs/md-integrator.md).
 fn energy_test_size() -> usize {
     std::env::var("MD_COULOMB_TEST_N")

@@ -62,18 +62,14 @@ fn bits(sim: &Simulation) -> Vec<u64> {
 fn elastic_charged_gas_energy_with_mts_stays_as_bounded_as_without() {
     // Measured (docs/md-mts.md): N = 500, 4000 steps: k = 1 → 7.5e-5 class, automatic k (4 at
     // the start) barely more; k = 16 an order of magnitude more.
-    let n = 500;
-    let (runs, calls) = (
-        [(1u32, 2usize), (0, 2)].map(|(k, threads)| {
-            let mut sim = elastic_charged(n, k, threads);
-            let worst = worst_energy_error(&mut sim, 40);
-            let p = sim.total_momentum();
-            let p = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-            (worst, sim.mts_interval(), p, sim.collisions())
-        }),
-        40,
-    );
-    let [(w1, k1, _, c1), (wk, kk, pk, ck)] = runs;
+    let (n, calls) = (500, 40);
+    let [(w1, k1, _, c1), (wk, kk, pk, ck)] = [1u32, 0].map(|k| {
+        let mut sim = elastic_charged(n, k, 2);
+        let worst = worst_energy_error(&mut sim, calls);
+        let p = sim.total_momentum();
+        let p = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        (worst, sim.mts_interval(), p, sim.collisions())
+    });
     println!(
         "{} steps: k = 1: worst {w1:.2e} ({c1} collisions); automatic k = {kk}: worst {wk:.2e} \
          ({ck} collisions), |P| = {pk:.1e}",

@@ -40,7 +40,8 @@ pub struct MdParams {
     /// `mts_interval`: multiple time stepping (docs/md-mts.md): the long-range Coulomb force
     /// every k inner steps. 0 = automatic k ([`crate::md::simulation::auto_mts_interval`]),
     /// 1 = off (plain velocity Verlet with the full force), k ≥ 2 = that k (≤ [`MAX_MTS_INTERVAL`]).
-    #[serde(default = "default_mts_interval")]
+    /// A saved state without this field predates MTS and continues without it (1).
+    #[serde(default = "mts_off")]
     pub mts_interval: u32,
     /// `threads`: size of the simulation's own thread pool (1 ≤ threads ≤ 1024).
     pub threads: usize,
@@ -84,8 +85,8 @@ pub const DEFAULT_MTS_INTERVAL: u32 = 0;
 /// Largest inner-step count of one multiple-time-stepping outer step.
 pub const MAX_MTS_INTERVAL: u32 = 64;
 
-fn default_mts_interval() -> u32 {
-    DEFAULT_MTS_INTERVAL
+fn mts_off() -> u32 {
+    1
 }
 
 /// Largest thread pool a simulation may ask for.
