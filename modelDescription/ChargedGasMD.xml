@@ -58,7 +58,7 @@
     <ScalarVariable name="coulomb_accuracy" valueReference="12" description="Target RMS Coulomb force error in units of K q_rms^2/d0^2 (the force between two r.m.s. charges one diameter apart; for unit charges LAMMPS&apos; kspace accuracy)" causality="parameter" variability="fixed" initial="exact">
       <Real min="1e-12" max="0.01" start="3e-5"/>
     </ScalarVariable>
-    <ScalarVariable name="dt_star" valueReference="13" description="MD time step in d0/v_ref; 0 = automatic (1/50 of a contact at the start), else &gt;= 1e-6" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="dt_star" valueReference="13" description="MD time step in d0/v_ref; 0 = adaptive (follows the fastest possible contact, lands on each communication point), else a fixed step &gt;= 1e-6" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="threads" valueReference="14" description="Size of this instance&apos;s own thread pool (results do not depend on it)" causality="parameter" variability="fixed" initial="exact">
@@ -138,6 +138,9 @@
     </ScalarVariable>
     <ScalarVariable name="coulomb_solver" valueReference="39" description="Periodic Coulomb solver: mesh (particle-mesh Ewald, default) or ewald (plain Ewald, the reference)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="CoulombSolver" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="mts_interval" valueReference="40" description="Multiple time stepping: long-range Coulomb force every k steps; 0 = automatic k, 1 = off" causality="parameter" variability="fixed" initial="exact">
+      <Integer min="0" max="64" start="0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

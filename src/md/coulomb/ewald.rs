@@ -126,4 +126,9 @@ impl CoulombSolver for Ewald {
             + prefactor
                 * super::self_and_background_energy(self.params.alpha, self.box_len, particles.q)
     }
+
+    /// 1/α: the long-range potential erf(αr)/r bends over on this length.
+    fn long_range_length(&self) -> Option<f64> {
+        Some(1.0 / self.params.alpha)
+    }
 }

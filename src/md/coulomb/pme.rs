@@ -604,4 +604,9 @@ impl CoulombSolver for Pme {
             * (e_mesh
                 + super::self_and_background_energy(self.params.alpha, self.box_len, particles.q))
     }
+
+    /// 1/α, as for Ewald: the mesh carries the same erf(αr)/r part.
+    fn long_range_length(&self) -> Option<f64> {
+        Some(1.0 / self.params.alpha)
+    }
 }
