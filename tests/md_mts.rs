@@ -4,8 +4,13 @@
 //! growth as the gas cools, exact landing on `advance_to` targets; the fixed step unchanged.
 
 use chargedgas::analysis::{AnalysisParams, Analyzer, Request, Snapshot};
+use chargedgas::md::coulomb::{Accelerations, ChargeSet, CoulombSolver};
 use chargedgas::md::simulation::{adaptive_time_step, auto_mts_interval, MAX_AUTO_MTS_INTERVAL};
-use chargedgas::md::{default_time_step, MdError, MdParams, Particles, Simulation};
+use chargedgas::md::{
+    default_time_step, CoulombFactory, CoulombSetup, MdError, MdParams, Particles, Simulation,
+};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
 
 /// The elastic charged gas: the default start with fixed charges ±1 on random halves (K = 1,
 /// C_dq = 0), Ewald at 1e-6 (at 1e-4 the truncated real-space sum adds a random walk,
@@ -342,4 +347,81 @@ fn fixed_step_is_unchanged_and_bad_combinations_are_typed_errors() {
             other => panic!("{name}: {other:?}"),
         }
     }
+}
+
+/// A solver without forces that counts its short- and long-range evaluations.
+#[derive(Debug)]
+struct Counting {
+    short: Arc<AtomicUsize>,
+    long: Arc<AtomicUsize>,
+}
+
+impl CoulombSolver for Counting {
+    fn add_short_range(
+        &mut self,
+        _particles: ChargeSet<'_>,
+        _prefactor: f64,
+        _acc: Accelerations<'_>,
+        _pool: &rayon::ThreadPool,
+    ) -> f64 {
+        self.short.fetch_add(1, Ordering::SeqCst);
+        0.0
+    }
+
+    fn add_long_range(
+        &mut self,
+        _particles: ChargeSet<'_>,
+        _prefactor: f64,
+        _acc: Accelerations<'_>,
+        _pool: &rayon::ThreadPool,
+    ) -> f64 {
+        self.long.fetch_add(1, Ordering::SeqCst);
+        0.0
+    }
+
+    fn long_range_length(&self) -> Option<f64> {
+        Some(2.0)
+    }
+}
+
+#[test]
+fn the_long_range_part_runs_once_per_outer_step_and_every_call_ends_one() {
+    let count = |mts_interval: u32, calls: &[u64]| {
+        let (short, long) = (Arc::new(AtomicUsize::new(0)), Arc::new(AtomicUsize::new(0)));
+        let (s, l) = (short.clone(), long.clone());
+        let factory: CoulombFactory = Arc::new(move |_: &CoulombSetup| {
+            Ok(Box::new(Counting {
+                short: s.clone(),
+                long: l.clone(),
+            }) as Box<dyn CoulombSolver>)
+        });
+        let p = MdParams {
+            n_particles: 200,
+            charge_exchange: 0.0,
+            mts_interval,
+            ..Default::default()
+        };
+        let start = Simulation::new(&MdParams {
+            coulomb_strength: 0.0,
+            ..p
+        })
+        .unwrap();
+        let [x, y, z] = start.positions();
+        let [vx, vy, vz] = start.velocities();
+        let particles = Particles {
+            pos: [x.to_vec(), y.to_vec(), z.to_vec()],
+            vel: [vx.to_vec(), vy.to_vec(), vz.to_vec()],
+            q: chargedgas::md::start::random_halves(200, 1.0, 1),
+        };
+        let mut sim = Simulation::with_particles_and_coulomb(&p, particles, factory).unwrap();
+        for &n in calls {
+            sim.run_steps(n);
+        }
+        (short.load(Ordering::SeqCst), long.load(Ordering::SeqCst))
+    };
+    // Without MTS both parts run at every step (and once at the start).
+    assert_eq!(count(1, &[100]), (101, 101));
+    // k = 4: 100 steps are 25 outer steps; 10 + 10 steps are 3 + 3 (the last one of 2 steps).
+    assert_eq!(count(4, &[100]), (101, 26));
+    assert_eq!(count(4, &[10, 10]), (21, 7));
 }
