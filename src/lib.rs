@@ -3,7 +3,8 @@
 //! FMI co-simulation units.
 //!
 //! Layers (arrows point one way):
-//! - shared: [`params`] (validated ranges, typed parameter errors), [`ode`] (stiff integrator).
+//! - shared: [`params`] (validated ranges, typed parameter errors), [`ode`] (stiff integrator),
+//!   [`geometry`] (the periodic box: minimum image, wrapping, cell grids).
 //! - physics: [`units`], [`kinetic`] (reduced kinetic model, paper Eqs. 5–8), [`md`] (molecular
 //!   dynamics), [`analysis`] (clusters and observables of an MD snapshot). None of them knows FMI.
 //! - [`fmi`]: the FMI 2.0 co-simulation C ABI as one generic state machine over a model trait and
@@ -13,6 +14,7 @@
 pub mod analysis;
 pub mod fmi;
 pub mod fmus;
+pub mod geometry;
 pub mod kinetic;
 pub mod md;
 pub mod ode;

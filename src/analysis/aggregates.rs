@@ -2,8 +2,9 @@
 //! velocity, and — when geometry is requested — centre-of-mass position and radius of gyration
 //! R_g = [(1/m) Σ (r_i − r_mean)²]^{1/2} (paper, fractal section) of the unwrapped cluster.
 
-use super::clusters::{wrap, ClusterFinder};
+use super::clusters::ClusterFinder;
 use super::Snapshot;
+use crate::geometry::wrap;
 
 /// Structure-of-arrays per-aggregate data, indexed by cluster id (ids number clusters in order of
 /// their smallest monomer index). Monomer mass is 1, so masses are monomer counts.

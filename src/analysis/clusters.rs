@@ -30,33 +30,9 @@ const FORWARD_COLUMNS: [[i32; 2]; 4] = [[1, 0], [-1, 1], [0, 1], [1, 1]];
 /// scanning empty bins.
 const BINS_PER_MONOMER: usize = 2;
 
-/// Wraps a coordinate into [0, L). Works for unwrapped input of any magnitude (precision is that of
-/// the input).
-#[inline]
-pub(crate) fn wrap(x: f64, box_len: f64) -> f64 {
-    if (0.0..box_len).contains(&x) {
-        return x;
-    }
-    let w = x - box_len * (x / box_len).floor();
-    // Rounding can land on L itself (tiny negative x) or, for huge |x|, just outside.
-    if (0.0..box_len).contains(&w) {
-        w
-    } else {
-        0.0
-    }
-}
-
-/// Minimum-image difference for two coordinates already in [0, L).
-#[inline]
-fn min_image(d: f64, box_len: f64, half: f64) -> f64 {
-    if d > half {
-        d - box_len
-    } else if d < -half {
-        d + box_len
-    } else {
-        d
-    }
-}
+use crate::geometry::{
+    cell_coord, min_image, min_image_abs, neighbour_cell, sort_by_cell_with, wrap,
+};
 
 /// Disjoint sets over monomer slots, optionally carrying unwrapped displacements.
 #[derive(Default)]
@@ -168,6 +144,7 @@ struct PairTest<'a> {
     /// Wrapped positions in slot order, followed by `LANES` padding entries (never accepted).
     pos: &'a [[f64; 3]],
     box_len: f64,
+    inv_box: f64,
     half: f64,
     cutoff_sq: f64,
 }
@@ -186,13 +163,12 @@ impl PairTest<'_> {
         first: u32,
         end: u32,
     ) {
-        let (l, half) = (self.box_len, self.half);
+        let (l, inv_l, half) = (self.box_len, self.inv_box, self.half);
         let [x, y, z] = self.pos[s];
         let within = |t: &[f64; 3]| {
             let (dx, dy, dz) = (t[0] - x, t[1] - y, t[2] - z);
             if PERIODIC {
-                let (ax, ay, az) = (dx.abs(), dy.abs(), dz.abs());
-                let (mx, my, mz) = (ax.min(l - ax), ay.min(l - ay), az.min(l - az));
+                let [mx, my, mz] = [dx, dy, dz].map(|d| min_image_abs(d, l));
                 mx * mx + my * my + mz * mz <= self.cutoff_sq
             } else {
                 dx * dx + dy * dy + dz * dz <= self.cutoff_sq
@@ -215,7 +191,7 @@ impl PairTest<'_> {
                 let t = &lanes[j];
                 let d = [t[0] - x, t[1] - y, t[2] - z];
                 let bond = if PERIODIC {
-                    d.map(|d| min_image(d, l, half))
+                    d.map(|d| min_image(d, l, inv_l))
                 } else {
                     d
                 };
@@ -313,8 +289,8 @@ impl ClusterFinder {
         self.x_bins = nb;
         let (col_inv, bin_inv) = (nc as f64 / g.box_len, nb as f64 / g.box_len);
         let bins = nc * nc * nb;
-        let col = |w: f64| ((w * col_inv) as usize).min(nc - 1);
-        let xbin = |w: f64| ((w * bin_inv) as usize).min(nb - 1);
+        let col = |w: f64| cell_coord(w, col_inv, nc);
+        let xbin = |w: f64| cell_coord(w, bin_inv, nb);
         let wrapped = |i: usize| {
             [
                 wrap(g.x[i], g.box_len),
@@ -324,33 +300,19 @@ impl ClusterFinder {
         };
 
         self.bin_of.clear();
-        self.bin_start.clear();
-        self.bin_start.resize(bins + 1, 0);
-        for i in 0..n {
+        self.bin_of.extend((0..n).map(|i| {
             let [x, y, z] = wrapped(i);
-            let b = ((col(z) * nc + col(y)) * nb) + xbin(x);
-            self.bin_of.push(b as u32);
-            self.bin_start[b + 1] += 1;
-        }
-        let mut running = 0;
-        for start in &mut self.bin_start {
-            running += *start;
-            *start = running;
-        }
-        // The scatter below writes every slot (a permutation), so stale values from an earlier
-        // search need no clearing; the padding lets every pass read `LANES` entries.
+            (((col(z) * nc + col(y)) * nb) + xbin(x)) as u32
+        }));
+        // The scatter writes every slot (a permutation), so stale values from an earlier search
+        // need no clearing; the padding lets every pass read `LANES` entries.
         self.pos.resize(n + LANES, [0.0; 3]);
         self.monomer_slot.resize(n, 0);
-        // Counting-sort scatter; a running cursor per bin, kept in `root_cluster` temporarily.
-        self.root_cluster.clear();
-        self.root_cluster.extend_from_slice(&self.bin_start[..bins]);
-        for i in 0..n {
-            let b = self.bin_of[i] as usize;
-            let s = self.root_cluster[b] as usize;
-            self.root_cluster[b] += 1;
-            self.pos[s] = wrapped(i);
-            self.monomer_slot[i] = s as u32;
-        }
+        let (pos, monomer_slot) = (&mut self.pos, &mut self.monomer_slot);
+        sort_by_cell_with(&self.bin_of, bins, &mut self.bin_start, |i, s| {
+            pos[s] = wrapped(i);
+            monomer_slot[i] = s as u32;
+        });
     }
 
     /// Every pair of the half stencil: for every slot, the later slots of its own column and the
@@ -361,6 +323,7 @@ impl ClusterFinder {
         let pairs = PairTest {
             pos: &self.pos,
             box_len: g.box_len,
+            inv_box: 1.0 / g.box_len,
             half: 0.5 * g.box_len,
             cutoff_sq: g.cutoff * g.cutoff,
         };
@@ -387,13 +350,7 @@ impl ClusterFinder {
             }
         };
         // Neighbour coordinate c + o (o ∈ {−1, 0, 1}) wrapped into 0..nc, without a division.
-        let shifted = |c: usize, o: i32| match o {
-            -1 if c == 0 => nc - 1,
-            -1 => c - 1,
-            1 if c + 1 == nc => 0,
-            1 => c + 1,
-            _ => c,
-        };
+        let shifted = |c: usize, o: i32| neighbour_cell(c, o, nc);
         for cz in 0..nc {
             for cy in 0..nc {
                 let own = (cz * nc + cy) * nb;

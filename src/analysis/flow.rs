@@ -10,6 +10,8 @@
 //! whatever the masses, so the estimator divides by N_agg − N_occupied instead of N_agg. With
 //! M = 1 (flow not requested, or ℓ ≥ L) V is the mean velocity of the whole system.
 
+use crate::geometry::cell_coord;
+
 /// Temperature and flow statistics of one snapshot.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlowStats {
@@ -84,7 +86,8 @@ impl FlowGrid {
             }
         }
         let h = a.box_len / m_cells as f64;
-        let coord = |w: f64| ((w / h) as usize).min(m_cells - 1);
+        let scale = m_cells as f64 / a.box_len;
+        let coord = |w: f64| cell_coord(w, scale, m_cells);
         self.cell.clear();
         for k in 0..n_agg {
             let c = if m_cells == 1 {

@@ -4,6 +4,7 @@
 //! (SplitMix64) makes everything reproducible without a dependency.
 
 use super::Snapshot;
+use crate::geometry::{cell_coord, min_image, neighbour_cell};
 use std::f64::consts::PI;
 
 /// An owned snapshot; [`OwnedSnapshot::view`] borrows it as a [`Snapshot`].
@@ -261,8 +262,9 @@ pub fn random_gas(
     let l = box_for_filling(n, phi);
     // Cells of edge ≥ 1 (the overlap distance), at most ~8 per sphere.
     let nc = (l.floor().min((8.0 * n as f64).cbrt().ceil()) as usize).max(1);
-    let edge = l / nc as f64;
-    let cell = |v: f64| ((v / edge) as usize).min(nc - 1);
+    let inv_l = 1.0 / l;
+    let scale = nc as f64 / l;
+    let cell = |v: f64| cell_coord(v, scale, nc);
     let mut grid: Vec<Vec<u32>> = vec![Vec::new(); nc * nc * nc];
     let mut pos: Vec<[f64; 3]> = Vec::with_capacity(n);
     let mut failures = 0usize;
@@ -276,14 +278,13 @@ pub fn random_gas(
         'search: for dz in 0..3 {
             for dy in 0..3 {
                 for dx in 0..3 {
-                    let idx = |d: usize, c: usize| (c + nc + d - 1) % nc;
+                    let idx = |d: i32, c: usize| neighbour_cell(c, d - 1, nc);
                     let g = (idx(dz, c[2]) * nc + idx(dy, c[1])) * nc + idx(dx, c[0]);
                     for &j in &grid[g] {
                         let s = pos[j as usize];
                         let mut d2 = 0.0;
                         for a in 0..3 {
-                            let mut d = r[a] - s[a];
-                            d -= l * (d / l).round();
+                            let d = min_image(r[a] - s[a], l, inv_l);
                             d2 += d * d;
                         }
                         if d2 <= 1.0 {

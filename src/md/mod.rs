@@ -4,12 +4,11 @@
 //! - [`params`]: [`MdParams`] (validated, typed errors) and [`MdError`].
 //! - [`simulation`]: [`Simulation`], the run API (start state, integrator, snapshot, save/restore).
 //! - [`contact`]: the viscoelastic Hertz force and the collisional charge exchange.
-//! - [`neighbours`], [`cells`]: Verlet list with skin over a periodic cell grid.
+//! - [`neighbours`]: Verlet list with skin over a periodic cell grid ([`crate::geometry`]).
 //! - [`start`]: random non-overlapping insertion and Maxwellian velocities.
 //! - [`rng`]: counter-based random numbers (thread-count independent).
 //! - [`coulomb`]: periodic Coulomb interactions behind the [`coulomb::CoulombSolver`] trait.
 
-pub mod cells;
 pub mod contact;
 pub mod coulomb;
 pub mod neighbours;

@@ -5,7 +5,7 @@
 //! rebuilds it only when some particle has moved more than skin/2 since the last build
 //! ([`VerletList::rebuild_threshold2`], [`VerletList::reference_positions`]).
 
-use super::cells::{min_image, CellGrid, CellIndex};
+use crate::geometry::{min_image, CellGrid, CellIndex};
 use rayon::prelude::*;
 
 /// Particles per parallel work item (fixed, so that results do not depend on the thread count).

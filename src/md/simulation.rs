@@ -10,12 +10,12 @@
 //! For velocity-independent forces this is exactly velocity Verlet (symplectic, time-reversible);
 //! with damping v̂ is off by O(h²), which keeps the scheme second order.
 
-use super::cells::{min_image, wrap, wrap_near};
 use super::contact::{elastic_energy, normal_force, ChargeExchange};
 use super::coulomb::{Accelerations, ChargeSet, CoulombSolver};
 use super::neighbours::{VerletList, CHUNK, DEFAULT_SKIN};
 use super::params::{MdError, MdParams};
 use super::start;
+use crate::geometry::{min_image, wrap, wrap_near};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;

@@ -2,9 +2,9 @@
 //! Maxwellian velocities with ⟨v²⟩ = 3T0 and zero total momentum (the charges, all zero, are set
 //! by the caller). See `docs/md-start-state.md` for the insertion strategy.
 
-use super::cells::{min_image, wrap, CellGrid};
 use super::rng::{hash, Counter, Stream};
 use super::MdError;
+use crate::geometry::{min_image, wrap, CellGrid};
 
 /// Up to this φ the start is random sequential insertion (RSA jams near φ ≈ 0.38; at 0.3 it is
 /// still quick); above it, or when RSA runs out of attempts, a lattice start with a hard-sphere

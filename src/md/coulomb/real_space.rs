@@ -13,6 +13,7 @@
 
 use super::special::KernelTable;
 use super::{Accelerations, ChargeSet};
+use crate::geometry::{cell_coord, cell_image, sort_by_cell, wrap};
 use rayon::prelude::*;
 
 /// Cells per cutoff length: smaller cells waste fewer distance tests on pairs beyond r_cut
@@ -107,16 +108,11 @@ impl RealSpace {
 
     /// Cell of a coordinate already wrapped into [0, L) (non-finite input lands in cell 0).
     fn cell_coord(&self, x: f64) -> usize {
-        ((x * self.n_side as f64 / self.box_len) as usize).min(self.n_side - 1)
+        cell_coord(x, self.n_side as f64 / self.box_len, self.n_side)
     }
 
     fn wrap(&self, x: f64) -> f64 {
-        let w = x.rem_euclid(self.box_len);
-        if w >= self.box_len {
-            0.0
-        } else {
-            w
-        }
+        wrap(x, self.box_len)
     }
 
     /// Counting sort of the particles into cells (stable, so deterministic).
@@ -134,21 +130,7 @@ impl RealSpace {
                 (cx * ns + cy) * ns + cz
             })
             .collect();
-        self.cell_start.clear();
-        self.cell_start.resize(n_cells + 1, 0);
-        for &c in &cells {
-            self.cell_start[c + 1] += 1;
-        }
-        for c in 0..n_cells {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
-        let mut fill = self.cell_start[..n_cells].to_vec();
-        self.order.clear();
-        self.order.resize(n, 0);
-        for (i, &c) in cells.iter().enumerate() {
-            self.order[fill[c]] = i;
-            fill[c] += 1;
-        }
+        sort_by_cell(&cells, n_cells, &mut self.cell_start, &mut self.order);
         self.xs = self.order.iter().map(|&i| self.wrap(p.x[i])).collect();
         self.ys = self.order.iter().map(|&i| self.wrap(p.y[i])).collect();
         self.zs = self.order.iter().map(|&i| self.wrap(p.z[i])).collect();
@@ -317,7 +299,7 @@ impl CellView<'_> {
             let row = (nx * ns + ny) * ns;
             let (z_lo, z_hi) = (cz + oz_lo, cz + oz_hi);
             // One contiguous run of cells per periodic image of the row.
-            for image in floor_div(z_lo, ns)..=floor_div(z_hi, ns) {
+            for image in cell_image(z_lo, ns)..=cell_image(z_hi, ns) {
                 let first_z = z_lo.max(image * ns) - image * ns;
                 let last_z = z_hi.min(image * ns + ns - 1) - image * ns;
                 let j0 = self.cell_start[(row + first_z) as usize];
@@ -404,21 +386,6 @@ impl CellView<'_> {
 /// Cell index in [0, n) of a possibly out-of-range cell coordinate, and the shift of its image.
 #[inline]
 fn wrap_cell(c: i64, n: i64, box_len: f64) -> (i64, f64) {
-    let image = floor_div(c, n);
+    let image = cell_image(c, n);
     (c - image * n, image as f64 * box_len)
-}
-
-/// ⌊c/n⌋ for n > 0, without an integer division in the common case |c| < 2n (this runs for
-/// every neighbour row of every cell, and cells hold about one particle).
-#[inline]
-fn floor_div(c: i64, n: i64) -> i64 {
-    if c >= 0 && c < n {
-        0
-    } else if c < 0 && c >= -n {
-        -1
-    } else if c >= n && c < 2 * n {
-        1
-    } else {
-        c.div_euclid(n)
-    }
 }

@@ -7,7 +7,7 @@
 //! G and H are entire functions of s = r² (no singularity at r = 0), so a table in s is accurate
 //! everywhere; the singular parts 1/r and 1/r³ are computed exactly. Both series below
 //! (Abramowitz & Stegun 7.1.6: erf x = (2/√π) e^{−x²} Σ 2ⁿ x^{2n+1}/(2n+1)!!) have only positive
-//! terms, so they lose no digits.
+//! terms, so they lose no digits. erf and erfc themselves are libm's (docs/special-functions.md).
 
 use std::f64::consts::PI;
 
@@ -49,16 +49,6 @@ fn g_of_s(alpha: f64, s: f64) -> f64 {
 fn h_of_s(alpha: f64, s: f64) -> f64 {
     let x2 = alpha * alpha * s;
     alpha.powi(3) * 2.0 / PI.sqrt() * (-x2).exp() * erf_series(x2, 1)
-}
-
-/// erf(x) for x ≥ 0 (used by tests and by [`erfc`]).
-pub fn erf(x: f64) -> f64 {
-    x * erf_over_r(1.0, x)
-}
-
-/// erfc(x) = 1 − erf(x) for moderate x ≥ 0 (absolute accuracy ~1e-16; not for x ≫ 6).
-pub fn erfc(x: f64) -> f64 {
-    1.0 - erf(x)
 }
 
 /// Degree of the polynomial on each table interval.
@@ -160,18 +150,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn erf_matches_known_values() {
-        // erf(0.5), erf(1), erf(2), erf(3) to 16+ digits (A&S Table 7.1 / standard references).
-        let known = [
-            (0.5, 0.520_499_877_813_046_5),
-            (1.0, 0.842_700_792_949_714_9),
-            (2.0, 0.995_322_265_018_952_7),
-            (3.0, 0.999_977_909_503_001_4),
-        ];
-        for (x, v) in known {
-            assert!((erf(x) - v).abs() < 5e-16, "erf({x}) = {} vs {v}", erf(x));
+    fn series_matches_libm_erf() {
+        // The crate's erf is libm's (within 1 ulp of mpmath; docs/special-functions.md); the
+        // series of G agrees with it to the ~12 ulp measured there.
+        for k in 1..=600 {
+            let x = 0.01 * f64::from(k);
+            let (series, libm) = (x * erf_over_r(1.0, x), libm::erf(x));
+            assert!(
+                (series - libm).abs() <= 2e-15 * libm,
+                "x = {x}: {series} vs {libm}"
+            );
         }
-        assert!((erfc(2.0) - 4.677_734_981_047_266e-3).abs() < 5e-16);
     }
 
     #[test]
