@@ -185,6 +185,11 @@ impl CellGrid {
         self.per_side * self.per_side * self.per_side
     }
 
+    /// Cells per box edge (at least 3).
+    pub fn per_side(&self) -> usize {
+        self.per_side
+    }
+
     /// Cell coordinates of a wrapped position.
     pub fn coords_of(&self, x: f64, y: f64, z: f64) -> [usize; 3] {
         [x, y, z].map(|w| cell_coord(w, self.scale, self.per_side))
@@ -223,34 +228,6 @@ impl CellGrid {
             }
         }
         out
-    }
-}
-
-/// Particles sorted by cell (ascending index within a cell), for read-only neighbour queries.
-#[derive(Clone, Debug)]
-pub struct CellIndex {
-    pub grid: CellGrid,
-    start: Vec<u32>,
-    members: Vec<u32>,
-}
-
-impl CellIndex {
-    pub fn build(grid: CellGrid, x: &[f64], y: &[f64], z: &[f64]) -> Self {
-        let cells: Vec<u32> = (0..x.len())
-            .map(|i| grid.cell_of(x[i], y[i], z[i]) as u32)
-            .collect();
-        let (mut start, mut members) = (Vec::new(), Vec::new());
-        sort_by_cell(&cells, grid.n_cells(), &mut start, &mut members);
-        Self {
-            grid,
-            start,
-            members,
-        }
-    }
-
-    /// Particles in one cell.
-    pub fn members(&self, cell: usize) -> &[u32] {
-        &self.members[self.start[cell] as usize..self.start[cell + 1] as usize]
     }
 }
 

@@ -637,20 +637,33 @@ fn contact_pass(
                 }
                 let mut pairs = Vec::new();
                 let (mut energy, mut onsets) = (0.0, 0u64);
-                for i in chunk * CHUNK..chunk * CHUNK + ax.len() {
-                    let (xi, yi, zi) = (x[i], y[i], z[i]);
-                    for &j in inp.list.partners(i) {
-                        let ju = j as usize;
-                        let d = [
-                            min_image(xi - x[ju], l, inv_l),
-                            min_image(yi - y[ju], l, inv_l),
-                            min_image(zi - z[ju], l, inv_l),
-                        ];
+                let first = chunk * CHUNK;
+                let (owners, partners) = inp.list.pairs_of(first, first + ax.len());
+                let separation = |i: usize, j: usize| {
+                    [
+                        min_image(x[i] - x[j], l, inv_l),
+                        min_image(y[i] - y[j], l, inv_l),
+                        min_image(z[i] - z[j], l, inv_l),
+                    ]
+                };
+                // Pairs in blocks of 64: a branch-free pass marks those in contact (r² < 1,
+                // r² ≠ 0; most list pairs are not), then the marked ones are worked out in
+                // list order.
+                for (own, part) in owners.chunks(64).zip(partners.chunks(64)) {
+                    let mut touching = 0u64;
+                    for (b, (&i, &j)) in own.iter().zip(part).enumerate() {
+                        let d = separation(i as usize, j as usize);
                         let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                        if r2 >= 1.0 || r2 == 0.0 {
-                            continue;
-                        }
-                        let r = r2.sqrt();
+                        let apart = (r2 >= 1.0) | (r2 == 0.0);
+                        touching |= u64::from(!apart) << b;
+                    }
+                    while touching != 0 {
+                        let b = touching.trailing_zeros() as usize;
+                        touching &= touching - 1;
+                        let (i, j) = (own[b] as usize, part[b]);
+                        let ju = j as usize;
+                        let d = separation(i, ju);
+                        let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
                         let dv = [vx[i] - vx[ju], vy[i] - vy[ju], vz[i] - vz[ju]];
                         // ξ̇ = −dr/dt; d points from j to i (n_ji = d / r).
                         let xi_dot = -(d[0] * dv[0] + d[1] * dv[1] + d[2] * dv[2]) / r;
