@@ -108,13 +108,22 @@ impl VerletList {
             Some(grid) => {
                 let [x, y, z] = pos;
                 sc.cell.clear();
-                sc.cell
-                    .extend((0..n).map(|i| grid.cell_of(x[i], y[i], z[i]) as u32));
-                sort_by_cell(&sc.cell, grid.n_cells(), &mut sc.cell_start, &mut sc.order);
-                for (sorted, p) in sc.sorted.iter_mut().zip(pos) {
-                    sorted.clear();
-                    sorted.extend(sc.order.iter().map(|&i| p[i as usize]));
-                }
+                let order = &mut sc.order;
+                pool.install(|| {
+                    sc.cell.par_extend(
+                        (0..n)
+                            .into_par_iter()
+                            .map(|i| grid.cell_of(x[i], y[i], z[i]) as u32),
+                    )
+                });
+                sort_by_cell(&sc.cell, grid.n_cells(), &mut sc.cell_start, order);
+                let order = &sc.order;
+                pool.install(|| {
+                    sc.sorted.par_iter_mut().zip(pos).for_each(|(sorted, p)| {
+                        sorted.clear();
+                        sorted.extend(order.iter().map(|&i| p[i as usize]));
+                    })
+                });
                 let layers: Vec<Vec<u64>> = {
                     let half_shell = HalfShell {
                         per_side: grid.per_side(),
