@@ -18,6 +18,10 @@
 //! periodic boundaries) and its radius of gyration is undefined. A cluster that is merely longer
 //! than the box but closes no winding loop is finite and is unwrapped like any other.
 
+use crate::geometry::{
+    cell_coord, min_image, min_image_abs, neighbour_cell, sort_by_cell_with, wrap,
+};
+
 /// Relative margin by which a cell's edge exceeds the cutoff, so that a pair at distance ≤ cutoff
 /// can never land two cells apart through rounding of `x / edge`.
 const CELL_MARGIN: f64 = 1e-9;
@@ -29,10 +33,6 @@ const FORWARD_COLUMNS: [[i32; 2]; 4] = [[1, 0], [-1, 1], [0, 1], [1, 1]];
 /// Bound on the number of cell-list bins (columns × x-bins) per monomer: memory and the cost of
 /// scanning empty bins.
 const BINS_PER_MONOMER: usize = 2;
-
-use crate::geometry::{
-    cell_coord, min_image, min_image_abs, neighbour_cell, sort_by_cell_with, wrap,
-};
 
 /// Disjoint sets over monomer slots, optionally carrying unwrapped displacements.
 #[derive(Default)]
