@@ -23,9 +23,9 @@ fn run() -> Result<(), String> {
     let threads: usize = arg(2, "threads", 1)?;
     let reps: usize = arg(3, "reps", 10)?.max(1);
     let steps: u64 = arg(4, "steps", 200)?;
+    // φ = 0.076 is the default.
     let params = MdParams {
         n_particles: n,
-        phi: 0.076,
         coulomb_strength: 0.0,
         threads,
         seed: 2024,
