@@ -169,17 +169,37 @@ impl VerletList {
         sort_by_cell_with(&sc.lower, n, &mut self.offsets, |k, slot| {
             partners[slot] = higher[k];
         });
-        for i in 0..n {
-            let slots = self.offsets[i] as usize..self.offsets[i + 1] as usize;
-            owners[slots.clone()].fill(i as u32);
-            if slots.len() > 1 {
-                partners[slots].sort_unstable();
-            }
+        // Per chunk of particles (on the pool): their slots, cut off the fronts of the arrays.
+        let offsets = &self.offsets;
+        let mut pieces = Vec::with_capacity(n.div_ceil(CHUNK));
+        let (mut owners_rest, mut partners_rest) = (&mut owners[..], &mut partners[..]);
+        for first in (0..n).step_by(CHUNK) {
+            let end = (first + CHUNK).min(n);
+            let len = (offsets[end] - offsets[first]) as usize;
+            let (o, o_rest) = std::mem::take(&mut owners_rest).split_at_mut(len);
+            let (p, p_rest) = std::mem::take(&mut partners_rest).split_at_mut(len);
+            (owners_rest, partners_rest) = (o_rest, p_rest);
+            pieces.push((first..end, o, p));
         }
-        for (r, p) in self.ref_pos.iter_mut().zip(pos) {
-            r.clear();
-            r.extend_from_slice(p);
-        }
+        let ref_pos = &mut self.ref_pos;
+        pool.install(|| {
+            pieces
+                .into_par_iter()
+                .for_each(|(range, owners, partners)| {
+                    let base = offsets[range.start] as usize;
+                    for i in range {
+                        let slots = offsets[i] as usize - base..offsets[i + 1] as usize - base;
+                        owners[slots.clone()].fill(i as u32);
+                        if slots.len() > 1 {
+                            partners[slots].sort_unstable();
+                        }
+                    }
+                });
+            ref_pos.par_iter_mut().zip(pos).for_each(|(r, p)| {
+                r.clear();
+                r.extend_from_slice(p);
+            });
+        });
         self.builds += 1;
     }
 }
