@@ -69,6 +69,9 @@ pub struct Config {
     given: Vec<String>,
 }
 
+/// Calls to the engine per output interval (the fixed grid the run is cut on).
+const CALLS_PER_OUTPUT: f64 = 10.0;
+
 /// The checkpoint file's content.
 #[derive(Serialize, Deserialize)]
 pub struct Checkpoint {
@@ -411,8 +414,11 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
     let mut rows_written = 0;
     let mut last_progress = Instant::now();
     let mut last_checkpoint = Instant::now();
-    // Steps per chunk between clock checks: adapted to ≈ 1/5 of the progress interval.
-    let mut chunk: u64 = 1;
+    // The run is cut into calls on a fixed time grid (CALLS_PER_OUTPUT per output interval),
+    // never by the wall clock: with multiple time stepping each call ends on a whole outer step,
+    // so the trajectory depends on where calls end (docs/md-mts.md), and a clock-driven cut
+    // would make it depend on the machine. Progress and checkpoints are only looked at there.
+    let grid = out_dt / CALLS_PER_OUTPUT;
     loop {
         // Re-read every chunk: an adaptive step may change it.
         let h = sim.time_step();
@@ -431,19 +437,10 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
         if sim.time() >= t_end - 0.5 * h {
             break;
         }
-        let target = t_out.min(t_end).min(sim.time() + chunk as f64 * h);
-        let t = Instant::now();
-        let before = sim.steps_taken();
+        let next_grid = ((sim.time() / grid).round() + 1.0) * grid;
+        let target = t_out.min(t_end).min(next_grid);
         sim.advance_to(target)
             .map_err(|e| format!("cannot advance to t* = {target}: {e}"))?;
-        let took = t.elapsed().as_secs_f64();
-        let done = sim.steps_taken() - before;
-        if done > 0 && took > 0.0 {
-            let wanted = (0.2 * cfg.progress_every * done as f64 / took) as u64;
-            chunk = wanted.clamp(1, chunk.saturating_mul(2).max(1));
-        } else {
-            chunk = chunk.saturating_mul(2);
-        }
         if !cfg.quiet && last_progress.elapsed().as_secs_f64() >= cfg.progress_every {
             last_progress = Instant::now();
             let elapsed = session.elapsed().as_secs_f64();
