@@ -271,3 +271,19 @@ fn bad_input_names_the_parameter() {
         assert_eq!(name(Pme::with_parameters(10.0, 100, p)), what);
     }
 }
+
+#[test]
+fn coarse_meshes_whose_splines_wrap_the_box_agree_with_their_estimate() {
+    // M = 8 with p = 7: every spline covers most of the mesh and the spreading slabs wrap.
+    let c = Config::gas(60, 2);
+    let (f_ref, _) = reference(&c);
+    let a2 = estimate::mean_spacing(c.box_len, c.n()).powi(2);
+    for (mesh, order) in [(8, 7), (8, 3), (16, 7)] {
+        let p = MeshParameters::given(c.box_len, c.n(), 0.9, 3.5, mesh, order).expect("valid");
+        let mut pme = Pme::with_parameters(c.box_len, c.n(), p).expect("valid");
+        let (f, _) = forces(&mut pme, &c, 2);
+        let (measured, estimated) = (rms_error(&f, &f_ref, &c.q), p.estimated_error() / a2);
+        println!("M {mesh} p {order}: measured {measured:.3e}, estimated {estimated:.3e}");
+        assert!(measured < 2.0 * estimated && measured > estimated / 3.0);
+    }
+}

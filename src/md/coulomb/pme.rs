@@ -246,9 +246,9 @@ struct Axis<const P: usize> {
 }
 
 #[inline(always)]
-fn axis<const P: usize>(x: f64, m: usize, cells_per_length: f64) -> Axis<P> {
-    let u = (x * cells_per_length).rem_euclid(m as f64);
-    let f = (u as usize).min(m - 1);
+fn axis<const P: usize>(x: f64, m: usize, box_len: f64, cells_per_length: f64) -> Axis<P> {
+    let u = crate::geometry::wrap(x, box_len) * cells_per_length;
+    let f = crate::geometry::cell_coord(u, 1.0, m);
     let (w, dw) = bspline::<P>((u - f as f64).clamp(0.0, 1.0));
     Axis {
         start: (f + m * P - (P - 1)) % m,
@@ -350,15 +350,15 @@ impl Mesh {
     /// buffer; the buffers are then added plane by plane in slab order. The sums therefore run
     /// in one fixed order whatever the thread count.
     fn spread<const P: usize>(&mut self, p: ChargeSet<'_>, pool: &rayon::ThreadPool) {
-        let m = self.m;
-        let cpl = m as f64 / self.box_len;
+        let (m, l) = (self.m, self.box_len);
+        let cpl = m as f64 / l;
         let bounds = &self.slab_bounds;
         for members in &mut self.slab_members {
             members.clear();
         }
         for i in 0..p.q.len() {
             if p.q[i] != 0.0 {
-                let start = axis::<P>(p.x[i], m, cpl).start;
+                let start = axis::<P>(p.x[i], m, l, cpl).start;
                 let slab = bounds.partition_point(|&b| b <= start) - 1;
                 self.slab_members[slab].push(i as u32);
             }
@@ -373,9 +373,9 @@ impl Mesh {
                     for &i in &members[k] {
                         let i = i as usize;
                         let (ax, ay, az) = (
-                            axis::<P>(p.x[i], m, cpl),
-                            axis::<P>(p.y[i], m, cpl),
-                            axis::<P>(p.z[i], m, cpl),
+                            axis::<P>(p.x[i], m, l, cpl),
+                            axis::<P>(p.y[i], m, l, cpl),
+                            axis::<P>(p.z[i], m, l, cpl),
                         );
                         let plane0 = ax.start - bounds[k];
                         for a in 0..P {
@@ -420,8 +420,8 @@ impl Mesh {
     /// Forces −q Σ ∇W φ per particle (independent, so any chunking gives the same bits), then
     /// the mean subtracted.
     fn interpolate<const P: usize>(&mut self, p: ChargeSet<'_>, pool: &rayon::ThreadPool) {
-        let m = self.m;
-        let cpl = m as f64 / self.box_len;
+        let (m, l) = (self.m, self.box_len);
+        let cpl = m as f64 / l;
         let n = p.q.len();
         for f in &mut self.force {
             f.clear();
@@ -444,9 +444,9 @@ impl Mesh {
                             continue;
                         }
                         let (ax, ay, az) = (
-                            axis::<P>(p.x[i], m, cpl),
-                            axis::<P>(p.y[i], m, cpl),
-                            axis::<P>(p.z[i], m, cpl),
+                            axis::<P>(p.x[i], m, l, cpl),
+                            axis::<P>(p.y[i], m, l, cpl),
+                            axis::<P>(p.z[i], m, l, cpl),
                         );
                         let mut g = [0.0; 3];
                         for a in 0..P {
