@@ -82,14 +82,20 @@ fn ewald_factory() -> CoulombFactory {
     factory_for(CoulombMethod::Ewald)
 }
 
-/// Engine modes of the cost-per-t* table: a name and how it changes the parameters. The first is
-/// the plain fixed step of the head-to-head rows. Hook: when multiple time stepping and the
-/// adaptive step land (wt-mts), add e.g.
-/// `("MTS + adaptive dt", |p| { p.adaptive_time_step = true; p.mts_interval = 0; })`
-/// (field names as on that branch); the table measures t* advanced per wall second, so a
-/// variable step is costed correctly.
+/// Engine modes of the cost-per-t* table: a name and how it changes the parameters. The first
+/// (every force every step, fixed dt) is also the mode of the head-to-head per-step rows and of
+/// the error-versus-cost points; the others are the engine's speed-ups per unit t*
+/// (docs/md-mts.md, docs/md-adaptive-step.md), costed as t* advanced per wall second.
 type ModeFn = fn(&mut MdParams);
-const ENGINE_MODES: &[(&str, ModeFn)] = &[("fixed dt", |_| {})];
+const ENGINE_MODES: &[(&str, ModeFn)] = &[
+    ("plain, fixed dt", |p| p.mts_interval = 1),
+    ("MTS auto, fixed dt", |p| p.mts_interval = 0),
+    ("MTS + adaptive dt", |p| {
+        p.mts_interval = 0;
+        p.time_step = None;
+        p.adaptive_time_step = true;
+    }),
+];
 
 #[derive(Clone, Copy, PartialEq)]
 enum Scene {
