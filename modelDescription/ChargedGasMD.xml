@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasMD" guid="{81bcadf2-dff4-4388-8ced-c037e69715bc}" description="3-D molecular dynamics of a charged, aggregating granular gas (Singh &amp; Mazza): Hertz contacts, collisional charging, Ewald Coulomb, cluster analysis" version="0.1.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasMD" guid="{81bcadf2-dff4-4388-8ced-c037e69715bc}" description="3-D molecular dynamics of a charged, aggregating granular gas (Singh &amp; Mazza): Hertz contacts, collisional charging, particle-mesh Coulomb, cluster analysis" version="0.1.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChargedGasMD" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m"><BaseUnit m="1"/></Unit>
@@ -11,6 +11,14 @@
     <Unit name="C"><BaseUnit s="1" A="1"/></Unit>
     <Unit name="C2"><BaseUnit s="2" A="2"/></Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="CoulombSolver">
+      <Enumeration>
+        <Item name="mesh" value="1" description="Particle-mesh Ewald: B-spline mesh with the optimal influence function, O(N log N)"/>
+        <Item name="ewald" value="2" description="Plain Ewald summation, O(N^1.5): the reference solver"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
     <Category name="logStatusWarning" description="Warnings"/>

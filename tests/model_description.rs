@@ -139,3 +139,24 @@ fn table_bounds_agree_with_model_validation() {
         }
     }
 }
+
+#[test]
+fn every_declared_type_is_defined() {
+    for d in descriptions() {
+        let xml = d.to_xml(GENERATION_TOOL);
+        let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+        let defined: Vec<&str> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("SimpleType"))
+            .filter_map(|n| n.attribute("name"))
+            .collect();
+        for n in doc.descendants().filter(|n| n.has_attribute("declaredType")) {
+            let ty = n.attribute("declaredType").unwrap_or_default();
+            assert!(
+                defined.contains(&ty),
+                "{}: declaredType {ty} is not in TypeDefinitions",
+                d.model_identifier
+            );
+        }
+    }
+}

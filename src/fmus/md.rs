@@ -178,7 +178,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
     model_identifier: "ChargedGasMD",
     guid: "{81bcadf2-dff4-4388-8ced-c037e69715bc}",
     description: "3-D molecular dynamics of a charged, aggregating granular gas \
-                  (Singh & Mazza): Hertz contacts, collisional charging, Ewald Coulomb, \
+                  (Singh & Mazza): Hertz contacts, collisional charging, particle-mesh Coulomb, \
                   cluster analysis",
     version: env!("CARGO_PKG_VERSION"),
     default_experiment: DefaultExperiment {
@@ -188,7 +188,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         step_size: DEFAULT_STOP / 100.0,
     },
     units: common::UNITS,
-    enum_types: &[],
+    enum_types: &[&COULOMB_SOLVER_TYPE],
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
