@@ -53,8 +53,11 @@ impl Model for Idle {
     fn new(_: &ParameterValues, t0: f64) -> Result<Self, ModelError> {
         Ok(Idle { t: t0 })
     }
-    fn advance_to(&mut self, t_end: f64) -> Result<(), ModelError> {
+    fn advance_to(&mut self, t_end: f64, _: &mut dyn FnMut(&str)) -> Result<(), ModelError> {
         self.t = black_box(t_end);
+        Ok(())
+    }
+    fn check_times(&self, _: f64, _: f64) -> Result<(), ModelError> {
         Ok(())
     }
     fn get_real(&mut self, _: u32) -> Result<f64, ModelError> {

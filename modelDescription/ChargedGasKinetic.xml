@@ -30,39 +30,40 @@
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
     <Category name="logStatusWarning" description="Warnings"/>
     <Category name="logStatusError" description="Errors: the rejected call, the variable, its value and what is valid"/>
+    <Category name="logStatusPending" description="Progress of long fmi2DoStep calls (a line every few seconds; on unless disabled)"/>
     <Category name="logAll" description="Everything"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="47.8" stepSize="0.047799999999999995"/>
   <ModelVariables>
-    <ScalarVariable name="phi" valueReference="0" description="Monomer filling fraction; valid 0 &lt; phi &lt;= 0.5" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="phi" valueReference="0" description="Monomer filling fraction" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="0.5" start="0.076"/>
     </ScalarVariable>
     <ScalarVariable name="K" valueReference="1" description="Coulomb strength K = k_e q_ref^2/(m0 v_ref^2 d0); 0 switches Coulomb off" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="1"/>
+      <Real min="0" max="1000000" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="E" valueReference="2" description="Elastic strength of the Hertz contact (reduced); valid E &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="278"/>
+    <ScalarVariable name="E" valueReference="2" description="Elastic strength of the Hertz contact (reduced)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="1e-6" max="1000000000000" start="278"/>
     </ScalarVariable>
-    <ScalarVariable name="D" valueReference="3" description="Dissipative strength of the contact (reduced); valid D &gt;= 0" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="27.8"/>
+    <ScalarVariable name="D" valueReference="3" description="Dissipative strength of the contact (reduced); 0 is elastic" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" max="1000000000000" start="27.8"/>
     </ScalarVariable>
-    <ScalarVariable name="C_dq" valueReference="4" description="Charge-exchange coefficient (q_ref per v_ref^eta); valid &gt;= 0" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="0.01"/>
+    <ScalarVariable name="C_dq" valueReference="4" description="Charge-exchange coefficient (q_ref per v_ref^eta)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" max="1000000" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="eta" valueReference="5" description="Charge-exchange exponent: dq = C_dq |v.n|^eta" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="0.8"/>
+      <Real min="0" max="10" start="0.8"/>
     </ScalarVariable>
-    <ScalarVariable name="T0_star" valueReference="6" description="Initial temperature in m0 v_ref^2 (1/3 means &lt;v^2&gt; = v_ref^2); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="0.3333333333333333"/>
+    <ScalarVariable name="T0_star" valueReference="6" description="Initial temperature in m0 v_ref^2 (1/3 means &lt;v^2&gt; = v_ref^2)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="1e-6" max="1000000" start="0.3333333333333333"/>
     </ScalarVariable>
-    <ScalarVariable name="d0" valueReference="7" description="Monomer diameter (length scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="0.00478"/>
+    <ScalarVariable name="d0" valueReference="7" description="Monomer diameter (length scale)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="1e-9" max="1000" start="0.00478"/>
     </ScalarVariable>
-    <ScalarVariable name="m0" valueReference="8" description="Monomer mass (mass scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" start="0.000152"/>
+    <ScalarVariable name="m0" valueReference="8" description="Monomer mass (mass scale)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="1e-27" max="1000000000" start="0.000152"/>
     </ScalarVariable>
-    <ScalarVariable name="v_ref" valueReference="9" description="Reference velocity (velocity scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="0" start="1"/>
+    <ScalarVariable name="v_ref" valueReference="9" description="Reference velocity (velocity scale)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="1e-9" max="100000000" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="variant" valueReference="10" description="Rate functions: integrals (default) or table (the paper&apos;s Table I)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Variant" start="1"/>
@@ -73,7 +74,7 @@
     <ScalarVariable name="restitution" valueReference="12" description="Restitution law; exact is not available with variant = table" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Restitution" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="rtol" valueReference="13" description="Relative tolerance of the stiff integrator; valid 1e-14 &lt;= rtol &lt;= 0.1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rtol" valueReference="13" description="Relative tolerance of the stiff integrator" causality="parameter" variability="fixed" initial="exact">
       <Real min="1e-14" max="0.1" start="1e-8"/>
     </ScalarVariable>
     <ScalarVariable name="C_eps" valueReference="14" description="Series restitution coefficient C_eps computed from E and D (never stale)" causality="calculatedParameter" variability="fixed" initial="calculated">

@@ -15,39 +15,40 @@
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
     <Category name="logStatusWarning" description="Warnings"/>
     <Category name="logStatusError" description="Errors: the rejected call, the variable, its value and what is valid"/>
+    <Category name="logStatusPending" description="Progress of long fmi2DoStep calls (a line every few seconds; on unless disabled)"/>
     <Category name="logAll" description="Everything"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="0.478" stepSize="0.0047799999999999995"/>
   <ModelVariables>
-    <ScalarVariable name="phi" valueReference="0" description="Monomer filling fraction; valid 0 &lt; phi &lt;= 0.5" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="phi" valueReference="0" description="Monomer filling fraction" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" max="0.5" start="0.076"/>
     </ScalarVariable>
     <ScalarVariable name="K" valueReference="1" description="Coulomb strength K = k_e q_ref^2/(m0 v_ref^2 d0); 0 switches Coulomb off" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="1"/>
+      <Real min="0" max="1000000" start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="E" valueReference="2" description="Elastic strength of the Hertz contact (reduced); valid E &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="278"/>
+    <ScalarVariable name="E" valueReference="2" description="Elastic strength of the Hertz contact (reduced)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="1e-6" max="1000000000000" start="278"/>
     </ScalarVariable>
-    <ScalarVariable name="D" valueReference="3" description="Dissipative strength of the contact (reduced); valid D &gt;= 0" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="27.8"/>
+    <ScalarVariable name="D" valueReference="3" description="Dissipative strength of the contact (reduced); 0 is elastic" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" max="1000000000000" start="27.8"/>
     </ScalarVariable>
-    <ScalarVariable name="C_dq" valueReference="4" description="Charge-exchange coefficient (q_ref per v_ref^eta); valid &gt;= 0" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="0.01"/>
+    <ScalarVariable name="C_dq" valueReference="4" description="Charge-exchange coefficient (q_ref per v_ref^eta)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="0" max="1000000" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="eta" valueReference="5" description="Charge-exchange exponent: dq = C_dq |v.n|^eta" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="0.8"/>
+      <Real min="0" max="10" start="0.8"/>
     </ScalarVariable>
-    <ScalarVariable name="T0_star" valueReference="6" description="Initial temperature in m0 v_ref^2 (1/3 means &lt;v^2&gt; = v_ref^2); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="0.3333333333333333"/>
+    <ScalarVariable name="T0_star" valueReference="6" description="Initial temperature in m0 v_ref^2 (1/3 means &lt;v^2&gt; = v_ref^2)" causality="parameter" variability="fixed" initial="exact">
+      <Real min="1e-6" max="1000000" start="0.3333333333333333"/>
     </ScalarVariable>
-    <ScalarVariable name="d0" valueReference="7" description="Monomer diameter (length scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="0" start="0.00478"/>
+    <ScalarVariable name="d0" valueReference="7" description="Monomer diameter (length scale)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" min="1e-9" max="1000" start="0.00478"/>
     </ScalarVariable>
-    <ScalarVariable name="m0" valueReference="8" description="Monomer mass (mass scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="0" start="0.000152"/>
+    <ScalarVariable name="m0" valueReference="8" description="Monomer mass (mass scale)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="kg" min="1e-27" max="1000000000" start="0.000152"/>
     </ScalarVariable>
-    <ScalarVariable name="v_ref" valueReference="9" description="Reference velocity (velocity scale); valid &gt; 0" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="0" start="1"/>
+    <ScalarVariable name="v_ref" valueReference="9" description="Reference velocity (velocity scale)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m/s" min="1e-9" max="100000000" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="N" valueReference="10" description="Number of monomers; the box edge follows from N and phi" causality="parameter" variability="fixed" initial="exact">
       <Integer min="2" max="2000000" start="2000"/>
@@ -56,7 +57,7 @@
       <Integer min="0" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="coulomb_accuracy" valueReference="12" description="Target relative RMS Coulomb force error of the Ewald sum" causality="parameter" variability="fixed" initial="exact">
-      <Real min="1e-12" max="0.1" start="0.0001"/>
+      <Real min="1e-10" max="0.1" start="0.0001"/>
     </ScalarVariable>
     <ScalarVariable name="dt_star" valueReference="13" description="MD time step in d0/v_ref; 0 = automatic (1/50 of a contact at the start), else &gt;= 1e-6" causality="parameter" variability="fixed" initial="exact">
       <Real min="0" start="0"/>

@@ -1,5 +1,8 @@
 //! Parameter validation shared by every model: [`Range`] checks a value against its valid range,
-//! [`ParamError`] names the parameter, the offending value and what is valid.
+//! [`ParamError`] names the parameter, the offending value and what is valid. The valid ranges of
+//! the parameters both models share live here ([`ranges`]): the models' validators, the FMU
+//! variable tables (and so the XML's min/max and the per-value check of fmi2Set), the docs and
+//! the tests all read them from this one place.
 
 use std::fmt;
 
@@ -27,6 +30,7 @@ impl fmt::Display for ParamError {
 impl std::error::Error for ParamError {}
 
 /// Checks `lo < x <= hi` style ranges and finiteness in one place.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Range {
     pub name: &'static str,
     pub lo: f64,
@@ -55,14 +59,40 @@ impl Range {
         }
     }
 
+    /// `lo <= name <= hi`.
+    pub const fn closed(name: &'static str, lo: f64, hi: f64) -> Self {
+        Self {
+            name,
+            lo,
+            lo_inclusive: true,
+            hi,
+            hi_inclusive: true,
+        }
+    }
+    /// `lo < name <= hi`.
+    pub const fn above(name: &'static str, lo: f64, hi: f64) -> Self {
+        Self {
+            name,
+            lo,
+            lo_inclusive: false,
+            hi,
+            hi_inclusive: true,
+        }
+    }
+
     pub fn describe(&self) -> String {
         let lo = if self.lo_inclusive { "<=" } else { "<" };
         let hi = if self.hi_inclusive { "<=" } else { "<" };
         if self.hi.is_infinite() {
-            format!("{} {lo} {} (finite)", self.lo, self.name)
+            format!("{} {lo} {} (finite)", num(self.lo), self.name)
         } else {
-            format!("{} {lo} {} {hi} {}", self.lo, self.name, self.hi)
+            format!("{} {lo} {} {hi} {}", num(self.lo), self.name, num(self.hi))
         }
+    }
+
+    /// Whether `x` is finite and inside the range.
+    pub fn contains(&self, x: f64) -> bool {
+        self.check(x).is_ok()
     }
 
     pub fn check(&self, x: f64) -> Result<(), ParamError> {
@@ -81,9 +111,57 @@ impl Range {
         } else {
             Err(ParamError {
                 name: self.name,
-                value: format!("{x}"),
+                value: num(x),
                 valid: self.describe(),
             })
         }
     }
+}
+
+/// A number for a message: plain where that is short (0.076, 278, 1e-4 as 0.0001), otherwise
+/// scientific with the shortest round-trip mantissa (1e300, 1e-310, 1.2345678901234567e20):
+/// never the 300-digit decimal that `{}` prints for 1e300.
+pub fn num(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-4..1e6).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// The valid ranges of the parameters both models share (FMU names), each with the physical
+/// reason for its bounds (docs/fmi.md, "Parameter ranges"). Upper bounds exist so that every
+/// valid parameter set has finite outputs and a bounded first step.
+pub mod ranges {
+    use super::Range;
+
+    /// Default charge-exchange coefficient; see `docs/kinetic-charge-exchange-default.md`.
+    pub const DEFAULT_CHARGE_EXCHANGE: f64 = 0.01;
+
+    /// Filling fraction: 0 < phi ≤ 0.5 (a dilute gas; random close packing is 0.64).
+    pub const PHI: Range = Range::above("phi", 0.0, 0.5);
+    /// Coulomb strength. Only K·C_dq² (and K·q²) enter the dynamics: q → λq, C_dq → λC_dq,
+    /// K → K/λ² changes nothing, so K ≤ 1e6 loses no physical system.
+    pub const K: Range = Range::closed("K", 0.0, 1e6);
+    /// Hertz elastic strength E ≈ Y/(ρ v_ref²): 1e12 is the stiffest solid (Y ≈ 1e12 Pa,
+    /// ρ ≈ 3.5e3 kg/m³) at v_ref = 1 mm/s; below 1e-6 the contact overlap (T0/E)^{2/5} is
+    /// hundreds of diameters, no longer a contact.
+    pub const E: Range = Range::closed("E", 1e-6, 1e12);
+    /// Hertz dissipative strength, same scale as E (the damping time is never shorter than
+    /// the contact); 0 is elastic.
+    pub const D: Range = Range::closed("D", 0.0, 1e12);
+    /// Charge-exchange coefficient in q_ref per v_ref^eta (the same rescaling as K applies).
+    pub const C_DQ: Range = Range::closed("C_dq", 0.0, 1e6);
+    /// Charge-exchange exponent (measured tribocharging exponents are 0.5 … 1.5).
+    pub const ETA: Range = Range::closed("eta", 0.0, 10.0);
+    /// Initial temperature in m0 v_ref²: outside [1e-6, 1e6] choose v_ref nearer the thermal
+    /// speed (the rms speed would be 1e-3 … 1.7e3 v_ref).
+    pub const T0_STAR: Range = Range::closed("T0_star", 1e-6, 1e6);
+    /// Monomer diameter (m): 1 nm … 1 km.
+    pub const D0: Range = Range::closed("d0", 1e-9, 1e3);
+    /// Monomer mass (kg): 1e-27 kg (a nucleon) … 1e9 kg.
+    pub const M0: Range = Range::closed("m0", 1e-27, 1e9);
+    /// Reference velocity (m/s): 1 nm/s … 1e8 m/s (below the speed of light).
+    pub const V_REF: Range = Range::closed("v_ref", 1e-9, 1e8);
 }

@@ -20,29 +20,86 @@ pub enum Variability {
     Discrete,
 }
 
-/// A bound of a parameter's valid range (documentation in the XML; validation is the model's).
+/// The valid range of a parameter: written into the XML as min/max and checked for every value
+/// of every fmi2Set call, before the model validates the combination. Exclusive ends (e.g.
+/// `0 < phi`) are kept for the check; the XML, which knows only inclusive bounds, shows the end.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bounds {
     pub min: Option<f64>,
     pub max: Option<f64>,
+    pub min_exclusive: bool,
+    pub max_exclusive: bool,
 }
 
 impl Bounds {
     pub const NONE: Bounds = Bounds {
         min: None,
         max: None,
+        min_exclusive: false,
+        max_exclusive: false,
     };
     pub const fn min(min: f64) -> Bounds {
         Bounds {
             min: Some(min),
-            max: None,
+            ..Self::NONE
         }
     }
     pub const fn between(min: f64, max: f64) -> Bounds {
         Bounds {
             min: Some(min),
             max: Some(max),
+            ..Self::NONE
         }
+    }
+    /// The bounds of a [`Range`](crate::params::Range) (an infinite end is no bound).
+    pub const fn of(r: crate::params::Range) -> Bounds {
+        Bounds {
+            min: if r.lo > f64::NEG_INFINITY {
+                Some(r.lo)
+            } else {
+                None
+            },
+            max: if r.hi < f64::INFINITY {
+                Some(r.hi)
+            } else {
+                None
+            },
+            min_exclusive: !r.lo_inclusive,
+            max_exclusive: !r.hi_inclusive,
+        }
+    }
+    /// Whether `x` lies within the bounds (NaN never does).
+    pub fn contains(&self, x: f64) -> bool {
+        let above = match self.min {
+            Some(m) if self.min_exclusive => x > m,
+            Some(m) => x >= m,
+            None => !x.is_nan(),
+        };
+        let below = match self.max {
+            Some(m) if self.max_exclusive => x < m,
+            Some(m) => x <= m,
+            None => !x.is_nan(),
+        };
+        above && below
+    }
+    /// The bounds in words for variable `name` (`0 < phi <= 0.5`).
+    pub fn describe(&self, name: &str) -> String {
+        use crate::params::num;
+        let lo = self.min.map(|m| {
+            format!(
+                "{} {} ",
+                num(m),
+                if self.min_exclusive { "<" } else { "<=" }
+            )
+        });
+        let hi = self.max.map(|m| {
+            format!(
+                " {} {}",
+                if self.max_exclusive { "<" } else { "<=" },
+                num(m)
+            )
+        });
+        format!("{}{name}{}", lo.unwrap_or_default(), hi.unwrap_or_default())
     }
 }
 

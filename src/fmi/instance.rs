@@ -5,6 +5,7 @@
 use super::c_types::*;
 use super::description::{Causality, Kind};
 use super::model::{take, Model, ModelError, ParameterValues, Value};
+use crate::params::num;
 use std::any::Any;
 use std::ffi::CString;
 use std::os::raw::c_char;
@@ -20,9 +21,14 @@ pub const LOG_CATEGORIES: &[(&str, &str)] = &[
         "logStatusError",
         "Errors: the rejected call, the variable, its value and what is valid",
     ),
+    (
+        "logStatusPending",
+        "Progress of long fmi2DoStep calls (a line every few seconds; on unless disabled)",
+    ),
     ("logAll", "Everything"),
 ];
 const CATEGORY_EVENTS: usize = 0;
+const CATEGORY_PENDING: usize = 4;
 
 /// Where an instance is in the FMI 2.0 co-simulation state machine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -132,6 +138,14 @@ impl Logger {
             "logStatusWarning"
         };
         self.log(f.status, category, &format!("{function}: {}", f.message));
+    }
+
+    /// A progress line of a long call (category logStatusPending, status OK): logged unless
+    /// that category was switched off.
+    pub fn progress(&self, message: &str) {
+        if self.categories[CATEGORY_PENDING] {
+            self.log(fmi2Status::OK, "logStatusPending", message);
+        }
     }
 
     pub fn trace(&self, message: impl FnOnce() -> String) {
@@ -246,7 +260,19 @@ pub struct Instance<M: Model> {
 /// Magic bytes and layout version of serialized FMU states. Bump the version whenever the
 /// layout of the FMI part or of any model's blob changes.
 const STATE_MAGIC: &[u8; 8] = b"CGASFMU\0";
-const STATE_FORMAT_VERSION: u32 = 1;
+const STATE_FORMAT_VERSION: u32 = 2;
+
+/// 64-bit FNV-1a of `bytes`: the checksum that ends every serialized FMU state (it catches
+/// corruption in storage or transport, not a deliberate forgery; the cross-checks of
+/// [`Instance::check_snapshot`] catch states whose parts disagree).
+pub fn checksum(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
 
 /// Relative tolerance for matching communication points and the stop time (FMPy compares
 /// times with `math.isclose`, relative 1e-9).
@@ -342,11 +368,27 @@ impl<M: Model> Instance<M> {
                     var.type_name()
                 )));
             }
-            if let Value::Real(x) = value {
-                if !x.is_finite() {
+            let bounds = match var.kind {
+                Kind::Real { bounds, .. } | Kind::Integer { bounds, .. } => Some(bounds),
+                _ => None,
+            };
+            let number = match value {
+                Value::Real(x) => Some(x),
+                Value::Integer(i) => Some(f64::from(i)),
+                Value::Boolean(_) => None,
+            };
+            if let (Some(b), Some(x)) = (bounds, number) {
+                if !(x.is_finite() && b.contains(x)) {
                     return Err(Failure::error(format!(
-                        "variable {} = {x} is not finite",
-                        var.name
+                        "parameter {} = {} is {}; valid: {}",
+                        var.name,
+                        num(x),
+                        if x.is_finite() {
+                            "invalid"
+                        } else {
+                            "not finite"
+                        },
+                        b.describe(var.name),
                     )));
                 }
             }
@@ -374,7 +416,21 @@ impl<M: Model> Instance<M> {
             self.logger
                 .trace(|| format!("set {} = {value:?}", var.name));
         }
-        M::validate(&candidate)?;
+        M::validate(&candidate).map_err(|e| {
+            let set: Vec<String> = vrs
+                .iter()
+                .zip(values)
+                .filter_map(|(&vr, v)| {
+                    let name = description.variable(vr)?.name;
+                    Some(match v {
+                        Value::Real(x) => format!("{name} = {}", num(*x)),
+                        Value::Integer(i) => format!("{name} = {i}"),
+                        Value::Boolean(b) => format!("{name} = {b}"),
+                    })
+                })
+                .collect();
+            Failure::error(format!("{} (refused: {})", e.0, set.join(", ")))
+        })?;
         self.s.params = candidate;
         self.model = None;
         Ok(())
@@ -384,6 +440,8 @@ impl<M: Model> Instance<M> {
         &mut self,
         vrs: &[u32],
         out: &mut [T],
+        type_name: &str,
+        of_type: impl Fn(&Kind, Causality) -> bool,
         read: impl Fn(&mut Self, u32) -> Outcome<T>,
     ) -> Outcome {
         self.require(
@@ -395,13 +453,23 @@ impl<M: Model> Instance<M> {
                 Phase::Error,
             ],
         )?;
-        for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
-            if M::description().variable(vr).is_none() {
+        // Every value reference is checked before any output is computed.
+        for &vr in vrs {
+            let Some(var) = M::description().variable(vr) else {
                 return Err(Failure::error(format!(
                     "unknown value reference {vr} (valid: 0..{})",
                     M::description().variables.len()
                 )));
+            };
+            if !of_type(&var.kind, var.causality) {
+                return Err(Failure::error(format!(
+                    "variable {} (vr {vr}) is of type {}, not {type_name}",
+                    var.name,
+                    var.type_name()
+                )));
             }
+        }
+        for (&vr, slot) in vrs.iter().zip(out.iter_mut()) {
             *slot = read(self, vr)?;
         }
         Ok(())
@@ -413,7 +481,17 @@ impl<M: Model> Instance<M> {
             .ok_or_else(|| Failure::error(format!("unknown value reference {vr}")))?;
         match (var.causality, var.kind) {
             (Causality::Parameter, Kind::Real { .. }) => Ok(self.s.params.real(vr)),
-            (_, Kind::Real { .. }) => Ok(self.model()?.get_real(vr)?),
+            (_, Kind::Real { .. }) => {
+                let x = self.model()?.get_real(vr)?;
+                if x.is_finite() {
+                    Ok(x)
+                } else {
+                    Err(Failure::error(format!(
+                        "output {} = {x} is not finite: the model cannot represent this state                          (restore a saved FMU state or call fmi2Reset)",
+                        var.name
+                    )))
+                }
+            }
             _ => Err(Failure::error(format!(
                 "variable {} (vr {vr}) is of type {}, not Real",
                 var.name,
@@ -453,6 +531,44 @@ impl<M: Model> Instance<M> {
                 "variable {} (vr {vr}) is of type {}, not a Boolean parameter",
                 var.name,
                 var.type_name()
+            ))),
+        }
+    }
+
+    /// Cross-checks every part of a state that another part repeats or implies: the parameters
+    /// are valid, the times are consistent, and the model agrees with the FMI part on the start
+    /// time and the current time (its own clock, its own copy of the parameters and derived
+    /// values are checked by [`Model::restore`] and [`Model::check_times`]).
+    fn check_snapshot(core: &Core, model: Option<&M>) -> Outcome {
+        M::validate(&core.params)
+            .map_err(|e| Failure::error(format!("the FMU state's parameters: {}", e.0)))?;
+        let (start, time) = (core.start_time, core.time);
+        let times_valid = start.is_finite()
+            && time.is_finite()
+            && time >= start
+            && core.stop_time.map_or(true, |stop| {
+                stop.is_finite() && stop >= start && time <= stop + TIME_RTOL * stop.abs()
+            });
+        if !times_valid {
+            return Err(Failure::error(format!(
+                "the FMU state has inconsistent times (start {}, current {}, stop {})",
+                num(start),
+                num(time),
+                core.stop_time.map_or("none".into(), num)
+            )));
+        }
+        match model {
+            Some(m) => m.check_times(start, time).map_err(|e| {
+                Failure::error(format!(
+                    "the FMU state's model disagrees with its FMI part: {}",
+                    e.0
+                ))
+            }),
+            None if time == start => Ok(()),
+            None => Err(Failure::error(format!(
+                "the FMU state has no model but its time {} is not its start time {}",
+                num(time),
+                num(start)
             ))),
         }
     }
@@ -540,15 +656,33 @@ impl<M: Model> FmuInstance for Instance<M> {
     }
 
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
-        self.get_values(vrs, out, Self::read_real)
+        self.get_values(
+            vrs,
+            out,
+            "Real",
+            |k, _| matches!(k, Kind::Real { .. }),
+            Self::read_real,
+        )
     }
 
     fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome {
-        self.get_values(vrs, out, Self::read_integer)
+        self.get_values(
+            vrs,
+            out,
+            "Integer",
+            |k, _| matches!(k, Kind::Integer { .. } | Kind::Enumeration { .. }),
+            Self::read_integer,
+        )
     }
 
     fn get_boolean(&mut self, vrs: &[u32], out: &mut [fmi2Boolean]) -> Outcome {
-        self.get_values(vrs, out, Self::read_boolean)
+        self.get_values(
+            vrs,
+            out,
+            "a Boolean parameter",
+            |k, c| matches!(k, Kind::Boolean { .. }) && c == Causality::Parameter,
+            Self::read_boolean,
+        )
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
@@ -568,6 +702,7 @@ impl<M: Model> FmuInstance for Instance<M> {
 
     fn do_step(&mut self, current: f64, h: f64) -> Outcome {
         self.require("fmi2DoStep", &[Phase::StepMode])?;
+        // Argument errors first: each leaves the instance exactly as it was.
         if !current.is_finite() {
             return Err(Failure::error(format!(
                 "currentCommunicationPoint = {current} is not finite"
@@ -575,38 +710,64 @@ impl<M: Model> FmuInstance for Instance<M> {
         }
         if !(h.is_finite() && h > 0.0) {
             return Err(Failure::error(format!(
-                "communicationStepSize = {h} is invalid; valid: finite and > 0"
+                "communicationStepSize = {} is invalid; valid: finite and > 0",
+                num(h)
             )));
         }
         if !times_match(current, self.s.time, h) {
             return Err(Failure::error(format!(
-                "currentCommunicationPoint = {current} does not match the instance time {} \
+                "currentCommunicationPoint = {} does not match the instance time {} \
                  (relative tolerance {TIME_RTOL:e})",
-                self.s.time
+                num(current),
+                num(self.s.time)
             )));
         }
         let t_end = current + h;
+        if !t_end.is_finite() || t_end <= self.s.time {
+            return Err(Failure::error(format!(
+                "communicationStepSize = {} does not advance t = {} in double precision \
+                 (t + h = {}); the instance is unchanged",
+                num(h),
+                num(current),
+                num(t_end)
+            )));
+        }
         if let Some(stop) = self.s.stop_time {
             if t_end > stop && !times_match(t_end, stop, h) {
                 return Err(Failure::error(format!(
-                    "a step to t = {t_end} would pass the stop time {stop} set in \
-                     fmi2SetupExperiment"
+                    "a step to t = {} would pass the stop time {} set in fmi2SetupExperiment",
+                    num(t_end),
+                    num(stop)
                 )));
             }
         }
         self.logger
-            .trace(|| format!("fmi2DoStep from t = {current} by h = {h}"));
-        let result = self.model()?.advance_to(t_end);
-        match result {
+            .trace(|| format!("fmi2DoStep from t = {} by h = {}", num(current), num(h)));
+        self.model()?;
+        let Self { logger, model, s } = self;
+        let Some(model) = model.as_mut() else {
+            return Err(Failure::error("internal: model missing"));
+        };
+        model.check_step(t_end).map_err(|e| {
+            Failure::error(format!(
+                "the step from t = {} by h = {} is refused: {}; the instance is unchanged",
+                num(current),
+                num(h),
+                e.0
+            ))
+        })?;
+        match model.advance_to(t_end, &mut |line| logger.progress(line)) {
             Ok(()) => {
-                self.s.time = t_end;
+                s.time = t_end;
                 Ok(())
             }
             Err(e) => {
-                self.s.phase = Phase::Error;
+                s.phase = Phase::Error;
                 Err(Failure::error(format!(
-                    "the step from t = {current} to {t_end} failed: {}; the instance is now in \
-                     the error phase (restore a saved FMU state or call fmi2Reset)",
+                    "the step from t = {} to {} failed: {}; the instance is now in the error \
+                     phase (restore a saved FMU state or call fmi2Reset)",
+                    num(current),
+                    num(t_end),
                     e.0
                 )))
             }
@@ -642,6 +803,7 @@ impl<M: Model> FmuInstance for Instance<M> {
             Some(blob) => Some(M::restore(&snapshot.core.params, blob)?),
             None => None,
         };
+        Self::check_snapshot(&snapshot.core, model.as_ref())?;
         self.s = snapshot.core.clone();
         self.model = model;
         Ok(())
@@ -673,6 +835,8 @@ impl<M: Model> FmuInstance for Instance<M> {
                 out.extend_from_slice(blob);
             }
         }
+        let sum = checksum(&out);
+        out.extend_from_slice(&sum.to_le_bytes());
         Ok(out)
     }
 
@@ -699,6 +863,20 @@ impl<M: Model> FmuInstance for Instance<M> {
                  {STATE_FORMAT_VERSION} only"
             )));
         }
+        // The checksum over everything before it, checked before any field is trusted.
+        let Some(body_len) = bytes.len().checked_sub(8) else {
+            return Err(malformed());
+        };
+        let (body, sum) = bytes.split_at(body_len);
+        let stored = u64::from_le_bytes(sum.try_into().map_err(|_| malformed())?);
+        if stored != checksum(body) {
+            return Err(Failure::error(format!(
+                "the serialized FMU state is truncated or malformed: checksum {stored:#018x} \
+                 stored, {:#018x} computed over its {body_len} bytes",
+                checksum(body)
+            )));
+        }
+        let mut b = body.get(12..).ok_or_else(malformed)?;
         let len = read_u32(&mut b).ok_or_else(malformed)? as usize;
         let guid = take(&mut b, len).ok_or_else(malformed)?;
         if guid != M::description().guid.as_bytes() {
@@ -719,6 +897,7 @@ impl<M: Model> FmuInstance for Instance<M> {
             return Err(malformed());
         }
         M::validate(&params)?;
+        let mut restored = None;
         let model = match take(&mut b, 1).ok_or_else(malformed)?[0] {
             0 => None,
             _ => {
@@ -730,35 +909,24 @@ impl<M: Model> FmuInstance for Instance<M> {
                 ) as usize;
                 let blob = take(&mut b, len).ok_or_else(malformed)?;
                 // Refuse a blob the model cannot read now, not at fmi2SetFMUstate.
-                M::restore(&params, blob)?;
+                restored = Some(M::restore(&params, blob)?);
                 Some(blob.to_vec())
             }
         };
         if !b.is_empty() {
             return Err(malformed());
         }
-        let stop_time = has_stop.then_some(stop);
-        let times_valid = start_time.is_finite()
-            && time.is_finite()
-            && time >= start_time
-            && stop_time.map_or(true, |stop| {
-                stop.is_finite() && time <= stop * (1.0 + TIME_RTOL)
-            });
-        if !times_valid {
-            return Err(Failure::error(format!(
-                "serialized FMU state has inconsistent times (start {start_time}, current \
-                 {time}, stop {stop_time:?})"
-            )));
-        }
+        let core = Core {
+            phase,
+            params,
+            start_time,
+            stop_time: has_stop.then_some(stop),
+            time,
+        };
+        Self::check_snapshot(&core, restored.as_ref())?;
         Ok(Box::new(Snapshot {
             guid: M::description().guid,
-            core: Core {
-                phase,
-                params,
-                start_time,
-                stop_time,
-                time,
-            },
+            core,
             model,
         }))
     }

@@ -5,6 +5,7 @@
 pub mod abi;
 pub mod c_types;
 pub mod description;
+pub mod importer;
 pub mod instance;
 pub mod model;
 

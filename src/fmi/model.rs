@@ -166,8 +166,22 @@ pub trait Model: Sized + Send + 'static {
     /// Builds the model at FMU time `start_time` (s) from valid parameters.
     fn new(params: &ParameterValues, start_time: f64) -> Result<Self, ModelError>;
 
-    /// Advances the model to FMU time `t_end` (s), `t_end` > the current time.
-    fn advance_to(&mut self, t_end: f64) -> Result<(), ModelError>;
+    /// Refuses a step to FMU time `t_end` for its arguments, before any work: a time the model
+    /// cannot represent, a step that would take more work than one call may (the message says
+    /// how to proceed). A refusal leaves the instance as it was; only a failure of
+    /// [`Model::advance_to`] puts it into the error phase.
+    fn check_step(&self, _t_end: f64) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// Advances the model to FMU time `t_end` (s), `t_end` > the current time, after
+    /// [`Model::check_step`] accepted it. A long advance reports its progress through
+    /// `progress` every few seconds (one line each; the instance logs it).
+    fn advance_to(&mut self, t_end: f64, progress: &mut dyn FnMut(&str)) -> Result<(), ModelError>;
+
+    /// Checks that the model's own clock agrees with the FMI part of a restored state: start
+    /// time and current time (FMU time, s). Called on every state restore before it is used.
+    fn check_times(&self, start: f64, time: f64) -> Result<(), ModelError>;
 
     /// Value of a Real output or calculated parameter (computed on demand).
     fn get_real(&mut self, vr: u32) -> Result<f64, ModelError>;

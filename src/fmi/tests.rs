@@ -71,13 +71,24 @@ impl Model for Decay {
             t: t0,
         })
     }
-    fn advance_to(&mut self, t_end: f64) -> Result<(), ModelError> {
+    fn advance_to(
+        &mut self,
+        t_end: f64,
+        _progress: &mut dyn FnMut(&str),
+    ) -> Result<(), ModelError> {
         if self.k == 13.0 {
             panic!("unlucky k");
         }
         self.y *= (-self.k * (t_end - self.t)).exp();
         self.t = t_end;
         Ok(())
+    }
+    fn check_times(&self, _start: f64, time: f64) -> Result<(), ModelError> {
+        if self.t == time {
+            Ok(())
+        } else {
+            Err(ModelError(format!("model time {} vs {time}", self.t)))
+        }
     }
     fn get_real(&mut self, vr: u32) -> Result<f64, ModelError> {
         match vr {

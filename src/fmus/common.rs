@@ -2,80 +2,79 @@
 //! the common outputs, the units, and the conversion of reduced results into SI outputs.
 
 use crate::fmi::{Bounds, ModelDescription, ModelError, ParameterValues, UnitDefinition, Variable};
-use crate::kinetic::params::DEFAULT_CHARGE_EXCHANGE;
+use crate::params::ranges::{self, DEFAULT_CHARGE_EXCHANGE};
 use crate::params::ParamError;
-use crate::params::Range;
 use crate::units::{ReferenceScales, DEFAULT_D0, DEFAULT_M0, DEFAULT_V_REF};
 
 pub const PHI: Variable = Variable::real_parameter(
     "phi",
     0.076,
     "",
-    Bounds::between(0.0, 0.5),
-    "Monomer filling fraction; valid 0 < phi <= 0.5",
+    Bounds::of(ranges::PHI),
+    "Monomer filling fraction",
 );
 pub const K: Variable = Variable::real_parameter(
     "K",
     1.0,
     "",
-    Bounds::min(0.0),
+    Bounds::of(ranges::K),
     "Coulomb strength K = k_e q_ref^2/(m0 v_ref^2 d0); 0 switches Coulomb off",
 );
 pub const E: Variable = Variable::real_parameter(
     "E",
     278.0,
     "",
-    Bounds::min(0.0),
-    "Elastic strength of the Hertz contact (reduced); valid E > 0",
+    Bounds::of(ranges::E),
+    "Elastic strength of the Hertz contact (reduced)",
 );
 pub const D: Variable = Variable::real_parameter(
     "D",
     27.8,
     "",
-    Bounds::min(0.0),
-    "Dissipative strength of the contact (reduced); valid D >= 0",
+    Bounds::of(ranges::D),
+    "Dissipative strength of the contact (reduced); 0 is elastic",
 );
 pub const C_DQ: Variable = Variable::real_parameter(
     "C_dq",
     DEFAULT_CHARGE_EXCHANGE,
     "",
-    Bounds::min(0.0),
-    "Charge-exchange coefficient (q_ref per v_ref^eta); valid >= 0",
+    Bounds::of(ranges::C_DQ),
+    "Charge-exchange coefficient (q_ref per v_ref^eta)",
 );
 pub const ETA: Variable = Variable::real_parameter(
     "eta",
     0.8,
     "",
-    Bounds::min(0.0),
+    Bounds::of(ranges::ETA),
     "Charge-exchange exponent: dq = C_dq |v.n|^eta",
 );
 pub const T0_STAR: Variable = Variable::real_parameter(
     "T0_star",
     1.0 / 3.0,
     "",
-    Bounds::min(0.0),
-    "Initial temperature in m0 v_ref^2 (1/3 means <v^2> = v_ref^2); valid > 0",
+    Bounds::of(ranges::T0_STAR),
+    "Initial temperature in m0 v_ref^2 (1/3 means <v^2> = v_ref^2)",
 );
 pub const D0: Variable = Variable::real_parameter(
     "d0",
     DEFAULT_D0,
     "m",
-    Bounds::min(0.0),
-    "Monomer diameter (length scale); valid > 0",
+    Bounds::of(ranges::D0),
+    "Monomer diameter (length scale)",
 );
 pub const M0: Variable = Variable::real_parameter(
     "m0",
     DEFAULT_M0,
     "kg",
-    Bounds::min(0.0),
-    "Monomer mass (mass scale); valid > 0",
+    Bounds::of(ranges::M0),
+    "Monomer mass (mass scale)",
 );
 pub const V_REF: Variable = Variable::real_parameter(
     "v_ref",
     DEFAULT_V_REF,
     "m/s",
-    Bounds::min(0.0),
-    "Reference velocity (velocity scale); valid > 0",
+    Bounds::of(ranges::V_REF),
+    "Reference velocity (velocity scale)",
 );
 
 pub const Q_REF: Variable = Variable::calculated_real(
@@ -147,9 +146,9 @@ pub fn reference_scales(
     v_ref: f64,
     coulomb_strength: f64,
 ) -> Result<ReferenceScales, ParamError> {
-    Range::positive("d0").check(d0)?;
-    Range::positive("m0").check(m0)?;
-    Range::positive("v_ref").check(v_ref)?;
+    ranges::D0.check(d0)?;
+    ranges::M0.check(m0)?;
+    ranges::V_REF.check(v_ref)?;
     Ok(ReferenceScales {
         d0,
         m0,
@@ -170,25 +169,61 @@ pub struct CommonOutputs {
     pub bjerrum: f64,
 }
 
+/// The outputs and calculated parameters of the common contract; each adapter maps its own
+/// value-reference enum onto these.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CommonVar {
+    N,
+    T,
+    Dq2,
+    B,
+    D,
+    TStar,
+    NStar,
+    TemperatureStar,
+    Dq2Star,
+    DStar,
+    QRef,
+    TRef,
+}
+
+impl CommonVar {
+    /// The table row of each (for the test that every adapter maps them by name too).
+    pub fn variable(self) -> &'static Variable {
+        match self {
+            CommonVar::N => &N_OUT,
+            CommonVar::T => &T_OUT,
+            CommonVar::Dq2 => &DQ2_OUT,
+            CommonVar::B => &B_OUT,
+            CommonVar::D => &D_OUT,
+            CommonVar::TStar => &T_STAR_OUT,
+            CommonVar::NStar => &N_STAR_OUT,
+            CommonVar::TemperatureStar => &T_STAR_TEMP_OUT,
+            CommonVar::Dq2Star => &DQ2_STAR_OUT,
+            CommonVar::DStar => &D_STAR_OUT,
+            CommonVar::QRef => &Q_REF,
+            CommonVar::TRef => &T_REF,
+        }
+    }
+}
+
 impl CommonOutputs {
-    /// The value of a common output or calculated parameter, by its table row; `None` for a
-    /// variable that is not part of the common contract.
-    pub fn value_of(&self, var: &Variable, s: &ReferenceScales) -> Option<f64> {
-        Some(match var.name {
-            "n" => self.n(s),
-            "T" => self.temperature(s),
-            "dq2" => self.dq2(s),
-            "B" => self.bjerrum,
-            "d" => self.d(s),
-            "t_star" => self.t_star,
-            "n_star" => self.n_star,
-            "T_star" => self.temperature_star,
-            "dq2_star" => self.dq2_star,
-            "d_star" => self.d_star,
-            "q_ref" => s.charge(),
-            "t_ref" => s.time(),
-            _ => return None,
-        })
+    /// The value of a common output or calculated parameter.
+    pub fn value_of(&self, var: CommonVar, s: &ReferenceScales) -> f64 {
+        match var {
+            CommonVar::N => self.n(s),
+            CommonVar::T => self.temperature(s),
+            CommonVar::Dq2 => self.dq2(s),
+            CommonVar::B => self.bjerrum,
+            CommonVar::D => self.d(s),
+            CommonVar::TStar => self.t_star,
+            CommonVar::NStar => self.n_star,
+            CommonVar::TemperatureStar => self.temperature_star,
+            CommonVar::Dq2Star => self.dq2_star,
+            CommonVar::DStar => self.d_star,
+            CommonVar::QRef => s.charge(),
+            CommonVar::TRef => s.time(),
+        }
     }
 
     pub fn n(&self, s: &ReferenceScales) -> f64 {

@@ -1,12 +1,13 @@
 //! ChargedGasKinetic: the reduced kinetic model (paper Eqs. 5–8) as an FMU. This file is its
 //! variable table and the glue between FMI values and [`crate::kinetic::KineticSim`].
 
-use super::common::{self, CommonOutputs};
+use super::common::{self, CommonOutputs, CommonVar};
 use crate::fmi::{
     Bounds, DefaultExperiment, EnumType, Model, ModelDescription, ModelError, ParameterValues,
     Variable,
 };
 use crate::kinetic::{KineticParams, KineticSim, Restitution, Variant};
+use crate::params::num;
 use crate::units::ReferenceScales;
 
 pub static VARIANT_TYPE: EnumType = EnumType {
@@ -74,8 +75,8 @@ crate::variable_table! {
             "rtol",
             1e-8,
             "",
-            Bounds::between(1e-14, 0.1),
-            "Relative tolerance of the stiff integrator; valid 1e-14 <= rtol <= 0.1",
+            Bounds::of(crate::kinetic::params::RTOL_RANGE),
+            "Relative tolerance of the stiff integrator",
         ),
         CEps => Variable::calculated_real(
             "C_eps",
@@ -179,6 +180,30 @@ fn kinetic_params(p: &ParameterValues) -> KineticParams {
     }
 }
 
+/// Reduced times that agree but for the rounding of the SI ↔ reduced conversion.
+fn same_time(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()) || a == b
+}
+
+/// The common-contract variable behind `var` (`None` for this FMU's own ones).
+fn common_var(var: Var) -> Option<CommonVar> {
+    Some(match var {
+        Var::QRef => CommonVar::QRef,
+        Var::TRef => CommonVar::TRef,
+        Var::N => CommonVar::N,
+        Var::T => CommonVar::T,
+        Var::Dq2 => CommonVar::Dq2,
+        Var::B => CommonVar::B,
+        Var::Diameter => CommonVar::D,
+        Var::TStar => CommonVar::TStar,
+        Var::NStar => CommonVar::NStar,
+        Var::TemperatureStar => CommonVar::TemperatureStar,
+        Var::Dq2Star => CommonVar::Dq2Star,
+        Var::DStar => CommonVar::DStar,
+        _ => return None,
+    })
+}
+
 fn scales(p: &ParameterValues) -> Result<ReferenceScales, ModelError> {
     common::scales_of(p, &DESCRIPTION)
 }
@@ -214,8 +239,54 @@ impl Model for KineticFmu {
         Ok(Self { sim, scales })
     }
 
-    fn advance_to(&mut self, t_end: f64) -> Result<(), ModelError> {
+    fn check_step(&self, t_end: f64) -> Result<(), ModelError> {
+        let t = self.scales.time_from_si(t_end);
+        if !t.is_finite() {
+            return Err(ModelError(format!(
+                "t = {} s is {} in reduced time (t_ref = {} s)",
+                num(t_end),
+                num(t),
+                num(self.scales.time())
+            )));
+        }
+        let horizon = self.sim.horizon();
+        if t > horizon {
+            return Err(ModelError(format!(
+                "t = {} s is past the kinetic model's horizon {} s ({:e} initial mean free \
+                 times: aggregates of ~1e17 monomers); valid: t <= {} s",
+                num(t_end),
+                num(self.scales.time_to_si(horizon)),
+                crate::kinetic::sim::HORIZON_MEAN_FREE_TIMES,
+                num(self.scales.time_to_si(horizon))
+            )));
+        }
+        Ok(())
+    }
+
+    fn advance_to(
+        &mut self,
+        t_end: f64,
+        _progress: &mut dyn FnMut(&str),
+    ) -> Result<(), ModelError> {
         Ok(self.sim.advance_to(self.scales.time_from_si(t_end))?)
+    }
+
+    fn check_times(&self, start: f64, time: f64) -> Result<(), ModelError> {
+        for (what, fmi, reduced) in [
+            ("start time", start, self.sim.start_time()),
+            ("time", time, self.sim.time()),
+        ] {
+            let own = self.scales.time_from_si(fmi);
+            if !same_time(own, reduced) {
+                return Err(ModelError(format!(
+                    "FMI {what} {} s is t* = {} but the kinetic state is at t* = {}",
+                    num(fmi),
+                    num(own),
+                    num(reduced)
+                )));
+            }
+        }
+        Ok(())
     }
 
     fn get_real(&mut self, vr: u32) -> Result<f64, ModelError> {
@@ -224,9 +295,8 @@ impl Model for KineticFmu {
         match var {
             Var::CEps => Ok(self.sim.series_coefficient()),
             Var::MStar => Ok(self.sim.observables().mass),
-            _ => self
-                .outputs()
-                .value_of(&VARIABLES[vr as usize], &self.scales)
+            _ => common_var(var)
+                .map(|c| self.outputs().value_of(c, &self.scales))
                 .ok_or_else(|| ModelError(format!("variable #{vr} is not an output"))),
         }
     }

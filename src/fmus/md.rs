@@ -7,14 +7,16 @@
 //! outputs read so far require (clusters for n, d, ⟨δq²⟩; the local flow for T, B, Ma; the
 //! unwrapped geometry and the fit for D_f).
 
-use super::common::{self, CommonOutputs};
+use super::common::{self, CommonOutputs, CommonVar};
 use crate::analysis::{AnalysisParams, Analyzer, FitMethod, Observables, Request, Snapshot};
 use crate::fmi::{
     Bounds, DefaultExperiment, Model, ModelDescription, ModelError, ParameterValues, Variable,
 };
-use crate::md::{MdParams, MdState, Simulation};
-use crate::params::ParamError;
+use crate::md::params::COULOMB_ACCURACY_RANGE;
+use crate::md::{default_time_step, MdParams, MdState, Simulation};
+use crate::params::{num, ParamError, Range};
 use crate::units::ReferenceScales;
+use std::time::{Duration, Instant};
 
 crate::variable_table! {
     /// Value references of ChargedGasMD.
@@ -47,7 +49,7 @@ crate::variable_table! {
             "coulomb_accuracy",
             1e-4,
             "",
-            Bounds::between(1e-12, 0.1),
+            Bounds::of(COULOMB_ACCURACY_RANGE),
             "Target relative RMS Coulomb force error of the Ewald sum",
         ),
         TimeStep => Variable::real_parameter(
@@ -68,14 +70,14 @@ crate::variable_table! {
             "cluster_cutoff",
             1.0,
             "",
-            Bounds::min(0.0),
+            Bounds::of(Range::positive("cluster_cutoff")),
             "Monomers whose centres are at most this far apart (in d0) share a cluster",
         ),
         FlowCell => Variable::real_parameter(
             "flow_cell",
             10.0,
             "",
-            Bounds::min(0.0),
+            Bounds::of(Range::positive("flow_cell")),
             "Edge of the cells (in d0) over which the local advective velocity is averaged",
         ),
         MinFitMass => Variable::integer_parameter(
@@ -136,6 +138,24 @@ pub const MAX_FMU_PARTICLES: i32 = 2_000_000;
 
 /// Smallest explicit time step (a smaller one would make one communication step endless).
 const MIN_TIME_STEP: f64 = 1e-6;
+
+/// Most particle-steps ((N + [`STEP_OVERHEAD`]) × MD steps) one `fmi2DoStep` may take: a step
+/// needing more is refused up front, with the largest communication step that fits
+/// (docs/fmi.md, "Bounded work"). At N = 2000 that is 3.3e5 MD steps: ≈ 30 s without Coulomb
+/// and ≈ 1 h with Ewald Coulomb on one core (docs/md-benchmark.md); such steps log progress.
+pub const MAX_PARTICLE_STEPS_PER_DO_STEP: u64 = 1_000_000_000;
+
+/// The fixed cost of one MD step (thread-pool entry, neighbour-list check, Coulomb setup) in
+/// monomer-equivalents, so that small systems get a cap in seconds too (N = 4: 1e6 steps).
+pub const STEP_OVERHEAD: u64 = 1000;
+
+/// Most MD steps one `fmi2DoStep` may take for `n` monomers.
+pub fn max_steps_per_do_step(n: usize) -> u64 {
+    (MAX_PARTICLE_STEPS_PER_DO_STEP / (n as u64 + STEP_OVERHEAD)).max(1)
+}
+
+/// Seconds between two progress lines of a long `fmi2DoStep`.
+const PROGRESS_INTERVAL: Duration = Duration::from_secs(5);
 
 /// Stop time of the default experiment: t* = 100 with the default scales (100 · d0/v_ref).
 const DEFAULT_STOP: f64 = 0.478;
@@ -272,7 +292,90 @@ fn union(a: &Request, b: &Request) -> Request {
     }
 }
 
+/// Reduced times that agree but for the rounding of the SI ↔ reduced conversion.
+fn same_time(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+}
+
+/// The common-contract variable behind `var` (`None` for this FMU's own ones).
+fn common_var(var: Var) -> Option<CommonVar> {
+    Some(match var {
+        Var::QRef => CommonVar::QRef,
+        Var::TRef => CommonVar::TRef,
+        Var::NOut => CommonVar::N,
+        Var::T => CommonVar::T,
+        Var::Dq2 => CommonVar::Dq2,
+        Var::B => CommonVar::B,
+        Var::Diameter => CommonVar::D,
+        Var::TStar => CommonVar::TStar,
+        Var::NStar => CommonVar::NStar,
+        Var::TemperatureStar => CommonVar::TemperatureStar,
+        Var::Dq2Star => CommonVar::Dq2Star,
+        Var::DStar => CommonVar::DStar,
+        _ => return None,
+    })
+}
+
 impl MdFmu {
+    /// The MD step index at FMU time `t_end` and the steps from here to it, or why a step
+    /// there is refused (not representable, backwards, or more work than one call may take).
+    fn steps_to(&self, t_end: f64) -> Result<(u64, u64), ModelError> {
+        let dt = self.sim.time_step();
+        let elapsed = self.scales.time_from_si(t_end) - self.t0_star;
+        let target = (elapsed / dt).round();
+        let now = self.sim.steps_taken();
+        if !(target.is_finite() && target < u64::MAX as f64) {
+            return Err(ModelError(format!(
+                "t = {} s is {} MD steps of dt_star = {} from the start: not representable",
+                num(t_end),
+                num(target),
+                num(dt)
+            )));
+        }
+        let target = (target as u64).max(now);
+        let steps = target - now;
+        let cap = max_steps_per_do_step(self.sim.n_particles());
+        if steps > cap {
+            let h_max = self.scales.time_to_si(cap as f64 * dt);
+            return Err(ModelError(format!(
+                "it needs {steps} MD steps of dt_star = {} and one fmi2DoStep may take at most \
+                 {cap} (N = {} monomers, (N + {STEP_OVERHEAD}) x steps <= \
+                 {MAX_PARTICLE_STEPS_PER_DO_STEP}); \
+                 split it into at least {} calls of communicationStepSize <= {} s",
+                num(dt),
+                self.sim.n_particles(),
+                steps.div_ceil(cap),
+                num(h_max)
+            )));
+        }
+        Ok((target, steps))
+    }
+
+    /// A model failure if the dynamic state has left the finite numbers (e.g. a force overflow).
+    fn check_finite(&self) -> Result<(), ModelError> {
+        let [x, y, z] = self.sim.positions();
+        let [vx, vy, vz] = self.sim.velocities();
+        for (name, v) in [
+            ("x", x),
+            ("y", y),
+            ("z", z),
+            ("vx", vx),
+            ("vy", vy),
+            ("vz", vz),
+            ("q", self.sim.charges()),
+        ] {
+            if let Some(i) = v.iter().position(|a| !a.is_finite()) {
+                return Err(ModelError(format!(
+                    "the MD state is not finite at step {} ({name} of monomer {i} = {}): \
+                     the forces overflowed for these parameters",
+                    self.sim.steps_taken(),
+                    v[i]
+                )));
+            }
+        }
+        Ok(())
+    }
+
     fn assemble(sim: Simulation, p: &ParameterValues, t0_star: f64) -> Result<Self, ModelError> {
         let analyzer = Analyzer::new(analysis_params(p))?;
         Ok(Self {
@@ -401,9 +504,70 @@ impl Model for MdFmu {
         Self::assemble(sim, p, scales(p)?.time_from_si(start_time))
     }
 
-    fn advance_to(&mut self, t_end: f64) -> Result<(), ModelError> {
-        let elapsed = self.scales.time_from_si(t_end) - self.t0_star;
-        self.sim.advance_to(elapsed)?;
+    fn check_step(&self, t_end: f64) -> Result<(), ModelError> {
+        self.steps_to(t_end).map(|_| ())
+    }
+
+    fn advance_to(&mut self, t_end: f64, progress: &mut dyn FnMut(&str)) -> Result<(), ModelError> {
+        let (target, steps) = self.steps_to(t_end)?;
+        // In chunks of about a tenth of a second, so that progress is reported and a state
+        // that left the finite numbers is caught while the step runs.
+        let begun = Instant::now();
+        let mut reported = begun;
+        let mut chunk: u64 = 1;
+        while self.sim.steps_taken() < target {
+            let n = chunk.min(target - self.sim.steps_taken());
+            let t = Instant::now();
+            self.sim.run_steps(n);
+            let took = t.elapsed().as_secs_f64();
+            self.check_finite()?;
+            chunk = if took < 0.05 {
+                chunk.saturating_mul(2)
+            } else {
+                ((n as f64) * 0.1 / took).max(1.0) as u64
+            };
+            if reported.elapsed() >= PROGRESS_INTERVAL {
+                reported = Instant::now();
+                let done = steps - (target - self.sim.steps_taken());
+                let secs = begun.elapsed().as_secs_f64();
+                progress(&format!(
+                    "fmi2DoStep: MD step {done} of {steps} ({:.1} %), t* = {}, {secs:.0} s \
+                     so far, about {:.0} s left",
+                    100.0 * done as f64 / steps as f64,
+                    num(self.t_star()),
+                    secs * (steps - done) as f64 / done.max(1) as f64
+                ));
+            }
+        }
+        self.cache = None;
+        Ok(())
+    }
+
+    fn check_times(&self, start: f64, time: f64) -> Result<(), ModelError> {
+        let start_star = self.scales.time_from_si(start);
+        if !same_time(start_star, self.t0_star) {
+            return Err(ModelError(format!(
+                "FMI start time {} s is t* = {} but the MD state started at t* = {}",
+                num(start),
+                num(start_star),
+                num(self.t0_star)
+            )));
+        }
+        // The MD clock stands on its grid of whole steps: within half a step of the FMI time.
+        let time_star = self.scales.time_from_si(time);
+        let slack = 0.5 * self.sim.time_step() * (1.0 + 1e-9) + 1e-12 * time_star.abs();
+        let gap = (time_star - self.t_star()).abs();
+        if gap.is_nan() || gap > slack {
+            return Err(ModelError(format!(
+                "FMI time {} s is t* = {} but the MD state is at t* = {} (step {} of \
+                 dt_star = {}); they must agree within half a step",
+                num(time),
+                num(time_star),
+                num(self.t_star()),
+                self.sim.steps_taken(),
+                num(self.sim.time_step())
+            )));
+        }
         Ok(())
     }
 
@@ -430,9 +594,9 @@ impl Model for MdFmu {
             _ => {
                 let need = needed(var)
                     .ok_or_else(|| ModelError(format!("variable #{vr} is not a Real output")))?;
-                self.common_outputs(need)?
-                    .value_of(&VARIABLES[vr as usize], &scales)
-                    .ok_or_else(|| ModelError(format!("variable #{vr} is not a Real output")))
+                let common = common_var(var)
+                    .ok_or_else(|| ModelError(format!("variable #{vr} is not a Real output")))?;
+                Ok(self.common_outputs(need)?.value_of(common, &scales))
             }
         }
     }
@@ -470,11 +634,29 @@ impl Model for MdFmu {
     fn restore(p: &ParameterValues, bytes: &[u8]) -> Result<Self, ModelError> {
         let (t0_star, state): (f64, MdState) = bincode::deserialize(bytes)
             .map_err(|e| ModelError(format!("saved MD state unreadable: {e}")))?;
-        if *state.params() != md_params(p) {
+        let params = md_params(p);
+        if *state.params() != params {
             return Err(ModelError(
                 "the saved MD state belongs to other parameters than the FMU state's".into(),
             ));
         }
-        Self::assemble(Simulation::from_state(state)?, p, t0_star)
+        if !t0_star.is_finite() {
+            return Err(ModelError(format!(
+                "the saved MD start time t* = {t0_star} is not finite"
+            )));
+        }
+        let sim = Simulation::from_state(state)?;
+        // A derived value, recomputed and compared: the time step follows from the parameters.
+        let dt = params
+            .time_step
+            .unwrap_or_else(|| default_time_step(&params));
+        if sim.time_step() != dt {
+            return Err(ModelError(format!(
+                "the saved MD time step {} is not the one the parameters give ({})",
+                num(sim.time_step()),
+                num(dt)
+            )));
+        }
+        Self::assemble(sim, p, t0_star)
     }
 }

@@ -51,8 +51,7 @@ pub struct KineticParams {
     pub rtol: f64,
 }
 
-/// Default charge-exchange coefficient; see `docs/kinetic-charge-exchange-default.md`.
-pub const DEFAULT_CHARGE_EXCHANGE: f64 = 0.01;
+pub use crate::params::ranges::DEFAULT_CHARGE_EXCHANGE;
 
 impl Default for KineticParams {
     fn default() -> Self {
@@ -72,16 +71,10 @@ impl Default for KineticParams {
     }
 }
 
+use crate::params::ranges;
 pub use crate::params::{ParamError, Range};
 
-/// Valid ranges, shared by validation and by the FMU variable table's documentation.
-pub const PHI_RANGE: Range = Range {
-    name: "phi",
-    lo: 0.0,
-    lo_inclusive: false,
-    hi: 0.5,
-    hi_inclusive: true,
-};
+/// Valid range of the relative tolerance (the kinetic model's own parameter).
 pub const RTOL_RANGE: Range = Range {
     name: "rtol",
     lo: 1e-14,
@@ -93,13 +86,13 @@ pub const RTOL_RANGE: Range = Range {
 impl KineticParams {
     /// Checks every parameter and the combinations; the first violation is returned.
     pub fn validate(&self) -> Result<(), ParamError> {
-        PHI_RANGE.check(self.phi)?;
-        Range::non_negative("K").check(self.coulomb_strength)?;
-        Range::positive("E").check(self.elastic_strength)?;
-        Range::non_negative("D").check(self.dissipative_strength)?;
-        Range::non_negative("C_dq").check(self.charge_exchange)?;
-        Range::non_negative("eta").check(self.charge_exchange_exponent)?;
-        Range::positive("T0_star").check(self.initial_temperature)?;
+        ranges::PHI.check(self.phi)?;
+        ranges::K.check(self.coulomb_strength)?;
+        ranges::E.check(self.elastic_strength)?;
+        ranges::D.check(self.dissipative_strength)?;
+        ranges::C_DQ.check(self.charge_exchange)?;
+        ranges::ETA.check(self.charge_exchange_exponent)?;
+        ranges::T0_STAR.check(self.initial_temperature)?;
         RTOL_RANGE.check(self.rtol)?;
         if self.variant == Variant::Table && self.restitution == Restitution::Exact {
             return Err(ParamError {

@@ -344,19 +344,32 @@ impl RestitutionTable {
     }
 
     /// J(δ) = ∫₀¹ c³ (1 − ε(δ c^{1/5})²) dc: the normal-impact moment of the energy loss.
+    ///
+    /// Beyond the table (δ > [`TABLE_DELTA_CAP`] = 64, e.g. D = 3000 or E = 0.001) it is closed
+    /// form: with c* = (64/δ)⁵, every impact with c > c* has δc^{1/5} > 64 and so ε < 1e-6
+    /// (1 − ε² = 1 to 1e-12), and the substitution c = c* s maps the rest onto J(64):
+    /// J(δ) = c*⁴ J(64) + (1 − c*⁴)/4. Cost: one table evaluation, whatever δ (it used to be a
+    /// Gauss–Legendre quadrature of 32 full collision integrations per call).
     #[inline]
     pub fn loss_moment(&self, delta: f64) -> f64 {
         match panel_of(delta) {
             Some(k) => delta * chebyshev_eval(&panel(k).moment, panel_edges(k), delta),
-            None => {
-                let gl = GaussLegendre::new(32);
-                gl.integrate(0.0, 1.0, |v| {
-                    let dv = delta * v;
-                    let g = scaled_collision(dv, TABLE_STEPS).loss_per_delta;
-                    5.0 * v.powi(19) * dv * g * (2.0 - dv * g)
-                })
+            None if delta > TABLE_DELTA_CAP => {
+                let c4 = (TABLE_DELTA_CAP / delta).powi(20);
+                c4 * self.loss_moment(TABLE_DELTA_CAP) + 0.25 * (1.0 - c4)
             }
+            None => f64::NAN,
         }
+    }
+
+    /// J(δ) by quadrature over direct collision integrations (slow; checks the closed form).
+    pub fn loss_moment_direct(delta: f64) -> f64 {
+        let gl = GaussLegendre::new(32);
+        gl.integrate(0.0, 1.0, |v| {
+            let dv = delta * v;
+            let g = scaled_collision(dv, TABLE_STEPS).loss_per_delta;
+            5.0 * v.powi(19) * dv * g * (2.0 - dv * g)
+        })
     }
 }
 
@@ -383,6 +396,29 @@ mod tests {
             assert!((tab - exact).abs() < 1e-14, "δ = {d}: {tab} vs {exact}");
             assert!((direct.epsilon - exact).abs() < 1e-13);
         }
+    }
+
+    #[test]
+    fn loss_moment_beyond_the_table_matches_the_direct_quadrature() {
+        let t = RestitutionTable::new(TABLE_DELTA_CAP);
+        for d in [64.5, 100.0] {
+            let (closed, direct) = (t.loss_moment(d), RestitutionTable::loss_moment_direct(d));
+            assert!(
+                (closed - direct).abs() < 1e-9,
+                "δ = {d}: {closed} vs {direct}"
+            );
+        }
+        // Further out the direct route itself breaks down (at δ = 400 it returned −4e54, which
+        // the RHS then used); the closed form stays between J(64) and the sticking limit 1/4.
+        let mut last = t.loss_moment(TABLE_DELTA_CAP);
+        for d in [400.0, 3e3, 1e5, 1e9] {
+            let j = t.loss_moment(d);
+            assert!(j >= last && j <= 0.25, "δ = {d}: {j}");
+            last = j;
+        }
+        // The sticking limit: everything lost, J → 1/4.
+        assert!((t.loss_moment(1e12) - 0.25).abs() < 1e-15);
+        assert!(t.loss_moment(f64::NAN).is_nan());
     }
 
     #[test]

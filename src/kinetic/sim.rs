@@ -16,9 +16,26 @@
 use super::restitution::series_coefficient;
 use super::rhs::KineticRhs;
 use super::{KineticParams, ParamError};
-use crate::ode::{Integrator, IntegratorState, OdeSystem, OutOfDomain, SolveError, Tolerances};
+use crate::ode::{
+    Integrator, IntegratorState, OdeSystem, OutOfDomain, Settings, SolveError, Tolerances,
+};
 use serde::{Deserialize, Serialize};
 use std::fmt;
+
+/// Latest time a run may be advanced to, in initial mean free times t_c after its start: by
+/// then (defaults) the aggregates hold ~1e17 monomers and n is 1e-19 of n0, far past any gas the
+/// model describes; near 1e180 t_c the state leaves the double range and the integrator
+/// stalls (measured: 100 000 steps, 40 s, then a failure). A later end time is refused.
+pub const HORIZON_MEAN_FREE_TIMES: f64 = 1e30;
+
+/// Most integrator steps one advance may take: the whole horizon takes ≈ 900 steps at
+/// rtol = 1e-8 and ≈ 15 000 at rtol = 1e-14 (steps ∝ rtol^{-1/5}); a call past it fails in
+/// seconds rather than a minute.
+pub const MAX_STEPS_PER_CALL: u64 = 20_000;
+
+/// Shortest advance in s that is integrated (shorter ones only move the clock; the integrator's
+/// step-size floor is f64::MIN_POSITIVE).
+const MIN_RESOLVED_STEP: f64 = 1e-290;
 
 /// Absolute tolerance of ⟨δq²⟩ (q_ref²) per unit of rtol.
 pub const DQ2_ATOL_PER_RTOL: f64 = 1e-10;
@@ -155,6 +172,8 @@ pub fn initial_mean_free_time(params: &KineticParams) -> f64 {
 /// What [`KineticSim::save`] writes: the integrator's state in s and the physical clock.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct SavedState {
+    /// The parameters the state belongs to (compared with the restoring parameters).
+    params: KineticParams,
     t: f64,
     t0: f64,
     time_scale: f64,
@@ -188,7 +207,11 @@ impl KineticSim {
         let z0 = LogCoordinates::to_z(&y0);
         let rtol = params.rtol;
         let tolerances = Tolerances::new(rtol, [rtol, rtol, rtol * DQ2_ATOL_PER_RTOL])?;
-        let integrator = Integrator::new(0.0, z0, tolerances)?;
+        let settings = Settings {
+            max_steps_per_call: MAX_STEPS_PER_CALL,
+            ..Settings::default()
+        };
+        let integrator = Integrator::with_settings(0.0, z0, tolerances, settings)?;
         let time_scale = initial_mean_free_time(params);
         if !(time_scale.is_finite() && time_scale > 0.0) {
             return Err(ParamError {
@@ -236,12 +259,31 @@ impl KineticSim {
         if t == self.t {
             return Ok(());
         }
+        if t > self.horizon() {
+            return Err(KineticError::Param(ParamError {
+                name: "t_end",
+                value: format!("{} (reduced)", crate::params::num(t)),
+                valid: format!(
+                    "t_end <= {} (the model's horizon: {HORIZON_MEAN_FREE_TIMES:e} initial mean \
+                     free times after the start)",
+                    crate::params::num(self.horizon())
+                ),
+            }));
+        }
         let system = LogTime {
             system: LogCoordinates(&self.rhs),
             time_scale: self.time_scale,
         };
         // s of t is increasing, so t > self.t gives s_end ≥ the integrator's s.
-        let s_end = system.s_of(self.t0, t).max(self.integrator.t());
+        let s_now = self.integrator.t();
+        let s_end = system.s_of(self.t0, t).max(s_now);
+        // A step too short for the integrator to resolve (a denormal h from t = 0, or below
+        // the rounding of s) changes z by at most |dz/ds|·(s_end − s_now), far below rounding:
+        // the clock moves, the state stays.
+        if s_end - s_now <= (16.0 * f64::EPSILON * s_now.abs()).max(MIN_RESOLVED_STEP) {
+            self.t = t;
+            return Ok(());
+        }
         match self.integrator.advance_to(&system, s_end) {
             Ok(()) => {
                 self.t = t;
@@ -264,6 +306,16 @@ impl KineticSim {
     /// Current reduced time t*.
     pub fn time(&self) -> f64 {
         self.t
+    }
+
+    /// Latest reduced time [`Self::advance_to`] accepts ([`HORIZON_MEAN_FREE_TIMES`]).
+    pub fn horizon(&self) -> f64 {
+        self.t0 + HORIZON_MEAN_FREE_TIMES * self.time_scale
+    }
+
+    /// Reduced start time t0 of the run.
+    pub fn start_time(&self) -> f64 {
+        self.t0
     }
 
     /// Current state (n, T, ⟨δq²⟩) in reduced units.
@@ -298,6 +350,7 @@ impl KineticSim {
     /// parameters on restore).
     pub fn save(&self) -> Result<Vec<u8>, KineticError> {
         let saved = SavedState {
+            params: *self.rhs.params(),
             t: self.t,
             t0: self.t0,
             time_scale: self.time_scale,
@@ -311,6 +364,13 @@ impl KineticSim {
         let rhs = KineticRhs::new(params)?;
         let saved: SavedState =
             bincode::deserialize(bytes).map_err(|e| KineticError::State(e.to_string()))?;
+        if saved.params != *params {
+            return Err(KineticError::State(format!(
+                "the state was saved with other parameters ({:?}) than the restoring ones \
+                 ({params:?})",
+                saved.params
+            )));
+        }
         if saved.integrator.tolerances.rtol != params.rtol {
             return Err(KineticError::State(format!(
                 "the state was saved with rtol = {}, the parameters say {}",

@@ -2,7 +2,7 @@
 //! validation, plus the engine's error type. Every parameter check names the parameter, the
 //! offending value and the valid range (the same [`ParamError`] the kinetic model uses).
 
-use crate::kinetic::params::{DEFAULT_CHARGE_EXCHANGE, PHI_RANGE};
+use crate::params::ranges::{self, DEFAULT_CHARGE_EXCHANGE};
 use crate::params::ParamError;
 use crate::params::Range;
 use serde::{Deserialize, Serialize};
@@ -86,13 +86,13 @@ impl MdParams {
                 valid: format!("2 <= N <= {MAX_PARTICLES}"),
             });
         }
-        PHI_RANGE.check(self.phi)?;
-        Range::positive("E").check(self.elastic_strength)?;
-        Range::non_negative("D").check(self.dissipative_strength)?;
-        Range::non_negative("K").check(self.coulomb_strength)?;
-        Range::non_negative("C_dq").check(self.charge_exchange)?;
-        Range::non_negative("eta").check(self.charge_exchange_exponent)?;
-        Range::positive("T0_star").check(self.initial_temperature)?;
+        ranges::PHI.check(self.phi)?;
+        ranges::E.check(self.elastic_strength)?;
+        ranges::D.check(self.dissipative_strength)?;
+        ranges::K.check(self.coulomb_strength)?;
+        ranges::C_DQ.check(self.charge_exchange)?;
+        ranges::ETA.check(self.charge_exchange_exponent)?;
+        ranges::T0_STAR.check(self.initial_temperature)?;
         if let Some(dt) = self.time_step {
             Range::positive("dt").check(dt)?;
         }

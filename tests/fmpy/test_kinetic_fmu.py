@@ -193,14 +193,16 @@ BAD_PARAMETERS = [
     ("phi", float("nan"), "not finite"),
     ("K", -1.0, "0 <= K"),
     ("K", float("inf"), "not finite"),
-    ("E", 0.0, "0 < E"),
+    ("E", 0.0, "1e-6 <= E"),
+    ("E", 1e300, "E <= 1e12"),
     ("D", -0.1, "0 <= D"),
     ("C_dq", -1.0, "0 <= C_dq"),
-    ("T0_star", 0.0, "0 < T0_star"),
-    ("T0_star", -1.0, "0 < T0_star"),
+    ("T0_star", 0.0, "1e-6 <= T0_star"),
+    ("T0_star", -1.0, "1e-6 <= T0_star"),
+    ("T0_star", 1e300, "T0_star <= 1e6"),
     ("rtol", 0.0, "rtol"),
     ("rtol", -1e-6, "rtol"),
-    ("d0", 0.0, "0 < d0"),
+    ("d0", 0.0, "1e-9 <= d0"),
 ]
 
 
