@@ -90,6 +90,27 @@ impl Range {
         }
     }
 
+    /// Values just outside the range (at an exclusive end, below/above an inclusive one), and
+    /// the non-finite ones: what the tests feed every validator.
+    pub fn outside_examples(&self) -> Vec<f64> {
+        let mut xs = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        if self.lo.is_finite() {
+            xs.push(if self.lo_inclusive {
+                self.lo - (self.lo.abs() * 1e-9).max(1e-300)
+            } else {
+                self.lo
+            });
+        }
+        if self.hi.is_finite() {
+            xs.push(if self.hi_inclusive {
+                self.hi + (self.hi.abs() * 1e-9).max(1e-300)
+            } else {
+                self.hi
+            });
+        }
+        xs
+    }
+
     /// Whether `x` is finite and inside the range.
     pub fn contains(&self, x: f64) -> bool {
         self.check(x).is_ok()

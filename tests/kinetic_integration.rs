@@ -279,55 +279,9 @@ fn save_and_restore_continue_bit_identically() {
 
 #[test]
 fn bad_parameters_are_typed_errors_naming_the_parameter() {
+    // The one list of bad inputs (src/kinetic/params.rs), generated from the ranges table.
     let d = KineticParams::default;
-    for (p, name) in [
-        (KineticParams { phi: 0.0, ..d() }, "phi"),
-        (KineticParams { phi: 0.7, ..d() }, "phi"),
-        (
-            KineticParams {
-                phi: f64::NAN,
-                ..d()
-            },
-            "phi",
-        ),
-        (
-            KineticParams {
-                coulomb_strength: -1.0,
-                ..d()
-            },
-            "K",
-        ),
-        (
-            KineticParams {
-                coulomb_strength: f64::INFINITY,
-                ..d()
-            },
-            "K",
-        ),
-        (
-            KineticParams {
-                initial_temperature: 0.0,
-                ..d()
-            },
-            "T0_star",
-        ),
-        (
-            KineticParams {
-                initial_temperature: -1.0,
-                ..d()
-            },
-            "T0_star",
-        ),
-        (KineticParams { rtol: 0.0, ..d() }, "rtol"),
-        (KineticParams { rtol: -1e-8, ..d() }, "rtol"),
-        (
-            KineticParams {
-                elastic_strength: f64::NAN,
-                ..d()
-            },
-            "E",
-        ),
-    ] {
+    for (p, name) in chargedgas::kinetic::params::invalid_examples() {
         match KineticSim::new(&p, 0.0) {
             Err(KineticError::Param(e)) => {
                 assert_eq!(e.name, name);

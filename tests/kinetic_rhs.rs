@@ -269,58 +269,8 @@ fn helpers_follow_eq_8_and_restitution_only_keeps_monomers() {
 
 #[test]
 fn bad_parameters_give_a_typed_error_naming_them() {
-    for (p, name) in [
-        (
-            KineticParams {
-                phi: 0.0,
-                ..Default::default()
-            },
-            "phi",
-        ),
-        (
-            KineticParams {
-                phi: 0.6,
-                ..Default::default()
-            },
-            "phi",
-        ),
-        (
-            KineticParams {
-                coulomb_strength: -1.0,
-                ..Default::default()
-            },
-            "K",
-        ),
-        (
-            KineticParams {
-                elastic_strength: f64::NAN,
-                ..Default::default()
-            },
-            "E",
-        ),
-        (
-            KineticParams {
-                initial_temperature: 0.0,
-                ..Default::default()
-            },
-            "T0_star",
-        ),
-        (
-            KineticParams {
-                rtol: 0.0,
-                ..Default::default()
-            },
-            "rtol",
-        ),
-        (
-            KineticParams {
-                variant: Variant::Table,
-                restitution: Restitution::Exact,
-                ..Default::default()
-            },
-            "restitution",
-        ),
-    ] {
+    // The one list of bad inputs (src/kinetic/params.rs), generated from the ranges table.
+    for (p, name) in chargedgas::kinetic::params::invalid_examples() {
         let e = KineticRhs::new(&p).expect_err(name);
         assert_eq!(e.name, name);
         assert!(e.to_string().contains("valid"));

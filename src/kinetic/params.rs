@@ -121,6 +121,40 @@ impl KineticParams {
     }
 }
 
+/// Every single-parameter violation the ranges define (just outside each bound, NaN, ±∞) and
+/// the combination error, each with the parameter name the error must report: the one list of
+/// bad inputs that the validator's, the right-hand side's and the simulation's tests all use.
+pub fn invalid_examples() -> Vec<(KineticParams, &'static str)> {
+    type Field = fn(&mut KineticParams) -> &mut f64;
+    let fields: [(Range, Field); 8] = [
+        (ranges::PHI, |p| &mut p.phi),
+        (ranges::K, |p| &mut p.coulomb_strength),
+        (ranges::E, |p| &mut p.elastic_strength),
+        (ranges::D, |p| &mut p.dissipative_strength),
+        (ranges::C_DQ, |p| &mut p.charge_exchange),
+        (ranges::ETA, |p| &mut p.charge_exchange_exponent),
+        (ranges::T0_STAR, |p| &mut p.initial_temperature),
+        (RTOL_RANGE, |p| &mut p.rtol),
+    ];
+    let mut out = Vec::new();
+    for (range, field) in fields {
+        for x in range.outside_examples() {
+            let mut p = KineticParams::default();
+            *field(&mut p) = x;
+            out.push((p, range.name));
+        }
+    }
+    out.push((
+        KineticParams {
+            variant: Variant::Table,
+            restitution: Restitution::Exact,
+            ..Default::default()
+        },
+        "restitution",
+    ));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -132,107 +166,8 @@ mod tests {
 
     #[test]
     fn each_bad_value_names_its_parameter_and_range() {
-        let cases: Vec<(KineticParams, &str)> = vec![
-            (
-                KineticParams {
-                    phi: 0.0,
-                    ..Default::default()
-                },
-                "phi",
-            ),
-            (
-                KineticParams {
-                    phi: 0.51,
-                    ..Default::default()
-                },
-                "phi",
-            ),
-            (
-                KineticParams {
-                    phi: f64::NAN,
-                    ..Default::default()
-                },
-                "phi",
-            ),
-            (
-                KineticParams {
-                    coulomb_strength: -1.0,
-                    ..Default::default()
-                },
-                "K",
-            ),
-            (
-                KineticParams {
-                    coulomb_strength: f64::INFINITY,
-                    ..Default::default()
-                },
-                "K",
-            ),
-            (
-                KineticParams {
-                    elastic_strength: 0.0,
-                    ..Default::default()
-                },
-                "E",
-            ),
-            (
-                KineticParams {
-                    dissipative_strength: -0.1,
-                    ..Default::default()
-                },
-                "D",
-            ),
-            (
-                KineticParams {
-                    charge_exchange: -1.0,
-                    ..Default::default()
-                },
-                "C_dq",
-            ),
-            (
-                KineticParams {
-                    charge_exchange_exponent: f64::NAN,
-                    ..Default::default()
-                },
-                "eta",
-            ),
-            (
-                KineticParams {
-                    initial_temperature: 0.0,
-                    ..Default::default()
-                },
-                "T0_star",
-            ),
-            (
-                KineticParams {
-                    initial_temperature: -1.0,
-                    ..Default::default()
-                },
-                "T0_star",
-            ),
-            (
-                KineticParams {
-                    rtol: 0.0,
-                    ..Default::default()
-                },
-                "rtol",
-            ),
-            (
-                KineticParams {
-                    rtol: -1e-6,
-                    ..Default::default()
-                },
-                "rtol",
-            ),
-            (
-                KineticParams {
-                    variant: Variant::Table,
-                    restitution: Restitution::Exact,
-                    ..Default::default()
-                },
-                "restitution",
-            ),
-        ];
+        let cases = invalid_examples();
+        assert!(cases.len() > 30, "{}", cases.len());
         for (p, name) in cases {
             let e = p.validate().expect_err(name);
             assert_eq!(e.name, name);
