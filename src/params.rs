@@ -185,4 +185,7 @@ pub mod ranges {
     pub const M0: Range = Range::closed("m0", 1e-27, 1e9);
     /// Reference velocity (m/s): 1 nm/s … 1e8 m/s (below the speed of light).
     pub const V_REF: Range = Range::closed("v_ref", 1e-9, 1e8);
+
+    /// Every shared range (docs/fmi.md lists them; a test keeps the two in step).
+    pub const ALL: [Range; 10] = [PHI, K, E, D, C_DQ, ETA, T0_STAR, D0, M0, V_REF];
 }

@@ -374,3 +374,46 @@ fn a_state_with_parameters_other_than_its_model_blob_is_refused() {
         "a state with D changed only in the FMI part was accepted"
     );
 }
+
+#[test]
+fn docs_list_every_shared_range_as_the_code_has_it() {
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/fmi.md"))
+        .expect("docs/fmi.md");
+    for r in chargedgas::params::ranges::ALL {
+        let row = format!("| {} | `{}` |", r.name, r.describe());
+        assert!(docs.contains(&row), "docs/fmi.md lacks the row {row}");
+    }
+}
+
+#[test]
+fn a_dilute_md_box_is_bounded_in_memory_and_size() {
+    // Found by the fuzzer: N = 4 in a huge box (tiny phi, flow_cell large enough to pass) made
+    // the start-state cell grid ask for 25.7 GB and abort the host.
+    let f = Importer::new(&FMU_TYPES, md::DESCRIPTION.guid).expect("MD");
+    let (n, phi, cell) = (
+        md::Var::N as u32,
+        md::Var::Phi as u32,
+        md::Var::FlowCell as u32,
+    );
+    assert_eq!(f.set_integer(&[n], &[4]), OK);
+    assert_eq!(
+        f.set_real(&[phi, cell], &[1e-9, 1e3]),
+        OK,
+        "{}",
+        f.last_message()
+    );
+    let (status, took) = timed(|| f.initialize(None));
+    assert_eq!(status, OK, "{}", f.last_message());
+    assert!(took < Duration::from_secs(5), "{took:?}");
+    assert_eq!(f.do_step(0.0, 1e-3), OK, "{}", f.last_message());
+    // A box past 1e6 diameters is refused, naming phi, whatever flow_cell allows.
+    let g = Importer::new(&FMU_TYPES, md::DESCRIPTION.guid).expect("MD");
+    assert_eq!(g.set_integer(&[n], &[4]), OK);
+    assert_eq!(g.set_real(&[cell, phi], &[1e300, 1e-300]), ERROR);
+    assert!(
+        g.last_message()
+            .starts_with("fmi2SetReal: parameter phi = 1e-300"),
+        "{}",
+        g.last_message()
+    );
+}

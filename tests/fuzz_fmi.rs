@@ -32,3 +32,37 @@ fn a_short_fuzz_run_of_both_fmus_finds_nothing() {
     assert!(field("calls=") >= 200, "{total}");
     assert!(field("corrupted_states=") >= 10, "{total}");
 }
+
+#[test]
+fn the_fuzzer_catches_and_minimises_a_planted_finding() {
+    // The canary property ("no step advances the time") is false: the fuzzer must report it,
+    // with a reproducer cut down to the few calls a step needs (setup, enter, exit, step).
+    let out = Command::new(env!("CARGO_BIN_EXE_fuzz_fmi"))
+        .args([
+            "--seconds",
+            "0",
+            "--seed",
+            "3",
+            "--batch",
+            "5",
+            "--fmu",
+            "kinetic",
+            "--canary",
+        ])
+        .output()
+        .expect("run the fuzzer");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(!out.status.success(), "{text}");
+    let finding = text
+        .lines()
+        .position(|l| l.starts_with("FINDING") && l.contains("canary"))
+        .unwrap_or_else(|| panic!("no canary finding:\n{text}"));
+    let reproducer = text.lines().nth(finding + 1).unwrap_or_default();
+    let calls: usize = reproducer
+        .split("reproducer (")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or(usize::MAX);
+    assert!(calls <= 5, "not minimised: {reproducer}");
+}

@@ -19,6 +19,7 @@
 //! fuzz_fmi [--seconds S] [--seed N] [--batch K] [--fmu kinetic|md|both]
 //! fuzz_fmi --child --seed N --cases K --fmu kinetic|md     (one batch, in-process)
 //! fuzz_fmi --replay --seed N --fmu kinetic|md              (one case, verbose)
+//! fuzz_fmi --canary …       (adds a false property, to show findings are caught and minimised)
 //! ```
 //! The last line of a run is `TOTAL cases=… calls=… corrupted_states=… findings=…
 //! crashed_batches=…`; the exit status is 0 exactly when there were no findings and no crashes.
@@ -356,8 +357,16 @@ struct Totals {
     findings: u64,
 }
 
-/// Runs one case; `Err` is the first violated property.
-fn run_case(fmu: Fmu, ops: &[Op], totals: &mut Totals, verbose: bool) -> Result<(), String> {
+/// Runs one case; `Err` is the first violated property. `canary` adds a false property ("no
+/// step ever advances the time") so that a run can show that findings are caught, minimised
+/// and reported.
+fn run_case(
+    fmu: Fmu,
+    ops: &[Op],
+    totals: &mut Totals,
+    verbose: bool,
+    canary: bool,
+) -> Result<(), String> {
     let d = fmu.description();
     let f = Importer::new(&FMU_TYPES, d.guid).ok_or("fmi2Instantiate returned null")?;
     let mut shadow = Shadow::fresh();
@@ -385,6 +394,10 @@ fn run_case(fmu: Fmu, ops: &[Op], totals: &mut Totals, verbose: bool) -> Result<
         };
         if let Err(why) = outcome {
             result = fail(why);
+            break;
+        }
+        if canary && matches!(op, Op::DoStep { .. }) && shadow.time != before.time {
+            result = fail("canary: a step advanced the time".into());
             break;
         }
         if took > CALL_LIMIT {
@@ -665,14 +678,14 @@ fn step(
 }
 
 /// Removes calls from a failing sequence while it keeps failing (greedy, one call at a time).
-fn minimise(fmu: Fmu, ops: &[Op]) -> Vec<Op> {
+fn minimise(fmu: Fmu, ops: &[Op], canary: bool) -> Vec<Op> {
     let mut ops = ops.to_vec();
     let mut scratch = Totals::default();
     let mut i = 0;
     while i < ops.len() {
         let mut shorter = ops.clone();
         shorter.remove(i);
-        if run_case(fmu, &shorter, &mut scratch, false).is_err() {
+        if run_case(fmu, &shorter, &mut scratch, false, canary).is_err() {
             ops = shorter;
         } else {
             i += 1;
@@ -681,15 +694,15 @@ fn minimise(fmu: Fmu, ops: &[Op]) -> Vec<Op> {
     ops
 }
 
-fn child(fmu: Fmu, seed: u64, cases: u64) -> Totals {
+fn child(fmu: Fmu, seed: u64, cases: u64, canary: bool) -> Totals {
     let mut totals = Totals::default();
     for c in 0..cases {
         let case_seed = seed.wrapping_mul(1_000_003).wrapping_add(c);
         let ops = generate(fmu, case_seed);
         totals.cases += 1;
-        if let Err(why) = run_case(fmu, &ops, &mut totals, false) {
+        if let Err(why) = run_case(fmu, &ops, &mut totals, false, canary) {
             totals.findings += 1;
-            let small = minimise(fmu, &ops);
+            let small = minimise(fmu, &ops, canary);
             println!(
                 "FINDING fmu={} case_seed={case_seed}: {why}\n  reproducer ({} calls): {small:?}",
                 fmu.name(),
@@ -711,12 +724,13 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let fmu_arg: String = arg(&args, "--fmu").unwrap_or_else(|| "both".into());
     let seed: u64 = arg(&args, "--seed").unwrap_or(1);
+    let canary = args.iter().any(|a| a == "--canary");
     if args.iter().any(|a| a == "--child") {
         let Some(fmu) = Fmu::parse(&fmu_arg) else {
             eprintln!("--fmu kinetic|md");
             std::process::exit(2);
         };
-        let t = child(fmu, seed, arg(&args, "--cases").unwrap_or(10));
+        let t = child(fmu, seed, arg(&args, "--cases").unwrap_or(10), canary);
         println!(
             "BATCH cases={} calls={} corrupted_states={} findings={}",
             t.cases, t.calls, t.corrupted, t.findings
@@ -726,7 +740,7 @@ fn main() {
     if args.iter().any(|a| a == "--replay") {
         let fmu = Fmu::parse(&fmu_arg).unwrap_or(Fmu::Kinetic);
         let ops = generate(fmu, seed);
-        let r = run_case(fmu, &ops, &mut Totals::default(), true);
+        let r = run_case(fmu, &ops, &mut Totals::default(), true, canary);
         println!("{r:?}");
         return;
     }
@@ -745,17 +759,20 @@ fn main() {
         let fmu = fmus[(b % fmus.len() as u64) as usize];
         let batch_seed = seed.wrapping_mul(7919).wrapping_add(b);
         b += 1;
-        let out = Command::new(&exe)
-            .args([
-                "--child",
-                "--fmu",
-                fmu.name(),
-                "--seed",
-                &batch_seed.to_string(),
-                "--cases",
-                &batch.to_string(),
-            ])
-            .output();
+        let mut cmd = Command::new(&exe);
+        cmd.args([
+            "--child",
+            "--fmu",
+            fmu.name(),
+            "--seed",
+            &batch_seed.to_string(),
+            "--cases",
+            &batch.to_string(),
+        ]);
+        if canary {
+            cmd.arg("--canary");
+        }
+        let out = cmd.output();
         let out = match out {
             Ok(o) => o,
             Err(e) => {

@@ -48,6 +48,9 @@ pub struct CellGrid {
     scale: f64,
 }
 
+/// Most cells per side of any grid (wider cells are still correct, only less selective).
+pub const MAX_CELLS_PER_SIDE: f64 = 128.0;
+
 impl CellGrid {
     /// The finest grid with cells at least `range` wide, or `None` when fewer than 3 cells fit
     /// per side (the 27-cell stencil would then visit a cell twice; callers fall back to all
@@ -57,8 +60,10 @@ impl CellGrid {
         if per_side < 3.0 || !per_side.is_finite() {
             return None;
         }
-        // Cap the cell count so memory stays O(N) even for absurd ranges.
-        let per_side = per_side.min(1024.0) as usize;
+        // Cap the cell count so memory stays bounded even for huge, dilute boxes: at most
+        // MAX_CELLS_PER_SIDE³ ≈ 2.1e6 cells (a 1024 cap allowed 1.07e9, and the start-state
+        // placement's 24-byte cell heads then asked for 25.7 GB and aborted: issue 8).
+        let per_side = per_side.min(MAX_CELLS_PER_SIDE) as usize;
         Some(Self {
             per_side,
             scale: per_side as f64 / box_length,

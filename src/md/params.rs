@@ -120,12 +120,36 @@ impl MdParams {
                 ),
             });
         }
+        // Positions carry ~1e-16 L of rounding; contact overlaps must stay resolved.
+        if l > MAX_BOX_LENGTH {
+            return Err(ParamError {
+                name: "phi",
+                value: format!(
+                    "{} (with N = {}: box edge L = {} diameters)",
+                    crate::params::num(self.phi),
+                    self.n_particles,
+                    crate::params::num(l)
+                ),
+                valid: format!(
+                    "phi >= {} for N = {} (L <= {MAX_BOX_LENGTH:e}: beyond, the rounding of \
+                     positions, 1e-16 L, reaches the contact overlaps)",
+                    crate::params::num(
+                        self.n_particles as f64 * std::f64::consts::PI
+                            / (6.0 * MAX_BOX_LENGTH.powi(3))
+                    ),
+                    self.n_particles
+                ),
+            });
+        }
         Ok(())
     }
 }
 
 /// Smallest admissible box edge (diameters): below it a pair may touch through two images.
 pub const MIN_BOX_LENGTH: f64 = 2.0;
+
+/// Largest admissible box edge (diameters).
+pub const MAX_BOX_LENGTH: f64 = 1e6;
 
 /// Everything that can go wrong when building or restoring a simulation.
 #[derive(Clone, Debug, PartialEq)]
