@@ -82,9 +82,16 @@ impl Bounds {
         };
         above && below
     }
-    /// The bounds in words for variable `name` (`0 < phi <= 0.5`).
-    pub fn describe(&self, name: &str) -> String {
-        use crate::params::num;
+    /// The bounds in words for variable `name` (`0 < phi <= 0.5`); `integer`: the ends as
+    /// integers (`2 <= N <= 2000000`).
+    pub fn describe(&self, name: &str, integer: bool) -> String {
+        let num = |x: f64| {
+            if integer {
+                format!("{}", x as i64)
+            } else {
+                crate::params::num(x)
+            }
+        };
         let lo = self.min.map(|m| {
             format!(
                 "{} {} ",

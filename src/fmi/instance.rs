@@ -382,13 +382,16 @@ impl<M: Model> Instance<M> {
                     return Err(Failure::error(format!(
                         "parameter {} = {} is {}; valid: {}",
                         var.name,
-                        num(x),
+                        match value {
+                            Value::Integer(i) => i.to_string(),
+                            _ => num(x),
+                        },
                         if x.is_finite() {
                             "invalid"
                         } else {
                             "not finite"
                         },
-                        b.describe(var.name),
+                        b.describe(var.name, matches!(var.kind, Kind::Integer { .. })),
                     )));
                 }
             }

@@ -100,7 +100,7 @@ def test_state_serialization_continues_bit_identically(md):
         ("N", 1, "2 <= N"),
         ("N", 3_000_000, "N <= 2000000"),
         ("threads", 0, "1 <= threads"),
-        ("min_fit_mass", 1, "min_fit_mass >= 2"),
+        ("min_fit_mass", 1, "2 <= min_fit_mass"),
         ("N", -3, "N = -3"),
     ],
 )
