@@ -417,3 +417,33 @@ fn a_dilute_md_box_is_bounded_in_memory_and_size() {
         g.last_message()
     );
 }
+
+#[test]
+fn a_state_broken_by_a_failed_md_step_is_not_handed_out() {
+    // Found by the fuzzer: at N = 2000, D = 0, eta = 10 the charges grow until the forces
+    // overflow (NaN positions at MD step 12: a model failure, the error phase);
+    // fmi2GetFMUstate then handed out a state that fmi2SetFMUstate refused.
+    let f = Importer::new(&FMU_TYPES, md::DESCRIPTION.guid).expect("MD");
+    assert_eq!(
+        f.set_real(&[md::Var::D as u32, md::Var::Eta as u32], &[0.0, 10.0]),
+        OK
+    );
+    assert_eq!(f.initialize(None), OK);
+    assert_eq!(f.do_step(0.0, 1e-3), ERROR);
+    assert!(
+        f.last_message().contains("error phase"),
+        "{}",
+        f.last_message()
+    );
+    let (s, state) = f.get_state();
+    assert_eq!(s, ERROR);
+    assert!(
+        f.last_message().contains("nothing to save"),
+        "{}",
+        f.last_message()
+    );
+    assert!(state.is_null());
+    // Outputs of the broken state are refused, not NaN with fmi2OK.
+    let (s, x) = f.get_real(&[md::Var::TemperatureStar as u32]);
+    assert!(s != OK || x[0].is_finite(), "{x:?}");
+}

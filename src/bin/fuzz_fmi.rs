@@ -595,7 +595,11 @@ fn step(
         Op::GetState => {
             let (s, st) = f.get_state();
             if s != ok {
-                return Err(format!("fmi2GetFMUstate refused: {}", f.last_message()));
+                // Only a model broken by a failed step may have nothing to save.
+                if sh.phase != Error {
+                    return Err(format!("fmi2GetFMUstate refused: {}", f.last_message()));
+                }
+                return Ok(());
             }
             states.push((st, *sh));
         }

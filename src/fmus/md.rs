@@ -627,6 +627,9 @@ impl Model for MdFmu {
     }
 
     fn save(&self) -> Result<Vec<u8>, ModelError> {
+        // A state that left the finite numbers (after a failed step) could never be restored.
+        self.check_finite()
+            .map_err(|e| ModelError(format!("nothing to save: {}", e.0)))?;
         bincode::serialize(&(self.t0_star, self.sim.state()))
             .map_err(|e| ModelError(format!("the MD state could not be serialized: {e}")))
     }
