@@ -150,7 +150,10 @@ fn every_declared_type_is_defined() {
             .filter(|n| n.has_tag_name("SimpleType"))
             .filter_map(|n| n.attribute("name"))
             .collect();
-        for n in doc.descendants().filter(|n| n.has_attribute("declaredType")) {
+        for n in doc
+            .descendants()
+            .filter(|n| n.has_attribute("declaredType"))
+        {
             let ty = n.attribute("declaredType").unwrap_or_default();
             assert!(
                 defined.contains(&ty),

@@ -51,8 +51,7 @@ pub struct KineticParams {
     pub rtol: f64,
 }
 
-/// Default charge-exchange coefficient; see `docs/kinetic-charge-exchange-default.md`.
-pub const DEFAULT_CHARGE_EXCHANGE: f64 = 0.01;
+pub use crate::params::ranges::DEFAULT_CHARGE_EXCHANGE;
 
 impl Default for KineticParams {
     fn default() -> Self {
@@ -72,16 +71,10 @@ impl Default for KineticParams {
     }
 }
 
+use crate::params::ranges;
 pub use crate::params::{ParamError, Range};
 
-/// Valid ranges, shared by validation and by the FMU variable table's documentation.
-pub const PHI_RANGE: Range = Range {
-    name: "phi",
-    lo: 0.0,
-    lo_inclusive: false,
-    hi: 0.5,
-    hi_inclusive: true,
-};
+/// Valid range of the relative tolerance (the kinetic model's own parameter).
 pub const RTOL_RANGE: Range = Range {
     name: "rtol",
     lo: 1e-14,
@@ -93,13 +86,13 @@ pub const RTOL_RANGE: Range = Range {
 impl KineticParams {
     /// Checks every parameter and the combinations; the first violation is returned.
     pub fn validate(&self) -> Result<(), ParamError> {
-        PHI_RANGE.check(self.phi)?;
-        Range::non_negative("K").check(self.coulomb_strength)?;
-        Range::positive("E").check(self.elastic_strength)?;
-        Range::non_negative("D").check(self.dissipative_strength)?;
-        Range::non_negative("C_dq").check(self.charge_exchange)?;
-        Range::non_negative("eta").check(self.charge_exchange_exponent)?;
-        Range::positive("T0_star").check(self.initial_temperature)?;
+        ranges::PHI.check(self.phi)?;
+        ranges::K.check(self.coulomb_strength)?;
+        ranges::E.check(self.elastic_strength)?;
+        ranges::D.check(self.dissipative_strength)?;
+        ranges::C_DQ.check(self.charge_exchange)?;
+        ranges::ETA.check(self.charge_exchange_exponent)?;
+        ranges::T0_STAR.check(self.initial_temperature)?;
         RTOL_RANGE.check(self.rtol)?;
         if self.variant == Variant::Table && self.restitution == Restitution::Exact {
             return Err(ParamError {
@@ -128,6 +121,40 @@ impl KineticParams {
     }
 }
 
+/// Every single-parameter violation the ranges define (just outside each bound, NaN, ±∞) and
+/// the combination error, each with the parameter name the error must report: the one list of
+/// bad inputs that the validator's, the right-hand side's and the simulation's tests all use.
+pub fn invalid_examples() -> Vec<(KineticParams, &'static str)> {
+    type Field = fn(&mut KineticParams) -> &mut f64;
+    let fields: [(Range, Field); 8] = [
+        (ranges::PHI, |p| &mut p.phi),
+        (ranges::K, |p| &mut p.coulomb_strength),
+        (ranges::E, |p| &mut p.elastic_strength),
+        (ranges::D, |p| &mut p.dissipative_strength),
+        (ranges::C_DQ, |p| &mut p.charge_exchange),
+        (ranges::ETA, |p| &mut p.charge_exchange_exponent),
+        (ranges::T0_STAR, |p| &mut p.initial_temperature),
+        (RTOL_RANGE, |p| &mut p.rtol),
+    ];
+    let mut out = Vec::new();
+    for (range, field) in fields {
+        for x in range.outside_examples() {
+            let mut p = KineticParams::default();
+            *field(&mut p) = x;
+            out.push((p, range.name));
+        }
+    }
+    out.push((
+        KineticParams {
+            variant: Variant::Table,
+            restitution: Restitution::Exact,
+            ..Default::default()
+        },
+        "restitution",
+    ));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,107 +166,8 @@ mod tests {
 
     #[test]
     fn each_bad_value_names_its_parameter_and_range() {
-        let cases: Vec<(KineticParams, &str)> = vec![
-            (
-                KineticParams {
-                    phi: 0.0,
-                    ..Default::default()
-                },
-                "phi",
-            ),
-            (
-                KineticParams {
-                    phi: 0.51,
-                    ..Default::default()
-                },
-                "phi",
-            ),
-            (
-                KineticParams {
-                    phi: f64::NAN,
-                    ..Default::default()
-                },
-                "phi",
-            ),
-            (
-                KineticParams {
-                    coulomb_strength: -1.0,
-                    ..Default::default()
-                },
-                "K",
-            ),
-            (
-                KineticParams {
-                    coulomb_strength: f64::INFINITY,
-                    ..Default::default()
-                },
-                "K",
-            ),
-            (
-                KineticParams {
-                    elastic_strength: 0.0,
-                    ..Default::default()
-                },
-                "E",
-            ),
-            (
-                KineticParams {
-                    dissipative_strength: -0.1,
-                    ..Default::default()
-                },
-                "D",
-            ),
-            (
-                KineticParams {
-                    charge_exchange: -1.0,
-                    ..Default::default()
-                },
-                "C_dq",
-            ),
-            (
-                KineticParams {
-                    charge_exchange_exponent: f64::NAN,
-                    ..Default::default()
-                },
-                "eta",
-            ),
-            (
-                KineticParams {
-                    initial_temperature: 0.0,
-                    ..Default::default()
-                },
-                "T0_star",
-            ),
-            (
-                KineticParams {
-                    initial_temperature: -1.0,
-                    ..Default::default()
-                },
-                "T0_star",
-            ),
-            (
-                KineticParams {
-                    rtol: 0.0,
-                    ..Default::default()
-                },
-                "rtol",
-            ),
-            (
-                KineticParams {
-                    rtol: -1e-6,
-                    ..Default::default()
-                },
-                "rtol",
-            ),
-            (
-                KineticParams {
-                    variant: Variant::Table,
-                    restitution: Restitution::Exact,
-                    ..Default::default()
-                },
-                "restitution",
-            ),
-        ];
+        let cases = invalid_examples();
+        assert!(cases.len() > 30, "{}", cases.len());
         for (p, name) in cases {
             let e = p.validate().expect_err(name);
             assert_eq!(e.name, name);

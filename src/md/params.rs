@@ -2,7 +2,7 @@
 //! validation, plus the engine's error type. Every parameter check names the parameter, the
 //! offending value and the valid range (the same [`ParamError`] the kinetic model uses).
 
-use crate::kinetic::params::{DEFAULT_CHARGE_EXCHANGE, PHI_RANGE};
+use crate::params::ranges::{self, DEFAULT_CHARGE_EXCHANGE};
 use crate::params::ParamError;
 use crate::params::Range;
 use serde::{Deserialize, Serialize};
@@ -128,13 +128,13 @@ impl MdParams {
                 valid: format!("2 <= N <= {MAX_PARTICLES}"),
             });
         }
-        PHI_RANGE.check(self.phi)?;
-        Range::positive("E").check(self.elastic_strength)?;
-        Range::non_negative("D").check(self.dissipative_strength)?;
-        Range::non_negative("K").check(self.coulomb_strength)?;
-        Range::non_negative("C_dq").check(self.charge_exchange)?;
-        Range::non_negative("eta").check(self.charge_exchange_exponent)?;
-        Range::positive("T0_star").check(self.initial_temperature)?;
+        ranges::PHI.check(self.phi)?;
+        ranges::E.check(self.elastic_strength)?;
+        ranges::D.check(self.dissipative_strength)?;
+        ranges::K.check(self.coulomb_strength)?;
+        ranges::C_DQ.check(self.charge_exchange)?;
+        ranges::ETA.check(self.charge_exchange_exponent)?;
+        ranges::T0_STAR.check(self.initial_temperature)?;
         if let Some(dt) = self.time_step {
             Range::positive("dt").check(dt)?;
             if self.adaptive_time_step {
@@ -176,12 +176,36 @@ impl MdParams {
                 ),
             });
         }
+        // Positions carry ~1e-16 L of rounding; contact overlaps must stay resolved.
+        if l > MAX_BOX_LENGTH {
+            return Err(ParamError {
+                name: "phi",
+                value: format!(
+                    "{} (with N = {}: box edge L = {} diameters)",
+                    crate::params::num(self.phi),
+                    self.n_particles,
+                    crate::params::num(l)
+                ),
+                valid: format!(
+                    "phi >= {} for N = {} (L <= {MAX_BOX_LENGTH:e}: beyond, the rounding of \
+                     positions, 1e-16 L, reaches the contact overlaps)",
+                    crate::params::num(
+                        self.n_particles as f64 * std::f64::consts::PI
+                            / (6.0 * MAX_BOX_LENGTH.powi(3))
+                    ),
+                    self.n_particles
+                ),
+            });
+        }
         Ok(())
     }
 }
 
 /// Smallest admissible box edge (diameters): below it a pair may touch through two images.
 pub const MIN_BOX_LENGTH: f64 = 2.0;
+
+/// Largest admissible box edge (diameters).
+pub const MAX_BOX_LENGTH: f64 = 1e6;
 
 /// Everything that can go wrong when building or restoring a simulation.
 #[derive(Clone, Debug, PartialEq)]

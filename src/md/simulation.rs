@@ -695,8 +695,20 @@ impl Simulation {
     /// (docs/md-adaptive-step.md); a `t` below the current time by at most 1e-12·max(1, t) is
     /// taken as the current time.
     pub fn advance_to(&mut self, t: f64) -> Result<(), MdError> {
+        self.advance_to_observed(t, &mut |_| true).map(|_| ())
+    }
+
+    /// As [`Simulation::advance_to`], calling `observe` between outer steps (for progress
+    /// reports and sanity checks of a long call); `observe` returning false stops the run there
+    /// (then `Ok(false)`). Observing does not change the trajectory: the outer steps are the
+    /// ones a single `advance_to` takes.
+    pub fn advance_to_observed(
+        &mut self,
+        t: f64,
+        observe: &mut dyn FnMut(&Simulation) -> bool,
+    ) -> Result<bool, MdError> {
         if self.state.params.adaptive_time_step {
-            return self.advance_adaptive(t);
+            return self.advance_adaptive(t, observe);
         }
         let h = self.state.time_step;
         let target = (t / h).round();
@@ -707,11 +719,42 @@ impl Simulation {
                 valid: format!("finite, >= current time {} - dt/2", self.time()),
             }));
         }
-        self.run_steps(target as u64 - self.state.step);
-        Ok(())
+        let left = target as u64 - self.state.step;
+        Ok(self.run_steps_observed(left, observe))
     }
 
-    fn advance_adaptive(&mut self, t: f64) -> Result<(), MdError> {
+    /// Runs `n` steps as [`Simulation::run_steps`], calling `observe` between batches of whole
+    /// outer steps; stops early (returning false) when it returns false.
+    fn run_steps_observed(&mut self, n: u64, observe: &mut dyn FnMut(&Simulation) -> bool) -> bool {
+        let pool = Arc::clone(&self.pool);
+        let mut left = n;
+        let mut batch = ObservationBatch::new();
+        while left > 0 {
+            let outer_steps = batch.size();
+            pool.install(|| {
+                for _ in 0..outer_steps {
+                    if left == 0 {
+                        break;
+                    }
+                    let (h, k) = self.plan_outer_step();
+                    let j = k.min(left);
+                    self.outer_step(j, h);
+                    left -= j;
+                }
+            });
+            batch.done();
+            if !observe(self) {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn advance_adaptive(
+        &mut self,
+        t: f64,
+        observe: &mut dyn FnMut(&Simulation) -> bool,
+    ) -> Result<bool, MdError> {
         let now = self.state.time;
         if !t.is_finite() || t < now - 1e-12 * t.abs().max(1.0) {
             return Err(MdError::Param(crate::params::ParamError {
@@ -721,21 +764,32 @@ impl Simulation {
             }));
         }
         let pool = Arc::clone(&self.pool);
-        pool.install(|| {
-            while self.state.time < t {
-                let (h, k) = self.plan_outer_step();
-                let left = t - self.state.time;
-                if left <= k as f64 * h {
-                    // The last outer step: j ≤ k equal steps of h' = left/j ≤ h land on t.
-                    let j = (left / h).ceil().max(1.0);
-                    self.outer_step(j as u64, left / j);
-                    self.state.time = t;
-                } else {
-                    self.outer_step(k, h);
+        let mut batch = ObservationBatch::new();
+        while self.state.time < t {
+            let outer_steps = batch.size();
+            pool.install(|| {
+                for _ in 0..outer_steps {
+                    if self.state.time >= t {
+                        break;
+                    }
+                    let (h, k) = self.plan_outer_step();
+                    let left = t - self.state.time;
+                    if left <= k as f64 * h {
+                        // The last outer step: j ≤ k equal steps of h' = left/j ≤ h land on t.
+                        let j = (left / h).ceil().max(1.0);
+                        self.outer_step(j as u64, left / j);
+                        self.state.time = t;
+                    } else {
+                        self.outer_step(k, h);
+                    }
                 }
+            });
+            batch.done();
+            if !observe(self) {
+                return Ok(false);
             }
-        });
-        Ok(())
+        }
+        Ok(true)
     }
 
     // ---- read-only snapshot -------------------------------------------------------------
@@ -854,6 +908,36 @@ fn max_speed_serial(vel: &[Vec<f64>; 3]) -> f64 {
         .zip(z)
         .fold(0.0f64, |m, ((x, y), z)| m.max(x * x + y * y + z * z))
         .sqrt()
+}
+
+/// How many outer steps run between two observations of an observed run: doubling from 1 while
+/// a batch takes under [`ObservationBatch::TARGET`], so small systems do not pay a pool entry per
+/// outer step. Batches hold whole outer steps, so their size never changes the trajectory.
+struct ObservationBatch {
+    size: u64,
+    started: std::time::Instant,
+}
+
+impl ObservationBatch {
+    const TARGET: std::time::Duration = std::time::Duration::from_millis(50);
+
+    fn new() -> Self {
+        Self {
+            size: 1,
+            started: std::time::Instant::now(),
+        }
+    }
+
+    fn size(&mut self) -> u64 {
+        self.started = std::time::Instant::now();
+        self.size
+    }
+
+    fn done(&mut self) {
+        if self.started.elapsed() < Self::TARGET {
+            self.size = self.size.saturating_mul(2);
+        }
+    }
 }
 
 /// The three components of a vector field, cut into [`CHUNK`]-sized mutable pieces.
