@@ -97,15 +97,10 @@ impl CoulombSolver for Ewald {
         &mut self,
         particles: ChargeSet<'_>,
         prefactor: f64,
-        mut acc: Accelerations<'_>,
+        acc: Accelerations<'_>,
         pool: &rayon::ThreadPool,
     ) -> f64 {
-        super::check_lengths(&particles, &acc);
-        if super::inactive(&particles, prefactor) {
-            return 0.0;
-        }
-        self.real
-            .add_accelerations(particles, prefactor, &mut acc, pool)
+        super::add_real_space(&mut self.real, particles, prefactor, acc, pool)
     }
 
     fn add_long_range(

@@ -111,6 +111,21 @@ fn check_lengths(particles: &ChargeSet<'_>, acc: &Accelerations<'_>) {
     }
 }
 
+/// The short-range part of both solvers: the checks, then the real-space sum.
+fn add_real_space(
+    real: &mut real_space::RealSpace,
+    particles: ChargeSet<'_>,
+    prefactor: f64,
+    mut acc: Accelerations<'_>,
+    pool: &rayon::ThreadPool,
+) -> f64 {
+    check_lengths(&particles, &acc);
+    if inactive(&particles, prefactor) {
+        return 0.0;
+    }
+    real.add_accelerations(particles, prefactor, &mut acc, pool)
+}
+
 /// Nothing to do: no prefactor or no charge.
 fn inactive(particles: &ChargeSet<'_>, prefactor: f64) -> bool {
     prefactor == 0.0 || particles.q.iter().all(|&q| q == 0.0)
