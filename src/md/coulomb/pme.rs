@@ -23,7 +23,8 @@ use std::f64::consts::PI;
 
 /// Assignment orders considered by the automatic choice (B-spline order p: p points per axis).
 pub const ORDERS: std::ops::RangeInclusive<usize> = 3..=7;
-/// Mesh sizes considered: products of 2, 3 and 5 in this range (at most ≈ 270 MB of buffers).
+/// Mesh sizes considered: products of 2, 3 and 5 in this range (at 256³ the charge mesh, the
+/// half spectrum, the influence table and the slab buffers take ≈ 0.6 GB).
 pub const MESH_RANGE: (usize, usize) = (8, 256);
 /// The parameters are chosen for an estimated error of `SAFETY × target` (the estimates
 /// assume uncorrelated charges; the tests measure the actual error against Ewald).
