@@ -287,3 +287,16 @@ fn coarse_meshes_whose_splines_wrap_the_box_agree_with_their_estimate() {
         assert!(measured < 2.0 * estimated && measured > estimated / 3.0);
     }
 }
+
+#[test]
+fn an_unreachable_accuracy_is_refused_naming_the_simulation_parameter() {
+    // 1e-12 K q²/d0² is a relative 3.6e-12 at φ = 0.076, below what the estimates cover.
+    let err = Simulation::new(&MdParams {
+        n_particles: 200,
+        coulomb_accuracy: 1e-12,
+        ..Default::default()
+    })
+    .map(|_| ())
+    .unwrap_err();
+    assert!(err.to_string().contains("coulomb_accuracy"), "{err}");
+}

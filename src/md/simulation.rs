@@ -20,7 +20,7 @@
 //! step starts from the fastest possible contact ([`adaptive_time_step`]).
 
 use super::contact::{elastic_energy, normal_force, ChargeExchange};
-use super::coulomb::{Accelerations, ChargeSet, CoulombSolver};
+use super::coulomb::{Accelerations, ChargeSet, CoulombError, CoulombSolver};
 use super::neighbours::{VerletList, CHUNK, DEFAULT_SKIN};
 use super::params::{CoulombMethod, MdError, MdParams};
 use super::start;
@@ -55,7 +55,15 @@ pub fn default_coulomb_factory() -> CoulombFactory {
             CoulombMethod::Ewald => super::coulomb::Ewald::new(l, n, accuracy)
                 .map(|s| Box::new(s) as Box<dyn CoulombSolver>),
         };
-        solver.map_err(|e| e.to_string())
+        // The solvers name their accuracy argument; the simulation's parameter is coulomb_accuracy.
+        solver.map_err(|e| match e.name {
+            "rms_force_error" => CoulombError {
+                name: "coulomb_accuracy",
+                ..e
+            }
+            .to_string(),
+            _ => e.to_string(),
+        })
     })
 }
 
