@@ -62,27 +62,16 @@ impl RealFft3 {
     }
 
     /// Convolution on the periodic mesh: `real` ← IFFT(kernel · FFT(real)) (unnormalised
-    /// transforms), returning Σ_k weight(k)·kernel(k)·|FFT(real)(k)|² over the stored half
-    /// spectrum. `kernel` and `weight` have [`RealFft3::spectrum_len`] values in the layout
-    /// (ky, kz, kx) of the module docs.
-    pub fn convolve(
-        &mut self,
-        real: &mut [f64],
-        kernel: &[f64],
-        weight: &[f64],
-        pool: &rayon::ThreadPool,
-    ) -> f64 {
+    /// transforms), returning Σ_k kernel(k)·|FFT(real)(k)|² over the *whole* spectrum (each
+    /// stored kz stands for ±kz: weight 2, except kz = 0 and the Nyquist plane). `kernel` has
+    /// [`RealFft3::spectrum_len`] values in the layout (ky, kz, kx) of the module docs.
+    pub fn convolve(&mut self, real: &mut [f64], kernel: &[f64], pool: &rayon::ThreadPool) -> f64 {
         let (m, h) = (self.m, self.h);
         assert_eq!(real.len(), m * m * m, "RealFft3: real mesh of M³ values");
         assert_eq!(
             kernel.len(),
             m * m * h,
             "RealFft3: kernel of M²(M/2+1) values"
-        );
-        assert_eq!(
-            weight.len(),
-            m * m * h,
-            "RealFft3: weight of M²(M/2+1) values"
         );
         let (r2c, c2r) = (&self.r2c, &self.c2r);
         let (fwd, inv) = (&self.forward, &self.inverse);
@@ -130,14 +119,18 @@ impl RealFft3 {
                             }
                         }
                         fwd.process_with_scratch(block, scratch);
-                        let (g, w) = (
-                            &kernel[ky * h * m..][..h * m],
-                            &weight[ky * h * m..][..h * m],
-                        );
+                        let g = &kernel[ky * h * m..][..h * m];
                         let mut e = 0.0;
-                        for ((v, g), w) in block.iter_mut().zip(g).zip(w) {
-                            e += w * g * v.norm_sqr();
-                            *v *= *g;
+                        for (kz, (line, g)) in block.chunks_mut(m).zip(g.chunks(m)).enumerate() {
+                            let w = if kz == 0 || (m % 2 == 0 && kz == h - 1) {
+                                1.0
+                            } else {
+                                2.0
+                            };
+                            for (v, g) in line.iter_mut().zip(g) {
+                                e += w * g * v.norm_sqr();
+                                *v *= *g;
+                            }
                         }
                         inv.process_with_scratch(block, scratch);
                         for x in 0..m {

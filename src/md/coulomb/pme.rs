@@ -24,7 +24,7 @@ use std::f64::consts::PI;
 /// Assignment orders considered by the automatic choice (B-spline order p: p points per axis).
 pub const ORDERS: std::ops::RangeInclusive<usize> = 3..=7;
 /// Mesh sizes considered: products of 2, 3 and 5 in this range (at 256³ the charge mesh, the
-/// half spectrum, the influence table and the slab buffers take ≈ 0.6 GB).
+/// half spectrum, the influence table and the slab buffers take ≈ 0.5 GB).
 pub const MESH_RANGE: (usize, usize) = (8, 256);
 /// The parameters are chosen for an estimated error of `SAFETY × target` (the estimates
 /// assume uncorrelated charges; the tests measure the actual error against Ewald).
@@ -265,10 +265,8 @@ struct Mesh {
     order: usize,
     box_len: f64,
     fft: RealFft3,
-    /// G_opt/V in the spectrum layout of [`RealFft3`] (ky, kz, kx), with the weight of each
-    /// stored kz (1 for kz = 0 and the Nyquist plane, else 2) in `energy_weight`.
+    /// G_opt/V in the spectrum layout of [`RealFft3`] (ky, kz, kx).
     influence: Vec<f64>,
-    energy_weight: Vec<f64>,
     /// The charge mesh, then (after the convolution) the potential mesh.
     charge: Vec<f64>,
     /// Spreading slabs: first x plane of each (ascending, last = M), and per slab its charge
@@ -286,18 +284,11 @@ impl Mesh {
         let factors = AxisFactors::new(m, box_len, order, alpha);
         let volume = box_len.powi(3);
         let mut influence = vec![0.0; fft.spectrum_len()];
-        let mut energy_weight = vec![0.0; fft.spectrum_len()];
         for ky in 0..m {
             for kz in 0..h {
-                let weight = if kz == 0 || (m % 2 == 0 && kz == h - 1) {
-                    1.0
-                } else {
-                    2.0
-                };
                 for kx in 0..m {
-                    let i = (ky * h + kz) * m + kx;
-                    influence[i] = influence::influence(&factors, kx, ky, kz) / volume;
-                    energy_weight[i] = weight;
+                    influence[(ky * h + kz) * m + kx] =
+                        influence::influence(&factors, kx, ky, kz) / volume;
                 }
             }
         }
@@ -313,7 +304,6 @@ impl Mesh {
             charge: vec![0.0; m * m * m],
             fft,
             influence,
-            energy_weight,
             slab_bounds,
             slab_charge,
             slab_members: vec![Vec::new(); slabs],
@@ -339,10 +329,7 @@ impl Mesh {
     fn solve_order<const P: usize>(&mut self, p: ChargeSet<'_>, pool: &rayon::ThreadPool) -> f64 {
         self.spread::<P>(p, pool);
         // E = (1/2V) Σ_k G |ρ̂|² and φ = IFFT(G ρ̂)/V (the influence table holds G/V).
-        let energy = 0.5
-            * self
-                .fft
-                .convolve(&mut self.charge, &self.influence, &self.energy_weight, pool);
+        let energy = 0.5 * self.fft.convolve(&mut self.charge, &self.influence, pool);
         self.interpolate::<P>(p, pool);
         energy
     }
