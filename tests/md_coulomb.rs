@@ -20,19 +20,7 @@ fn charged_gas(n: usize, phi: f64, d: f64, q: f64, threads: usize) -> Simulation
         threads,
         ..Default::default()
     };
-    let neutral = Simulation::new(&MdParams {
-        coulomb_strength: 0.0,
-        ..p
-    })
-    .unwrap();
-    let [x, y, z] = neutral.positions();
-    let [vx, vy, vz] = neutral.velocities();
-    let charges = chargedgas::md::start::random_halves(n, q, 11);
-    let particles = Particles {
-        pos: [x.to_vec(), y.to_vec(), z.to_vec()],
-        vel: [vx.to_vec(), vy.to_vec(), vz.to_vec()],
-        q: charges,
-    };
+    let particles = chargedgas::md::start::charged_start(&p, q, 11).unwrap();
     Simulation::with_particles(&p, particles).unwrap()
 }
 

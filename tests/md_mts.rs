@@ -7,7 +7,7 @@ use chargedgas::analysis::{AnalysisParams, Analyzer, Request, Snapshot};
 use chargedgas::md::coulomb::{Accelerations, ChargeSet, CoulombSolver};
 use chargedgas::md::simulation::{adaptive_time_step, auto_mts_interval, MAX_AUTO_MTS_INTERVAL};
 use chargedgas::md::{
-    default_time_step, CoulombFactory, CoulombSetup, MdError, MdParams, Particles, Simulation,
+    default_time_step, CoulombFactory, CoulombSetup, MdError, MdParams, Simulation,
 };
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -27,18 +27,7 @@ fn elastic_charged(n: usize, mts_interval: u32, threads: usize) -> Simulation {
         mts_interval,
         ..Default::default()
     };
-    let neutral = Simulation::new(&MdParams {
-        coulomb_strength: 0.0,
-        ..p
-    })
-    .unwrap();
-    let [x, y, z] = neutral.positions();
-    let [vx, vy, vz] = neutral.velocities();
-    let particles = Particles {
-        pos: [x.to_vec(), y.to_vec(), z.to_vec()],
-        vel: [vx.to_vec(), vy.to_vec(), vz.to_vec()],
-        q: chargedgas::md::start::random_halves(n, 1.0, 11),
-    };
+    let particles = chargedgas::md::start::charged_start(&p, 1.0, 11).unwrap();
     Simulation::with_particles(&p, particles).unwrap()
 }
 
@@ -401,18 +390,7 @@ fn the_long_range_part_runs_once_per_outer_step_and_every_call_ends_one() {
             mts_interval,
             ..Default::default()
         };
-        let start = Simulation::new(&MdParams {
-            coulomb_strength: 0.0,
-            ..p
-        })
-        .unwrap();
-        let [x, y, z] = start.positions();
-        let [vx, vy, vz] = start.velocities();
-        let particles = Particles {
-            pos: [x.to_vec(), y.to_vec(), z.to_vec()],
-            vel: [vx.to_vec(), vy.to_vec(), vz.to_vec()],
-            q: chargedgas::md::start::random_halves(200, 1.0, 1),
-        };
+        let particles = chargedgas::md::start::charged_start(&p, 1.0, 1).unwrap();
         let mut sim = Simulation::with_particles_and_coulomb(&p, particles, factory).unwrap();
         for &n in calls {
             sim.run_steps(n);

@@ -221,6 +221,25 @@ pub fn random_halves(n: usize, q: f64, seed: u64) -> Vec<f64> {
     charges
 }
 
+/// The design note's start state for `params` (the positions and velocities of
+/// [`crate::md::Simulation::new`]) with fixed charges ±`q` on random halves (seed
+/// `charge_seed`): the charged-gas scene of the tests, benches and examples.
+pub fn charged_start(
+    params: &crate::md::MdParams,
+    q: f64,
+    charge_seed: u64,
+) -> Result<crate::md::Particles, MdError> {
+    params.validate()?;
+    let n = params.n_particles;
+    let (x, y, z) = positions(n, params.phi, params.box_length(), params.seed)?;
+    let (vx, vy, vz) = velocities(n, params.initial_temperature, params.seed);
+    Ok(crate::md::Particles {
+        pos: [x, y, z],
+        vel: [vx, vy, vz],
+        q: random_halves(n, q, charge_seed),
+    })
+}
+
 /// Maxwellian velocities with zero total momentum and ⟨v²⟩ = 3·t0 exactly.
 pub fn velocities(n: usize, t0: f64, seed: u64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut rng = Counter::new(seed, Stream::Velocity, 0);
