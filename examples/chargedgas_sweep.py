@@ -135,6 +135,20 @@ class _Model:
             raise ValueError(f"{name}: {value!r} is not one of {items}")
         return str(value)
 
+    def output_refs(self, names):
+        """{FMI type: ([positions in names], [value references])}, for _read on a worker."""
+        refs = {}
+        for i, n in enumerate(names):
+            v = self.vars[n]
+            typ = "Integer" if v.type == "Enumeration" else v.type
+            if typ not in ("Real", "Integer", "Boolean"):
+                raise ValueError(f"output {n!r} is of type {v.type}; only Real, Integer, "
+                                 f"Enumeration and Boolean outputs can be recorded")
+            pos, vrs = refs.setdefault(typ, ([], []))
+            pos.append(i)
+            vrs.append(v.valueReference)
+        return refs
+
     def setters(self, names):
         """(name, value reference, FMI type, enumeration items) for each parameter name."""
         out = []
@@ -158,10 +172,26 @@ def _sha256(path):
 # Worker side
 
 
-class _LogCapture:
-    """fmi2CallbackFunctions whose logger keeps the last warnings and errors of an instance."""
+_SINKS = {}  # instance name -> list of its last warning and error messages
+_LOGGER = None  # the one logger of this process (see _LogCapture)
 
-    def __init__(self):
+
+def _log_to_sink(env, instance_name, status, category, message):
+    if status >= 1:  # warning, discard, error, fatal
+        sink = _SINKS.get(instance_name.decode(errors="replace"))
+        if sink is not None:
+            sink.append(message.decode(errors="replace"))
+            del sink[:-8]
+
+
+class _LogCapture:
+    """fmi2CallbackFunctions whose logger keeps the last warnings and errors of one instance.
+
+    FMPy formats the FMU's variadic messages in a native proxy (fmpy.logging.addLoggerProxy)
+    that holds one Python logger per process, the last one given; so every capture here gives
+    the same logger, which files each message under the instance name the FMU passes."""
+
+    def __init__(self, instance_name):
         import ctypes
 
         from fmpy.fmi2 import (
@@ -172,35 +202,39 @@ class _LogCapture:
         )
         from fmpy.logging import addLoggerProxy
 
-        self.messages = []
-        libc = ctypes.CDLL(None)
-        calloc, free = libc.calloc, libc.free
-        calloc.restype = ctypes.c_void_p
-        calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
-        free.argtypes = [ctypes.c_void_p]
-
-        def logger(env, instance_name, status, category, message):
-            if status >= 2:  # warning, discard, error, fatal
-                self.messages.append(message.decode(errors="replace"))
-                del self.messages[:-8]
-
-        self._keep = (fmi2CallbackLoggerTYPE(logger), fmi2CallbackAllocateMemoryTYPE(calloc),
-                      fmi2CallbackFreeMemoryTYPE(free))
+        global _LOGGER
+        if _LOGGER is None:
+            libc = ctypes.CDLL(None)
+            calloc, free = libc.calloc, libc.free
+            calloc.restype = ctypes.c_void_p
+            calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
+            free.argtypes = [ctypes.c_void_p]
+            _LOGGER = (fmi2CallbackLoggerTYPE(_log_to_sink), fmi2CallbackAllocateMemoryTYPE(calloc),
+                       fmi2CallbackFreeMemoryTYPE(free))
+        self.name = instance_name
+        self.messages = _SINKS.setdefault(instance_name, [])
         self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger, self.callbacks.allocateMemory, self.callbacks.freeMemory = self._keep
+        self.callbacks.logger, self.callbacks.allocateMemory, self.callbacks.freeMemory = _LOGGER
         addLoggerProxy(ctypes.byref(self.callbacks))
+
+    def close(self):
+        _SINKS.pop(self.name, None)
+
+
+_COUNT = itertools.count()
 
 
 class _Instance:
     def __init__(self, plugin):
         from fmpy.fmi2 import FMU2Slave
 
-        self.log = _LogCapture()
+        name = f"sweep-{plugin.model_identifier}-{os.getpid()}-{next(_COUNT)}"
+        self.log = _LogCapture(name)
         self.slave = FMU2Slave(
             guid=plugin.guid,
             unzipDirectory=plugin.dir,
             modelIdentifier=plugin.model_identifier,
-            instanceName=f"sweep-{os.getpid()}-{threading.get_ident()}",
+            instanceName=name,
         )
         self.slave.instantiate(callbacks=self.log.callbacks)
 
@@ -210,6 +244,7 @@ class _Instance:
         try:
             self.slave.fmi2FreeInstance(self.slave.component)
         finally:
+            self.log.close()
             fmpy.freeLibrary(self.slave.dll._handle)  # one reference per FMU2Slave
 
 
@@ -271,6 +306,17 @@ class FMUPlugin(WorkerPlugin):
             shutil.rmtree(self.dir, ignore_errors=True)
 
 
+def _read(slave, refs):
+    """The outputs in order; refs is {"Real": (positions, vrs), "Integer": ..., "Boolean": ...}."""
+    out = [None] * sum(len(pos) for pos, _ in refs.values())
+    for typ, (pos, vrs) in refs.items():
+        got = {"Real": slave.getReal, "Integer": slave.getInteger,
+               "Boolean": slave.getBoolean}[typ](vrs)
+        for i, v in zip(pos, got):
+            out[i] = bool(v) if typ == "Boolean" else v
+    return out
+
+
 def _run_one(plugin, setters, values, spec):
     """One run on this thread's instance. Returns (status, error, rows)."""
     inst = plugin.instance()
@@ -297,13 +343,12 @@ def _run_one(plugin, setters, values, spec):
             points = [ts * t_ref for ts in spec["t_star"]]
         else:
             points = list(spec["times"])
-        refs = spec["refs"]
-        rows = [[0.0] + list(s.getReal(refs))]
+        rows = [[0.0] + _read(s, spec["refs"])]
         t = 0.0
         for t_next in points:
             s.doStep(currentCommunicationPoint=t, communicationStepSize=t_next - t)
             t = t_next
-            rows.append([t] + list(s.getReal(refs)))
+            rows.append([t] + _read(s, spec["refs"]))
         return "ok", "", rows
     except Exception as e:  # the run failed; the others go on
         msgs = [m for m in log.messages if m]
@@ -523,7 +568,7 @@ def run_sweep(fmu, runs, *, t_star=None, times=None, outputs=None, table=None, c
                 "t_star": grid_times if t_star is not None else None,
                 "times": grid_times if times is not None else None,
                 "t_ref_vr": model.vars["t_ref"].valueReference if t_star is not None else None,
-                "refs": [model.vars[o].valueReference for o in rec_outputs],
+                "refs": model.output_refs(rec_outputs),
             }
             setters = model.setters(params)
             futures = client.map(_run_batch, [name] * len(batches), [setters] * len(batches),
