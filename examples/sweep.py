@@ -1,5 +1,6 @@
 """A parameter sweep over the filling fraction with one loaded FMU and fmi2Reset between runs
-(the pattern FMPy recommends for sweeps), printing the Bjerrum-number peak of each run.
+(the pattern FMPy recommends for sweeps), printing the Bjerrum-number peak of each run. Sequential,
+no Dask; the same on Dask workers with a table and resume: chargedgas_sweep.py, sweep_kinetic.py.
 
     .venv/bin/python examples/sweep.py [--fmu fmu/ChargedGasKinetic.fmu]
 """
@@ -24,7 +25,6 @@ def main():
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName="sweep")
     fmu.instantiate()
-    t_ref = 4.78e-3
     points = np.logspace(-1, 4, 60)
     print(f"{'phi':>6s} {'B_max':>8s} {'t*(B_max)':>10s} {'d*(1e4)':>8s}")
     for phi in (0.013, 0.030, 0.076, 0.137):
@@ -33,6 +33,7 @@ def main():
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
+        t_ref = fmu.getReal([vr["t_ref"]])[0]  # d0/v_ref of this run's parameters (s)
         t, b = 0.0, []
         for ts in points:
             fmu.doStep(currentCommunicationPoint=t, communicationStepSize=ts * t_ref - t)
