@@ -391,7 +391,7 @@ class SweepResult:
     wall_s: float  # the whole call
     cluster_s: float  # starting the LocalCluster (0 with client= or scheduler=)
     setup_s: float  # the FMU plugin on all workers (shipping, extraction), as the client waited
-    extract_s: list  # each worker's own extraction time
+    extract_s: list  # each worker's own extraction time (empty: the FMU was there already)
     run_s: float  # the runs themselves, summed over workers
 
     def ok_rows(self):
@@ -558,8 +558,8 @@ def run_sweep(fmu, runs, *, t_star=None, times=None, outputs=None, table=None, c
             name = PLUGIN_PREFIX + plugin.sha256[:16]
             if name not in _registered(client):
                 client.register_plugin(plugin, name=name)
+                extract_s = sorted(client.run(_setup_seconds, plugin_name=name).values())
             setup_s = _time.perf_counter() - t0
-            extract_s = sorted(client.run(_setup_seconds, plugin_name=name).values())
             threads = sum(client.nthreads().values())
             if batch_size is None:
                 batch_size = max(1, math.ceil(len(todo) / (8 * threads)))
