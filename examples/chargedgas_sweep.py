@@ -401,25 +401,30 @@ class SweepResult:
         return [r for r in self.rows if r["status"] == "error"]
 
 
-def _columns(params, outputs):
-    return list(params) + ["status", "time", "t_star"] + list(outputs) + ["error"]
-
-
 def read_table(path):
     """The CSV as a list of dicts of parsed values (floats, ints, booleans, strings; None where
     empty)."""
     with open(path, newline="") as f:
-        return [{k: (_parse(v) if k != "error" else v) for k, v in row.items()}
-                for row in csv.DictReader(f)]
+        r = csv.reader(f)
+        cols = next(r)
+        return [dict(zip(cols, _parse_row(row, cols))) for row in r]
 
 
-def _table_rows(key, status, err, rows, params, recorded):
-    """The table's rows of one run; `recorded` names the values of each row after its time."""
-    base = dict(zip(params, key))
+def _parse_row(row, cols):
+    return [v if c == "error" else _parse(v) for c, v in zip(cols, row)]
+
+
+def _fmt_row(row):
+    return ["" if v is None else _fmt(v) for v in row]
+
+
+def _run_rows(values, status, err, rows, width):
+    """The raw rows of one run (lists in column order): parameters, status, time, the recorded
+    outputs, error; a failed run has one row without time and outputs."""
+    values = list(values)
     if status != "ok":
-        return [dict(base, status="error", time="", error=err, **{o: "" for o in recorded})]
-    return [dict(base, status="ok", time=_fmt(r[0]), error="",
-                 **{o: _fmt(v) for o, v in zip(recorded, r[1:])}) for r in rows]
+        return [values + ["error"] + [None] * width + [err]]
+    return [values + ["ok"] + list(r) + [""] for r in rows]
 
 
 # --------------------------------------------------------------------------------------------
@@ -490,7 +495,7 @@ def run_sweep(fmu, runs, *, t_star=None, times=None, outputs=None, table=None, c
         raise ValueError("the runs contain duplicates")
     values = [tuple(model.normalise(n, r[n]) for n in params) for r in runs]
     rec_outputs = ["t_star"] + [o for o in outputs if o != "t_star"]
-    cols = _columns(params, [o for o in rec_outputs if o != "t_star"])
+    cols = params + ["status", "time"] + rec_outputs + ["error"]
 
     meta = {
         "fmu": pathlib.Path(fmu).name,
@@ -502,8 +507,9 @@ def run_sweep(fmu, runs, *, t_star=None, times=None, outputs=None, table=None, c
         "t_star" if t_star is not None else "times": grid_times,
     }
 
-    # Existing table: keep it (resume) or start afresh.
-    existing = []
+    # Existing table: keep it (resume) or start afresh. A run counts as there when it has its
+    # error row or all its rows (an interrupted write can leave a run incomplete).
+    existing = {}  # key -> [row as read (strings)]
     if table is not None:
         table = str(table)
         meta_path = table + ".json"
@@ -518,20 +524,30 @@ def run_sweep(fmu, runs, *, t_star=None, times=None, outputs=None, table=None, c
                                      f"({old.get(field)!r:.80} vs {meta[field]!r:.80}); "
                                      f"pass resume=False (or another table) to start afresh")
             with open(table, newline="") as f:
-                existing = list(csv.DictReader(f))
+                r = csv.reader(f)
+                if next(r, None) != cols:
+                    raise ValueError(f"{table}: its header is not {cols}; pass resume=False")
+                for row in r:
+                    if len(row) == len(cols):
+                        existing.setdefault(tuple(row[:len(params)]), []).append(row)
         pathlib.Path(table).parent.mkdir(parents=True, exist_ok=True)
         with open(meta_path, "w") as f:
             json.dump(meta, f, indent=1)
-    if retry_failed:
-        existing = [r for r in existing if r["status"] != "error"]
-    done = {tuple(r[p] for p in params) for r in existing}
-    todo = [(i, values[i]) for i, k in enumerate(keys) if k not in done]
+    status_col = len(params)
+    for k in list(existing):
+        rows = existing[k]
+        failed_run = len(rows) == 1 and rows[0][status_col] == "error"
+        complete = len(rows) == len(grid_times) + 1 and all(r[status_col] == "ok" for r in rows)
+        if not (complete or (failed_run and not retry_failed)):
+            del existing[k]
+    todo = [(i, values[i]) for i, k in enumerate(keys) if k not in existing]
 
     if table is not None:
         with open(table, "w", newline="") as f:  # the kept rows, then appended batches
-            w = csv.DictWriter(f, fieldnames=cols)
-            w.writeheader()
-            w.writerows(existing)
+            w = csv.writer(f)
+            w.writerow(cols)
+            for rows in existing.values():
+                w.writerows(rows)
 
     new_rows = {}
     failed = 0
@@ -582,10 +598,11 @@ def run_sweep(fmu, runs, *, t_star=None, times=None, outputs=None, table=None, c
                     for index, status, err, rows, secs in batch_out:
                         run_s += secs
                         nfail += status != "ok"
-                        new_rows[index] = _table_rows(keys[index], status, err, rows, params,
-                                                      rec_outputs)
+                        raw = _run_rows(values[index], status, err, rows, len(rec_outputs) + 1)
+                        text = [_fmt_row(r) for r in raw]
+                        new_rows[index] = (text, raw)
                         if f is not None:
-                            csv.DictWriter(f, fieldnames=cols).writerows(new_rows[index])
+                            csv.writer(f).writerows(text)
                     if f is not None:
                         f.flush()
                     failed += nfail
@@ -600,24 +617,22 @@ def run_sweep(fmu, runs, *, t_star=None, times=None, outputs=None, table=None, c
                 own_cluster.close()
 
     # The whole table in the order of `runs`, then rows of runs not in this call.
-    by_key = {}
-    for r in existing:
-        by_key.setdefault(tuple(r[p] for p in params), []).append(r)
-    for i, rows in new_rows.items():
-        by_key[keys[i]] = rows
-    ordered = []
-    for k in keys:
-        ordered += by_key.pop(k, [])
-    for rows in by_key.values():
-        ordered += rows
+    by_key = {k: (rows, None) for k, rows in existing.items()}
+    for i, pair in new_rows.items():
+        by_key[keys[i]] = pair
+    ordered = [by_key.pop(k) for k in keys if k in by_key] + list(by_key.values())
     if table is not None:
         tmp = table + ".tmp"
         with open(tmp, "w", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=cols)
-            w.writeheader()
-            w.writerows(ordered)
+            w = csv.writer(f)
+            w.writerow(cols)
+            for text, _ in ordered:
+                w.writerows(text)
         os.replace(tmp, table)
-    parsed = [{k: (_parse(v) if k != "error" else v) for k, v in r.items()} for r in ordered]
+    parsed = []
+    for text, raw in ordered:
+        for row in (raw if raw is not None else (_parse_row(t, cols) for t in text)):
+            parsed.append(dict(zip(cols, row)))
     return SweepResult(table=table, rows=parsed, computed=len(todo), skipped=len(runs) - len(todo),
                        failed=failed, wall_s=_time.perf_counter() - wall0, cluster_s=cluster_s,
                        setup_s=setup_s, extract_s=extract_s, run_s=run_s)

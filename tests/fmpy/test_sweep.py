@@ -120,23 +120,27 @@ def test_a_failing_point_is_recorded_and_a_rerun_computes_only_what_is_missing(c
     meta = json.loads(pathlib.Path(str(table) + ".json").read_text())
     assert meta["parameters"] == ["phi"] and meta["fmu_sha256"] == cs._sha256(fmu)
 
-    # An interrupted sweep: the rows of phi = 0.1 are lost; the grid also gains a point.
+    # An interrupted sweep: the rows of phi = 0.1 are lost, phi = 0.2 has two rows and a cut
+    # line; the grid also gains a point.
     before = read_csv(table)
-    kept = [r for r in before if r["phi"] != "0.1"]
+    kept = [r for r in before if r["phi"] in ("0.05", "0.7")]
     with open(table, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(before[0]))
         w.writeheader()
-        w.writerows(kept)
+        w.writerows(kept + [r for r in before if r["phi"] == "0.2"][:2])
+        f.write("0.2,ok,0.3")
     res = cs.run_sweep(fmu, runs + [{"phi": 0.3}], **kw)
-    assert (res.computed, res.skipped, res.failed) == (2, 3, 0)
+    assert (res.computed, res.skipped, res.failed) == (3, 2, 0)
     after = read_csv(table)
-    assert [r for r in after if r["phi"] in ("0.05", "0.7", "0.2")] == kept  # untouched
-    assert [r for r in after if r["phi"] == "0.1"] == [r for r in before if r["phi"] == "0.1"]
-    assert {r["phi"] for r in after} == {"0.05", "0.7", "0.1", "0.2", "0.3"}
+    assert [r for r in after if r["phi"] in ("0.05", "0.7")] == kept  # untouched
+    for phi in ("0.1", "0.2"):
+        assert [r for r in after if r["phi"] == phi] == [r for r in before if r["phi"] == phi]
+    assert [r["phi"] for r in after] == ["0.05"] * 6 + ["0.7"] + ["0.1"] * 6 + ["0.2"] * 6 + ["0.3"] * 6
+    assert cs.read_table(table) == res.rows
 
     # Nothing missing: no cluster work at all; retry_failed runs the failed point alone.
     res = cs.run_sweep(fmu, runs, **kw)
-    assert (res.computed, res.skipped) == (0, 4)
+    assert (res.computed, res.skipped) == (0, 4) and res.cluster_s == 0 and res.setup_s == 0
     res = cs.run_sweep(fmu, runs, retry_failed=True, **kw)
     assert (res.computed, res.failed) == (1, 1) and res.errors()[0]["phi"] == 0.7
 
