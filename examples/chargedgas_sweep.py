@@ -172,8 +172,10 @@ def _sha256(path):
 # Worker side
 
 
-_SINKS = {}  # instance name -> list of its last warning and error messages
-_LOGGER = None  # the one logger of this process (see _LogCapture)
+# Module state that a reload (client.upload_file on a worker that already ran sweeps) keeps, so
+# instances made before it still find their messages and instance names stay unique.
+_SINKS = globals().get("_SINKS", {})  # instance name -> list of its last warnings and errors
+_LOGGER = globals().get("_LOGGER")  # the one logger of this process (see _LogCapture)
 
 
 def _log_to_sink(env, instance_name, status, category, message):
@@ -221,7 +223,7 @@ class _LogCapture:
         _SINKS.pop(self.name, None)
 
 
-_COUNT = itertools.count()
+_COUNT = globals().get("_COUNT", itertools.count())
 
 
 class _Instance:

@@ -177,6 +177,12 @@ def test_a_scheduler_by_address_with_a_worker_started_elsewhere(tmp_path):
         for r in runs:
             ref = direct("ChargedGasKinetic", r, 10 * T_REF, 2, ["B"])
             assert_run_equals(cs.runs_of(res.rows, ["phi", "K"])[(r["phi"], r["K"])], ref, ["B"])
+        # A second sweep uploads (reloads) the module on the worker that keeps its instance:
+        # the FMU's messages still reach the table.
+        res = cs.run_sweep(fmu_path("ChargedGasKinetic"), cs.grid(phi=[0.9, 0.05], K=[1.0]),
+                           times=[10 * T_REF], outputs=["B"], scheduler=address, progress=False)
+        assert (res.computed, res.failed) == (2, 1)
+        assert "0 < phi <= 0.5" in res.errors()[0]["error"], res.errors()
     finally:
         for p in reversed(procs):
             p.terminate()
