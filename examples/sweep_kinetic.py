@@ -138,12 +138,16 @@ def main():
             res = cs.run_sweep(args.fmu, runs, t_star=t_star_grid(), outputs=["B", "n_star", "d_star"],
                                table=out / f"sweep_kinetic_{variant}_runs.csv", client=client,
                                resume=args.resume)
-            print(f"{variant}: {len(runs)} points, {res.computed} computed, {res.failed} failed, "
-                  f"wall {res.wall_s:.2f} s (FMU to the workers {res.setup_s:.2f} s"
-                  + (f", of which extraction {', '.join(f'{x:.2f}' for x in res.extract_s)} s per worker"
-                     if res.extract_s else ", there already") + "; runs "
-                  f"{res.run_s:.2f} s summed over workers, {1e3 * res.run_s / max(res.computed, 1):.1f} ms "
-                  f"per run)")
+            line = f"{variant}: {len(runs)} points, {res.computed} computed, {res.failed} failed, "
+            if res.computed:
+                sent = (f", of which extraction {', '.join(f'{x:.2f}' for x in res.extract_s)} s "
+                        f"per worker" if res.extract_s else ", there already")
+                line += (f"wall {res.wall_s:.2f} s (FMU to the workers {res.setup_s:.2f} s{sent}; runs "
+                         f"{res.run_s:.2f} s summed over workers, "
+                         f"{1e3 * res.run_s / res.computed:.1f} ms per run)")
+            else:
+                line += f"all from the table, {res.wall_s:.2f} s"
+            print(line)
             for e in res.errors()[:5]:
                 print(f"  failed: phi = {e['phi']}, K = {e['K']}: {e['error']}")
             summary = {}
