@@ -11,6 +11,7 @@ import subprocess
 import sys
 import time
 
+import distributed
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
@@ -19,8 +20,6 @@ from conftest import ROOT, fmu_path
 
 sys.path.insert(0, str(ROOT / "examples"))
 import chargedgas_sweep as cs  # noqa: E402
-
-distributed = pytest.importorskip("distributed")
 
 T_REF = 4.78e-3
 KIN_OUT = ["n_star", "T_star", "dq2_star", "B", "d_star", "n", "d"]
