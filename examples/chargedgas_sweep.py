@@ -591,11 +591,16 @@ def run_sweep(fmu, runs, *, t_star=None, times=None, outputs=None, table=None, c
             setters = model.setters(params)
             futures = client.map(_run_batch, [name] * len(batches), [setters] * len(batches),
                                  batches, [spec] * len(batches), pure=False)
+            batch_of = {fut.key: batch for fut, batch in zip(futures, batches)}
             bar = _Progress(len(todo), progress)
             f = open(table, "a", newline="") if table is not None else None
             try:
                 for fut in as_completed(futures):
-                    batch_out = fut.result()
+                    try:
+                        batch_out = fut.result()
+                    except Exception as e:  # the task itself failed (its worker died, ...)
+                        err = (f"the batch's task failed: {type(e).__name__}: {e}")
+                        batch_out = [(index, "error", err, [], 0.0) for index, _ in batch_of[fut.key]]
                     nfail = 0
                     for index, status, err, rows, secs in batch_out:
                         run_s += secs

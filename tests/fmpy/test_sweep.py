@@ -148,6 +148,25 @@ def test_a_failing_point_is_recorded_and_a_rerun_computes_only_what_is_missing(c
         cs.run_sweep(fmu, runs, **dict(kw, outputs=["B"]))
 
 
+def _batch_that_fails_on_phi_0_3(plugin_name, setters, batch, spec):
+    if any(values[0] == 0.3 for _, values in batch):
+        raise RuntimeError("worker lost")
+    return cs._run_batch(plugin_name, setters, batch, spec)
+
+
+def test_a_batch_whose_task_fails_is_recorded_and_the_others_complete(client, monkeypatch):
+    """A task that raises (as a batch whose worker keeps dying does, KilledWorker): every run of
+    that batch becomes an error row with the reason, the other batches complete."""
+    monkeypatch.setattr(cs, "_run_batch", _batch_that_fails_on_phi_0_3)
+    runs = cs.grid(phi=[0.05, 0.1, 0.2, 0.3])
+    res = cs.run_sweep(fmu_path("ChargedGasKinetic"), runs, times=[10 * T_REF], outputs=["B"],
+                       client=client, batch_size=2, progress=False)
+    assert (res.computed, res.failed) == (4, 2)
+    assert [e["phi"] for e in res.errors()] == [0.2, 0.3]
+    assert all("RuntimeError: worker lost" in e["error"] for e in res.errors())
+    assert [r["phi"] for r in res.ok_rows()] == [0.05, 0.05, 0.1, 0.1]
+
+
 def test_a_scheduler_by_address_with_a_worker_started_elsewhere(tmp_path):
     """A scheduler and a worker as separate processes whose working directory does not hold the
     module: the helper uploads itself and ships the FMU's bytes."""
