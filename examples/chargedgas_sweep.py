@@ -27,8 +27,10 @@ How it runs (the pattern of FMPy's parameter_variation example):
   same bits. Rows are appended as batches finish; at the end the table is rewritten in the order
   of the runs given. Beside it, `<table>.json` records what the table was made with (FMU file
   and SHA-256, times, outputs, parameter names); a re-run with the same file resumes: it runs only
-  the runs that have no rows yet (failed runs too with `retry_failed=True`), and refuses to mix
-  in results of another FMU build, time grid or output list.
+  the runs that have no complete rows yet (failed runs too with `retry_failed=True`), and refuses
+  to mix in results of another FMU build, time grid, output list or parameter names.
+- A batch whose task fails as a whole (its worker died) gives error rows for its runs; the
+  other batches go on.
 
 Workers need fmpy and numpy (the versions of tests/fmpy/requirements.txt); with `scheduler=`
 the module itself is uploaded to them. Run as a script for a quick check:
