@@ -71,7 +71,12 @@ const SOLVERS: &[OurSolver] = &[
 /// The production factory with the solver forced to `method`.
 fn factory_for(method: CoulombMethod) -> CoulombFactory {
     let inner = default_coulomb_factory();
-    std::sync::Arc::new(move |setup: &CoulombSetup| inner(&CoulombSetup { method, ..*setup }))
+    std::sync::Arc::new(move |setup: &CoulombSetup| {
+        inner(&CoulombSetup {
+            method,
+            ..setup.clone()
+        })
+    })
 }
 
 fn mesh_factory() -> CoulombFactory {
@@ -601,6 +606,7 @@ fn our_error(
         accuracy: acc,
         // The factory of `s` overrides it.
         method: CoulombMethod::Mesh,
+        workload: chargedgas::md::coulomb::Workload::uniform(),
     };
     let mut solver = ((s.factory)())(&setup)?;
     Ok(rms_error(&coulomb_forces(solver.as_mut(), p), reference))

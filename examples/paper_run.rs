@@ -86,7 +86,8 @@ pub struct Checkpoint {
     pub csv: PathBuf,
 }
 
-const CHECKPOINT_FORMAT: u32 = 1;
+/// 2: the state records the Coulomb solver's tuned workload (format 1 lacks it).
+const CHECKPOINT_FORMAT: u32 = 2;
 
 /// Physics flags, fixed by the checkpoint on resume.
 const PHYSICS_FLAGS: &[&str] = &[
@@ -271,16 +272,19 @@ fn save_checkpoint(path: &Path, ck: &Checkpoint) -> Result<(), String> {
 pub fn load_checkpoint(path: &Path) -> Result<Checkpoint, String> {
     let bytes = std::fs::read(path)
         .map_err(|e| format!("cannot read checkpoint {}: {e}", path.display()))?;
-    let ck: Checkpoint = bincode::deserialize(&bytes)
-        .map_err(|e| format!("{} is not a paper_run checkpoint: {e}", path.display()))?;
-    if ck.format != CHECKPOINT_FORMAT {
+    // The format number comes first, so an older layout is named before it fails to parse.
+    let format: Option<u32> = bytes
+        .get(..4)
+        .and_then(|head| bincode::deserialize(head).ok());
+    if let Some(format) = format.filter(|&f| f != CHECKPOINT_FORMAT && f < 1000) {
         return Err(format!(
-            "{}: checkpoint format {} (this program reads {CHECKPOINT_FORMAT})",
-            path.display(),
-            ck.format
+            "{}: checkpoint format {format} (this program reads {CHECKPOINT_FORMAT}; \
+             format 1 is from before the Coulomb re-tuning and cannot be continued)",
+            path.display()
         ));
     }
-    Ok(ck)
+    bincode::deserialize(&bytes)
+        .map_err(|e| format!("{} is not a paper_run checkpoint: {e}", path.display()))
 }
 
 /// Keeps the header and the first `rows` data rows of the CSV (rows written after the checkpoint

@@ -5,7 +5,8 @@
 
 use chargedgas::analysis::synthetic;
 use chargedgas::md::coulomb::{
-    estimate, Accelerations, ChargeSet, CoulombError, CoulombSolver, Ewald, MeshParameters, Pme,
+    estimate, Accelerations, ChargeSet, CoulombError, CoulombSolver, Ewald, LongRangeRate,
+    MeshParameters, Pme, Workload,
 };
 use chargedgas::md::{start, MdParams, Simulation};
 
@@ -299,4 +300,47 @@ fn an_unreachable_accuracy_is_refused_naming_the_simulation_parameter() {
     .map(|_| ())
     .unwrap_err();
     assert!(err.to_string().contains("coulomb_accuracy"), "{err}");
+}
+
+#[test]
+fn calibrated_retuning_meets_the_target_on_aggregates_and_is_cheaper_with_mts() {
+    // The measured workload of the clustered configuration with the long range every 16 steps:
+    // the calibrated choice (its errors measured against a 30× tighter mesh) must meet the
+    // target against Ewald at 1e-10 too, and be modelled cheaper than the uniform choice.
+    let c = clustered(5000, 4);
+    let (f_ref, _) = reference(&c);
+    let pool = pool(2);
+    let pos = [&c.pos[0][..], &c.pos[1][..], &c.pos[2][..]];
+    let workload = Workload::measure(pos, c.box_len, LongRangeRate::fixed(16), &pool);
+    for target in [1e-4, 3e-5] {
+        let uniform = Pme::new(c.box_len, c.n(), target).expect("valid");
+        let calibrated = uniform
+            .tune(c.set(), &workload, target, &pool)
+            .expect("a candidate meets the target");
+        let mut tuned = Pme::for_workload(c.box_len, c.n(), target, &calibrated).expect("valid");
+        let (f, _) = forces(&mut tuned, &c, 2);
+        let err = rms_error(&f, &f_ref, &c.q);
+        let (p, u) = (tuned.parameters(), uniform.parameters());
+        let cost = |s: &Pme| s.modelled_cost(&workload).expect("mesh");
+        println!(
+            "clustered N {} target {target:.0e}, k = 16: tuned r_c {:.2} alpha {:.3} mesh {} \
+             (uniform r_c {:.2} mesh {}), scales real {:.2} mesh {:.2}, measured {err:.3e} \
+             ({:.2} of target), modelled cost {:.2} of the uniform choice",
+            c.n(),
+            p.r_cut,
+            p.alpha,
+            p.mesh,
+            u.r_cut,
+            u.mesh,
+            calibrated.real_error_scale,
+            calibrated.mesh_error_scale,
+            err / target,
+            cost(&tuned) / cost(&uniform)
+        );
+        assert!(
+            err <= 1.1 * target && err >= target / 10.0,
+            "{err} for {target}"
+        );
+        assert!(cost(&tuned) < cost(&uniform));
+    }
 }

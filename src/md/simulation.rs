@@ -20,7 +20,9 @@
 //! step starts from the fastest possible contact ([`adaptive_time_step`]).
 
 use super::contact::{elastic_energy, normal_force, ChargeExchange};
-use super::coulomb::{Accelerations, ChargeSet, CoulombError, CoulombSolver};
+use super::coulomb::{
+    Accelerations, ChargeSet, CoulombError, CoulombSolver, LongRangeRate, Workload,
+};
 use super::neighbours::{VerletList, CHUNK, DEFAULT_SKIN};
 use super::params::{CoulombMethod, MdError, MdParams};
 use super::start;
@@ -30,13 +32,16 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// What a Coulomb solver is built for.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct CoulombSetup {
     pub box_length: f64,
     pub n_particles: usize,
     /// Target absolute RMS force error (K·q_rms²/d0²).
     pub accuracy: f64,
     pub method: CoulombMethod,
+    /// What the parameters are chosen for (the uniform gas, long range every step, until the
+    /// engine has measured the configuration: [`TUNE_INTERVAL`]).
+    pub workload: Workload,
 }
 
 /// Builds the Coulomb solver of a simulation (called again on clone and restore).
@@ -50,8 +55,10 @@ pub fn default_coulomb_factory() -> CoulombFactory {
     Arc::new(|setup: &CoulombSetup| {
         let (l, n, accuracy) = (setup.box_length, setup.n_particles, setup.accuracy);
         let solver = match setup.method {
-            CoulombMethod::Mesh => super::coulomb::Pme::new(l, n, accuracy)
-                .map(|s| Box::new(s) as Box<dyn CoulombSolver>),
+            CoulombMethod::Mesh => {
+                super::coulomb::Pme::for_workload(l, n, accuracy, &setup.workload)
+                    .map(|s| Box::new(s) as Box<dyn CoulombSolver>)
+            }
             CoulombMethod::Ewald => super::coulomb::Ewald::new(l, n, accuracy)
                 .map(|s| Box::new(s) as Box<dyn CoulombSolver>),
         };
@@ -129,19 +136,31 @@ pub const MTS_DISPLACEMENT: f64 = 0.025;
 /// contacts that persist inside aggregates (docs/md-mts.md).
 pub const MAX_AUTO_MTS_INTERVAL: u32 = 16;
 
+/// The rate of the automatic MTS interval: the fastest particle (speed `v_max`, step `h`) moves
+/// at most [`MTS_DISPLACEMENT`]·ℓ_long per outer step, at most [`MAX_AUTO_MTS_INTERVAL`] steps.
+pub fn auto_mts_rate(v_max: f64, h: f64) -> LongRangeRate {
+    LongRangeRate {
+        fraction: MTS_DISPLACEMENT,
+        displacement_per_step: v_max * h,
+        max_interval: MAX_AUTO_MTS_INTERVAL,
+    }
+}
+
 /// The automatic MTS interval: the largest k with k·h·v_max ≤ [`MTS_DISPLACEMENT`]·ℓ_long (the
 /// fastest particle moves at most that fraction of the length over which the long-range force
 /// varies), in 1 ..= [`MAX_AUTO_MTS_INTERVAL`]; 1 when the solver names no length.
 pub fn auto_mts_interval(long_range_length: Option<f64>, v_max: f64, h: f64) -> u32 {
-    let Some(length) = long_range_length else {
-        return 1;
-    };
-    let k = (MTS_DISPLACEMENT * length / (v_max * h)).floor();
-    if k.is_nan() {
-        return 1;
-    }
-    k.clamp(1.0, f64::from(MAX_AUTO_MTS_INTERVAL)) as u32
+    auto_mts_rate(v_max, h).interval(long_range_length)
 }
+
+/// Steps between two re-tunings of the Coulomb solver to the measured workload
+/// ([`Workload`], docs/md-coulomb-mesh.md).
+pub const TUNE_INTERVAL: u64 = 2000;
+
+/// A re-tuned solver replaces the current one only when its modelled cost is below this
+/// fraction of the current one's (each swap changes the force field within the error target,
+/// so swaps should be rare and worth it).
+pub const TUNE_GAIN: f64 = 0.9;
 
 /// Particle data handed to [`Simulation::with_particles`], structure of arrays.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -187,6 +206,13 @@ pub struct MdState {
     /// The MTS interval planned for the last outer step (1 without MTS).
     #[serde(default)]
     mts_interval: u32,
+    /// The measured workload the Coulomb solver's parameters were last chosen for (`None`:
+    /// the uniform gas, long range every step).
+    #[serde(default)]
+    coulomb_workload: Option<Workload>,
+    /// Step at which the workload is next measured.
+    #[serde(default)]
+    next_tune_step: u64,
 }
 
 impl MdState {
@@ -339,6 +365,8 @@ impl Simulation {
             long_range_energy: 0.0,
             last_step_change: 0,
             mts_interval: 1,
+            coulomb_workload: None,
+            next_tune_step: 0,
         };
         let mut sim = Self::assemble(state, factory)?;
         // Forces at t = 0; present overlaps become the contact bookkeeping without exchange.
@@ -430,6 +458,10 @@ impl Simulation {
                 n_particles: n,
                 accuracy: p.coulomb_accuracy,
                 method: p.coulomb_solver,
+                workload: state
+                    .coulomb_workload
+                    .clone()
+                    .unwrap_or_else(Workload::uniform),
             };
             Some(factory(&setup).map_err(MdError::Coulomb)?)
         } else {
@@ -581,16 +613,98 @@ impl Simulation {
             }
         }
         let h = self.state.time_step;
-        let k = if !self.split {
-            1
+        let rate = if !self.split {
+            LongRangeRate::EVERY_STEP
         } else if automatic_k {
-            let length = self.coulomb.as_ref().and_then(|c| c.long_range_length());
-            auto_mts_interval(length, v_max, h)
+            auto_mts_rate(v_max, h)
         } else {
-            p.mts_interval
+            LongRangeRate::fixed(p.mts_interval)
         };
+        if self.state.step >= self.state.next_tune_step {
+            self.retune_coulomb(rate);
+        }
+        let length = self.coulomb.as_ref().and_then(|c| c.long_range_length());
+        let k = if self.split { rate.interval(length) } else { 1 };
         self.state.mts_interval = k;
         (h, u64::from(k))
+    }
+
+    /// Re-tunes the Coulomb solver (docs/md-coulomb-mesh.md, "Tuning to the workload"): measures
+    /// the workload ([`Workload::measure`]); when it has changed since the solver was chosen,
+    /// lets the solver calibrate its error estimates on the current configuration
+    /// ([`CoulombSolver::tune`]) and asks the factory for the solver of the calibrated
+    /// workload, which replaces the current one when it is modelled at least [`TUNE_GAIN`]
+    /// cheaper. Called at an outer-step start every [`TUNE_INTERVAL`] steps, so swaps are part
+    /// of the trajectory (thread-count independent: forces and counts are); the state records
+    /// the workload, and a restore rebuilds the same solver from it.
+    fn retune_coulomb(&mut self, rate: LongRangeRate) {
+        let s = &mut self.state;
+        s.next_tune_step = s.step + TUNE_INTERVAL;
+        let Some(current) = self.coulomb.as_ref() else {
+            return;
+        };
+        // Without charges there is no error to measure (nor a force to get wrong).
+        if !self.charged {
+            return;
+        }
+        let tuned_for = s.coulomb_workload.clone().unwrap_or_else(Workload::uniform);
+        let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
+        let workload = Workload {
+            // Start from the last calibration.
+            real_error_scale: tuned_for.real_error_scale,
+            mesh_error_scale: tuned_for.mesh_error_scale,
+            ..Workload::measure(pos, self.box_length, rate, &self.pool)
+        };
+        let (Some(now), Some(before)) = (
+            current.modelled_cost(&workload),
+            current.modelled_cost(&tuned_for),
+        ) else {
+            return;
+        };
+        // The workload has not changed much since the solver was chosen: nothing to gain.
+        if (now / before - 1.0).abs() < 1.0 - TUNE_GAIN {
+            return;
+        }
+        let p = s.params;
+        let charges = ChargeSet {
+            x: &s.pos[0],
+            y: &s.pos[1],
+            z: &s.pos[2],
+            q: &s.q,
+        };
+        let Some(calibrated) = current.tune(charges, &workload, p.coulomb_accuracy, &self.pool)
+        else {
+            return;
+        };
+        let setup = CoulombSetup {
+            box_length: self.box_length,
+            n_particles: p.n_particles,
+            accuracy: p.coulomb_accuracy,
+            method: p.coulomb_solver,
+            workload: calibrated.clone(),
+        };
+        let Ok(mut tuned) = (self.factory)(&setup) else {
+            return;
+        };
+        match tuned.modelled_cost(&workload) {
+            Some(cost) if cost < TUNE_GAIN * now => {}
+            _ => return,
+        }
+        let k = p.coulomb_strength;
+        let [ax, ay, az] = &mut s.acc;
+        let mut acc = Accelerations { ax, ay, az };
+        if let Some(old) = self.coulomb.as_mut() {
+            if self.split {
+                old.add_short_range(charges, -k, acc.reborrow(), &self.pool);
+                s.coulomb_energy = tuned.add_short_range(charges, k, acc, &self.pool);
+            } else {
+                old.add_accelerations(charges, -k, acc.reborrow(), &self.pool);
+                s.coulomb_energy = tuned.add_accelerations(charges, k, acc, &self.pool);
+            }
+        }
+        self.coulomb = Some(tuned);
+        self.state.coulomb_workload = Some(calibrated);
+        self.evaluate_slow();
     }
 
     /// One outer step of `j` inner steps of size `h` (without MTS: `j` plain steps).
@@ -822,6 +936,18 @@ impl Simulation {
         self.state.time_step
     }
     /// The MTS interval k of the last outer step (1 without MTS).
+    /// The Coulomb solver in use (`None` without Coulomb), e.g. for its
+    /// [`CoulombSolver::long_range_length`]; it changes when the engine re-tunes it.
+    pub fn coulomb_solver(&self) -> Option<&dyn CoulombSolver> {
+        self.coulomb.as_deref()
+    }
+
+    /// The measured workload the Coulomb solver was last re-tuned for (`None`: not yet, the
+    /// parameters are those of the uniform gas).
+    pub fn coulomb_workload(&self) -> Option<&Workload> {
+        self.state.coulomb_workload.as_ref()
+    }
+
     pub fn mts_interval(&self) -> u32 {
         self.state.mts_interval
     }

@@ -270,22 +270,61 @@ pub fn relative_from_absolute(
 /// random-phase argument (ε² = a ∫ 4πr² δf² dr for uncorrelated uniform partners), the shift
 /// adds ε_shift² = a (4π/3) r_c³ f(r_c)², f(r_c) the unit-charge screened force at r_c.
 pub fn real_space_error_shifted(alpha: f64, r_cut: f64, spacing: f64) -> f64 {
+    real_space_error_shifted_in(alpha, r_cut, spacing, PairDensity::UNIFORM)
+}
+
+/// Partner density of a clustered configuration relative to the uniform gas, for the
+/// real-space estimate: `at_cut` = g(r_c), the pair correlation at the cut (the truncation
+/// error comes from the partners just beyond r_c), and `within` = the partners within r_c over
+/// the uniform count (the shift acts on each of them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PairDensity {
+    pub at_cut: f64,
+    pub within: f64,
+}
+
+impl PairDensity {
+    pub const UNIFORM: PairDensity = PairDensity {
+        at_cut: 1.0,
+        within: 1.0,
+    };
+}
+
+/// [`real_space_error_shifted`] with the random-phase sums weighted by `density`: the
+/// truncation part by g(r_c), the shift by the partners within r_c.
+pub fn real_space_error_shifted_in(
+    alpha: f64,
+    r_cut: f64,
+    spacing: f64,
+    density: PairDensity,
+) -> f64 {
     let f_c = super::special::screened_force(alpha, r_cut);
-    let shift2 = spacing * 4.0 * PI / 3.0 * r_cut.powi(3) * f_c * f_c;
-    real_space_error(alpha, r_cut, spacing).hypot(shift2.sqrt())
+    let shift2 = spacing * 4.0 * PI / 3.0 * r_cut.powi(3) * f_c * f_c * density.within;
+    (real_space_error(alpha, r_cut, spacing) * density.at_cut.sqrt()).hypot(shift2.sqrt())
 }
 
 /// α such that the shifted-force real-space error at `r_cut` is `target` (bisection; the
 /// error falls monotonically in α over the bracket).
 pub fn alpha_for_shifted_error(r_cut: f64, spacing: f64, target: f64) -> f64 {
+    alpha_for_shifted_error_in(r_cut, spacing, target, PairDensity::UNIFORM)
+}
+
+/// As [`alpha_for_shifted_error`] for [`real_space_error_shifted_in`].
+pub fn alpha_for_shifted_error_in(
+    r_cut: f64,
+    spacing: f64,
+    target: f64,
+    density: PairDensity,
+) -> f64 {
+    let error = |alpha: f64| real_space_error_shifted_in(alpha, r_cut, spacing, density);
     let (mut lo, mut hi) = (1.0 / r_cut, 2.0 / r_cut);
-    while real_space_error_shifted(hi, r_cut, spacing) > target && hi < 1e3 / r_cut {
+    while error(hi) > target && hi < 1e3 / r_cut {
         lo = hi;
         hi *= 2.0;
     }
     for _ in 0..80 {
         let mid = 0.5 * (lo + hi);
-        if real_space_error_shifted(mid, r_cut, spacing) > target {
+        if error(mid) > target {
             lo = mid;
         } else {
             hi = mid;

@@ -66,6 +66,27 @@ pub trait CoulombSolver: Send + Sync + std::fmt::Debug {
     fn long_range_length(&self) -> Option<f64> {
         None
     }
+
+    /// The solver's modelled cost per step for `workload` (arbitrary units, comparable between
+    /// solvers built by the same factory), or `None` when it cannot be re-tuned: the engine then
+    /// keeps it whatever the workload ([`tuning`]).
+    fn modelled_cost(&self, _workload: &Workload) -> Option<f64> {
+        None
+    }
+
+    /// For a re-tunable solver: `workload` with its error scales calibrated by measurement on
+    /// `particles`, such that the factory's solver for it meets the absolute RMS force error
+    /// `target` ([`tuning::calibrate`]); `None` when the solver cannot be re-tuned or no
+    /// candidate met the target.
+    fn tune(
+        &self,
+        _particles: ChargeSet<'_>,
+        _workload: &Workload,
+        _target: f64,
+        _pool: &rayon::ThreadPool,
+    ) -> Option<Workload> {
+        None
+    }
 }
 
 impl Accelerations<'_> {
@@ -87,10 +108,12 @@ pub mod pme;
 pub mod real_space;
 mod reciprocal;
 pub mod special;
+pub mod tuning;
 
 pub use estimate::{EwaldParameters, ABSOLUTE_ACCURACY_RANGE, ACCURACY_RANGE};
 pub use ewald::Ewald;
 pub use pme::{MeshParameters, Pme};
+pub use tuning::{rms_force_error, LongRangeRate, Workload};
 
 /// Panics if the slices of `particles` and `acc` differ in length (a programming error of the
 /// caller, not bad input).

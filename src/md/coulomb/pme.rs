@@ -17,9 +17,9 @@ use super::estimate::{self, mean_spacing};
 use super::fft3::RealFft3;
 use super::influence::{self, AxisFactors};
 use super::real_space::{Cutoff, RealSpace};
+use super::tuning::Workload;
 use super::{Accelerations, ChargeSet, CoulombError, CoulombSolver};
 use rayon::prelude::*;
-use std::f64::consts::PI;
 
 /// Assignment orders considered by the automatic choice (B-spline order p: p points per axis).
 pub const ORDERS: std::ops::RangeInclusive<usize> = 3..=7;
@@ -63,14 +63,25 @@ impl MeshParameters {
 
     /// Parameters for an absolute RMS force error `rms_force_error` (units K q_rms²/d0²,
     /// [`estimate::relative_from_absolute`]) of `n_particles` random charges in a cube of edge
-    /// `box_len`: for r_c on a grid in [a/2, L] and three splits of the error budget between
-    /// real space (shifted force) and mesh, α follows from the real-space estimate and, for
-    /// each order, the smallest mesh meeting the mesh estimate; the cheapest by the cost model
-    /// wins.
+    /// `box_len`, for a uniform gas with the long range evaluated every step.
     pub fn choose(
         box_len: f64,
         n_particles: usize,
         rms_force_error: f64,
+    ) -> Result<Self, CoulombError> {
+        Self::choose_for(box_len, n_particles, rms_force_error, &Workload::uniform())
+    }
+
+    /// As [`MeshParameters::choose`], at least modelled cost for `workload`
+    /// ([`MeshParameters::modelled_cost`]): for r_c on a grid in [a/2, L] and three splits of
+    /// the error budget between real space (shifted force) and mesh, α follows from the
+    /// real-space estimate and, for each order, the smallest mesh meeting the mesh estimate;
+    /// the cheapest wins.
+    pub fn choose_for(
+        box_len: f64,
+        n_particles: usize,
+        rms_force_error: f64,
+        workload: &Workload,
     ) -> Result<Self, CoulombError> {
         let relative = estimate::relative_from_absolute(rms_force_error, box_len, n_particles)?;
         let spacing = mean_spacing(box_len, n_particles);
@@ -85,14 +96,22 @@ impl MeshParameters {
             for split in [0.5, 0.7, 0.85] {
                 let real_budget = split * budget;
                 let mesh_budget = (1.0 - split * split).sqrt() * budget;
-                let alpha = estimate::alpha_for_shifted_error(r_cut, spacing, real_budget);
-                let real_error = estimate::real_space_error_shifted(alpha, r_cut, spacing);
-                let real_cost = n_particles as f64
-                    * (COST_PER_PARTICLE
-                        + COST_PER_PAIR * density * 2.0 * PI / 3.0 * r_cut.powi(3));
+                let pairs = workload.pair_density(r_cut, density);
+                let (real_scale, mesh_scale) =
+                    (workload.real_error_scale, workload.mesh_error_scale);
+                let alpha = estimate::alpha_for_shifted_error_in(
+                    r_cut,
+                    spacing,
+                    real_budget / real_scale,
+                    pairs,
+                );
+                let real_error = real_scale
+                    * estimate::real_space_error_shifted_in(alpha, r_cut, spacing, pairs);
                 for order in ORDERS {
-                    let error =
-                        |m: usize| influence::mesh_error(alpha, box_len / m as f64, order, spacing);
+                    let error = |m: usize| {
+                        mesh_scale
+                            * influence::mesh_error(alpha, box_len / m as f64, order, spacing)
+                    };
                     // Smallest mesh within budget (the error falls with M).
                     let Some(&largest) = meshes.last() else {
                         continue;
@@ -110,10 +129,6 @@ impl MeshParameters {
                         }
                     }
                     let mesh = meshes[hi];
-                    let points = (mesh * mesh * mesh) as f64;
-                    let cost = real_cost
-                        + COST_PER_SPLINE_POINT * n_particles as f64 * (order.pow(3) as f64)
-                        + points * COST_PER_MESH_POINT;
                     let params = MeshParameters {
                         alpha,
                         r_cut,
@@ -122,6 +137,7 @@ impl MeshParameters {
                         real_error,
                         mesh_error: error(mesh),
                     };
+                    let cost = params.modelled_cost(box_len, n_particles, workload);
                     if best.map_or(true, |(b, _)| cost < b) {
                         best = Some((cost, params));
                     }
@@ -133,6 +149,21 @@ impl MeshParameters {
             value: rms_force_error,
             valid: "an accuracy the mesh reaches with at most 256^3 points; use the Ewald solver",
         })
+    }
+
+    /// Modelled cost of one step (units of one real-space pair): the real-space cell scan and
+    /// pairs within r_c (half the partners of `workload`'s profile), every step; the B-spline
+    /// points and the mesh every k steps, k = `workload.long_range.interval(1/α)`.
+    pub fn modelled_cost(&self, box_len: f64, n_particles: usize, workload: &Workload) -> f64 {
+        let n = n_particles as f64;
+        let density = n / box_len.powi(3);
+        let pairs = 0.5 * workload.neighbours_within(self.r_cut, density);
+        let real = n * (COST_PER_PARTICLE + COST_PER_PAIR * pairs);
+        let points = (self.mesh * self.mesh * self.mesh) as f64;
+        let mesh =
+            COST_PER_SPLINE_POINT * n * (self.order.pow(3) as f64) + points * COST_PER_MESH_POINT;
+        let every = workload.long_range.interval(Some(1.0 / self.alpha));
+        real + mesh / f64::from(every)
     }
 
     /// Checks explicitly given parameters (for tests, benches and expert use).
@@ -503,7 +534,17 @@ impl Pme {
         n_particles: usize,
         rms_force_error: f64,
     ) -> Result<Self, CoulombError> {
-        let params = MeshParameters::choose(box_len, n_particles, rms_force_error)?;
+        Self::for_workload(box_len, n_particles, rms_force_error, &Workload::uniform())
+    }
+
+    /// Mesh solver with the parameters cheapest for `workload` ([`MeshParameters::choose_for`]).
+    pub fn for_workload(
+        box_len: f64,
+        n_particles: usize,
+        rms_force_error: f64,
+        workload: &Workload,
+    ) -> Result<Self, CoulombError> {
+        let params = MeshParameters::choose_for(box_len, n_particles, rms_force_error, workload)?;
         Ok(Self::build(box_len, n_particles, params))
     }
 
@@ -591,5 +632,22 @@ impl CoulombSolver for Pme {
     /// 1/α, as for Ewald: the mesh carries the same erf(αr)/r part.
     fn long_range_length(&self) -> Option<f64> {
         Some(1.0 / self.params.alpha)
+    }
+
+    fn tune(
+        &self,
+        particles: ChargeSet<'_>,
+        workload: &Workload,
+        target: f64,
+        pool: &rayon::ThreadPool,
+    ) -> Option<Workload> {
+        super::tuning::calibrate(self.box_len, particles, workload, target, pool)
+    }
+
+    fn modelled_cost(&self, workload: &Workload) -> Option<f64> {
+        Some(
+            self.params
+                .modelled_cost(self.box_len, self.n_particles, workload),
+        )
     }
 }
