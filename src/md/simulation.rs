@@ -219,6 +219,13 @@ impl MdState {
     pub fn params(&self) -> &MdParams {
         &self.params
     }
+
+    /// The same state run on `threads` threads (results do not depend on the count; the
+    /// count is checked when the state is restored).
+    pub fn with_threads(mut self, threads: usize) -> Self {
+        self.params.threads = threads;
+        self
+    }
 }
 
 /// A running MD simulation with its own thread pool.
