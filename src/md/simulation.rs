@@ -725,7 +725,13 @@ impl Simulation {
                 &self.pool,
             );
         }
-        for _ in 0..j {
+        for inner in 0..j {
+            if self.split {
+                // Only the last inner step's short-range energy can be observed.
+                if let Some(c) = self.coulomb.as_mut() {
+                    c.set_short_range_energy_wanted(inner + 1 == j);
+                }
+            }
             self.step_in_pool(h);
         }
         if self.split {

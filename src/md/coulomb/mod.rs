@@ -74,6 +74,11 @@ pub trait CoulombSolver: Send + Sync + std::fmt::Debug {
         None
     }
 
+    /// Whether [`CoulombSolver::add_short_range`] must compute its energy (default: always;
+    /// a solver may skip it while `false` and return 0). The engine turns it off for the inner
+    /// steps of multiple time stepping except the last of each outer step.
+    fn set_short_range_energy_wanted(&mut self, _wanted: bool) {}
+
     /// For a re-tunable solver: `workload` with its error scales calibrated by measurement on
     /// `particles`, such that the factory's solver for it meets the absolute RMS force error
     /// `target` ([`tuning::calibrate`]); `None` when the solver cannot be re-tuned or no

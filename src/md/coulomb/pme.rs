@@ -608,6 +608,10 @@ impl CoulombSolver for Pme {
         super::add_real_space(&mut self.real, particles, prefactor, acc, pool)
     }
 
+    fn set_short_range_energy_wanted(&mut self, wanted: bool) {
+        self.real.set_energy_wanted(wanted);
+    }
+
     fn add_long_range(
         &mut self,
         particles: ChargeSet<'_>,

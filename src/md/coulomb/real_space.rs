@@ -32,6 +32,8 @@ pub struct RealSpace {
     r_cut: f64,
     table: KernelTable,
     truncation: Truncation,
+    /// Whether [`RealSpace::add_accelerations`] computes the energy (else it returns 0).
+    energy_wanted: bool,
     /// Cells per side, and the half-shell neighbour rows (o_x, o_y, o_z from, o_z to): cells
     /// that can hold partners within r_cut and come after the home cell in the order
     /// (o_x, o_y, o_z) > 0; the home cell itself is handled apart (pairs j > i).
@@ -130,6 +132,7 @@ impl RealSpace {
             r_cut,
             table: KernelTable::new(alpha, r_cut),
             truncation,
+            energy_wanted: true,
             n_side,
             rows,
             reach: reach as usize,
@@ -147,6 +150,12 @@ impl RealSpace {
 
     pub fn r_cut(&self) -> f64 {
         self.r_cut
+    }
+
+    /// Skips the energy (≈ a third of the pair arithmetic) until asked for again: for the
+    /// inner steps of multiple time stepping, whose energies nobody can observe.
+    pub fn set_energy_wanted(&mut self, wanted: bool) {
+        self.energy_wanted = wanted;
     }
 
     /// Cell of a coordinate already wrapped into [0, L) (non-finite input lands in cell 0).
@@ -208,6 +217,7 @@ impl RealSpace {
             qs: &self.qs,
         };
         let bounds = &self.slab_bounds;
+        let energy_wanted = self.energy_wanted;
         // First sorted particle of cell layer x (cells are sorted x-major).
         let first_of = |x: usize| self.cell_start[x * ns * ns];
         // Window of slab k: cell layers [b_k, b_{k+1} + reach) (mod n_side), as a start
@@ -236,7 +246,11 @@ impl RealSpace {
                         n,
                         buf,
                     };
-                    view.slab_forces(bounds[k]..bounds[k + 1], &mut w)
+                    if energy_wanted {
+                        view.slab_forces::<true>(bounds[k]..bounds[k + 1], &mut w)
+                    } else {
+                        view.slab_forces::<false>(bounds[k]..bounds[k + 1], &mut w)
+                    }
                 })
                 .collect()
         });
@@ -317,13 +331,17 @@ struct Scratch {
 impl CellView<'_> {
     /// All half-shell pairs of the cells with x-coordinate in `slab`: forces on both partners
     /// added to `region`; returns the pair energy.
-    fn slab_forces(&self, slab: std::ops::Range<usize>, region: &mut Window<'_>) -> f64 {
+    fn slab_forces<const ENERGY: bool>(
+        &self,
+        slab: std::ops::Range<usize>,
+        region: &mut Window<'_>,
+    ) -> f64 {
         let ns = self.n_side as usize;
         let mut scratch = Scratch::default();
         let mut energy = 0.0;
         for cx in slab {
             for cell in cx * ns * ns..(cx + 1) * ns * ns {
-                energy += self.cell_forces(cell, region, &mut scratch);
+                energy += self.cell_forces::<ENERGY>(cell, region, &mut scratch);
             }
         }
         energy
@@ -331,7 +349,12 @@ impl CellView<'_> {
 
     /// Pairs of the particles in `cell` with later particles of the cell and with the
     /// half-shell neighbour cells.
-    fn cell_forces(&self, cell: usize, region: &mut Window<'_>, scratch: &mut Scratch) -> f64 {
+    fn cell_forces<const ENERGY: bool>(
+        &self,
+        cell: usize,
+        region: &mut Window<'_>,
+        scratch: &mut Scratch,
+    ) -> f64 {
         let ns = self.n_side;
         let c = cell as i64;
         let (cx, cy, cz) = (c / (ns * ns), (c / ns) % ns, c % ns);
@@ -429,7 +452,9 @@ impl CellView<'_> {
                 fy -= gy;
                 fz -= gz;
                 region.add(bj[m], [gx, gy, gz]);
-                energy += qq * ((r_inv - g) - u_c + (s * r_inv - r_cut) * f_c);
+                if ENERGY {
+                    energy += qq * ((r_inv - g) - u_c + (s * r_inv - r_cut) * f_c);
+                }
             }
             region.add(i, [fx, fy, fz]);
         }
