@@ -9,7 +9,8 @@ use chargedgas::fmi::abi::{
 };
 use chargedgas::fmi::c_types::{fmi2CallbackFunctions, fmi2Status, FMI2_CO_SIMULATION};
 use chargedgas::fmi::{
-    Bounds, DefaultExperiment, Model, ModelDescription, ModelError, ParameterValues, Variable,
+    Bounds, DefaultExperiment, Model, ModelDescription, ModelError, ParameterValues, RealType,
+    Variable,
 };
 use std::hint::black_box;
 use std::time::Instant;
@@ -18,13 +19,30 @@ struct Idle {
     t: f64,
 }
 
+static NUMBER: RealType = RealType {
+    name: "Number",
+    quantity: "Number",
+    unit: "1",
+    description: "a number",
+};
+
+static TIME: RealType = RealType {
+    name: "Time",
+    quantity: "Time",
+    unit: "s",
+    description: "time",
+};
+
 static VARIABLES: [Variable; 2] = [
-    Variable::real_parameter("p", 1.0, "", Bounds::NONE, "unused"),
-    Variable::real_output("t", "s", "time"),
+    Variable::real_parameter("p", 1.0, &NUMBER, Bounds::NONE, "unused"),
+    Variable::real_output("t", &TIME, "time"),
 ];
 
 static DESCRIPTION: ModelDescription = ModelDescription {
     model_name: "Idle",
+    author: "",
+    copyright: "",
+    license: "",
     model_identifier: "Idle",
     guid: "{bench-idle}",
     description: "does nothing",

@@ -1,10 +1,11 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasKinetic" guid="{f448af27-ac08-409d-a281-16d1a5085e31}" description="Reduced kinetic model of a charged, aggregating granular gas (Singh &amp; Mazza, Eqs. 5-8): n, T, &lt;dq^2&gt;, B, d" version="0.1.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasKinetic" guid="{f448af27-ac08-409d-a281-16d1a5085e31}" description="Reduced kinetic model of a charged, aggregating granular gas (Singh &amp; Mazza, Eqs. 5-8): n, T, &lt;dq^2&gt;, B, d" author="the chargedgas developers" version="0.1.0" copyright="Copyright 2026 the chargedgas developers" license="MIT OR Apache-2.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChargedGasKinetic" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
-    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/><DisplayUnit name="µm" factor="1000000"/></Unit>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
-    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/><DisplayUnit name="ms" factor="1000"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="1/m3"><BaseUnit m="-3"/></Unit>
     <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
@@ -12,6 +13,28 @@
     <Unit name="C2"><BaseUnit s="2" A="2"/></Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <SimpleType name="VolumeFraction" description="Fraction of the volume filled by monomers"><Real quantity="VolumeFraction" unit="1"/></SimpleType>
+    <SimpleType name="CoulombStrength" description="Dimensionless Coulomb strength k_e q_ref^2/(m0 v_ref^2 d0)"><Real quantity="CoulombStrength" unit="1"/></SimpleType>
+    <SimpleType name="ContactStrength" description="Dimensionless strength of the Hertz contact (elastic or dissipative)"><Real quantity="ContactStrength" unit="1"/></SimpleType>
+    <SimpleType name="ChargeExchangeCoefficient" description="Charge exchanged per collision in q_ref per v_ref^eta"><Real quantity="ChargeExchangeCoefficient" unit="1"/></SimpleType>
+    <SimpleType name="Exponent" description="A power-law exponent"><Real quantity="Exponent" unit="1"/></SimpleType>
+    <SimpleType name="ReducedTemperature" description="Granular temperature in units of m0 v_ref^2"><Real quantity="ReducedTemperature" unit="1"/></SimpleType>
+    <SimpleType name="Length" description="Length (SI)"><Real quantity="Length" unit="m"/></SimpleType>
+    <SimpleType name="Mass" description="Mass (SI)"><Real quantity="Mass" unit="kg"/></SimpleType>
+    <SimpleType name="Velocity" description="Velocity (SI)"><Real quantity="Velocity" unit="m/s"/></SimpleType>
+    <SimpleType name="RelativeTolerance" description="Relative error tolerance of an integrator"><Real quantity="RelativeTolerance" unit="1"/></SimpleType>
+    <SimpleType name="RestitutionCoefficient" description="Coefficient of the series restitution law e = 1 - C_eps g^(1/5)"><Real quantity="RestitutionCoefficient" unit="1"/></SimpleType>
+    <SimpleType name="ElectricCharge" description="Charge (SI)"><Real quantity="ElectricCharge" unit="C"/></SimpleType>
+    <SimpleType name="Time" description="Time (SI)"><Real quantity="Time" unit="s"/></SimpleType>
+    <SimpleType name="NumberDensity" description="Number per volume (SI)"><Real quantity="NumberDensity" unit="1/m3"/></SimpleType>
+    <SimpleType name="Energy" description="Energy (SI); the granular temperature is an energy"><Real quantity="Energy" unit="J"/></SimpleType>
+    <SimpleType name="ElectricChargeVariance" description="Variance of a charge (SI)"><Real quantity="ElectricChargeVariance" unit="C2"/></SimpleType>
+    <SimpleType name="BjerrumNumber" description="Ratio of the Coulomb energy of two aggregates at contact to their thermal energy"><Real quantity="BjerrumNumber" unit="1"/></SimpleType>
+    <SimpleType name="ReducedTime" description="Time in units of t_ref = d0/v_ref"><Real quantity="ReducedTime" unit="1"/></SimpleType>
+    <SimpleType name="ReducedNumberDensity" description="Number density in units of 1/d0^3"><Real quantity="ReducedNumberDensity" unit="1"/></SimpleType>
+    <SimpleType name="ReducedChargeVariance" description="Charge variance in units of q_ref^2"><Real quantity="ReducedChargeVariance" unit="1"/></SimpleType>
+    <SimpleType name="ReducedLength" description="Length in units of the monomer diameter d0"><Real quantity="ReducedLength" unit="1"/></SimpleType>
+    <SimpleType name="ReducedMass" description="Mass in units of the monomer mass m0"><Real quantity="ReducedMass" unit="1"/></SimpleType>
     <SimpleType name="Variant">
       <Enumeration>
         <Item name="integrals" value="1" description="Rates re-derived from the paper&apos;s appendix with its defects corrected (default)"/>
@@ -33,37 +56,37 @@
     <Category name="logStatusPending" description="Progress of long fmi2DoStep calls (a line every few seconds; on unless disabled)"/>
     <Category name="logAll" description="Everything"/>
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="47.8" stepSize="0.047799999999999995"/>
+  <DefaultExperiment startTime="0" stopTime="47.8" stepSize="0.0478"/>
   <ModelVariables>
     <ScalarVariable name="phi" valueReference="0" description="Monomer filling fraction" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="0.5" start="0.076"/>
+      <Real declaredType="VolumeFraction" quantity="VolumeFraction" unit="1" min="1e-12" max="0.5" start="0.076"/>
     </ScalarVariable>
     <ScalarVariable name="K" valueReference="1" description="Coulomb strength K = k_e q_ref^2/(m0 v_ref^2 d0); 0 switches Coulomb off" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="1000000" start="1"/>
+      <Real declaredType="CoulombStrength" quantity="CoulombStrength" unit="1" min="0" max="1000000" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="E" valueReference="2" description="Elastic strength of the Hertz contact (reduced)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="1e-6" max="1000000000000" start="278"/>
+      <Real declaredType="ContactStrength" quantity="ContactStrength" unit="1" min="1e-6" max="1000000000000" start="278"/>
     </ScalarVariable>
     <ScalarVariable name="D" valueReference="3" description="Dissipative strength of the contact (reduced); 0 is elastic" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="1000000000000" start="27.8"/>
+      <Real declaredType="ContactStrength" quantity="ContactStrength" unit="1" min="0" max="1000000000000" start="27.8"/>
     </ScalarVariable>
     <ScalarVariable name="C_dq" valueReference="4" description="Charge-exchange coefficient (q_ref per v_ref^eta)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="1000000" start="0.01"/>
+      <Real declaredType="ChargeExchangeCoefficient" quantity="ChargeExchangeCoefficient" unit="1" min="0" max="1000000" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="eta" valueReference="5" description="Charge-exchange exponent: dq = C_dq |v.n|^eta" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="10" start="0.8"/>
+      <Real declaredType="Exponent" quantity="Exponent" unit="1" min="0" max="10" start="0.8"/>
     </ScalarVariable>
     <ScalarVariable name="T0_star" valueReference="6" description="Initial temperature in m0 v_ref^2 (1/3 means &lt;v^2&gt; = v_ref^2)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="1e-6" max="1000000" start="0.3333333333333333"/>
+      <Real declaredType="ReducedTemperature" quantity="ReducedTemperature" unit="1" min="1e-6" max="1000000" start="0.3333333333333333"/>
     </ScalarVariable>
     <ScalarVariable name="d0" valueReference="7" description="Monomer diameter (length scale)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="1e-9" max="1000" start="0.00478"/>
+      <Real declaredType="Length" quantity="Length" unit="m" min="1e-9" max="1000" start="0.00478"/>
     </ScalarVariable>
     <ScalarVariable name="m0" valueReference="8" description="Monomer mass (mass scale)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="1e-27" max="1000000000" start="0.000152"/>
+      <Real declaredType="Mass" quantity="Mass" unit="kg" min="1e-27" max="1000000000" start="0.000152"/>
     </ScalarVariable>
     <ScalarVariable name="v_ref" valueReference="9" description="Reference velocity (velocity scale)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="1e-9" max="100000000" start="1"/>
+      <Real declaredType="Velocity" quantity="Velocity" unit="m/s" min="1e-9" max="100000000" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="variant" valueReference="10" description="Rate functions: integrals (default) or table (the paper&apos;s Table I)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Variant" start="1"/>
@@ -75,49 +98,49 @@
       <Enumeration declaredType="Restitution" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="rtol" valueReference="13" description="Relative tolerance of the stiff integrator" causality="parameter" variability="fixed" initial="exact">
-      <Real min="1e-14" max="0.1" start="1e-8"/>
+      <Real declaredType="RelativeTolerance" quantity="RelativeTolerance" unit="1" min="1e-14" max="0.1" start="1e-8"/>
     </ScalarVariable>
     <ScalarVariable name="C_eps" valueReference="14" description="Series restitution coefficient C_eps computed from E and D (never stale)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real/>
+      <Real declaredType="RestitutionCoefficient" quantity="RestitutionCoefficient" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="q_ref" valueReference="15" description="Charge scale q_ref = sqrt(K m0 v_ref^2 d0 / k_e) (0 when K = 0)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="C"/>
+      <Real declaredType="ElectricCharge" quantity="ElectricCharge" unit="C"/>
     </ScalarVariable>
     <ScalarVariable name="t_ref" valueReference="16" description="Time scale d0/v_ref" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="s"/>
+      <Real declaredType="Time" quantity="Time" unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="n" valueReference="17" description="Number density of aggregates" causality="output" variability="continuous" initial="calculated">
-      <Real unit="1/m3"/>
+      <Real declaredType="NumberDensity" quantity="NumberDensity" unit="1/m3"/>
     </ScalarVariable>
     <ScalarVariable name="T" valueReference="18" description="Granular temperature of aggregates" causality="output" variability="continuous" initial="calculated">
-      <Real unit="J"/>
+      <Real declaredType="Energy" quantity="Energy" unit="J"/>
     </ScalarVariable>
     <ScalarVariable name="dq2" valueReference="19" description="Charge variance of aggregates &lt;dq^2&gt;" causality="output" variability="continuous" initial="calculated">
-      <Real unit="C2"/>
+      <Real declaredType="ElectricChargeVariance" quantity="ElectricChargeVariance" unit="C2"/>
     </ScalarVariable>
     <ScalarVariable name="B" valueReference="20" description="Bjerrum number k_e &lt;dq^2&gt;/(T d)" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="d" valueReference="21" description="Aggregate size from mass conservation (Eq. 8)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real declaredType="Length" quantity="Length" unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="t_star" valueReference="22" description="Reduced time t v_ref/d0" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="ReducedTime" quantity="ReducedTime" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="n_star" valueReference="23" description="Number density in 1/d0^3" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="ReducedNumberDensity" quantity="ReducedNumberDensity" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="T_star" valueReference="24" description="Temperature in m0 v_ref^2" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="ReducedTemperature" quantity="ReducedTemperature" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="dq2_star" valueReference="25" description="Charge variance in q_ref^2" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="d_star" valueReference="26" description="Aggregate size in d0" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="ReducedLength" quantity="ReducedLength" unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="m_star" valueReference="27" description="Aggregate mass in monomer masses m0" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+    <ScalarVariable name="m_star" valueReference="27" description="Aggregate mass in monomer masses m0 (mean number of monomers per aggregate)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="ReducedMass" quantity="ReducedMass" unit="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

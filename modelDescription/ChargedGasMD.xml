@@ -1,10 +1,11 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasMD" guid="{81bcadf2-dff4-4388-8ced-c037e69715bc}" description="3-D molecular dynamics of a charged, aggregating granular gas (Singh &amp; Mazza): Hertz contacts, collisional charging, particle-mesh Coulomb, cluster analysis" version="0.1.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChargedGasMD" guid="{81bcadf2-dff4-4388-8ced-c037e69715bc}" description="3-D molecular dynamics of a charged, aggregating granular gas (Singh &amp; Mazza): Hertz contacts, collisional charging, particle-mesh Coulomb, cluster analysis" author="the chargedgas developers" version="0.1.0" copyright="Copyright 2026 the chargedgas developers" license="MIT OR Apache-2.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChargedGasMD" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
-    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/><DisplayUnit name="µm" factor="1000000"/></Unit>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
-    <Unit name="s"><BaseUnit s="1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/><DisplayUnit name="ms" factor="1000"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="1/m3"><BaseUnit m="-3"/></Unit>
     <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
@@ -12,6 +13,29 @@
     <Unit name="C2"><BaseUnit s="2" A="2"/></Unit>
   </UnitDefinitions>
   <TypeDefinitions>
+    <SimpleType name="VolumeFraction" description="Fraction of the volume filled by monomers"><Real quantity="VolumeFraction" unit="1"/></SimpleType>
+    <SimpleType name="CoulombStrength" description="Dimensionless Coulomb strength k_e q_ref^2/(m0 v_ref^2 d0)"><Real quantity="CoulombStrength" unit="1"/></SimpleType>
+    <SimpleType name="ContactStrength" description="Dimensionless strength of the Hertz contact (elastic or dissipative)"><Real quantity="ContactStrength" unit="1"/></SimpleType>
+    <SimpleType name="ChargeExchangeCoefficient" description="Charge exchanged per collision in q_ref per v_ref^eta"><Real quantity="ChargeExchangeCoefficient" unit="1"/></SimpleType>
+    <SimpleType name="Exponent" description="A power-law exponent"><Real quantity="Exponent" unit="1"/></SimpleType>
+    <SimpleType name="ReducedTemperature" description="Granular temperature in units of m0 v_ref^2"><Real quantity="ReducedTemperature" unit="1"/></SimpleType>
+    <SimpleType name="Length" description="Length (SI)"><Real quantity="Length" unit="m"/></SimpleType>
+    <SimpleType name="Mass" description="Mass (SI)"><Real quantity="Mass" unit="kg"/></SimpleType>
+    <SimpleType name="Velocity" description="Velocity (SI)"><Real quantity="Velocity" unit="m/s"/></SimpleType>
+    <SimpleType name="ReducedForceError" description="RMS force error in units of K q_rms^2/d0^2 (the force between two r.m.s. charges one diameter apart)"><Real quantity="ReducedForceError" unit="1"/></SimpleType>
+    <SimpleType name="ReducedTime" description="Time in units of t_ref = d0/v_ref"><Real quantity="ReducedTime" unit="1"/></SimpleType>
+    <SimpleType name="ReducedLength" description="Length in units of the monomer diameter d0"><Real quantity="ReducedLength" unit="1"/></SimpleType>
+    <SimpleType name="ElectricCharge" description="Charge (SI)"><Real quantity="ElectricCharge" unit="C"/></SimpleType>
+    <SimpleType name="Time" description="Time (SI)"><Real quantity="Time" unit="s"/></SimpleType>
+    <SimpleType name="NumberDensity" description="Number per volume (SI)"><Real quantity="NumberDensity" unit="1/m3"/></SimpleType>
+    <SimpleType name="Energy" description="Energy (SI); the granular temperature is an energy"><Real quantity="Energy" unit="J"/></SimpleType>
+    <SimpleType name="ElectricChargeVariance" description="Variance of a charge (SI)"><Real quantity="ElectricChargeVariance" unit="C2"/></SimpleType>
+    <SimpleType name="BjerrumNumber" description="Ratio of the Coulomb energy of two aggregates at contact to their thermal energy"><Real quantity="BjerrumNumber" unit="1"/></SimpleType>
+    <SimpleType name="ReducedNumberDensity" description="Number density in units of 1/d0^3"><Real quantity="ReducedNumberDensity" unit="1"/></SimpleType>
+    <SimpleType name="ReducedChargeVariance" description="Charge variance in units of q_ref^2"><Real quantity="ReducedChargeVariance" unit="1"/></SimpleType>
+    <SimpleType name="FractalDimension" description="Mass-radius exponent of aggregates (m ~ R_g^D_f)"><Real quantity="FractalDimension" unit="1"/></SimpleType>
+    <SimpleType name="MachNumber" description="Speed of a flow over the thermal speed"><Real quantity="MachNumber" unit="1"/></SimpleType>
+    <SimpleType name="ReducedMass" description="Mass in units of the monomer mass m0"><Real quantity="ReducedMass" unit="1"/></SimpleType>
     <SimpleType name="CoulombSolver">
       <Enumeration>
         <Item name="mesh" value="1" description="Particle-mesh Ewald: B-spline mesh with the optimal influence function, O(N log N)"/>
@@ -26,37 +50,37 @@
     <Category name="logStatusPending" description="Progress of long fmi2DoStep calls (a line every few seconds; on unless disabled)"/>
     <Category name="logAll" description="Everything"/>
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="0.478" stepSize="0.0047799999999999995"/>
+  <DefaultExperiment startTime="0" stopTime="0.478" stepSize="0.00478"/>
   <ModelVariables>
     <ScalarVariable name="phi" valueReference="0" description="Monomer filling fraction" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="0.5" start="0.076"/>
+      <Real declaredType="VolumeFraction" quantity="VolumeFraction" unit="1" min="1e-12" max="0.5" start="0.076"/>
     </ScalarVariable>
     <ScalarVariable name="K" valueReference="1" description="Coulomb strength K = k_e q_ref^2/(m0 v_ref^2 d0); 0 switches Coulomb off" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="1000000" start="1"/>
+      <Real declaredType="CoulombStrength" quantity="CoulombStrength" unit="1" min="0" max="1000000" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="E" valueReference="2" description="Elastic strength of the Hertz contact (reduced)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="1e-6" max="1000000000000" start="278"/>
+      <Real declaredType="ContactStrength" quantity="ContactStrength" unit="1" min="1e-6" max="1000000000000" start="278"/>
     </ScalarVariable>
     <ScalarVariable name="D" valueReference="3" description="Dissipative strength of the contact (reduced); 0 is elastic" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="1000000000000" start="27.8"/>
+      <Real declaredType="ContactStrength" quantity="ContactStrength" unit="1" min="0" max="1000000000000" start="27.8"/>
     </ScalarVariable>
     <ScalarVariable name="C_dq" valueReference="4" description="Charge-exchange coefficient (q_ref per v_ref^eta)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="1000000" start="0.01"/>
+      <Real declaredType="ChargeExchangeCoefficient" quantity="ChargeExchangeCoefficient" unit="1" min="0" max="1000000" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="eta" valueReference="5" description="Charge-exchange exponent: dq = C_dq |v.n|^eta" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" max="10" start="0.8"/>
+      <Real declaredType="Exponent" quantity="Exponent" unit="1" min="0" max="10" start="0.8"/>
     </ScalarVariable>
     <ScalarVariable name="T0_star" valueReference="6" description="Initial temperature in m0 v_ref^2 (1/3 means &lt;v^2&gt; = v_ref^2)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="1e-6" max="1000000" start="0.3333333333333333"/>
+      <Real declaredType="ReducedTemperature" quantity="ReducedTemperature" unit="1" min="1e-6" max="1000000" start="0.3333333333333333"/>
     </ScalarVariable>
     <ScalarVariable name="d0" valueReference="7" description="Monomer diameter (length scale)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" min="1e-9" max="1000" start="0.00478"/>
+      <Real declaredType="Length" quantity="Length" unit="m" min="1e-9" max="1000" start="0.00478"/>
     </ScalarVariable>
     <ScalarVariable name="m0" valueReference="8" description="Monomer mass (mass scale)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="kg" min="1e-27" max="1000000000" start="0.000152"/>
+      <Real declaredType="Mass" quantity="Mass" unit="kg" min="1e-27" max="1000000000" start="0.000152"/>
     </ScalarVariable>
     <ScalarVariable name="v_ref" valueReference="9" description="Reference velocity (velocity scale)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" min="1e-9" max="100000000" start="1"/>
+      <Real declaredType="Velocity" quantity="Velocity" unit="m/s" min="1e-9" max="100000000" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="N" valueReference="10" description="Number of monomers; the box edge follows from N and phi" causality="parameter" variability="fixed" initial="exact">
       <Integer min="2" max="2000000" start="2000"/>
@@ -65,64 +89,64 @@
       <Integer min="0" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="coulomb_accuracy" valueReference="12" description="Target RMS Coulomb force error in units of K q_rms^2/d0^2 (the force between two r.m.s. charges one diameter apart; for unit charges LAMMPS&apos; kspace accuracy)" causality="parameter" variability="fixed" initial="exact">
-      <Real min="1e-12" max="0.01" start="3e-5"/>
+      <Real declaredType="ReducedForceError" quantity="ReducedForceError" unit="1" min="1e-10" max="0.01" start="3e-5"/>
     </ScalarVariable>
     <ScalarVariable name="dt_star" valueReference="13" description="MD time step in d0/v_ref; 0 = adaptive (follows the fastest possible contact, lands on each communication point), else a fixed step &gt;= 1e-6" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="0"/>
+      <Real declaredType="ReducedTime" quantity="ReducedTime" unit="1" min="0" start="0"/>
     </ScalarVariable>
     <ScalarVariable name="threads" valueReference="14" description="Size of this instance&apos;s own thread pool (results do not depend on it)" causality="parameter" variability="fixed" initial="exact">
       <Integer min="1" max="1024" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="cluster_cutoff" valueReference="15" description="Monomers whose centres are at most this far apart (in d0) share a cluster" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="1"/>
+      <Real declaredType="ReducedLength" quantity="ReducedLength" unit="1" min="0.001" start="1"/>
     </ScalarVariable>
     <ScalarVariable name="flow_cell" valueReference="16" description="Edge of the cells (in d0) over which the local advective velocity is averaged" causality="parameter" variability="fixed" initial="exact">
-      <Real min="0" start="10"/>
+      <Real declaredType="ReducedLength" quantity="ReducedLength" unit="1" min="0.03125" start="10"/>
     </ScalarVariable>
     <ScalarVariable name="min_fit_mass" valueReference="17" description="Smallest cluster (monomers) in the fractal-dimension fit" causality="parameter" variability="fixed" initial="exact">
       <Integer min="2" start="10"/>
     </ScalarVariable>
     <ScalarVariable name="q_ref" valueReference="18" description="Charge scale q_ref = sqrt(K m0 v_ref^2 d0 / k_e) (0 when K = 0)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="C"/>
+      <Real declaredType="ElectricCharge" quantity="ElectricCharge" unit="C"/>
     </ScalarVariable>
     <ScalarVariable name="t_ref" valueReference="19" description="Time scale d0/v_ref" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="s"/>
+      <Real declaredType="Time" quantity="Time" unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="L" valueReference="20" description="Box edge L = d0 (N pi/(6 phi))^(1/3)" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="m"/>
+      <Real declaredType="Length" quantity="Length" unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="dt_used" valueReference="21" description="MD time step in use" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="s"/>
+      <Real declaredType="Time" quantity="Time" unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="n" valueReference="22" description="Number density of aggregates" causality="output" variability="continuous" initial="calculated">
-      <Real unit="1/m3"/>
+      <Real declaredType="NumberDensity" quantity="NumberDensity" unit="1/m3"/>
     </ScalarVariable>
     <ScalarVariable name="T" valueReference="23" description="Granular temperature of aggregates" causality="output" variability="continuous" initial="calculated">
-      <Real unit="J"/>
+      <Real declaredType="Energy" quantity="Energy" unit="J"/>
     </ScalarVariable>
     <ScalarVariable name="dq2" valueReference="24" description="Charge variance of aggregates &lt;dq^2&gt;" causality="output" variability="continuous" initial="calculated">
-      <Real unit="C2"/>
+      <Real declaredType="ElectricChargeVariance" quantity="ElectricChargeVariance" unit="C2"/>
     </ScalarVariable>
     <ScalarVariable name="B" valueReference="25" description="Bjerrum number k_e &lt;dq^2&gt;/(T d)" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="d" valueReference="26" description="Aggregate size from mass conservation (Eq. 8)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="m"/>
+      <Real declaredType="Length" quantity="Length" unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="t_star" valueReference="27" description="Reduced time t v_ref/d0" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="ReducedTime" quantity="ReducedTime" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="n_star" valueReference="28" description="Number density in 1/d0^3" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="ReducedNumberDensity" quantity="ReducedNumberDensity" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="T_star" valueReference="29" description="Temperature in m0 v_ref^2" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="ReducedTemperature" quantity="ReducedTemperature" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="dq2_star" valueReference="30" description="Charge variance in q_ref^2" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="d_star" valueReference="31" description="Aggregate size in d0" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="ReducedLength" quantity="ReducedLength" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="N_agg" valueReference="32" description="Number of aggregates (monomers count)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
@@ -131,16 +155,16 @@
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="D_f" valueReference="34" description="Fractal dimension: slope of log m on log R_g over clusters &gt;= min_fit_mass (0 when fewer than 3 such clusters)" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="FractalDimension" quantity="FractalDimension" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="D_f_error" valueReference="35" description="Standard error of D_f (0 when D_f is undefined)" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="FractalDimension" quantity="FractalDimension" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="D_f_clusters" valueReference="36" description="Clusters used in the D_f fit (0: D_f undefined)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="Ma" valueReference="37" description="Mach number of the local advective flow &lt;V^2&gt;^(1/2)/v_T" causality="output" variability="continuous" initial="calculated">
-      <Real/>
+      <Real declaredType="MachNumber" quantity="MachNumber" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="collisions" valueReference="38" description="Contacts begun so far (each exchanges charge once); saturates at 2^31-1" causality="output" variability="discrete" initial="calculated">
       <Integer/>
@@ -150,6 +174,9 @@
     </ScalarVariable>
     <ScalarVariable name="mts_interval" valueReference="40" description="Multiple time stepping: long-range Coulomb force every k steps; 0 = automatic k, 1 = off" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="64" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="m_star" valueReference="41" description="Aggregate mass in monomer masses m0 (mean number of monomers per aggregate)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="ReducedMass" quantity="ReducedMass" unit="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -171,6 +198,7 @@
       <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
+      <Unknown index="42"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="19"/>
@@ -194,6 +222,7 @@
       <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
+      <Unknown index="42"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -69,16 +69,6 @@ impl Range {
             hi_inclusive: true,
         }
     }
-    /// `lo < name <= hi`.
-    pub const fn above(name: &'static str, lo: f64, hi: f64) -> Self {
-        Self {
-            name,
-            lo,
-            lo_inclusive: false,
-            hi,
-            hi_inclusive: true,
-        }
-    }
 
     pub fn describe(&self) -> String {
         let lo = if self.lo_inclusive { "<=" } else { "<" };
@@ -160,8 +150,14 @@ pub mod ranges {
     /// Default charge-exchange coefficient; see `docs/kinetic-charge-exchange-default.md`.
     pub const DEFAULT_CHARGE_EXCHANGE: f64 = 0.01;
 
-    /// Filling fraction: 0 < phi ≤ 0.5 (a dilute gas; random close packing is 0.64).
-    pub const PHI: Range = Range::above("phi", 0.0, 0.5);
+    /// Filling fraction: 1e-12 ≤ phi ≤ 0.5 (a dilute gas; random close packing is 0.64). Zero
+    /// has no gas; FMI's min is inclusive, so the strict physical bound 0 < phi is stated as the
+    /// smallest accepted value [`PHI_MIN`].
+    pub const PHI: Range = Range::closed("phi", PHI_MIN, 0.5);
+    /// The smallest accepted filling fraction: protoplanetary-disk dust, the most dilute use of
+    /// the model, fills ~1e-12 of the volume (the MD needs more anyway: its box edge is at most
+    /// 1e6 d0, i.e. phi ≥ 5.2e-19 N).
+    pub const PHI_MIN: f64 = 1e-12;
     /// Coulomb strength. Only K·C_dq² (and K·q²) enter the dynamics: q → λq, C_dq → λC_dq,
     /// K → K/λ² changes nothing, so K ≤ 1e6 loses no physical system.
     pub const K: Range = Range::closed("K", 0.0, 1e6);
@@ -186,6 +182,37 @@ pub mod ranges {
     /// Reference velocity (m/s): 1 nm/s … 1e8 m/s (below the speed of light).
     pub const V_REF: Range = Range::closed("v_ref", 1e-9, 1e8);
 
+    /// MD cluster cutoff (centre distance, in d0) of the FMU: at least 1e-3 d0. Touching monomers
+    /// are one diameter apart; a cutoff below 1e-3 would join only monomers overlapping by
+    /// 99.9 % of a diameter, i.e. none (the strict engine bound is 0 < cutoff; the engine also
+    /// needs cutoff < L/2, a combination with N and phi).
+    pub const CLUSTER_CUTOFF: Range = Range::closed("cluster_cutoff", 1e-3, f64::INFINITY);
+    /// Edge (in d0) of the cells over which the MD FMU averages the local flow: at least the
+    /// smallest box's edge over the most cells per edge (2 d0 / 64); the bound for a given box,
+    /// L/64, is a combination with N and phi, checked with them.
+    pub const FLOW_CELL: Range = Range::closed(
+        "flow_cell",
+        crate::md::params::MIN_BOX_LENGTH / crate::analysis::MAX_FLOW_CELLS_PER_EDGE as f64,
+        f64::INFINITY,
+    );
+    /// Target RMS Coulomb force error of the MD FMU (K q_rms²/d0²). The solvers take an absolute
+    /// error down to `ABSOLUTE_ACCURACY_RANGE.0` but also need the relative error it means,
+    /// absolute × a² (a: the mean spacing in d0), to be at least `ACCURACY_RANGE.0`; a ≥ 1 for
+    /// every phi ≤ 0.5, so absolute ≥ `ACCURACY_RANGE.0` (1e-10) is accepted for every valid
+    /// phi and N, and that is the FMU's bound (a smaller one would be refused or not depending
+    /// on phi). The upper end is the solvers'.
+    pub const COULOMB_ACCURACY: Range = {
+        use crate::md::coulomb::{ABSOLUTE_ACCURACY_RANGE as ABSOLUTE, ACCURACY_RANGE as RELATIVE};
+        let lo = if RELATIVE.0 > ABSOLUTE.0 {
+            RELATIVE.0
+        } else {
+            ABSOLUTE.0
+        };
+        Range::closed("coulomb_accuracy", lo, ABSOLUTE.1)
+    };
+
     /// Every shared range (docs/fmi.md lists them; a test keeps the two in step).
     pub const ALL: [Range; 10] = [PHI, K, E, D, C_DQ, ETA, T0_STAR, D0, M0, V_REF];
+    /// The MD FMU's own ranges kept here (docs/fmi.md lists them too).
+    pub const MD_FMU: [Range; 3] = [CLUSTER_CUTOFF, FLOW_CELL, COULOMB_ACCURACY];
 }

@@ -268,18 +268,10 @@ fn every_bounded_parameter_is_refused_just_outside_its_table_bounds() {
             }
             let mut outside = vec![f64::NAN, f64::INFINITY];
             if let Some(lo) = bounds.min {
-                outside.push(if bounds.min_exclusive {
-                    lo
-                } else {
-                    lo - lo.abs().max(1e-300) * 1e-9
-                });
+                outside.push(lo - lo.abs().max(1e-300) * 1e-9);
             }
             if let Some(hi) = bounds.max {
-                outside.push(if bounds.max_exclusive {
-                    hi
-                } else {
-                    hi + hi.abs() * 1e-9
-                });
+                outside.push(hi + hi.abs() * 1e-9);
             }
             for x in outside {
                 let f = Importer::new(&FMU_TYPES, d.guid).expect("instantiate");
@@ -389,7 +381,8 @@ fn a_state_with_parameters_other_than_its_model_blob_is_refused() {
 fn docs_list_every_shared_range_as_the_code_has_it() {
     let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/fmi.md"))
         .expect("docs/fmi.md");
-    for r in chargedgas::params::ranges::ALL {
+    use chargedgas::params::ranges;
+    for r in ranges::ALL.iter().chain(&ranges::MD_FMU) {
         let row = format!("| {} | `{}` |", r.name, r.describe());
         assert!(docs.contains(&row), "docs/fmi.md lacks the row {row}");
     }

@@ -1,10 +1,14 @@
 //! The checked-in modelDescription/*.xml equal what the variable tables generate, and every
 //! value reference, type, causality, variability, unit and start value in the XML agrees with the
-//! Rust table. The XML's min/max agree with each model's own validation.
+//! Rust table. The XML's min/max are exactly what fmi2Set accepts; every Real has a quantity and
+//! a defined unit; the metadata (default experiment, author, license, documentation) is clean.
 
+use chargedgas::fmi::c_types::fmi2Status;
 use chargedgas::fmi::description::{Causality, Kind, Variability};
+use chargedgas::fmi::importer::Importer;
 use chargedgas::fmi::{ModelDescription, ParameterValues, Value};
-use chargedgas::fmus::{FMU_TYPES, GENERATION_TOOL};
+use chargedgas::fmus::{kinetic, md, FMU_TYPES, GENERATION_TOOL};
+use chargedgas::params::ranges;
 use std::path::Path;
 
 fn descriptions() -> Vec<&'static ModelDescription> {
@@ -84,15 +88,16 @@ fn xml_agrees_with_the_table_variable_by_variable() {
             let ty = node.first_element_child().expect("type element");
             assert_eq!(ty.tag_name().name(), var.type_name(), "{}", var.name);
             match var.kind {
-                Kind::Real { start, unit, .. } => {
-                    assert_eq!(ty.attribute("unit"), (!unit.is_empty()).then_some(unit));
-                    if !unit.is_empty() {
-                        assert!(
-                            units.contains(&unit),
-                            "unit {unit} of {} undefined",
-                            var.name
-                        );
-                    }
+                Kind::Real { start, ty: rt, .. } => {
+                    assert_eq!(ty.attribute("unit"), Some(rt.unit), "{}", var.name);
+                    assert_eq!(ty.attribute("quantity"), Some(rt.quantity), "{}", var.name);
+                    assert_eq!(ty.attribute("declaredType"), Some(rt.name), "{}", var.name);
+                    assert!(
+                        units.contains(&rt.unit),
+                        "unit {} of {} undefined",
+                        rt.unit,
+                        var.name
+                    );
                     let parsed = ty.attribute("start").map(|s| s.parse::<f64>().unwrap());
                     assert_eq!(parsed, start, "{}", var.name);
                 }
@@ -109,35 +114,454 @@ fn xml_agrees_with_the_table_variable_by_variable() {
     }
 }
 
+/// A parameter's value reference, name, whether it is an Integer, and its XML min and max.
+type XmlBound = (u32, String, bool, Option<f64>, Option<f64>);
+
+/// Every Real and Integer parameter's XML min/max (read from the generated XML, not the table).
+fn xml_bounds(d: &ModelDescription) -> Vec<XmlBound> {
+    let xml = d.to_xml(GENERATION_TOOL);
+    let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+    doc.descendants()
+        .filter(|n| {
+            n.has_tag_name("ScalarVariable") && n.attribute("causality") == Some("parameter")
+        })
+        .filter_map(|n| {
+            let ty = n.first_element_child()?;
+            let integer = match ty.tag_name().name() {
+                "Real" => false,
+                "Integer" => true,
+                _ => return None,
+            };
+            let bound = |a| {
+                ty.attribute(a)
+                    .map(|s: &str| s.parse::<f64>().expect("number"))
+            };
+            Some((
+                n.attribute("valueReference")?.parse().ok()?,
+                n.attribute("name")?.to_string(),
+                integer,
+                bound("min"),
+                bound("max"),
+            ))
+        })
+        .collect()
+}
+
+/// fmi2Set of one value on a fresh instance with every other parameter at its default:
+/// `Ok(())` or the message it was refused with.
+fn set_one(d: &ModelDescription, vr: u32, integer: bool, x: f64) -> Result<(), String> {
+    let f = Importer::new(&FMU_TYPES, d.guid).expect("instantiate");
+    let status = if integer {
+        f.set_integer(&[vr], &[x as i32])
+    } else {
+        f.set_real(&[vr], &[x])
+    };
+    match status {
+        fmi2Status::OK => Ok(()),
+        _ => Err(f.last_message()),
+    }
+}
+
+/// The next representable value below / above `x` (integers: the next integer).
+fn below(x: f64, integer: bool) -> f64 {
+    if integer {
+        x - 1.0
+    } else {
+        f64::from_bits(if x > 0.0 {
+            x.to_bits() - 1
+        } else if x == 0.0 {
+            (-f64::MIN_POSITIVE * f64::EPSILON).to_bits()
+        } else {
+            x.to_bits() + 1
+        })
+    }
+}
+fn above(x: f64, integer: bool) -> f64 {
+    if integer {
+        x + 1.0
+    } else {
+        -below(-x, false)
+    }
+}
+
 #[test]
-fn table_bounds_agree_with_model_validation() {
+fn xml_min_and_max_are_exactly_what_fmi2set_accepts() {
+    // At the XML's min and max fmi2Set accepts the value (or refuses it only as a combination
+    // with another parameter's default, naming that one); one representable value outside
+    // (one integer for Integers) it refuses, naming this parameter and its valid range.
+    let mut checked = 0;
+    for ty in &FMU_TYPES {
+        let d = (ty.description)();
+        for (vr, name, integer, min, max) in xml_bounds(d) {
+            for (end, outside) in [
+                (min, min.map(|m| below(m, integer))),
+                (max, max.map(|m| above(m, integer))),
+            ] {
+                let (Some(end), Some(outside)) = (end, outside) else {
+                    continue;
+                };
+                if integer && (outside < f64::from(i32::MIN) || outside > f64::from(i32::MAX)) {
+                    continue;
+                }
+                if let Err(msg) = set_one(d, vr, integer, end) {
+                    assert!(
+                        msg.contains("(refused:")
+                            && !msg.starts_with(&format!("parameter {name} =")),
+                        "{}: {name} = {end} (an XML bound) refused: {msg}",
+                        d.model_name
+                    );
+                    eprintln!(
+                        "{}: {name} = {end} refused as a combination: {msg}",
+                        d.model_name
+                    );
+                }
+                let msg = set_one(d, vr, integer, outside).err().unwrap_or_else(|| {
+                    panic!(
+                        "{}: {name} = {outside:e} (outside the XML's bounds) accepted",
+                        d.model_name
+                    )
+                });
+                assert!(
+                    named(&msg) == Some(name.as_str()) && msg.contains("valid:"),
+                    "{}: {msg}",
+                    d.model_name
+                );
+                checked += 1;
+            }
+        }
+    }
+    // phi, K, E, D, C_dq, eta, T0_star, d0, m0, v_ref: 2 ends each, twice; rtol 2; MD 10 more.
+    assert!(checked >= 54, "only {checked} bounds checked");
+}
+
+#[test]
+fn every_strict_physical_bound_has_a_documented_smallest_value() {
+    // FMI's min is inclusive: where physics says 0 < x, the range says smallest accepted value.
+    for r in ranges::ALL.iter().chain([
+        &ranges::CLUSTER_CUTOFF,
+        &ranges::FLOW_CELL,
+        &ranges::COULOMB_ACCURACY,
+    ]) {
+        assert!(r.lo_inclusive, "{} has an exclusive lower end", r.name);
+        assert!(
+            r.hi_inclusive || r.hi.is_infinite(),
+            "{} has an exclusive upper end",
+            r.name
+        );
+        assert!(r.contains(r.lo), "{} refuses its own min {}", r.name, r.lo);
+    }
+    assert_eq!(ranges::PHI.lo, ranges::PHI_MIN);
+    const {
+        assert!(
+            ranges::PHI.lo > 0.0 && ranges::CLUSTER_CUTOFF.lo > 0.0 && ranges::FLOW_CELL.lo > 0.0
+        )
+    };
+}
+
+#[test]
+fn the_coulomb_accuracy_range_is_the_solvers_for_every_valid_phi_and_n() {
+    use chargedgas::md::coulomb::estimate::relative_from_absolute;
+    let r = ranges::COULOMB_ACCURACY;
+    // The densest valid box (phi = 0.5) has the smallest mean spacing: the solvers' floor on the
+    // absolute error, 1e-10/a², is largest there; the FMU's min is accepted even there...
+    for phi in [ranges::PHI.hi, 0.076, 1e-3] {
+        for n in [2usize, 2000, 2_000_000] {
+            let l = (n as f64 * std::f64::consts::PI / (6.0 * phi)).cbrt();
+            if l <= 2.0 {
+                continue;
+            }
+            for x in [r.lo, r.hi] {
+                assert!(
+                    relative_from_absolute(x, l, n).is_ok(),
+                    "coulomb_accuracy = {x} refused by the solvers at phi = {phi}, N = {n}"
+                );
+            }
+            assert!(relative_from_absolute(above(r.hi, false), l, n).is_err());
+        }
+    }
+    // ...and the old XML min (1e-12, the solvers' absolute floor) is not: it depends on phi.
+    let l = (2000.0 * std::f64::consts::PI / (6.0 * 0.076_f64)).cbrt();
+    assert!(relative_from_absolute(1e-12, l, 2000).is_err());
+    assert_eq!(r.lo, 1e-10);
+    let d = &md::DESCRIPTION;
+    let vr = d.value_reference("coulomb_accuracy").unwrap();
+    assert!(set_one(d, vr, false, 1e-12).is_err());
+}
+
+#[test]
+fn the_validate_of_each_fmu_type_agrees_with_fmi2set() {
+    // FmuType::validate (what tools and tests call) is fmi2Set's check: bounds, then model.
     for ty in &FMU_TYPES {
         let d = (ty.description)();
         let defaults = ParameterValues::defaults(d);
         (ty.validate)(&defaults).expect("defaults are valid");
-        for (vr, var) in d.variables.iter().enumerate() {
-            let Kind::Real { bounds, .. } = var.kind else {
-                continue;
-            };
-            if !var.is_parameter() {
-                continue;
-            }
-            let with = |x: f64| {
-                let mut p = defaults.clone();
-                p.set(vr as u32, Value::Real(x));
-                (ty.validate)(&p)
-            };
-            if let Some(min) = bounds.min {
-                let below = min - 1e-9 * min.abs().max(1e-3);
-                assert!(with(below).is_err(), "{} = {below} accepted", var.name);
-            }
-            if let Some(max) = bounds.max {
-                assert!(with(max).is_ok(), "{} = {max} refused", var.name);
-                let above = max + 1e-9 * max.abs().max(1e-3);
-                assert!(with(above).is_err(), "{} = {above} accepted", var.name);
-            }
+        for (vr, name, integer, min, _) in xml_bounds(d) {
+            let Some(min) = min else { continue };
+            let mut p = defaults.clone();
+            let x = below(min, integer);
+            p.set(
+                vr,
+                if integer {
+                    Value::Integer(x as i32)
+                } else {
+                    Value::Real(x)
+                },
+            );
+            assert!(
+                (ty.validate)(&p).is_err(),
+                "{name} = {x} accepted by validate"
+            );
         }
     }
+}
+
+#[test]
+fn every_real_has_a_quantity_and_a_unit_and_every_unit_is_defined() {
+    for d in descriptions() {
+        let xml = d.to_xml(GENERATION_TOOL);
+        let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+        let units: Vec<roxmltree::Node> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("Unit"))
+            .collect();
+        let unit_names: Vec<&str> = units.iter().filter_map(|n| n.attribute("name")).collect();
+        let mut used = std::collections::HashSet::new();
+        for real in doc.descendants().filter(|n| n.has_tag_name("Real")) {
+            let owner = real
+                .parent()
+                .and_then(|p| p.attribute("name"))
+                .unwrap_or("?");
+            let unit = real
+                .attribute("unit")
+                .unwrap_or_else(|| panic!("{}: {owner} has no unit", d.model_name));
+            assert!(
+                real.attribute("quantity").is_some_and(|q| !q.is_empty()),
+                "{}: {owner} has no quantity",
+                d.model_name
+            );
+            assert!(
+                unit_names.contains(&unit),
+                "{}: unit {unit} of {owner} is not in UnitDefinitions",
+                d.model_name
+            );
+            used.insert(unit);
+            if let Some(du) = real.attribute("displayUnit") {
+                let defined = units.iter().any(|u| {
+                    u.attribute("name") == Some(unit)
+                        && u.children().any(|c| c.attribute("name") == Some(du))
+                });
+                assert!(
+                    defined,
+                    "{}: displayUnit {du} of {owner} undefined",
+                    d.model_name
+                );
+            }
+        }
+        // Dimensionless outputs say so; the display units importers are promised exist.
+        let unit_of = |name: &str| {
+            doc.descendants()
+                .find(|n| n.has_tag_name("ScalarVariable") && n.attribute("name") == Some(name))
+                .and_then(|n| n.first_element_child())
+                .and_then(|t| t.attribute("unit"))
+        };
+        for name in [
+            "B", "phi", "t_star", "n_star", "T_star", "dq2_star", "d_star", "m_star",
+        ] {
+            assert_eq!(unit_of(name), Some("1"), "{}: {name}", d.model_name);
+        }
+        for (unit, display) in [("m", "mm"), ("m", "\u{b5}m"), ("s", "ms")] {
+            let u = units
+                .iter()
+                .find(|u| u.attribute("name") == Some(unit))
+                .expect(unit);
+            let du = u
+                .children()
+                .find(|c| c.attribute("name") == Some(display))
+                .unwrap_or_else(|| panic!("{}: no display unit {display}", d.model_name));
+            let factor: f64 = du.attribute("factor").unwrap().parse().unwrap();
+            assert_eq!(factor, if display == "\u{b5}m" { 1e6 } else { 1e3 });
+        }
+        for unit in used {
+            assert!(d.units.iter().any(|u| u.name == unit));
+        }
+    }
+    for name in ["D_f", "D_f_error", "Ma", "coulomb_accuracy", "dt_star"] {
+        let v = &md::DESCRIPTION.variables[md::DESCRIPTION.value_reference(name).unwrap() as usize];
+        assert_eq!(v.unit(), Some("1"), "{name}");
+    }
+}
+
+#[test]
+fn the_reduced_values_have_declared_types_of_their_own() {
+    for d in descriptions() {
+        let xml = d.to_xml(GENERATION_TOOL);
+        let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+        for (name, ty) in [
+            ("t_star", "ReducedTime"),
+            ("n_star", "ReducedNumberDensity"),
+            ("T_star", "ReducedTemperature"),
+            ("dq2_star", "ReducedChargeVariance"),
+            ("d_star", "ReducedLength"),
+            ("m_star", "ReducedMass"),
+            ("T0_star", "ReducedTemperature"),
+            ("d", "Length"),
+            ("T", "Energy"),
+        ] {
+            let real = doc
+                .descendants()
+                .find(|n| n.has_tag_name("ScalarVariable") && n.attribute("name") == Some(name))
+                .and_then(|n| n.first_element_child())
+                .unwrap_or_else(|| panic!("{}: no {name}", d.model_name));
+            assert_eq!(real.attribute("declaredType"), Some(ty), "{name}");
+            let declared = doc
+                .descendants()
+                .find(|n| n.has_tag_name("SimpleType") && n.attribute("name") == Some(ty))
+                .and_then(|n| n.first_element_child())
+                .unwrap_or_else(|| panic!("{}: type {ty} undefined", d.model_name));
+            assert_eq!(declared.attribute("unit"), real.attribute("unit"), "{ty}");
+            assert_eq!(
+                declared.attribute("quantity"),
+                real.attribute("quantity"),
+                "{ty}"
+            );
+        }
+    }
+}
+
+#[test]
+fn default_experiment_numbers_are_short_decimals_and_metadata_is_present() {
+    for d in descriptions() {
+        let xml = d.to_xml(GENERATION_TOOL);
+        let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+        let root = doc.root_element();
+        for attr in ["author", "copyright", "license", "version", "description"] {
+            assert!(
+                root.attribute(attr).is_some_and(|a| !a.is_empty()),
+                "{}: no {attr}",
+                d.model_name
+            );
+        }
+        assert_eq!(root.attribute("license"), Some(env!("CARGO_PKG_LICENSE")));
+        let de = doc
+            .descendants()
+            .find(|n| n.has_tag_name("DefaultExperiment"))
+            .expect("DefaultExperiment");
+        let mut numbers = Vec::new();
+        for attr in ["startTime", "stopTime", "stepSize"] {
+            let text = de.attribute(attr).expect(attr);
+            let digits = text
+                .split(['e', 'E'])
+                .next()
+                .unwrap()
+                .chars()
+                .filter(char::is_ascii_digit)
+                .collect::<String>();
+            let significant = digits.trim_start_matches('0').trim_end_matches('0').len();
+            assert!(significant <= 6, "{}: {attr}=\"{text}\"", d.model_name);
+            numbers.push(text.parse::<f64>().unwrap());
+        }
+        let steps = (numbers[1] - numbers[0]) / numbers[2];
+        assert!(
+            (steps - steps.round()).abs() < 1e-9 && steps >= 1.0,
+            "{}: {steps} steps",
+            d.model_name
+        );
+    }
+    assert_eq!(kinetic::DESCRIPTION.default_experiment.step_size, 0.0478);
+}
+
+/// Text as the HTML generator escapes it.
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+        .replace('\'', "&apos;")
+}
+
+/// The parameter a refusal names first (`… parameter phi = 1e-13 is invalid …` → `phi`).
+fn named(msg: &str) -> Option<&str> {
+    let rest = &msg[msg.find("parameter ")? + "parameter ".len()..];
+    rest.split(" =").next()
+}
+
+#[test]
+fn the_documentation_lists_every_parameter_with_unit_default_range_and_labels() {
+    for d in descriptions() {
+        let html = d.to_html();
+        for v in d.variables {
+            assert!(
+                html.contains(&format!("<td><code>{}</code></td>", v.name)),
+                "{}: {} missing",
+                d.model_name,
+                v.name
+            );
+            if !v.is_parameter() {
+                continue;
+            }
+            let row = html
+                .lines()
+                .find(|l| l.starts_with(&format!("<tr><td><code>{}</code></td>", v.name)))
+                .unwrap();
+            match v.kind {
+                Kind::Real { start, ty, bounds } => {
+                    assert!(row.contains(ty.unit), "{row}");
+                    assert!(row.contains(&chargedgas::fmi::description::fmt_real(start.unwrap())));
+                    for b in [bounds.min, bounds.max].into_iter().flatten() {
+                        assert!(row.contains(&chargedgas::params::num(b)), "{row}");
+                    }
+                }
+                Kind::Enumeration { ty, .. } => {
+                    for (i, (label, desc)) in ty.items.iter().enumerate() {
+                        assert!(row.contains(&format!("{} = {label}", i + 1)), "{row}");
+                        assert!(html.contains(&escape(desc)), "{desc}");
+                    }
+                }
+                _ => {}
+            }
+        }
+        assert!(html.contains(d.license) && html.contains(d.copyright));
+    }
+}
+
+#[test]
+fn md_m_star_is_the_kinetic_one_monomers_per_aggregate() {
+    // Same row (name, type, description) in both tables, and on the MD N/N_agg = d_star^3.
+    let row = |d: &ModelDescription| {
+        let v = d.variables[d.value_reference("m_star").expect("m_star") as usize];
+        (v.name, v.description, v.unit(), v.causality)
+    };
+    assert_eq!(row(&kinetic::DESCRIPTION), row(&md::DESCRIPTION));
+    // Appended: every earlier value reference stays where it was.
+    assert_eq!(
+        md::DESCRIPTION.value_reference("m_star"),
+        Some(md::DESCRIPTION.variables.len() as u32 - 1)
+    );
+    let d = &md::DESCRIPTION;
+    let f = Importer::new(&FMU_TYPES, d.guid).expect("MD");
+    let vr = |n: &str| d.value_reference(n).unwrap();
+    assert_eq!(f.set_integer(&[vr("N")], &[300]), fmi2Status::OK);
+    // Sticky, slow grains: aggregates form within the step.
+    assert_eq!(
+        f.set_real(&[vr("D"), vr("T0_star")], &[278.0, 1e-2]),
+        fmi2Status::OK,
+        "{}",
+        f.last_message()
+    );
+    assert_eq!(f.initialize(None), fmi2Status::OK, "{}", f.last_message());
+    let (_, m0) = f.get_real(&[vr("m_star")]);
+    assert_eq!(m0[0], 1.0);
+    assert_eq!(
+        f.do_step(0.0, 0.0478),
+        fmi2Status::OK,
+        "{}",
+        f.last_message()
+    );
+    let (s, r) = f.get_real(&[vr("m_star"), vr("d_star")]);
+    assert_eq!(s, fmi2Status::OK);
+    let (_, n_agg) = f.get_integer(&[vr("N_agg")]);
+    assert_eq!(r[0], 300.0 / f64::from(n_agg[0]));
+    assert!((r[0] - r[1].powi(3)).abs() <= 1e-12 * r[0], "{r:?}");
 }
 
 #[test]

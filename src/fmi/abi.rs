@@ -18,7 +18,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 /// One FMU this library can instantiate, selected by its GUID.
 pub struct FmuType {
     pub description: fn() -> &'static ModelDescription,
-    /// The model's parameter validation (for tools and tests that check the table's ranges).
+    /// What fmi2Set accepts: every parameter inside its table row's bounds, then the model's
+    /// validation of the combination (for tools and tests that check the table's ranges).
     pub validate: fn(&ParameterValues) -> Result<(), ModelError>,
     pub create: fn(Logger) -> Box<dyn FmuInstance>,
 }
@@ -27,7 +28,7 @@ impl FmuType {
     pub const fn of<M: Model>() -> Self {
         Self {
             description: M::description,
-            validate: M::validate,
+            validate: super::instance::validate::<M>,
             create: |logger| Box::new(Instance::<M>::new(logger)),
         }
     }

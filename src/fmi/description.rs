@@ -21,65 +21,60 @@ pub enum Variability {
 }
 
 /// The valid range of a parameter: written into the XML as min/max and checked for every value
-/// of every fmi2Set call, before the model validates the combination. Exclusive ends (e.g.
-/// `0 < phi`) are kept for the check; the XML, which knows only inclusive bounds, shows the end.
+/// of every fmi2Set call, before the model validates the combination. Both ends are inclusive,
+/// as FMI's min and max are: a strict bound (`0 < phi`) is written as a documented smallest
+/// accepted value in its [`Range`](crate::params::Range), so the XML shows exactly what the
+/// check accepts ([`Bounds::of`] refuses, at compile time, a range with an exclusive finite end).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bounds {
     pub min: Option<f64>,
     pub max: Option<f64>,
-    pub min_exclusive: bool,
-    pub max_exclusive: bool,
 }
 
 impl Bounds {
     pub const NONE: Bounds = Bounds {
         min: None,
         max: None,
-        min_exclusive: false,
-        max_exclusive: false,
     };
     pub const fn min(min: f64) -> Bounds {
         Bounds {
             min: Some(min),
-            ..Self::NONE
+            max: None,
         }
     }
     pub const fn between(min: f64, max: f64) -> Bounds {
         Bounds {
             min: Some(min),
             max: Some(max),
-            ..Self::NONE
         }
     }
-    /// The bounds of a [`Range`](crate::params::Range) (an infinite end is no bound).
+    /// The bounds of a [`Range`](crate::params::Range) (an infinite end is no bound). A finite
+    /// exclusive end has no FMI form and fails the build.
     pub const fn of(r: crate::params::Range) -> Bounds {
-        Bounds {
-            min: if r.lo > f64::NEG_INFINITY {
-                Some(r.lo)
-            } else {
-                None
-            },
-            max: if r.hi < f64::INFINITY {
-                Some(r.hi)
-            } else {
-                None
-            },
-            min_exclusive: !r.lo_inclusive,
-            max_exclusive: !r.hi_inclusive,
-        }
+        let min = if r.lo > f64::NEG_INFINITY {
+            assert!(
+                r.lo_inclusive,
+                "an FMI min is inclusive: give the range its smallest accepted value"
+            );
+            Some(r.lo)
+        } else {
+            None
+        };
+        let max = if r.hi < f64::INFINITY {
+            assert!(
+                r.hi_inclusive,
+                "an FMI max is inclusive: give the range its largest accepted value"
+            );
+            Some(r.hi)
+        } else {
+            None
+        };
+        Bounds { min, max }
     }
     /// Whether `x` lies within the bounds (NaN never does).
     pub fn contains(&self, x: f64) -> bool {
-        let above = match self.min {
-            Some(m) if self.min_exclusive => x > m,
-            Some(m) => x >= m,
-            None => !x.is_nan(),
-        };
-        let below = match self.max {
-            Some(m) if self.max_exclusive => x < m,
-            Some(m) => x <= m,
-            None => !x.is_nan(),
-        };
+        let above = self.min.map_or(!x.is_nan(), |m| x >= m);
+        let below = self.max.map_or(!x.is_nan(), |m| x <= m);
         above && below
     }
     /// The bounds in words for variable `name` (`0 < phi <= 0.5`); `integer`: the ends as
@@ -92,20 +87,8 @@ impl Bounds {
                 crate::params::num(x)
             }
         };
-        let lo = self.min.map(|m| {
-            format!(
-                "{} {} ",
-                num(m),
-                if self.min_exclusive { "<" } else { "<=" }
-            )
-        });
-        let hi = self.max.map(|m| {
-            format!(
-                " {} {}",
-                if self.max_exclusive { "<" } else { "<=" },
-                num(m)
-            )
-        });
+        let lo = self.min.map(|m| format!("{} <= ", num(m)));
+        let hi = self.max.map(|m| format!(" <= {}", num(m)));
         format!("{}{name}{}", lo.unwrap_or_default(), hi.unwrap_or_default())
     }
 }
@@ -117,12 +100,24 @@ pub struct EnumType {
     pub items: &'static [(&'static str, &'static str)],
 }
 
+/// What a Real means: declared once in the XML's TypeDefinitions under `name`, with its
+/// physical quantity and its unit (`"1"` for a dimensionless one; the reduced, starred values are
+/// dimensionless types of their own, `ReducedTime` etc., whose description names the scale).
+#[derive(Debug, PartialEq)]
+pub struct RealType {
+    pub name: &'static str,
+    pub quantity: &'static str,
+    /// The name of a [`UnitDefinition`] of the FMU.
+    pub unit: &'static str,
+    pub description: &'static str,
+}
+
 /// The type of a variable and, for parameters, its start value.
 #[derive(Clone, Copy, Debug)]
 pub enum Kind {
     Real {
         start: Option<f64>,
-        unit: &'static str,
+        ty: &'static RealType,
         bounds: Bounds,
     },
     Integer {
@@ -152,7 +147,7 @@ impl Variable {
     pub const fn real_parameter(
         name: &'static str,
         start: f64,
-        unit: &'static str,
+        ty: &'static RealType,
         bounds: Bounds,
         description: &'static str,
     ) -> Self {
@@ -163,7 +158,7 @@ impl Variable {
             variability: Variability::Fixed,
             kind: Kind::Real {
                 start: Some(start),
-                unit,
+                ty,
                 bounds,
             },
         }
@@ -217,7 +212,7 @@ impl Variable {
     }
     pub const fn calculated_real(
         name: &'static str,
-        unit: &'static str,
+        ty: &'static RealType,
         description: &'static str,
     ) -> Self {
         Self {
@@ -227,14 +222,14 @@ impl Variable {
             variability: Variability::Fixed,
             kind: Kind::Real {
                 start: None,
-                unit,
+                ty,
                 bounds: Bounds::NONE,
             },
         }
     }
     pub const fn real_output(
         name: &'static str,
-        unit: &'static str,
+        ty: &'static RealType,
         description: &'static str,
     ) -> Self {
         Self {
@@ -244,7 +239,7 @@ impl Variable {
             variability: Variability::Continuous,
             kind: Kind::Real {
                 start: None,
-                unit,
+                ty,
                 bounds: Bounds::NONE,
             },
         }
@@ -265,9 +260,10 @@ impl Variable {
     pub fn is_parameter(&self) -> bool {
         self.causality == Causality::Parameter
     }
+    /// The unit of a Real (`None` for the other types).
     pub fn unit(&self) -> Option<&'static str> {
         match self.kind {
-            Kind::Real { unit, .. } if !unit.is_empty() => Some(unit),
+            Kind::Real { ty, .. } => Some(ty.unit),
             _ => None,
         }
     }
@@ -281,7 +277,8 @@ impl Variable {
     }
 }
 
-/// An SI unit: its name as used in the table and its base-unit exponents (kg, m, s, A).
+/// An SI unit: its name as used in the table, its base-unit exponents (kg, m, s, A; all 0 for
+/// the dimensionless unit `"1"`) and the display units an importer may take values in.
 #[derive(Clone, Copy, Debug)]
 pub struct UnitDefinition {
     pub name: &'static str,
@@ -289,6 +286,15 @@ pub struct UnitDefinition {
     pub m: i32,
     pub s: i32,
     pub a: i32,
+    pub display_units: &'static [DisplayUnit],
+}
+
+/// A display unit of a [`UnitDefinition`]: value in it = `factor` × value in the unit (FMI 2.0
+/// `DisplayUnit`, offset 0).
+#[derive(Clone, Copy, Debug)]
+pub struct DisplayUnit {
+    pub name: &'static str,
+    pub factor: f64,
 }
 
 /// The default experiment written into the XML.
@@ -306,6 +312,9 @@ pub struct DefaultExperiment {
 #[derive(Debug)]
 pub struct ModelDescription {
     pub model_name: &'static str,
+    pub author: &'static str,
+    pub copyright: &'static str,
+    pub license: &'static str,
     /// Also the file name of the binary inside the .fmu.
     pub model_identifier: &'static str,
     pub guid: &'static str,
@@ -344,11 +353,14 @@ impl ModelDescription {
         let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
         let _ = writeln!(
             x,
-            r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" version="{}" generationTool="{}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
+            r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="{}" author="{}" version="{}" copyright="{}" license="{}" generationTool="{}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
             e(self.model_name),
             e(self.guid),
             e(self.description),
+            e(self.author),
             e(self.version),
+            e(self.copyright),
+            e(self.license),
             e(generation_tool)
         );
         let _ = writeln!(
@@ -366,15 +378,35 @@ impl ModelDescription {
                     let _ = write!(base, r#" {label}="{exp}""#);
                 }
             }
+            let mut display = String::new();
+            for du in u.display_units {
+                let _ = write!(
+                    display,
+                    r#"<DisplayUnit name="{}" factor="{}"/>"#,
+                    e(du.name),
+                    fmt_real(du.factor)
+                );
+            }
             let _ = writeln!(
                 x,
-                r#"    <Unit name="{}"><BaseUnit{base}/></Unit>"#,
+                r#"    <Unit name="{}"><BaseUnit{base}/>{display}</Unit>"#,
                 e(u.name)
             );
         }
         x.push_str("  </UnitDefinitions>\n");
-        if !self.enum_types.is_empty() {
+        let real_types = self.real_types();
+        if !real_types.is_empty() || !self.enum_types.is_empty() {
             x.push_str("  <TypeDefinitions>\n");
+            for t in &real_types {
+                let _ = writeln!(
+                    x,
+                    r#"    <SimpleType name="{}" description="{}"><Real quantity="{}" unit="{}"/></SimpleType>"#,
+                    e(t.name),
+                    e(t.description),
+                    e(t.quantity),
+                    e(t.unit)
+                );
+            }
             for t in self.enum_types {
                 let _ = writeln!(x, r#"    <SimpleType name="{}">"#, e(t.name));
                 x.push_str("      <Enumeration>\n");
@@ -438,15 +470,13 @@ impl ModelDescription {
                 e(v.description)
             );
             let body = match v.kind {
-                Kind::Real {
-                    start,
-                    unit,
-                    bounds,
-                } => {
-                    let mut a = String::new();
-                    if !unit.is_empty() {
-                        let _ = write!(a, r#" unit="{}""#, e(unit));
-                    }
+                Kind::Real { start, ty, bounds } => {
+                    let mut a = format!(
+                        r#" declaredType="{}" quantity="{}" unit="{}""#,
+                        e(ty.name),
+                        e(ty.quantity),
+                        e(ty.unit)
+                    );
                     push_bounds(&mut a, bounds);
                     if let Some(s) = start {
                         let _ = write!(a, r#" start="{}""#, fmt_real(s));
@@ -494,7 +524,9 @@ impl ModelDescription {
         x
     }
 
-    /// documentation/index.html: the model's own text plus a table of every variable.
+    /// documentation/index.html, generated from the same table as the XML: the model's own
+    /// text, then the parameters (name, meaning, unit, default, valid range, value reference),
+    /// the calculated parameters and outputs, the enumeration labels, the Real types and units.
     pub fn to_html(&self) -> String {
         let e = xml_escape;
         let mut h = String::new();
@@ -508,51 +540,182 @@ impl ModelDescription {
             e(self.description)
         );
         h.push_str(self.documentation);
+        let unit = |v: &Variable| match v.kind {
+            Kind::Real { ty, .. } => format!("{} ({})", e(ty.unit), e(ty.quantity)),
+            _ => String::new(),
+        };
         h.push_str(
-            "<h2>Variables</h2><table><tr><th>vr</th><th>name</th><th>causality</th>\
-             <th>type</th><th>unit</th><th>start</th><th>min</th><th>max</th>\
-             <th>description</th></tr>\n",
+            "<h2>Parameters</h2><p>Valid ranges are inclusive, as FMI's min and max; a value \
+             outside is refused by fmi2Set with a message, and some combinations are refused \
+             as such (the message names the parameters).</p>\
+             <table><tr><th>name</th><th>meaning</th><th>unit (quantity)</th><th>default</th>\
+             <th>valid</th><th>vr</th></tr>\n",
         );
         for (vr, v) in self.variables.iter().enumerate() {
-            let causality = match v.causality {
-                Causality::Parameter => "parameter",
-                Causality::CalculatedParameter => "calculated parameter",
-                Causality::Output => "output",
-            };
-            let (ty, start, bounds) = match v.kind {
-                Kind::Real { start, bounds, .. } => ("Real", start.map(fmt_real), bounds),
-                Kind::Integer { start, bounds } => {
-                    ("Integer", start.map(|s| s.to_string()), bounds)
-                }
-                Kind::Boolean { start } => ("Boolean", start.map(|s| s.to_string()), Bounds::NONE),
-                Kind::Enumeration { start, ty } => {
-                    let items: Vec<String> = ty
-                        .items
+            if v.causality != Causality::Parameter {
+                continue;
+            }
+            let (default, valid) = match v.kind {
+                Kind::Real { start, bounds, .. } => (
+                    start.map(fmt_real).unwrap_or_default(),
+                    range_text(bounds, v.name, false),
+                ),
+                Kind::Integer { start, bounds } => (
+                    start.map(|s| s.to_string()).unwrap_or_default(),
+                    range_text(bounds, v.name, true),
+                ),
+                Kind::Boolean { start } => (
+                    start.map(|s| s.to_string()).unwrap_or_default(),
+                    "true, false".to_string(),
+                ),
+                Kind::Enumeration { start, ty } => (
+                    start
+                        .map(|s| {
+                            let label = ty.items.get((s - 1) as usize).map_or("?", |i| i.0);
+                            format!("{s} ({label})")
+                        })
+                        .unwrap_or_default(),
+                    ty.items
                         .iter()
                         .enumerate()
-                        .map(|(i, (n, _))| format!("{}={n}", i + 1))
-                        .collect();
-                    let start = start.map(|s| {
-                        let name = ty.items.get((s - 1) as usize).map_or("?", |i| i.0);
-                        format!("{s} ({name}); items: {}", items.join(", "))
-                    });
-                    ("Enumeration", start, Bounds::NONE)
-                }
+                        .map(|(i, (label, _))| format!("{} = {label}", i + 1))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                ),
             };
             let _ = writeln!(
                 h,
-                "<tr><td>{vr}</td><td><code>{}</code></td><td>{causality}</td><td>{ty}</td>\
-                 <td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+                 <td>{vr}</td></tr>",
                 e(v.name),
-                e(v.unit().unwrap_or("1")),
-                e(&start.unwrap_or_default()),
-                bounds.min.map(fmt_real).unwrap_or_default(),
-                bounds.max.map(fmt_real).unwrap_or_default(),
-                e(v.description)
+                e(v.description),
+                unit(v),
+                e(&default),
+                e(&valid)
             );
         }
-        h.push_str("</table></body></html>\n");
+        h.push_str("</table>\n");
+        for (title, causality) in [
+            ("Calculated parameters", Causality::CalculatedParameter),
+            ("Outputs", Causality::Output),
+        ] {
+            let _ = writeln!(
+                h,
+                "<h2>{title}</h2><table><tr><th>name</th><th>meaning</th>\
+                 <th>unit (quantity)</th><th>type</th><th>vr</th></tr>"
+            );
+            for (vr, v) in self.variables.iter().enumerate() {
+                if v.causality == causality {
+                    let _ = writeln!(
+                        h,
+                        "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td>\
+                         <td>{vr}</td></tr>",
+                        e(v.name),
+                        e(v.description),
+                        unit(v),
+                        v.type_name()
+                    );
+                }
+            }
+            h.push_str("</table>\n");
+        }
+        if !self.enum_types.is_empty() {
+            h.push_str("<h2>Enumerations</h2>\n");
+            for t in self.enum_types {
+                let _ = writeln!(
+                    h,
+                    "<h3>{}</h3><table><tr><th>value</th><th>label</th><th>meaning</th></tr>",
+                    e(t.name)
+                );
+                for (i, (label, desc)) in t.items.iter().enumerate() {
+                    let _ = writeln!(
+                        h,
+                        "<tr><td>{}</td><td><code>{}</code></td><td>{}</td></tr>",
+                        i + 1,
+                        e(label),
+                        e(desc)
+                    );
+                }
+                h.push_str("</table>\n");
+            }
+        }
+        h.push_str(
+            "<h2>Types</h2><table><tr><th>declared type</th><th>quantity</th><th>unit</th>\
+             <th>meaning</th></tr>\n",
+        );
+        for t in self.real_types() {
+            let _ = writeln!(
+                h,
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                e(t.name),
+                e(t.quantity),
+                e(t.unit),
+                e(t.description)
+            );
+        }
+        h.push_str(
+            "</table>\n<h2>Units</h2><table><tr><th>unit</th><th>SI base units</th>\
+             <th>display units</th></tr>\n",
+        );
+        for u in self.units {
+            let base: Vec<String> = [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a)]
+                .iter()
+                .filter(|(_, x)| *x != 0)
+                .map(|(b, x)| format!("{b}^{x}"))
+                .collect();
+            let display: Vec<String> = u
+                .display_units
+                .iter()
+                .map(|d| {
+                    format!(
+                        "{0} (1 {1} = {2} {0})",
+                        e(d.name),
+                        e(u.name),
+                        fmt_real(d.factor)
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                h,
+                "<tr><td>{}</td><td>{}</td><td>{}</td></tr>",
+                e(u.name),
+                if base.is_empty() {
+                    "dimensionless".to_string()
+                } else {
+                    base.join(" ")
+                },
+                display.join("; ")
+            );
+        }
+        let _ = writeln!(
+            h,
+            "</table>\n<p>Version {}. {}. License: {}. Author: {}.</p></body></html>",
+            e(self.version),
+            e(self.copyright),
+            e(self.license),
+            e(self.author)
+        );
         h
+    }
+
+    /// The Real types the variables use, each once, in order of first use. Two different types
+    /// under one name would make the XML ambiguous: that panics (a test generates every XML).
+    pub fn real_types(&self) -> Vec<&'static RealType> {
+        let mut types: Vec<&'static RealType> = Vec::new();
+        for v in self.variables {
+            if let Kind::Real { ty, .. } = v.kind {
+                match types.iter().find(|t| t.name == ty.name) {
+                    Some(t) => assert!(
+                        **t == *ty,
+                        "{}: two Real types are named {}",
+                        self.model_name,
+                        ty.name
+                    ),
+                    None => types.push(ty),
+                }
+            }
+        }
+        types
     }
 
     fn outputs(&self) -> impl Iterator<Item = (usize, &Variable)> {
@@ -570,6 +733,14 @@ fn push_bounds(a: &mut String, b: Bounds) {
     if let Some(max) = b.max {
         let _ = write!(a, r#" max="{}""#, fmt_real(max));
     }
+}
+
+/// A valid range in words with ≤ (`1e-12 ≤ phi ≤ 0.5`; "any finite value" without bounds).
+fn range_text(b: Bounds, name: &str, integer: bool) -> String {
+    if b == Bounds::NONE {
+        return "any finite value".to_string();
+    }
+    b.describe(name, integer).replace("<=", "\u{2264}")
 }
 
 /// Shortest round-trip representation of a real (Rust's `{:?}` for f64 is round-trip exact).

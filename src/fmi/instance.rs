@@ -3,7 +3,7 @@
 //! message; the C entry points (`abi`) log it and return the status.
 
 use super::c_types::*;
-use super::description::{Causality, Kind};
+use super::description::{Causality, Kind, Variable};
 use super::model::{take, Model, ModelError, ParameterValues, Value};
 use crate::params::num;
 use std::any::Any;
@@ -368,48 +368,7 @@ impl<M: Model> Instance<M> {
                     var.type_name()
                 )));
             }
-            let bounds = match var.kind {
-                Kind::Real { bounds, .. } | Kind::Integer { bounds, .. } => Some(bounds),
-                _ => None,
-            };
-            let number = match value {
-                Value::Real(x) => Some(x),
-                Value::Integer(i) => Some(f64::from(i)),
-                Value::Boolean(_) => None,
-            };
-            if let (Some(b), Some(x)) = (bounds, number) {
-                if !(x.is_finite() && b.contains(x)) {
-                    return Err(Failure::error(format!(
-                        "parameter {} = {} is {}; valid: {}",
-                        var.name,
-                        match value {
-                            Value::Integer(i) => i.to_string(),
-                            _ => num(x),
-                        },
-                        if x.is_finite() {
-                            "invalid"
-                        } else {
-                            "not finite"
-                        },
-                        b.describe(var.name, matches!(var.kind, Kind::Integer { .. })),
-                    )));
-                }
-            }
-            if let (Kind::Enumeration { ty, .. }, Value::Integer(i)) = (var.kind, value) {
-                if i < 1 || i as usize > ty.items.len() {
-                    return Err(Failure::error(format!(
-                        "variable {} = {i} is not an item of {}; valid: {}",
-                        var.name,
-                        ty.name,
-                        ty.items
-                            .iter()
-                            .enumerate()
-                            .map(|(k, (n, _))| format!("{} ({n})", k + 1))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )));
-                }
-            }
+            check_value(var, value).map_err(Failure::error)?;
             if !candidate.set(vr, value) {
                 return Err(Failure::error(format!(
                     "internal: parameter {} has no value slot",
@@ -953,4 +912,68 @@ pub unsafe fn str_arg(p: *const c_char) -> Option<String> {
     } else {
         Some(std::ffi::CStr::from_ptr(p).to_string_lossy().into_owned())
     }
+}
+
+/// The check of one parameter value on its own: finite, inside the table row's bounds, an item
+/// of its enumeration (the type itself is checked by the caller). fmi2Set runs it for every value
+/// it is given, [`validate`] for every parameter of a set.
+pub fn check_value(var: &Variable, value: Value) -> Result<(), String> {
+    let bounds = match var.kind {
+        Kind::Real { bounds, .. } | Kind::Integer { bounds, .. } => Some(bounds),
+        _ => None,
+    };
+    let number = match value {
+        Value::Real(x) => Some(x),
+        Value::Integer(i) => Some(f64::from(i)),
+        Value::Boolean(_) => None,
+    };
+    if let (Some(b), Some(x)) = (bounds, number) {
+        if !(x.is_finite() && b.contains(x)) {
+            return Err(format!(
+                "parameter {} = {} is {}; valid: {}",
+                var.name,
+                match value {
+                    Value::Integer(i) => i.to_string(),
+                    _ => num(x),
+                },
+                if x.is_finite() {
+                    "invalid"
+                } else {
+                    "not finite"
+                },
+                b.describe(var.name, matches!(var.kind, Kind::Integer { .. })),
+            ));
+        }
+    }
+    if let (Kind::Enumeration { ty, .. }, Value::Integer(i)) = (var.kind, value) {
+        if i < 1 || i as usize > ty.items.len() {
+            return Err(format!(
+                "variable {} = {i} is not an item of {}; valid: {}",
+                var.name,
+                ty.name,
+                ty.items
+                    .iter()
+                    .enumerate()
+                    .map(|(k, (n, _))| format!("{} ({n})", k + 1))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// What fmi2Set accepts for a whole parameter set: every parameter on its own
+/// ([`check_value`]), then the combination ([`Model::validate`]).
+pub fn validate<M: Model>(p: &ParameterValues) -> Result<(), ModelError> {
+    for (vr, var) in M::description().variables.iter().enumerate() {
+        if var.causality != Causality::Parameter {
+            continue;
+        }
+        let value = p
+            .get(vr as u32)
+            .ok_or_else(|| ModelError(format!("internal: parameter {} has no value", var.name)))?;
+        check_value(var, value).map_err(ModelError)?;
+    }
+    M::validate(p)
 }

@@ -11,7 +11,8 @@ pub mod model;
 
 pub use abi::FmuType;
 pub use description::{
-    Bounds, DefaultExperiment, EnumType, ModelDescription, UnitDefinition, Variable,
+    Bounds, DefaultExperiment, DisplayUnit, EnumType, ModelDescription, RealType, UnitDefinition,
+    Variable,
 };
 pub use model::{Model, ModelError, ParameterValues, Value};
 #[cfg(test)]

@@ -18,14 +18,31 @@ const K: u32 = 0;
 const Y0: u32 = 1;
 const Y: u32 = 2;
 
+static RATE: RealType = RealType {
+    name: "Rate",
+    quantity: "Rate",
+    unit: "1/s",
+    description: "a rate",
+};
+
+static NUMBER: RealType = RealType {
+    name: "Number",
+    quantity: "Number",
+    unit: "1",
+    description: "a number",
+};
+
 static VARIABLES: [Variable; 3] = [
-    Variable::real_parameter("k", 1.0, "1/s", Bounds::min(0.0), "rate (k = 13 panics)"),
-    Variable::real_parameter("y0", 1.0, "", Bounds::NONE, "initial value"),
-    Variable::real_output("y", "", "y(t) = y0 exp(-k t)"),
+    Variable::real_parameter("k", 1.0, &RATE, Bounds::min(0.0), "rate (k = 13 panics)"),
+    Variable::real_parameter("y0", 1.0, &NUMBER, Bounds::NONE, "initial value"),
+    Variable::real_output("y", &NUMBER, "y(t) = y0 exp(-k t)"),
 ];
 
 static DESCRIPTION: ModelDescription = ModelDescription {
     model_name: "Decay",
+    author: "toy",
+    copyright: "none",
+    license: "none",
     model_identifier: "Decay",
     guid: "{toy-decay}",
     description: "toy",
@@ -36,13 +53,24 @@ static DESCRIPTION: ModelDescription = ModelDescription {
         tolerance: Some(1e-6),
         step_size: 0.1,
     },
-    units: &[UnitDefinition {
-        name: "1/s",
-        kg: 0,
-        m: 0,
-        s: -1,
-        a: 0,
-    }],
+    units: &[
+        UnitDefinition {
+            name: "1/s",
+            kg: 0,
+            m: 0,
+            s: -1,
+            a: 0,
+            display_units: &[],
+        },
+        UnitDefinition {
+            name: "1",
+            kg: 0,
+            m: 0,
+            s: 0,
+            a: 0,
+            display_units: &[],
+        },
+    ],
     enum_types: &[],
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,

@@ -1,118 +1,301 @@
 //! The part of the FMU contract (`interface.md`) that both FMUs share: the common parameters,
 //! the common outputs, the units, and the conversion of reduced results into SI outputs.
 
-use crate::fmi::{Bounds, ModelDescription, ModelError, ParameterValues, UnitDefinition, Variable};
+use crate::fmi::{
+    Bounds, DisplayUnit, ModelDescription, ModelError, ParameterValues, RealType, UnitDefinition,
+    Variable,
+};
 use crate::params::ranges::{self, DEFAULT_CHARGE_EXCHANGE};
 use crate::params::ParamError;
 use crate::units::{ReferenceScales, DEFAULT_D0, DEFAULT_M0, DEFAULT_V_REF};
 
+/// Metadata every FMU of this library carries.
+pub const AUTHOR: &str = "the chargedgas developers";
+pub const COPYRIGHT: &str = "Copyright 2026 the chargedgas developers";
+/// The crate's license (Cargo.toml).
+pub const LICENSE: &str = env!("CARGO_PKG_LICENSE");
+
+const fn real_type(
+    name: &'static str,
+    quantity: &'static str,
+    unit: &'static str,
+    description: &'static str,
+) -> RealType {
+    RealType {
+        name,
+        quantity,
+        unit,
+        description,
+    }
+}
+
+// The Real types of the common contract: SI ones, then dimensionless ones (unit "1"), then the
+// reduced (starred) values, dimensionless in units of the reference scales.
+pub static LENGTH: RealType = real_type("Length", "Length", "m", "Length (SI)");
+pub static MASS: RealType = real_type("Mass", "Mass", "kg", "Mass (SI)");
+pub static VELOCITY: RealType = real_type("Velocity", "Velocity", "m/s", "Velocity (SI)");
+pub static TIME: RealType = real_type("Time", "Time", "s", "Time (SI)");
+pub static NUMBER_DENSITY: RealType = real_type(
+    "NumberDensity",
+    "NumberDensity",
+    "1/m3",
+    "Number per volume (SI)",
+);
+pub static ENERGY: RealType = real_type(
+    "Energy",
+    "Energy",
+    "J",
+    "Energy (SI); the granular temperature is an energy",
+);
+pub static CHARGE: RealType = real_type("ElectricCharge", "ElectricCharge", "C", "Charge (SI)");
+pub static CHARGE_VARIANCE: RealType = real_type(
+    "ElectricChargeVariance",
+    "ElectricChargeVariance",
+    "C2",
+    "Variance of a charge (SI)",
+);
+pub static VOLUME_FRACTION: RealType = real_type(
+    "VolumeFraction",
+    "VolumeFraction",
+    "1",
+    "Fraction of the volume filled by monomers",
+);
+pub static COULOMB_STRENGTH: RealType = real_type(
+    "CoulombStrength",
+    "CoulombStrength",
+    "1",
+    "Dimensionless Coulomb strength k_e q_ref^2/(m0 v_ref^2 d0)",
+);
+pub static CONTACT_STRENGTH: RealType = real_type(
+    "ContactStrength",
+    "ContactStrength",
+    "1",
+    "Dimensionless strength of the Hertz contact (elastic or dissipative)",
+);
+pub static CHARGE_EXCHANGE_COEFFICIENT: RealType = real_type(
+    "ChargeExchangeCoefficient",
+    "ChargeExchangeCoefficient",
+    "1",
+    "Charge exchanged per collision in q_ref per v_ref^eta",
+);
+pub static EXPONENT: RealType = real_type("Exponent", "Exponent", "1", "A power-law exponent");
+pub static BJERRUM_NUMBER: RealType = real_type(
+    "BjerrumNumber",
+    "BjerrumNumber",
+    "1",
+    "Ratio of the Coulomb energy of two aggregates at contact to their thermal energy",
+);
+pub static REDUCED_TIME: RealType = real_type(
+    "ReducedTime",
+    "ReducedTime",
+    "1",
+    "Time in units of t_ref = d0/v_ref",
+);
+pub static REDUCED_LENGTH: RealType = real_type(
+    "ReducedLength",
+    "ReducedLength",
+    "1",
+    "Length in units of the monomer diameter d0",
+);
+pub static REDUCED_MASS: RealType = real_type(
+    "ReducedMass",
+    "ReducedMass",
+    "1",
+    "Mass in units of the monomer mass m0",
+);
+pub static REDUCED_NUMBER_DENSITY: RealType = real_type(
+    "ReducedNumberDensity",
+    "ReducedNumberDensity",
+    "1",
+    "Number density in units of 1/d0^3",
+);
+pub static REDUCED_TEMPERATURE: RealType = real_type(
+    "ReducedTemperature",
+    "ReducedTemperature",
+    "1",
+    "Granular temperature in units of m0 v_ref^2",
+);
+pub static REDUCED_CHARGE_VARIANCE: RealType = real_type(
+    "ReducedChargeVariance",
+    "ReducedChargeVariance",
+    "1",
+    "Charge variance in units of q_ref^2",
+);
+
 pub const PHI: Variable = Variable::real_parameter(
     "phi",
     0.076,
-    "",
+    &VOLUME_FRACTION,
     Bounds::of(ranges::PHI),
     "Monomer filling fraction",
 );
 pub const K: Variable = Variable::real_parameter(
     "K",
     1.0,
-    "",
+    &COULOMB_STRENGTH,
     Bounds::of(ranges::K),
     "Coulomb strength K = k_e q_ref^2/(m0 v_ref^2 d0); 0 switches Coulomb off",
 );
 pub const E: Variable = Variable::real_parameter(
     "E",
     278.0,
-    "",
+    &CONTACT_STRENGTH,
     Bounds::of(ranges::E),
     "Elastic strength of the Hertz contact (reduced)",
 );
 pub const D: Variable = Variable::real_parameter(
     "D",
     27.8,
-    "",
+    &CONTACT_STRENGTH,
     Bounds::of(ranges::D),
     "Dissipative strength of the contact (reduced); 0 is elastic",
 );
 pub const C_DQ: Variable = Variable::real_parameter(
     "C_dq",
     DEFAULT_CHARGE_EXCHANGE,
-    "",
+    &CHARGE_EXCHANGE_COEFFICIENT,
     Bounds::of(ranges::C_DQ),
     "Charge-exchange coefficient (q_ref per v_ref^eta)",
 );
 pub const ETA: Variable = Variable::real_parameter(
     "eta",
     0.8,
-    "",
+    &EXPONENT,
     Bounds::of(ranges::ETA),
     "Charge-exchange exponent: dq = C_dq |v.n|^eta",
 );
 pub const T0_STAR: Variable = Variable::real_parameter(
     "T0_star",
     1.0 / 3.0,
-    "",
+    &REDUCED_TEMPERATURE,
     Bounds::of(ranges::T0_STAR),
     "Initial temperature in m0 v_ref^2 (1/3 means <v^2> = v_ref^2)",
 );
 pub const D0: Variable = Variable::real_parameter(
     "d0",
     DEFAULT_D0,
-    "m",
+    &LENGTH,
     Bounds::of(ranges::D0),
     "Monomer diameter (length scale)",
 );
 pub const M0: Variable = Variable::real_parameter(
     "m0",
     DEFAULT_M0,
-    "kg",
+    &MASS,
     Bounds::of(ranges::M0),
     "Monomer mass (mass scale)",
 );
 pub const V_REF: Variable = Variable::real_parameter(
     "v_ref",
     DEFAULT_V_REF,
-    "m/s",
+    &VELOCITY,
     Bounds::of(ranges::V_REF),
     "Reference velocity (velocity scale)",
 );
 
 pub const Q_REF: Variable = Variable::calculated_real(
     "q_ref",
-    "C",
+    &CHARGE,
     "Charge scale q_ref = sqrt(K m0 v_ref^2 d0 / k_e) (0 when K = 0)",
 );
-pub const T_REF: Variable = Variable::calculated_real("t_ref", "s", "Time scale d0/v_ref");
+pub const T_REF: Variable = Variable::calculated_real("t_ref", &TIME, "Time scale d0/v_ref");
 
-pub const N_OUT: Variable = Variable::real_output("n", "1/m3", "Number density of aggregates");
-pub const T_OUT: Variable = Variable::real_output("T", "J", "Granular temperature of aggregates");
-pub const DQ2_OUT: Variable =
-    Variable::real_output("dq2", "C2", "Charge variance of aggregates <dq^2>");
-pub const B_OUT: Variable = Variable::real_output("B", "", "Bjerrum number k_e <dq^2>/(T d)");
-pub const D_OUT: Variable =
-    Variable::real_output("d", "m", "Aggregate size from mass conservation (Eq. 8)");
-pub const T_STAR_OUT: Variable = Variable::real_output("t_star", "", "Reduced time t v_ref/d0");
-pub const N_STAR_OUT: Variable = Variable::real_output("n_star", "", "Number density in 1/d0^3");
+pub const N_OUT: Variable =
+    Variable::real_output("n", &NUMBER_DENSITY, "Number density of aggregates");
+pub const T_OUT: Variable =
+    Variable::real_output("T", &ENERGY, "Granular temperature of aggregates");
+pub const DQ2_OUT: Variable = Variable::real_output(
+    "dq2",
+    &CHARGE_VARIANCE,
+    "Charge variance of aggregates <dq^2>",
+);
+pub const B_OUT: Variable =
+    Variable::real_output("B", &BJERRUM_NUMBER, "Bjerrum number k_e <dq^2>/(T d)");
+pub const D_OUT: Variable = Variable::real_output(
+    "d",
+    &LENGTH,
+    "Aggregate size from mass conservation (Eq. 8)",
+);
+pub const T_STAR_OUT: Variable =
+    Variable::real_output("t_star", &REDUCED_TIME, "Reduced time t v_ref/d0");
+pub const N_STAR_OUT: Variable = Variable::real_output(
+    "n_star",
+    &REDUCED_NUMBER_DENSITY,
+    "Number density in 1/d0^3",
+);
 pub const T_STAR_TEMP_OUT: Variable =
-    Variable::real_output("T_star", "", "Temperature in m0 v_ref^2");
-pub const DQ2_STAR_OUT: Variable =
-    Variable::real_output("dq2_star", "", "Charge variance in q_ref^2");
-pub const D_STAR_OUT: Variable = Variable::real_output("d_star", "", "Aggregate size in d0");
+    Variable::real_output("T_star", &REDUCED_TEMPERATURE, "Temperature in m0 v_ref^2");
+pub const DQ2_STAR_OUT: Variable = Variable::real_output(
+    "dq2_star",
+    &REDUCED_CHARGE_VARIANCE,
+    "Charge variance in q_ref^2",
+);
+pub const D_STAR_OUT: Variable =
+    Variable::real_output("d_star", &REDUCED_LENGTH, "Aggregate size in d0");
+/// Mean aggregate mass in m0: N/N_agg monomers per aggregate (kinetic: n0/n; 1 without
+/// aggregation), so m_star = d_star^3 (Eq. 8).
+pub const M_STAR_OUT: Variable = Variable::real_output(
+    "m_star",
+    &REDUCED_MASS,
+    "Aggregate mass in monomer masses m0 (mean number of monomers per aggregate)",
+);
 
-/// Units used by the tables (name, kg, m, s, A exponents).
+/// Units used by the tables (name, kg, m, s, A exponents, display units): lengths may be given
+/// in mm or µm, times in ms (FMPy: `start_values={"d0": (4.78, "mm")}`).
 pub const UNITS: &[UnitDefinition] = &[
-    unit("m", 0, 1, 0, 0),
-    unit("kg", 1, 0, 0, 0),
-    unit("s", 0, 0, 1, 0),
-    unit("m/s", 0, 1, -1, 0),
-    unit("1/m3", 0, -3, 0, 0),
-    unit("J", 1, 2, -2, 0),
-    unit("C", 0, 0, 1, 1),
-    unit("C2", 0, 0, 2, 2),
+    unit("1", 0, 0, 0, 0, &[]),
+    unit(
+        "m",
+        0,
+        1,
+        0,
+        0,
+        &[
+            DisplayUnit {
+                name: "mm",
+                factor: 1e3,
+            },
+            DisplayUnit {
+                name: "\u{b5}m",
+                factor: 1e6,
+            },
+        ],
+    ),
+    unit("kg", 1, 0, 0, 0, &[]),
+    unit(
+        "s",
+        0,
+        0,
+        1,
+        0,
+        &[DisplayUnit {
+            name: "ms",
+            factor: 1e3,
+        }],
+    ),
+    unit("m/s", 0, 1, -1, 0, &[]),
+    unit("1/m3", 0, -3, 0, 0, &[]),
+    unit("J", 1, 2, -2, 0, &[]),
+    unit("C", 0, 0, 1, 1, &[]),
+    unit("C2", 0, 0, 2, 2, &[]),
 ];
 
-const fn unit(name: &'static str, kg: i32, m: i32, s: i32, a: i32) -> UnitDefinition {
-    UnitDefinition { name, kg, m, s, a }
+const fn unit(
+    name: &'static str,
+    kg: i32,
+    m: i32,
+    s: i32,
+    a: i32,
+    display_units: &'static [DisplayUnit],
+) -> UnitDefinition {
+    UnitDefinition {
+        name,
+        kg,
+        m,
+        s,
+        a,
+        display_units,
+    }
 }
 
 /// The reference scales from an FMU's common parameters (`d0`, `m0`, `v_ref`, `K`), validated.
@@ -167,6 +350,8 @@ pub struct CommonOutputs {
     pub dq2_star: f64,
     pub d_star: f64,
     pub bjerrum: f64,
+    /// Mean aggregate mass in m0 (monomers per aggregate).
+    pub m_star: f64,
 }
 
 /// The outputs and calculated parameters of the common contract; each adapter maps its own
@@ -183,6 +368,7 @@ pub enum CommonVar {
     TemperatureStar,
     Dq2Star,
     DStar,
+    MStar,
     QRef,
     TRef,
 }
@@ -201,6 +387,7 @@ impl CommonVar {
             CommonVar::TemperatureStar => &T_STAR_TEMP_OUT,
             CommonVar::Dq2Star => &DQ2_STAR_OUT,
             CommonVar::DStar => &D_STAR_OUT,
+            CommonVar::MStar => &M_STAR_OUT,
             CommonVar::QRef => &Q_REF,
             CommonVar::TRef => &T_REF,
         }
@@ -221,6 +408,7 @@ impl CommonOutputs {
             CommonVar::TemperatureStar => self.temperature_star,
             CommonVar::Dq2Star => self.dq2_star,
             CommonVar::DStar => self.d_star,
+            CommonVar::MStar => self.m_star,
             CommonVar::QRef => s.charge(),
             CommonVar::TRef => s.time(),
         }

@@ -4,7 +4,7 @@
 use super::common::{self, CommonOutputs, CommonVar};
 use crate::fmi::{
     Bounds, DefaultExperiment, EnumType, Model, ModelDescription, ModelError, ParameterValues,
-    Variable,
+    RealType, Variable,
 };
 use crate::kinetic::{KineticParams, KineticSim, Restitution, Variant};
 use crate::params::num;
@@ -37,6 +37,20 @@ pub static RESTITUTION_TYPE: EnumType = EnumType {
             "Leading series term e = 1 - C_eps g^(1/5), C_eps from E, D",
         ),
     ],
+};
+
+static RELATIVE_TOLERANCE: RealType = RealType {
+    name: "RelativeTolerance",
+    quantity: "RelativeTolerance",
+    unit: "1",
+    description: "Relative error tolerance of an integrator",
+};
+
+static RESTITUTION_COEFFICIENT: RealType = RealType {
+    name: "RestitutionCoefficient",
+    quantity: "RestitutionCoefficient",
+    unit: "1",
+    description: "Coefficient of the series restitution law e = 1 - C_eps g^(1/5)",
 };
 
 crate::variable_table! {
@@ -74,13 +88,13 @@ crate::variable_table! {
         Rtol => Variable::real_parameter(
             "rtol",
             1e-8,
-            "",
+            &RELATIVE_TOLERANCE,
             Bounds::of(crate::kinetic::params::RTOL_RANGE),
             "Relative tolerance of the stiff integrator",
         ),
         CEps => Variable::calculated_real(
             "C_eps",
-            "",
+            &RESTITUTION_COEFFICIENT,
             "Series restitution coefficient C_eps computed from E and D (never stale)",
         ),
         QRef => common::Q_REF,
@@ -95,15 +109,21 @@ crate::variable_table! {
         TemperatureStar => common::T_STAR_TEMP_OUT,
         Dq2Star => common::DQ2_STAR_OUT,
         DStar => common::D_STAR_OUT,
-        MStar => Variable::real_output("m_star", "", "Aggregate mass in monomer masses m0"),
+        MStar => common::M_STAR_OUT,
     }
 }
 
-/// Stop time of the default experiment: t* = 1e4 with the default scales (Table III).
+/// The default experiment: to t* = 1e4 with the default scales (Table III: t_ref = 4.78 ms),
+/// 1000 steps of t* = 10. Written as decimals (a quotient such as 47.8/1000 prints as
+/// 0.047799999999999995).
 const DEFAULT_STOP: f64 = 47.8;
+const DEFAULT_STEP: f64 = 0.0478;
 
 pub static DESCRIPTION: ModelDescription = ModelDescription {
     model_name: "ChargedGasKinetic",
+    author: common::AUTHOR,
+    copyright: common::COPYRIGHT,
+    license: common::LICENSE,
     model_identifier: "ChargedGasKinetic",
     guid: "{f448af27-ac08-409d-a281-16d1a5085e31}",
     description: "Reduced kinetic model of a charged, aggregating granular gas \
@@ -113,7 +133,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         start_time: 0.0,
         stop_time: DEFAULT_STOP,
         tolerance: None,
-        step_size: DEFAULT_STOP / 1000.0,
+        step_size: DEFAULT_STEP,
     },
     units: common::UNITS,
     enum_types: &[&VARIANT_TYPE, &RESTITUTION_TYPE],
@@ -200,6 +220,7 @@ fn common_var(var: Var) -> Option<CommonVar> {
         Var::TemperatureStar => CommonVar::TemperatureStar,
         Var::Dq2Star => CommonVar::Dq2Star,
         Var::DStar => CommonVar::DStar,
+        Var::MStar => CommonVar::MStar,
         _ => return None,
     })
 }
@@ -218,6 +239,7 @@ impl KineticFmu {
             dq2_star: o.dq2,
             d_star: o.diameter,
             bjerrum: o.bjerrum,
+            m_star: o.mass,
         }
     }
 }
@@ -294,7 +316,6 @@ impl Model for KineticFmu {
             Var::from_vr(vr).ok_or_else(|| ModelError(format!("unknown value reference {vr}")))?;
         match var {
             Var::CEps => Ok(self.sim.series_coefficient()),
-            Var::MStar => Ok(self.sim.observables().mass),
             _ => common_var(var)
                 .map(|c| self.outputs().value_of(c, &self.scales))
                 .ok_or_else(|| ModelError(format!("variable #{vr} is not an output"))),

@@ -11,11 +11,12 @@ use super::common::{self, CommonOutputs, CommonVar};
 use crate::analysis::{AnalysisParams, Analyzer, FitMethod, Observables, Request, Snapshot};
 use crate::fmi::EnumType;
 use crate::fmi::{
-    Bounds, DefaultExperiment, Model, ModelDescription, ModelError, ParameterValues, Variable,
+    Bounds, DefaultExperiment, Model, ModelDescription, ModelError, ParameterValues, RealType,
+    Variable,
 };
-use crate::md::params::{COULOMB_ACCURACY_RANGE, DEFAULT_COULOMB_ACCURACY};
+use crate::md::params::DEFAULT_COULOMB_ACCURACY;
 use crate::md::{default_time_step, CoulombMethod, MdParams, MdState, Simulation};
-use crate::params::{num, ParamError, Range};
+use crate::params::{num, ranges, ParamError};
 use crate::units::ReferenceScales;
 use std::time::{Duration, Instant};
 
@@ -31,6 +32,28 @@ pub static COULOMB_SOLVER_TYPE: EnumType = EnumType {
             "Plain Ewald summation, O(N^1.5): the reference solver",
         ),
     ],
+};
+
+static FORCE_ERROR: RealType = RealType {
+    name: "ReducedForceError",
+    quantity: "ReducedForceError",
+    unit: "1",
+    description: "RMS force error in units of K q_rms^2/d0^2 (the force between two r.m.s. \
+                  charges one diameter apart)",
+};
+
+static FRACTAL_DIMENSION: RealType = RealType {
+    name: "FractalDimension",
+    quantity: "FractalDimension",
+    unit: "1",
+    description: "Mass-radius exponent of aggregates (m ~ R_g^D_f)",
+};
+
+static MACH_NUMBER: RealType = RealType {
+    name: "MachNumber",
+    quantity: "MachNumber",
+    unit: "1",
+    description: "Speed of a flow over the thermal speed",
 };
 
 crate::variable_table! {
@@ -63,15 +86,15 @@ crate::variable_table! {
         CoulombAccuracy => Variable::real_parameter(
             "coulomb_accuracy",
             DEFAULT_COULOMB_ACCURACY,
-            "",
-            Bounds::of(COULOMB_ACCURACY_RANGE),
+            &FORCE_ERROR,
+            Bounds::of(ranges::COULOMB_ACCURACY),
             "Target RMS Coulomb force error in units of K q_rms^2/d0^2 (the force between two \
              r.m.s. charges one diameter apart; for unit charges LAMMPS' kspace accuracy)",
         ),
         TimeStep => Variable::real_parameter(
             "dt_star",
             0.0,
-            "",
+            &common::REDUCED_TIME,
             Bounds::min(0.0),
             "MD time step in d0/v_ref; 0 = adaptive (follows the fastest possible contact, \
              lands on each communication point), else a fixed step >= 1e-6",
@@ -85,15 +108,15 @@ crate::variable_table! {
         ClusterCutoff => Variable::real_parameter(
             "cluster_cutoff",
             1.0,
-            "",
-            Bounds::of(Range::positive("cluster_cutoff")),
+            &common::REDUCED_LENGTH,
+            Bounds::of(ranges::CLUSTER_CUTOFF),
             "Monomers whose centres are at most this far apart (in d0) share a cluster",
         ),
         FlowCell => Variable::real_parameter(
             "flow_cell",
             10.0,
-            "",
-            Bounds::of(Range::positive("flow_cell")),
+            &common::REDUCED_LENGTH,
+            Bounds::of(ranges::FLOW_CELL),
             "Edge of the cells (in d0) over which the local advective velocity is averaged",
         ),
         MinFitMass => Variable::integer_parameter(
@@ -104,8 +127,8 @@ crate::variable_table! {
         ),
         QRef => common::Q_REF,
         TRef => common::T_REF,
-        BoxLength => Variable::calculated_real("L", "m", "Box edge L = d0 (N pi/(6 phi))^(1/3)"),
-        TimeStepUsed => Variable::calculated_real("dt_used", "s", "MD time step in use"),
+        BoxLength => Variable::calculated_real("L", &common::LENGTH, "Box edge L = d0 (N pi/(6 phi))^(1/3)"),
+        TimeStepUsed => Variable::calculated_real("dt_used", &common::TIME, "MD time step in use"),
         NOut => common::N_OUT,
         T => common::T_OUT,
         Dq2 => common::DQ2_OUT,
@@ -123,13 +146,13 @@ crate::variable_table! {
         ),
         FractalDimension => Variable::real_output(
             "D_f",
-            "",
+            &FRACTAL_DIMENSION,
             "Fractal dimension: slope of log m on log R_g over clusters >= min_fit_mass \
              (0 when fewer than 3 such clusters)",
         ),
         FractalDimensionError => Variable::real_output(
             "D_f_error",
-            "",
+            &FRACTAL_DIMENSION,
             "Standard error of D_f (0 when D_f is undefined)",
         ),
         FractalClusters => Variable::integer_output(
@@ -138,7 +161,7 @@ crate::variable_table! {
         ),
         Mach => Variable::real_output(
             "Ma",
-            "",
+            &MACH_NUMBER,
             "Mach number of the local advective flow <V^2>^(1/2)/v_T",
         ),
         Collisions => Variable::integer_output(
@@ -160,6 +183,8 @@ crate::variable_table! {
             "Multiple time stepping: long-range Coulomb force every k steps; \
              0 = automatic k, 1 = off",
         ),
+        // Added with the metadata of issue 10: the kinetic FMU's m_star, same definition.
+        MStar => common::M_STAR_OUT,
     }
 }
 
@@ -218,11 +243,16 @@ const MIN_ADAPTIVE_STEP_FRACTION: f64 = 1e-3;
 /// Seconds between two progress lines of a long `fmi2DoStep`.
 const PROGRESS_INTERVAL: Duration = Duration::from_secs(5);
 
-/// Stop time of the default experiment: t* = 100 with the default scales (100 · d0/v_ref).
+/// The default experiment: to t* = 100 with the default scales (100 · d0/v_ref), 100 steps of
+/// t* = 1, written as decimals (0.478/100 would print as 0.0047799999999999995).
 const DEFAULT_STOP: f64 = 0.478;
+const DEFAULT_STEP: f64 = 0.00478;
 
 pub static DESCRIPTION: ModelDescription = ModelDescription {
     model_name: "ChargedGasMD",
+    author: common::AUTHOR,
+    copyright: common::COPYRIGHT,
+    license: common::LICENSE,
     model_identifier: "ChargedGasMD",
     guid: "{81bcadf2-dff4-4388-8ced-c037e69715bc}",
     description: "3-D molecular dynamics of a charged, aggregating granular gas \
@@ -233,7 +263,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         start_time: 0.0,
         stop_time: DEFAULT_STOP,
         tolerance: None,
-        step_size: DEFAULT_STOP / 100.0,
+        step_size: DEFAULT_STEP,
     },
     units: common::UNITS,
     enum_types: &[&COULOMB_SOLVER_TYPE],
@@ -256,7 +286,8 @@ seed give the same numbers whatever the thread count.</p>\
 cluster_cutoff, transitively, across the periodic boundary): n, d = d0 (N/N_agg)^(1/3) (Eq. 8), \
 &lt;dq^2&gt; and T of the aggregates, T with the local advective velocity (averaged over cells of \
 edge flow_cell) removed, B = K&lt;dq^2&gt;*/(T* d*), Ma, the largest cluster and the fractal \
-dimension D_f. Only the outputs that are read are computed. With dt_star = 0 the time step \
+dimension D_f; m_star = N/N_agg, the monomers per aggregate (the kinetic FMU's m_star). Only \
+the outputs that are read are computed. With dt_star = 0 the time step \
 adapts to the fastest possible contact and each communication point is reached exactly; with a \
 fixed dt_star the MD advances in whole steps and reaches each point to within half a step. \
 mts_interval sets how often the long-range Coulomb force is evaluated.</p>";
@@ -338,6 +369,7 @@ fn needed(var: Var) -> Option<Request> {
         | Var::Dq2Star
         | Var::Diameter
         | Var::DStar
+        | Var::MStar
         | Var::NAgg
         | Var::LargestCluster => Some(Request::POPULATION),
         Var::T | Var::TemperatureStar | Var::B | Var::Mach => Some(FLOW),
@@ -382,6 +414,7 @@ fn common_var(var: Var) -> Option<CommonVar> {
         Var::TemperatureStar => CommonVar::TemperatureStar,
         Var::Dq2Star => CommonVar::Dq2Star,
         Var::DStar => CommonVar::DStar,
+        Var::MStar => CommonVar::MStar,
         _ => return None,
     })
 }
@@ -480,6 +513,7 @@ impl MdFmu {
             dq2_star: o.charge_variance,
             d_star: o.size,
             bjerrum: o.bjerrum.unwrap_or(0.0),
+            m_star: o.mean_mass,
         })
     }
 }

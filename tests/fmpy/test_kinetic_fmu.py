@@ -3,6 +3,7 @@ closed forms, unit consistency, reset, interleaving, instance cycling, FMU state
 
 import math
 import re
+import zipfile
 
 import numpy as np
 import psutil
@@ -33,6 +34,35 @@ def simulate(start_values, stop_star=1e4, points=200):
 
 def test_validate_fmu_reports_no_problems():
     assert validate_fmu(fmu_path(NAME)) == []
+
+
+def test_start_values_in_display_units_equal_si_values():
+    # The XML defines mm and µm for lengths: FMPy converts them to m before setting d0.
+    si = simulate({"d0": 4.78e-3, "K": 2.0}, stop_star=100, points=10)
+    for given in [(4.78, "mm"), (4780.0, "\u00b5m")]:
+        res = simulate({"d0": given, "K": 2.0}, stop_star=100, points=10)
+        for name in OUTPUTS:
+            np.testing.assert_array_equal(res[name], si[name], err_msg=f"{given}: {name}")
+    # and the result is not that of the default d0 read as 4.78 m
+    big = simulate({"d0": 4.78, "K": 2.0}, stop_star=100, points=10)
+    assert not np.array_equal(big["d"], si["d"])
+    with pytest.raises(Exception, match="not defined"):
+        simulate({"d0": (0.478, "cm")}, stop_star=10, points=1)
+
+
+def test_the_fmu_documents_every_parameter_with_unit_default_and_range():
+    with zipfile.ZipFile(fmu_path(NAME)) as z:
+        html = z.read("documentation/index.html").decode()
+    for row in [
+        "<td><code>phi</code></td><td>Monomer filling fraction</td><td>1 (VolumeFraction)</td>"
+        "<td>0.076</td><td>1e-12 \u2264 phi \u2264 0.5</td>",
+        "<td><code>d0</code></td><td>Monomer diameter (length scale)</td><td>m (Length)</td>"
+        "<td>0.00478</td><td>1e-9 \u2264 d0 \u2264 1000</td>",
+        "<td>1 (integrals)</td><td>1 = integrals, 2 = table</td>",
+        "<td>1 (auto)</td><td>1 = auto, 2 = exact, 3 = series</td>",
+        "<tr><td>m</td><td>m^1</td><td>mm (1 m = 1000 mm); \u00b5m (1 m = 1000000 \u00b5m)</td></tr>",
+    ]:
+        assert row in html, row
 
 
 @pytest.mark.parametrize("variant", ["integrals", "table"])
@@ -188,8 +218,8 @@ def test_fmu_state_rollback_and_serialization_are_bit_identical(kinetic):
 
 
 BAD_PARAMETERS = [
-    ("phi", 0.0, "0 < phi <= 0.5"),
-    ("phi", 0.6, "0 < phi <= 0.5"),
+    ("phi", 0.0, "1e-12 <= phi <= 0.5"),
+    ("phi", 0.6, "1e-12 <= phi <= 0.5"),
     ("phi", float("nan"), "not finite"),
     ("K", -1.0, "0 <= K"),
     ("K", float("inf"), "not finite"),

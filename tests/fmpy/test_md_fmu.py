@@ -13,7 +13,9 @@ from conftest import Driver, fmu_path
 
 NAME = "ChargedGasMD"
 T_REF = 4.78e-3
-COMMON = ["t_star", "n", "T", "dq2", "B", "d", "n_star", "T_star", "dq2_star", "d_star"]
+COMMON = [
+    "t_star", "n", "T", "dq2", "B", "d", "n_star", "T_star", "dq2_star", "d_star", "m_star",
+]
 SMALL = {"N": 400, "C_dq": 0.1}
 
 
@@ -54,6 +56,21 @@ def test_short_run_gives_every_output_on_the_common_contract():
     half_step = 0.5 * res["dt_used"][0] / T_REF
     assert np.all(np.abs(res["t_star"] - res["time"] / T_REF) <= half_step * (1 + 1e-9))
     np.testing.assert_allclose(res["n"], res["n_star"] / 4.78e-3 ** 3, rtol=1e-14)
+    # m_star as on the kinetic FMU: monomers per aggregate, N/N_agg = d_star^3 (Eq. 8).
+    np.testing.assert_array_equal(res["m_star"], SMALL["N"] / res["N_agg"])
+    np.testing.assert_allclose(res["m_star"], res["d_star"] ** 3, rtol=1e-12)
+
+
+def test_the_common_contract_is_the_same_on_both_fmus():
+    # A script that swaps the FMU file keeps every common column, with the same unit.
+    from fmpy import read_model_description
+
+    kinetic = {v.name: v for v in read_model_description(fmu_path("ChargedGasKinetic")).modelVariables}
+    md = {v.name: v for v in read_model_description(fmu_path(NAME)).modelVariables}
+    for name in COMMON + ["phi", "K", "E", "D", "C_dq", "eta", "T0_star", "d0", "m0", "v_ref"]:
+        assert name in kinetic and name in md, name
+        assert (md[name].unit, md[name].causality) == (kinetic[name].unit, kinetic[name].causality)
+        assert md[name].declaredType.name == kinetic[name].declaredType.name
 
 
 def run_steps(slave, vr, reals, ints, steps, h):
