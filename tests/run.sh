@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: formatting, lints, cargo tests, then the FMPy suite against freshly
-# packaged FMUs. Installs what it needs into ./.venv. Used verbatim by .ci/run.
+# packaged FMUs (portable library, examples/build_fmus.sh). Installs what it needs into ./.venv
+# and, if missing, cargo-zigbuild into ~/.cargo/bin. Used verbatim by .ci/run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo fmt --all -- --check
