@@ -49,7 +49,17 @@ impl Bounds {
         }
     }
     /// The bounds of a [`Range`](crate::params::Range) (an infinite end is no bound). A finite
-    /// exclusive end has no FMI form and fails the build.
+    /// exclusive end has no FMI form and fails the build:
+    ///
+    /// ```
+    /// use chargedgas::{fmi::Bounds, params::Range};
+    /// static CLOSED: Bounds = Bounds::of(Range::closed("x", 1e-3, 1.0));
+    /// assert_eq!(CLOSED, Bounds::between(1e-3, 1.0));
+    /// ```
+    /// ```compile_fail
+    /// use chargedgas::{fmi::Bounds, params::Range};
+    /// static STRICT: Bounds = Bounds::of(Range::positive("x")); // 0 < x: refused
+    /// ```
     pub const fn of(r: crate::params::Range) -> Bounds {
         let min = if r.lo > f64::NEG_INFINITY {
             assert!(
