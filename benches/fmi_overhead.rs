@@ -58,6 +58,7 @@ static DESCRIPTION: ModelDescription = ModelDescription {
     variables: &VARIABLES,
     can_get_and_set_fmu_state: false,
     can_serialize_fmu_state: false,
+    model_exchange: false,
     documentation: "",
 };
 

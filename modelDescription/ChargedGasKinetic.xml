@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="ChargedGasKinetic" guid="{f448af27-ac08-409d-a281-16d1a5085e31}" description="Reduced kinetic model of a charged, aggregating granular gas (Singh &amp; Mazza, Eqs. 5-8): n, T, &lt;dq^2&gt;, B, d" author="the chargedgas developers" version="0.1.0" copyright="Copyright 2026 the chargedgas developers" license="MIT OR Apache-2.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="ChargedGasKinetic" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="ChargedGasKinetic" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit/></Unit>
@@ -11,6 +12,7 @@
     <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="C"><BaseUnit s="1" A="1"/></Unit>
     <Unit name="C2"><BaseUnit s="2" A="2"/></Unit>
+    <Unit name="1/s"><BaseUnit s="-1"/></Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="VolumeFraction" description="Fraction of the volume filled by monomers"><Real quantity="VolumeFraction" unit="1"/></SimpleType>
@@ -35,6 +37,9 @@
     <SimpleType name="ReducedChargeVariance" description="Charge variance in units of q_ref^2"><Real quantity="ReducedChargeVariance" unit="1"/></SimpleType>
     <SimpleType name="ReducedLength" description="Length in units of the monomer diameter d0"><Real quantity="ReducedLength" unit="1"/></SimpleType>
     <SimpleType name="ReducedMass" description="Mass in units of the monomer mass m0"><Real quantity="ReducedMass" unit="1"/></SimpleType>
+    <SimpleType name="ReducedNumberDensityRate" description="Rate of change of n_star (1/d0^3) per second"><Real quantity="ReducedNumberDensityRate" unit="1/s"/></SimpleType>
+    <SimpleType name="ReducedTemperatureRate" description="Rate of change of T_star (m0 v_ref^2) per second"><Real quantity="ReducedTemperatureRate" unit="1/s"/></SimpleType>
+    <SimpleType name="ReducedChargeVarianceRate" description="Rate of change of dq2_star (q_ref^2) per second"><Real quantity="ReducedChargeVarianceRate" unit="1/s"/></SimpleType>
     <SimpleType name="Variant">
       <Enumeration>
         <Item name="integrals" value="1" description="Rates re-derived from the paper&apos;s appendix with its defects corrected (default)"/>
@@ -142,6 +147,15 @@
     <ScalarVariable name="m_star" valueReference="27" description="Aggregate mass in monomer masses m0 (mean number of monomers per aggregate)" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="ReducedMass" quantity="ReducedMass" unit="1"/>
     </ScalarVariable>
+    <ScalarVariable name="der(n_star)" valueReference="28" description="Time derivative of the continuous state n_star (Eq. 5), per second" causality="local" variability="continuous" initial="calculated">
+      <Real declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s" derivative="24"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(T_star)" valueReference="29" description="Time derivative of the continuous state T_star (Eq. 6), per second" causality="local" variability="continuous" initial="calculated">
+      <Real declaredType="ReducedTemperatureRate" quantity="ReducedTemperatureRate" unit="1/s" derivative="25"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(dq2_star)" valueReference="30" description="Time derivative of the continuous state dq2_star (Eq. 7), per second" causality="local" variability="continuous" initial="calculated">
+      <Real declaredType="ReducedChargeVarianceRate" quantity="ReducedChargeVarianceRate" unit="1/s" derivative="26"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -157,6 +171,11 @@
       <Unknown index="27"/>
       <Unknown index="28"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="15"/>
       <Unknown index="16"/>
@@ -172,6 +191,9 @@
       <Unknown index="26"/>
       <Unknown index="27"/>
       <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

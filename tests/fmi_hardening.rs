@@ -294,9 +294,10 @@ fn every_bounded_parameter_is_refused_just_outside_its_table_bounds() {
 
 // ---- 2. states with integrity ---------------------------------------------------------------
 
-/// Offset of the FMI time in a serialized state (layout in docs/fmi.md).
+/// Offset of the FMI time in a serialized state (layout in docs/fmi.md: magic, version, GUID,
+/// interface, phase, start time, stop flag and stop time, time).
 fn time_offset(guid: &str) -> usize {
-    8 + 4 + 4 + guid.len() + 1 + 8 + 1 + 8
+    8 + 4 + 4 + guid.len() + 1 + 1 + 8 + 1 + 8
 }
 
 fn reseal(bytes: &mut [u8]) {

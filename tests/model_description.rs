@@ -71,6 +71,7 @@ fn xml_agrees_with_the_table_variable_by_variable() {
                 Causality::Parameter => "parameter",
                 Causality::CalculatedParameter => "calculatedParameter",
                 Causality::Output => "output",
+                Causality::Local => "local",
             };
             assert_eq!(node.attribute("causality"), Some(causality), "{}", var.name);
             let variability = match var.variability {
@@ -584,6 +585,92 @@ fn every_declared_type_is_defined() {
                 "{}: declaredType {ty} is not in TypeDefinitions",
                 d.model_identifier
             );
+        }
+    }
+}
+
+/// The `<Unknown index>` values of a ModelStructure list.
+fn unknowns(doc: &roxmltree::Document, list: &str) -> Vec<usize> {
+    doc.descendants()
+        .filter(|n| n.has_tag_name(list))
+        .flat_map(|n| n.children().filter(|c| c.has_tag_name("Unknown")))
+        .filter_map(|u| u.attribute("index")?.parse().ok())
+        .collect()
+}
+
+#[test]
+fn model_exchange_is_declared_by_the_kinetic_fmu_only_with_its_states_and_derivatives() {
+    for d in descriptions() {
+        let xml = d.to_xml(GENERATION_TOOL);
+        let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+        let root = doc.root_element();
+        let me = root.children().find(|n| n.has_tag_name("ModelExchange"));
+        assert_eq!(me.is_some(), d.model_exchange, "{}", d.model_name);
+        // Both interfaces in one file: ModelExchange comes first (the schema's order).
+        let tags: Vec<&str> = root
+            .children()
+            .filter(|n| n.is_element())
+            .map(|n| n.tag_name().name())
+            .collect();
+        assert_eq!(
+            tags.iter().position(|t| *t == "CoSimulation"),
+            Some(usize::from(d.model_exchange))
+        );
+        assert_eq!(root.attribute("numberOfEventIndicators"), Some("0"));
+        let derivative_rows: Vec<(usize, usize)> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name("ScalarVariable"))
+            .filter_map(|sv| {
+                let state = sv.first_element_child()?.attribute("derivative")?;
+                let vr: usize = sv.attribute("valueReference")?.parse().ok()?;
+                Some((state.parse().ok()?, vr + 1))
+            })
+            .collect();
+        let derivatives = unknowns(&doc, "Derivatives");
+        let initial = unknowns(&doc, "InitialUnknowns");
+        assert_eq!(
+            derivatives,
+            derivative_rows.iter().map(|r| r.1).collect::<Vec<_>>(),
+            "{}",
+            d.model_name
+        );
+        for &(state, der) in &derivative_rows {
+            assert!(initial.contains(&state) && initial.contains(&der));
+        }
+        if !d.model_exchange {
+            assert!(derivative_rows.is_empty(), "{}", d.model_name);
+            continue;
+        }
+        let me = me.unwrap();
+        assert_eq!(me.attribute("modelIdentifier"), Some(d.model_identifier));
+        assert_eq!(me.attribute("needsExecutionTool"), Some("false"));
+        assert_eq!(
+            me.attribute("completedIntegratorStepNotNeeded"),
+            Some("true")
+        );
+        assert_eq!(me.attribute("canGetAndSetFMUstate"), Some("true"));
+        assert_eq!(me.attribute("canSerializeFMUstate"), Some("true"));
+        // The states are the reduced outputs n_star, T_star, dq2_star, in that order; their
+        // derivatives are local and were appended after every earlier row (vr 28-30).
+        let names: Vec<(&str, &str)> = derivative_rows
+            .iter()
+            .map(|&(s, der)| (d.variables[s - 1].name, d.variables[der - 1].name))
+            .collect();
+        assert_eq!(
+            names,
+            [
+                ("n_star", "der(n_star)"),
+                ("T_star", "der(T_star)"),
+                ("dq2_star", "der(dq2_star)")
+            ]
+        );
+        assert_eq!(kinetic::Var::DerNStar as u32, 28);
+        assert_eq!(kinetic::Var::MStar as u32, 27);
+        for &(_, der) in &derivative_rows {
+            let v = &d.variables[der - 1];
+            assert_eq!(v.causality, Causality::Local);
+            assert_eq!(v.variability, Variability::Continuous);
+            assert_eq!(v.unit(), Some("1/s"));
         }
     }
 }

@@ -1,6 +1,6 @@
 //! The FMI 2.0 C entry points. Every function of the standard is exported (importers such as
-//! FMPy load them all); those this co-simulation-only FMU does not support return fmi2Error with
-//! a message. Each entry checks its pointers, catches panics, and logs failures.
+//! FMPy load them all); co-simulation for every FMU, Model Exchange for those whose description
+//! declares it; what an FMU or interface does not support returns fmi2Error with a message. Each entry checks its pointers, catches panics, and logs failures.
 //!
 //! `fmi2Instantiate` needs the list of FMUs this library serves, so it is generated in the
 //! adapter layer by [`export_fmi2_instantiate!`](crate::export_fmi2_instantiate).
@@ -9,7 +9,7 @@
 
 use super::c_types::*;
 use super::description::ModelDescription;
-use super::instance::{str_arg, Failure, FmuInstance, Instance, Logger, Outcome};
+use super::instance::{str_arg, Failure, FmuInstance, Instance, Interface, Logger, Outcome};
 use super::model::{Model, ModelError, ParameterValues};
 use std::any::Any;
 use std::os::raw::c_char;
@@ -21,7 +21,7 @@ pub struct FmuType {
     /// What fmi2Set accepts: every parameter inside its table row's bounds, then the model's
     /// validation of the combination (for tools and tests that check the table's ranges).
     pub validate: fn(&ParameterValues) -> Result<(), ModelError>,
-    pub create: fn(Logger) -> Box<dyn FmuInstance>,
+    pub create: fn(Logger, Interface) -> Box<dyn FmuInstance>,
 }
 
 impl FmuType {
@@ -29,7 +29,7 @@ impl FmuType {
         Self {
             description: M::description,
             validate: super::instance::validate::<M>,
-            create: |logger| Box::new(Instance::<M>::new(logger)),
+            create: |logger, interface| Box::new(Instance::<M>::new(logger, interface)),
         }
     }
 }
@@ -66,12 +66,16 @@ pub unsafe fn instantiate(
         if instance_name.is_null() || name.is_empty() {
             return fail("instanceName is null or empty".into());
         }
-        if fmu_type != FMI2_CO_SIMULATION {
-            return fail(format!(
-                "fmuType = {fmu_type} is not supported; this FMU is co-simulation only \
-                 (fmi2CoSimulation = {FMI2_CO_SIMULATION})"
-            ));
-        }
+        let interface = match fmu_type {
+            FMI2_CO_SIMULATION => Interface::CoSimulation,
+            FMI2_MODEL_EXCHANGE => Interface::ModelExchange,
+            _ => {
+                return fail(format!(
+                    "fmuType = {fmu_type} is not an fmi2Type; valid: fmi2ModelExchange \
+                     ({FMI2_MODEL_EXCHANGE}), fmi2CoSimulation ({FMI2_CO_SIMULATION})"
+                ))
+            }
+        };
         let Some(guid) = str_arg(guid) else {
             return fail("fmuGUID is null".into());
         };
@@ -88,7 +92,15 @@ pub unsafe fn instantiate(
                 known.join(", ")
             ));
         };
-        let instance: Component = (ty.create)(logger);
+        let d = (ty.description)();
+        if interface == Interface::ModelExchange && !d.model_exchange {
+            return fail(format!(
+                "fmuType = fmi2ModelExchange ({FMI2_MODEL_EXCHANGE}) is not supported by {}; \
+                 it is co-simulation only (fmi2CoSimulation = {FMI2_CO_SIMULATION})",
+                d.model_name
+            ));
+        }
+        let instance: Component = (ty.create)(logger, interface);
         Box::into_raw(Box::new(instance)) as fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
@@ -169,7 +181,7 @@ unsafe fn store_state(state: *mut fmi2FMUstate, snapshot: State) {
 
 fn unsupported(what: &str) -> Outcome {
     Err(Failure::error(format!(
-        "{what} is not supported by this FMU (FMI 2.0 co-simulation only, no inputs)"
+        "{what} is not supported by this FMU"
     )))
 }
 
@@ -476,24 +488,32 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     })
 }
 
-// ---- Model Exchange: not supported (the symbols exist because importers load all of them).
+// ---- Model Exchange (FMUs that declare it; the others refuse at fmi2Instantiate, and a
+// co-simulation instance refuses each of these with a message).
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2EnterEventMode", |_| unsupported("Model Exchange"))
+    with_instance(c, "fmi2EnterEventMode", |i| i.enter_event_mode())
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, _info: *mut u8) -> fmi2Status {
-    with_instance(c, "fmi2NewDiscreteStates", |_| {
-        unsupported("Model Exchange")
+pub unsafe extern "C" fn fmi2NewDiscreteStates(
+    c: fmi2Component,
+    info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    with_instance(c, "fmi2NewDiscreteStates", |i| {
+        if info.is_null() {
+            return Err(Failure::error("argument fmi2eventInfo is null"));
+        }
+        *info = i.new_discrete_states()?;
+        Ok(())
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, "fmi2EnterContinuousTimeMode", |_| {
-        unsupported("Model Exchange")
+    with_instance(c, "fmi2EnterContinuousTimeMode", |i| {
+        i.enter_continuous_time_mode()
     })
 }
 
@@ -501,69 +521,84 @@ pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2St
 pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     c: fmi2Component,
     _no_set_prior: fmi2Boolean,
-    _enter_event_mode: *mut fmi2Boolean,
-    _terminate: *mut fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2CompletedIntegratorStep", |_| {
-        unsupported("Model Exchange")
+    with_instance(c, "fmi2CompletedIntegratorStep", |i| {
+        if enter_event_mode.is_null() || terminate.is_null() {
+            return Err(Failure::error(
+                "argument enterEventMode or terminateSimulation is null",
+            ));
+        }
+        let (event, stop) = i.completed_integrator_step()?;
+        *enter_event_mode = fmi2Boolean::from(event);
+        *terminate = fmi2Boolean::from(stop);
+        Ok(())
     })
 }
 
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _time: fmi2Real) -> fmi2Status {
-    with_instance(c, "fmi2SetTime", |_| unsupported("Model Exchange"))
+pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    with_instance(c, "fmi2SetTime", |i| i.set_time(time))
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetContinuousStates(
     c: fmi2Component,
-    _x: *const fmi2Real,
-    _nx: usize,
+    x: *const fmi2Real,
+    nx: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetContinuousStates", |_| {
-        unsupported("Model Exchange")
+    with_instance(c, "fmi2SetContinuousStates", |i| {
+        let x = slice_arg(x, nx, "x")?;
+        i.set_continuous_states(x)
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDerivatives(
     c: fmi2Component,
-    _dx: *mut fmi2Real,
-    _nx: usize,
+    dx: *mut fmi2Real,
+    nx: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetDerivatives", |_| unsupported("Model Exchange"))
+    with_instance(c, "fmi2GetDerivatives", |i| {
+        let dx = slice_arg_mut(dx, nx, "derivatives")?;
+        i.get_derivatives(dx)
+    })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetEventIndicators(
     c: fmi2Component,
-    _indicators: *mut fmi2Real,
-    _ni: usize,
+    indicators: *mut fmi2Real,
+    ni: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetEventIndicators", |_| {
-        unsupported("Model Exchange")
+    with_instance(c, "fmi2GetEventIndicators", |i| {
+        let z = slice_arg_mut(indicators, ni, "eventIndicators")?;
+        i.get_event_indicators(z)
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetContinuousStates(
     c: fmi2Component,
-    _x: *mut fmi2Real,
-    _nx: usize,
+    x: *mut fmi2Real,
+    nx: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetContinuousStates", |_| {
-        unsupported("Model Exchange")
+    with_instance(c, "fmi2GetContinuousStates", |i| {
+        let x = slice_arg_mut(x, nx, "x")?;
+        i.get_continuous_states(x)
     })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     c: fmi2Component,
-    _x_nominal: *mut fmi2Real,
-    _nx: usize,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetNominalsOfContinuousStates", |_| {
-        unsupported("Model Exchange")
+    with_instance(c, "fmi2GetNominalsOfContinuousStates", |i| {
+        let x = slice_arg_mut(x_nominal, nx, "x_nominal")?;
+        i.get_nominals(x)
     })
 }
 

@@ -35,6 +35,18 @@ pub type fmi2Type = c_int;
 pub const FMI2_MODEL_EXCHANGE: fmi2Type = 0;
 pub const FMI2_CO_SIMULATION: fmi2Type = 1;
 
+/// fmi2EventInfo (Model Exchange, fmi2NewDiscreteStates).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct fmi2EventInfo {
+    pub new_discrete_states_needed: fmi2Boolean,
+    pub terminate_simulation: fmi2Boolean,
+    pub nominals_of_continuous_states_changed: fmi2Boolean,
+    pub values_of_continuous_states_changed: fmi2Boolean,
+    pub next_event_time_defined: fmi2Boolean,
+    pub next_event_time: fmi2Real,
+}
+
 /// fmi2StatusKind.
 pub type fmi2StatusKind = c_int;
 pub const FMI2_DO_STEP_STATUS: fmi2StatusKind = 0;

@@ -9,6 +9,9 @@ pub enum Causality {
     Parameter,
     CalculatedParameter,
     Output,
+    /// A variable that is neither input nor output: here the state derivatives of Model
+    /// Exchange (`der(x)`).
+    Local,
 }
 
 /// FMI variable variability.
@@ -151,6 +154,10 @@ pub struct Variable {
     pub causality: Causality,
     pub variability: Variability,
     pub kind: Kind,
+    /// For a state derivative: the value reference of its continuous state (the XML's
+    /// `derivative` attribute, 1-based there). The derivative rows, in table order, define the
+    /// continuous states of Model Exchange and their order.
+    pub derivative_of: Option<u32>,
 }
 
 impl Variable {
@@ -165,6 +172,7 @@ impl Variable {
             name,
             description,
             causality: Causality::Parameter,
+            derivative_of: None,
             variability: Variability::Fixed,
             kind: Kind::Real {
                 start: Some(start),
@@ -183,6 +191,7 @@ impl Variable {
             name,
             description,
             causality: Causality::Parameter,
+            derivative_of: None,
             variability: Variability::Fixed,
             kind: Kind::Integer {
                 start: Some(start),
@@ -199,6 +208,7 @@ impl Variable {
             name,
             description,
             causality: Causality::Parameter,
+            derivative_of: None,
             variability: Variability::Fixed,
             kind: Kind::Boolean { start: Some(start) },
         }
@@ -213,6 +223,7 @@ impl Variable {
             name,
             description,
             causality: Causality::Parameter,
+            derivative_of: None,
             variability: Variability::Fixed,
             kind: Kind::Enumeration {
                 start: Some(start),
@@ -229,6 +240,7 @@ impl Variable {
             name,
             description,
             causality: Causality::CalculatedParameter,
+            derivative_of: None,
             variability: Variability::Fixed,
             kind: Kind::Real {
                 start: None,
@@ -246,6 +258,7 @@ impl Variable {
             name,
             description,
             causality: Causality::Output,
+            derivative_of: None,
             variability: Variability::Continuous,
             kind: Kind::Real {
                 start: None,
@@ -259,9 +272,31 @@ impl Variable {
             name,
             description,
             causality: Causality::Output,
+            derivative_of: None,
             variability: Variability::Discrete,
             kind: Kind::Integer {
                 start: None,
+                bounds: Bounds::NONE,
+            },
+        }
+    }
+    /// The time derivative of the continuous state with value reference `state` (Model
+    /// Exchange; a local, continuous Real computed from the states).
+    pub const fn real_derivative(
+        name: &'static str,
+        ty: &'static RealType,
+        state: u32,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::Local,
+            derivative_of: Some(state),
+            variability: Variability::Continuous,
+            kind: Kind::Real {
+                start: None,
+                ty,
                 bounds: Bounds::NONE,
             },
         }
@@ -337,6 +372,9 @@ pub struct ModelDescription {
     /// Whether the FMU can get, set and serialize its state (declared only where tested).
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
+    /// Whether the FMU also offers FMI 2.0 Model Exchange (its continuous states are the
+    /// variables the table's derivative rows point at; see [`ModelDescription::states`]).
+    pub model_exchange: bool,
     /// An HTML fragment for documentation/index.html (what the model is, its variants and
     /// their limits); the variable table is appended to it.
     pub documentation: &'static str,
@@ -348,6 +386,16 @@ impl ModelDescription {
         self.variables.get(vr as usize)
     }
 
+    /// The continuous states of Model Exchange, in order: (state vr, derivative vr) for each
+    /// derivative row of the table, in table order.
+    pub fn states(&self) -> Vec<(u32, u32)> {
+        self.variables
+            .iter()
+            .enumerate()
+            .filter_map(|(vr, v)| v.derivative_of.map(|s| (s, vr as u32)))
+            .collect()
+    }
+
     /// The value reference of the variable called `name`.
     pub fn value_reference(&self, name: &str) -> Option<u32> {
         self.variables
@@ -356,7 +404,8 @@ impl ModelDescription {
             .map(|i| i as u32)
     }
 
-    /// modelDescription.xml (FMI 2.0, Co-Simulation), generated from the table.
+    /// modelDescription.xml (FMI 2.0: Co-Simulation, and Model Exchange where declared),
+    /// generated from the table.
     pub fn to_xml(&self, generation_tool: &str) -> String {
         let mut x = String::new();
         let e = xml_escape;
@@ -373,6 +422,15 @@ impl ModelDescription {
             e(self.license),
             e(generation_tool)
         );
+        if self.model_exchange {
+            let _ = writeln!(
+                x,
+                r#"  <ModelExchange modelIdentifier="{}" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="{}" canSerializeFMUstate="{}" providesDirectionalDerivative="false"/>"#,
+                e(self.model_identifier),
+                self.can_get_and_set_fmu_state,
+                self.can_serialize_fmu_state
+            );
+        }
         let _ = writeln!(
             x,
             r#"  <CoSimulation modelIdentifier="{}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="{}" canSerializeFMUstate="{}" providesDirectionalDerivative="false"/>"#,
@@ -462,6 +520,7 @@ impl ModelDescription {
                 Causality::Parameter => "parameter",
                 Causality::CalculatedParameter => "calculatedParameter",
                 Causality::Output => "output",
+                Causality::Local => "local",
             };
             let variability = match v.variability {
                 Variability::Fixed => "fixed",
@@ -488,6 +547,9 @@ impl ModelDescription {
                         e(ty.unit)
                     );
                     push_bounds(&mut a, bounds);
+                    if let Some(state) = v.derivative_of {
+                        let _ = write!(a, r#" derivative="{}""#, state + 1);
+                    }
                     if let Some(s) = start {
                         let _ = write!(a, r#" start="{}""#, fmt_real(s));
                     }
@@ -524,7 +586,16 @@ impl ModelDescription {
         for (i, _) in self.outputs() {
             let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, i + 1);
         }
-        x.push_str("    </Outputs>\n    <InitialUnknowns>\n");
+        x.push_str("    </Outputs>\n");
+        let states = self.states();
+        if !states.is_empty() {
+            x.push_str("    <Derivatives>\n");
+            for (_, der) in states {
+                let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, der + 1);
+            }
+            x.push_str("    </Derivatives>\n");
+        }
+        x.push_str("    <InitialUnknowns>\n");
         for (i, v) in self.variables.iter().enumerate() {
             if v.causality != Causality::Parameter {
                 let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, i + 1);
@@ -608,7 +679,14 @@ impl ModelDescription {
         for (title, causality) in [
             ("Calculated parameters", Causality::CalculatedParameter),
             ("Outputs", Causality::Output),
+            (
+                "State derivatives (Model Exchange; readable in co-simulation too)",
+                Causality::Local,
+            ),
         ] {
+            if !self.variables.iter().any(|v| v.causality == causality) {
+                continue;
+            }
             let _ = writeln!(
                 h,
                 "<h2>{title}</h2><table><tr><th>name</th><th>meaning</th>\

@@ -52,6 +52,16 @@ pub struct Importer {
 impl Importer {
     /// Instantiates the FMU with `guid` (co-simulation); `None` if instantiation failed.
     pub fn new(types: &[FmuType], guid: &str) -> Option<Importer> {
+        Self::with_type(types, guid, FMI2_CO_SIMULATION)
+    }
+
+    /// Instantiates the FMU with `guid` for Model Exchange; `None` if instantiation failed.
+    pub fn model_exchange(types: &[FmuType], guid: &str) -> Option<Importer> {
+        Self::with_type(types, guid, FMI2_MODEL_EXCHANGE)
+    }
+
+    /// Instantiates the FMU with `guid` as `fmu_type` (any fmi2Type value, valid or not).
+    pub fn with_type(types: &[FmuType], guid: &str, fmu_type: fmi2Type) -> Option<Importer> {
         let mut log = Box::<Log>::default();
         // SAFETY: see `record`; the signature differs only by the variadic tail.
         let logger: fmi2CallbackLogger = unsafe {
@@ -88,7 +98,7 @@ impl Importer {
             instantiate(
                 types,
                 name.as_ptr(),
-                FMI2_CO_SIMULATION,
+                fmu_type,
                 guid.as_ptr(),
                 std::ptr::null(),
                 &*callbacks,
@@ -206,6 +216,72 @@ impl Importer {
         let s = unsafe { fmi2GetRealStatus(self.c, FMI2_LAST_SUCCESSFUL_TIME, &mut t) };
         (s, t)
     }
+    // ---- Model Exchange.
+    pub fn set_time(&self, t: f64) -> fmi2Status {
+        // SAFETY: a live instance.
+        unsafe { fmi2SetTime(self.c, t) }
+    }
+    pub fn set_continuous_states(&self, x: &[f64]) -> fmi2Status {
+        // SAFETY: x holds x.len() values.
+        unsafe { fmi2SetContinuousStates(self.c, x.as_ptr(), x.len()) }
+    }
+    /// fmi2GetContinuousStates with `nx` slots.
+    pub fn get_continuous_states(&self, nx: usize) -> (fmi2Status, Vec<f64>) {
+        let mut x = vec![f64::NAN; nx];
+        // SAFETY: x has nx slots.
+        let s = unsafe { fmi2GetContinuousStates(self.c, x.as_mut_ptr(), nx) };
+        (s, x)
+    }
+    /// fmi2GetDerivatives with `nx` slots.
+    pub fn get_derivatives(&self, nx: usize) -> (fmi2Status, Vec<f64>) {
+        let mut dx = vec![f64::NAN; nx];
+        // SAFETY: dx has nx slots.
+        let s = unsafe { fmi2GetDerivatives(self.c, dx.as_mut_ptr(), nx) };
+        (s, dx)
+    }
+    /// fmi2GetNominalsOfContinuousStates with `nx` slots.
+    pub fn get_nominals(&self, nx: usize) -> (fmi2Status, Vec<f64>) {
+        let mut x = vec![f64::NAN; nx];
+        // SAFETY: x has nx slots.
+        let s = unsafe { fmi2GetNominalsOfContinuousStates(self.c, x.as_mut_ptr(), nx) };
+        (s, x)
+    }
+    /// fmi2GetEventIndicators with `ni` slots.
+    pub fn get_event_indicators(&self, ni: usize) -> (fmi2Status, Vec<f64>) {
+        let mut z = vec![f64::NAN; ni];
+        // SAFETY: z has ni slots.
+        let s = unsafe { fmi2GetEventIndicators(self.c, z.as_mut_ptr(), ni) };
+        (s, z)
+    }
+    pub fn enter_event_mode(&self) -> fmi2Status {
+        // SAFETY: a live instance.
+        unsafe { fmi2EnterEventMode(self.c) }
+    }
+    pub fn new_discrete_states(&self) -> (fmi2Status, fmi2EventInfo) {
+        let mut info = fmi2EventInfo {
+            new_discrete_states_needed: 7,
+            terminate_simulation: 7,
+            nominals_of_continuous_states_changed: 7,
+            values_of_continuous_states_changed: 7,
+            next_event_time_defined: 7,
+            next_event_time: f64::NAN,
+        };
+        // SAFETY: info is a valid out pointer.
+        let s = unsafe { fmi2NewDiscreteStates(self.c, &mut info) };
+        (s, info)
+    }
+    pub fn enter_continuous_time_mode(&self) -> fmi2Status {
+        // SAFETY: a live instance.
+        unsafe { fmi2EnterContinuousTimeMode(self.c) }
+    }
+    /// fmi2CompletedIntegratorStep: (status, enterEventMode, terminateSimulation).
+    pub fn completed_integrator_step(&self) -> (fmi2Status, bool, bool) {
+        let (mut event, mut stop) = (7, 7);
+        // SAFETY: both are valid out pointers.
+        let s = unsafe { fmi2CompletedIntegratorStep(self.c, 1, &mut event, &mut stop) };
+        (s, event != 0, stop != 0)
+    }
+
     /// A new FMU state (fmi2GetFMUstate with a null state pointer).
     pub fn get_state(&self) -> (fmi2Status, State) {
         let mut p: fmi2FMUstate = std::ptr::null_mut();

@@ -1,5 +1,5 @@
-//! One FMU instance: the FMI 2.0 co-simulation state machine, generic over a [`Model`], with
-//! argument checking and logging. Every failure is an `Err(Failure)` carrying the status and the
+//! One FMU instance: the FMI 2.0 state machines of co-simulation and Model Exchange, generic over
+//! a [`Model`], with argument checking and logging. Every failure is an `Err(Failure)` carrying the status and the
 //! message; the C entry points (`abi`) log it and return the status.
 
 use super::c_types::*;
@@ -30,7 +30,25 @@ pub const LOG_CATEGORIES: &[(&str, &str)] = &[
 const CATEGORY_EVENTS: usize = 0;
 const CATEGORY_PENDING: usize = 4;
 
-/// Where an instance is in the FMI 2.0 co-simulation state machine.
+/// The interface an instance was instantiated for (fmi2Instantiate's fmuType).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
+impl Interface {
+    fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "co-simulation",
+            Interface::ModelExchange => "Model Exchange",
+        }
+    }
+}
+
+/// Where an instance is in the FMI 2.0 state machine (co-simulation: instantiated →
+/// initialization → step mode; Model Exchange: instantiated → initialization → event mode ⇄
+/// continuous-time mode; both → terminated).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Phase {
     Instantiated,
@@ -39,6 +57,10 @@ pub enum Phase {
     Terminated,
     /// A step failed or a panic was caught: only reads, state restore, reset and free remain.
     Error,
+    /// Model Exchange: event mode (after initialization and after fmi2EnterEventMode).
+    EventMode,
+    /// Model Exchange: continuous-time mode (the importer integrates the states).
+    ContinuousTimeMode,
 }
 
 impl Phase {
@@ -49,6 +71,8 @@ impl Phase {
             Phase::StepMode => "step mode",
             Phase::Terminated => "terminated",
             Phase::Error => "error",
+            Phase::EventMode => "event mode",
+            Phase::ContinuousTimeMode => "continuous-time mode",
         }
     }
     fn code(self) -> u8 {
@@ -61,6 +85,8 @@ impl Phase {
             Phase::StepMode,
             Phase::Terminated,
             Phase::Error,
+            Phase::EventMode,
+            Phase::ContinuousTimeMode,
         ]
         .get(c as usize)
         .copied()
@@ -228,11 +254,24 @@ pub trait FmuInstance: Send {
     fn set_state(&mut self, state: &(dyn Any + Send)) -> Outcome;
     fn serialize_state(&self, state: &(dyn Any + Send)) -> Outcome<Vec<u8>>;
     fn deserialize_state(&self, bytes: &[u8]) -> Outcome<Box<dyn Any + Send>>;
+    // Model Exchange.
+    fn set_time(&mut self, t: f64) -> Outcome;
+    fn set_continuous_states(&mut self, x: &[f64]) -> Outcome;
+    fn get_continuous_states(&mut self, x: &mut [f64]) -> Outcome;
+    fn get_derivatives(&mut self, dx: &mut [f64]) -> Outcome;
+    fn get_nominals(&mut self, x: &mut [f64]) -> Outcome;
+    fn get_event_indicators(&mut self, z: &mut [f64]) -> Outcome;
+    fn enter_event_mode(&mut self) -> Outcome;
+    fn new_discrete_states(&mut self) -> Outcome<fmi2EventInfo>;
+    fn enter_continuous_time_mode(&mut self) -> Outcome;
+    /// fmi2CompletedIntegratorStep: (enterEventMode, terminateSimulation).
+    fn completed_integrator_step(&mut self) -> Outcome<(bool, bool)>;
 }
 
 /// The FMI part of an instance's state: phase, parameters, times.
 #[derive(Clone, Debug, PartialEq)]
 struct Core {
+    interface: Interface,
     phase: Phase,
     params: ParameterValues,
     start_time: f64,
@@ -260,7 +299,7 @@ pub struct Instance<M: Model> {
 /// Magic bytes and layout version of serialized FMU states. Bump the version whenever the
 /// layout of the FMI part or of any model's blob changes.
 const STATE_MAGIC: &[u8; 8] = b"CGASFMU\0";
-const STATE_FORMAT_VERSION: u32 = 2;
+const STATE_FORMAT_VERSION: u32 = 3;
 
 /// 64-bit FNV-1a of `bytes`: the checksum that ends every serialized FMU state (it catches
 /// corruption in storage or transport, not a deliberate forgery; the cross-checks of
@@ -274,6 +313,15 @@ pub fn checksum(bytes: &[u8]) -> u64 {
     h
 }
 
+/// Where Model Exchange reads (states, derivatives, event indicators) are allowed.
+const ME_READ_PHASES: &[Phase] = &[
+    Phase::Initialization,
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
+    Phase::Terminated,
+    Phase::Error,
+];
+
 /// Relative tolerance for matching communication points and the stop time (FMPy compares
 /// times with `math.isclose`, relative 1e-9).
 const TIME_RTOL: f64 = 1e-9;
@@ -283,16 +331,17 @@ fn times_match(a: f64, b: f64, scale: f64) -> bool {
 }
 
 impl<M: Model> Instance<M> {
-    pub fn new(logger: Logger) -> Self {
+    pub fn new(logger: Logger, interface: Interface) -> Self {
         Self {
             logger,
-            s: Self::fresh(),
+            s: Self::fresh(interface),
             model: None,
         }
     }
 
-    fn fresh() -> Core {
+    fn fresh(interface: Interface) -> Core {
         Core {
+            interface,
             phase: Phase::Instantiated,
             params: ParameterValues::defaults(M::description()),
             start_time: 0.0,
@@ -315,6 +364,68 @@ impl<M: Model> Instance<M> {
                     .join(", ")
             )))
         }
+    }
+
+    /// Refuses a function of the other interface.
+    fn interface(&self, function: &str, wanted: Interface) -> Outcome {
+        if self.s.interface == wanted {
+            Ok(())
+        } else {
+            Err(Failure::error(format!(
+                "{function} is a {} function; this instance was instantiated for {}",
+                wanted.name(),
+                self.s.interface.name()
+            )))
+        }
+    }
+
+    /// A Model Exchange function allowed in `allowed`.
+    fn me(&self, function: &str, allowed: &[Phase]) -> Outcome {
+        self.interface(function, Interface::ModelExchange)?;
+        self.require(function, allowed)
+    }
+
+    /// Refuses an array length that is not the number of continuous states.
+    fn check_state_count(function: &str, argument: &str, n: usize) -> Outcome {
+        let states = M::description().states();
+        if n == states.len() {
+            return Ok(());
+        }
+        let names: Vec<&str> = states
+            .iter()
+            .filter_map(|&(x, _)| M::description().variable(x).map(|v| v.name))
+            .collect();
+        Err(Failure::error(format!(
+            "{function}: {argument} = {n} does not match the {} continuous states of this FMU \
+             ({})",
+            states.len(),
+            names.join(", ")
+        )))
+    }
+
+    /// Copies model values into an importer's array, refusing a non-finite one (naming the
+    /// variable of row `vrs[i]`).
+    fn hand_out(values: &[f64], vrs: &[u32], what: &str, out: &mut [f64]) -> Outcome {
+        if values.len() != out.len() {
+            return Err(Failure::error(format!(
+                "internal: the model gave {} {what} for {} slots",
+                values.len(),
+                out.len()
+            )));
+        }
+        for (i, &v) in values.iter().enumerate() {
+            if !v.is_finite() {
+                let name = vrs
+                    .get(i)
+                    .and_then(|&vr| M::description().variable(vr))
+                    .map_or("?", |v| v.name);
+                return Err(Failure::error(format!(
+                    "{what} {name} = {v} is not finite: the model cannot represent this state"
+                )));
+            }
+        }
+        out.copy_from_slice(values);
+        Ok(())
     }
 
     /// The model, built from the current parameters if it does not exist yet (initialization
@@ -411,6 +522,8 @@ impl<M: Model> Instance<M> {
             &[
                 Phase::Initialization,
                 Phase::StepMode,
+                Phase::EventMode,
+                Phase::ContinuousTimeMode,
                 Phase::Terminated,
                 Phase::Error,
             ],
@@ -504,12 +617,32 @@ impl<M: Model> Instance<M> {
     fn check_snapshot(core: &Core, model: Option<&M>) -> Outcome {
         M::validate(&core.params)
             .map_err(|e| Failure::error(format!("the FMU state's parameters: {}", e.0)))?;
+        let phase_fits = match core.phase {
+            Phase::StepMode => core.interface == Interface::CoSimulation,
+            Phase::EventMode | Phase::ContinuousTimeMode => {
+                core.interface == Interface::ModelExchange
+            }
+            _ => true,
+        };
+        if !phase_fits {
+            return Err(Failure::error(format!(
+                "the FMU state is in {} but was taken by a {} instance",
+                core.phase.name(),
+                core.interface.name()
+            )));
+        }
         let (start, time) = (core.start_time, core.time);
+        // A Model Exchange integrator may evaluate the model past the stop time (CVode
+        // overshoots its output point and interpolates back), so only co-simulation keeps
+        // time <= stop.
         let times_valid = start.is_finite()
             && time.is_finite()
             && time >= start
             && core.stop_time.map_or(true, |stop| {
-                stop.is_finite() && stop >= start && time <= stop + TIME_RTOL * stop.abs()
+                stop.is_finite()
+                    && stop >= start
+                    && (core.interface == Interface::ModelExchange
+                        || time <= stop + TIME_RTOL * stop.abs())
             });
         if !times_valid {
             return Err(Failure::error(format!(
@@ -601,18 +734,29 @@ impl<M: Model> FmuInstance for Instance<M> {
     fn exit_initialization_mode(&mut self) -> Outcome {
         self.require("fmi2ExitInitializationMode", &[Phase::Initialization])?;
         self.model()?;
-        self.s.phase = Phase::StepMode;
+        self.s.phase = match self.s.interface {
+            Interface::CoSimulation => Phase::StepMode,
+            Interface::ModelExchange => Phase::EventMode,
+        };
         Ok(())
     }
 
     fn terminate(&mut self) -> Outcome {
-        self.require("fmi2Terminate", &[Phase::StepMode, Phase::Error])?;
+        self.require(
+            "fmi2Terminate",
+            &[
+                Phase::StepMode,
+                Phase::EventMode,
+                Phase::ContinuousTimeMode,
+                Phase::Error,
+            ],
+        )?;
         self.s.phase = Phase::Terminated;
         Ok(())
     }
 
     fn reset(&mut self) -> Outcome {
-        self.s = Self::fresh();
+        self.s = Self::fresh(self.s.interface);
         self.model = None;
         Ok(())
     }
@@ -663,6 +807,7 @@ impl<M: Model> FmuInstance for Instance<M> {
     }
 
     fn do_step(&mut self, current: f64, h: f64) -> Outcome {
+        self.interface("fmi2DoStep", Interface::CoSimulation)?;
         self.require("fmi2DoStep", &[Phase::StepMode])?;
         // Argument errors first: each leaves the instance exactly as it was.
         if !current.is_finite() {
@@ -761,6 +906,13 @@ impl<M: Model> FmuInstance for Instance<M> {
             return Err(Failure::error("this FMU cannot get and set its state"));
         }
         let snapshot = Self::snapshot_of(state)?;
+        if snapshot.core.interface != self.s.interface {
+            return Err(Failure::error(format!(
+                "the FMU state was taken by a {} instance; this one was instantiated for {}",
+                snapshot.core.interface.name(),
+                self.s.interface.name()
+            )));
+        }
         let model = match &snapshot.model {
             Some(blob) => Some(M::restore(&snapshot.core.params, blob)?),
             None => None,
@@ -783,6 +935,10 @@ impl<M: Model> FmuInstance for Instance<M> {
         let guid = M::description().guid.as_bytes();
         out.extend_from_slice(&(guid.len() as u32).to_le_bytes());
         out.extend_from_slice(guid);
+        out.push(match s.interface {
+            Interface::CoSimulation => 0,
+            Interface::ModelExchange => 1,
+        });
         out.push(s.phase.code());
         out.extend_from_slice(&s.start_time.to_le_bytes());
         out.push(u8::from(s.stop_time.is_some()));
@@ -848,6 +1004,11 @@ impl<M: Model> FmuInstance for Instance<M> {
                 M::description().guid
             )));
         }
+        let interface = match take(&mut b, 1).ok_or_else(malformed)?[0] {
+            0 => Interface::CoSimulation,
+            1 => Interface::ModelExchange,
+            _ => return Err(malformed()),
+        };
         let phase =
             Phase::from_code(take(&mut b, 1).ok_or_else(malformed)?[0]).ok_or_else(malformed)?;
         let start_time = read_f64(&mut b).ok_or_else(malformed)?;
@@ -879,6 +1040,7 @@ impl<M: Model> FmuInstance for Instance<M> {
             return Err(malformed());
         }
         let core = Core {
+            interface,
             phase,
             params,
             start_time,
@@ -891,6 +1053,113 @@ impl<M: Model> FmuInstance for Instance<M> {
             core,
             model,
         }))
+    }
+
+    fn set_time(&mut self, t: f64) -> Outcome {
+        self.me(
+            "fmi2SetTime",
+            &[Phase::EventMode, Phase::ContinuousTimeMode],
+        )?;
+        if !t.is_finite() || t < self.s.start_time {
+            return Err(Failure::error(format!(
+                "time = {} is invalid; valid: finite and >= the start time {}",
+                num(t),
+                num(self.s.start_time)
+            )));
+        }
+        self.model()?.set_time(t).map_err(|e| {
+            Failure::error(format!(
+                "time = {} is refused: {}; the instance is unchanged",
+                num(t),
+                e.0
+            ))
+        })?;
+        self.s.time = t;
+        Ok(())
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Outcome {
+        self.me("fmi2SetContinuousStates", &[Phase::ContinuousTimeMode])?;
+        Self::check_state_count("fmi2SetContinuousStates", "nx", x.len())?;
+        self.model()?
+            .set_continuous_states(x)
+            .map_err(|e| Failure::error(format!("{}; the states are unchanged", e.0)))?;
+        Ok(())
+    }
+
+    fn get_continuous_states(&mut self, x: &mut [f64]) -> Outcome {
+        self.me("fmi2GetContinuousStates", ME_READ_PHASES)?;
+        Self::check_state_count("fmi2GetContinuousStates", "nx", x.len())?;
+        let values = self.model()?.continuous_states()?;
+        let vrs: Vec<u32> = M::description().states().iter().map(|s| s.0).collect();
+        Self::hand_out(&values, &vrs, "continuous state", x)
+    }
+
+    fn get_derivatives(&mut self, dx: &mut [f64]) -> Outcome {
+        self.me("fmi2GetDerivatives", ME_READ_PHASES)?;
+        Self::check_state_count("fmi2GetDerivatives", "nx", dx.len())?;
+        let values = self.model()?.derivatives()?;
+        let vrs: Vec<u32> = M::description().states().iter().map(|s| s.1).collect();
+        Self::hand_out(&values, &vrs, "derivative", dx)
+    }
+
+    fn get_nominals(&mut self, x: &mut [f64]) -> Outcome {
+        let mut allowed = vec![Phase::Instantiated];
+        allowed.extend_from_slice(ME_READ_PHASES);
+        self.me("fmi2GetNominalsOfContinuousStates", &allowed)?;
+        Self::check_state_count("fmi2GetNominalsOfContinuousStates", "nx", x.len())?;
+        let values = self.model()?.nominals()?;
+        if let Some(bad) = values.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return Err(Failure::error(format!(
+                "internal: nominal {bad} is not finite and > 0"
+            )));
+        }
+        let vrs: Vec<u32> = M::description().states().iter().map(|s| s.0).collect();
+        Self::hand_out(&values, &vrs, "nominal of", x)
+    }
+
+    fn get_event_indicators(&mut self, z: &mut [f64]) -> Outcome {
+        self.me("fmi2GetEventIndicators", ME_READ_PHASES)?;
+        if !z.is_empty() {
+            return Err(Failure::error(format!(
+                "ni = {} but this FMU has 0 event indicators (numberOfEventIndicators = 0)",
+                z.len()
+            )));
+        }
+        Ok(())
+    }
+
+    fn enter_event_mode(&mut self) -> Outcome {
+        self.me(
+            "fmi2EnterEventMode",
+            &[Phase::EventMode, Phase::ContinuousTimeMode],
+        )?;
+        self.s.phase = Phase::EventMode;
+        Ok(())
+    }
+
+    fn new_discrete_states(&mut self) -> Outcome<fmi2EventInfo> {
+        self.me("fmi2NewDiscreteStates", &[Phase::EventMode])?;
+        // No discrete states, no time events, no state events: nothing changes at an event.
+        Ok(fmi2EventInfo {
+            new_discrete_states_needed: FMI2_FALSE,
+            terminate_simulation: FMI2_FALSE,
+            nominals_of_continuous_states_changed: FMI2_FALSE,
+            values_of_continuous_states_changed: FMI2_FALSE,
+            next_event_time_defined: FMI2_FALSE,
+            next_event_time: 0.0,
+        })
+    }
+
+    fn enter_continuous_time_mode(&mut self) -> Outcome {
+        self.me("fmi2EnterContinuousTimeMode", &[Phase::EventMode])?;
+        self.s.phase = Phase::ContinuousTimeMode;
+        Ok(())
+    }
+
+    fn completed_integrator_step(&mut self) -> Outcome<(bool, bool)> {
+        self.me("fmi2CompletedIntegratorStep", &[Phase::ContinuousTimeMode])?;
+        Ok((false, false))
     }
 }
 

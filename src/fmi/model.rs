@@ -193,10 +193,52 @@ pub trait Model: Sized + Send + 'static {
         )))
     }
 
+    // ---- Model Exchange (FMI 2.0). The continuous states are the variables the table's
+    // derivative rows point at, in table order ([`ModelDescription::states`]); the generic
+    // layer checks the call order and the array lengths, the model the values. A model without
+    // Model Exchange keeps these defaults (its description does not declare it, so
+    // fmi2Instantiate refuses fmi2ModelExchange before any of them can be reached).
+
+    /// The current continuous states.
+    fn continuous_states(&mut self) -> Result<Vec<f64>, ModelError> {
+        Err(not_model_exchange::<Self>())
+    }
+
+    /// Sets the continuous states (one value per state, already counted). A state outside the
+    /// model's domain is refused with a message naming it, its value and what is valid, and
+    /// the model stays as it was.
+    fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), ModelError> {
+        Err(not_model_exchange::<Self>())
+    }
+
+    /// Sets the FMU time (s) of Model Exchange; a time the model cannot represent is refused.
+    fn set_time(&mut self, _t: f64) -> Result<(), ModelError> {
+        Err(not_model_exchange::<Self>())
+    }
+
+    /// The time derivatives of the continuous states (per second of FMU time) at the current
+    /// states: the model's right-hand side.
+    fn derivatives(&mut self) -> Result<Vec<f64>, ModelError> {
+        Err(not_model_exchange::<Self>())
+    }
+
+    /// Nominal values of the continuous states (> 0), for the importer's absolute tolerances.
+    fn nominals(&mut self) -> Result<Vec<f64>, ModelError> {
+        Err(not_model_exchange::<Self>())
+    }
+
     /// The model's full dynamic state as a self-contained byte blob (no pointers): FMU states
     /// (get/set and serialized) are made of it.
     fn save(&self) -> Result<Vec<u8>, ModelError>;
 
     /// Rebuilds a model from `params` and a blob written by [`Model::save`].
     fn restore(params: &ParameterValues, bytes: &[u8]) -> Result<Self, ModelError>;
+}
+
+/// The refusal of a Model Exchange call by a model that does not offer it.
+fn not_model_exchange<M: Model>() -> ModelError {
+    ModelError(format!(
+        "{} does not support Model Exchange (co-simulation only)",
+        M::description().model_name
+    ))
 }

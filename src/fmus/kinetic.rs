@@ -2,10 +2,12 @@
 //! variable table and the glue between FMI values and [`crate::kinetic::KineticSim`].
 
 use super::common::{self, CommonOutputs, CommonVar};
+use crate::fmi::model::take;
 use crate::fmi::{
     Bounds, DefaultExperiment, EnumType, Model, ModelDescription, ModelError, ParameterValues,
-    RealType, Variable,
+    RealType, UnitDefinition, Variable,
 };
+use crate::kinetic::rhs::N_SLACK_FOR_IMPORTERS;
 use crate::kinetic::{KineticParams, KineticSim, Restitution, Variant};
 use crate::params::num;
 use crate::units::ReferenceScales;
@@ -51,6 +53,45 @@ static RESTITUTION_COEFFICIENT: RealType = RealType {
     quantity: "RestitutionCoefficient",
     unit: "1",
     description: "Coefficient of the series restitution law e = 1 - C_eps g^(1/5)",
+};
+
+static N_STAR_RATE: RealType = RealType {
+    name: "ReducedNumberDensityRate",
+    quantity: "ReducedNumberDensityRate",
+    unit: "1/s",
+    description: "Rate of change of n_star (1/d0^3) per second",
+};
+
+static T_STAR_RATE: RealType = RealType {
+    name: "ReducedTemperatureRate",
+    quantity: "ReducedTemperatureRate",
+    unit: "1/s",
+    description: "Rate of change of T_star (m0 v_ref^2) per second",
+};
+
+static DQ2_STAR_RATE: RealType = RealType {
+    name: "ReducedChargeVarianceRate",
+    quantity: "ReducedChargeVarianceRate",
+    unit: "1/s",
+    description: "Rate of change of dq2_star (q_ref^2) per second",
+};
+
+/// The common units and 1/s (the state derivatives: reduced values per second).
+static UNITS: [UnitDefinition; common::UNITS.len() + 1] = {
+    let mut units = [UnitDefinition {
+        name: "1/s",
+        kg: 0,
+        m: 0,
+        s: -1,
+        a: 0,
+        display_units: &[],
+    }; common::UNITS.len() + 1];
+    let mut i = 0;
+    while i < common::UNITS.len() {
+        units[i] = common::UNITS[i];
+        i += 1;
+    }
+    units
 };
 
 crate::variable_table! {
@@ -110,8 +151,31 @@ crate::variable_table! {
         Dq2Star => common::DQ2_STAR_OUT,
         DStar => common::D_STAR_OUT,
         MStar => common::M_STAR_OUT,
+        // Model Exchange: the continuous states are n_star, T_star, dq2_star (the reduced
+        // outputs above); their derivatives per second of FMU time, appended (vr 28-30).
+        DerNStar => Variable::real_derivative(
+            "der(n_star)",
+            &N_STAR_RATE,
+            Var::NStar as u32,
+            "Time derivative of the continuous state n_star (Eq. 5), per second",
+        ),
+        DerTStar => Variable::real_derivative(
+            "der(T_star)",
+            &T_STAR_RATE,
+            Var::TemperatureStar as u32,
+            "Time derivative of the continuous state T_star (Eq. 6), per second",
+        ),
+        DerDq2Star => Variable::real_derivative(
+            "der(dq2_star)",
+            &DQ2_STAR_RATE,
+            Var::Dq2Star as u32,
+            "Time derivative of the continuous state dq2_star (Eq. 7), per second",
+        ),
     }
 }
+
+/// The continuous states of Model Exchange, in the order of their derivative rows.
+const STATES: [Var; 3] = [Var::NStar, Var::TemperatureStar, Var::Dq2Star];
 
 /// The default experiment: to t* = 1e4 with the default scales (Table III: t_ref = 4.78 ms),
 /// 1000 steps of t* = 10. Written as decimals (a quotient such as 47.8/1000 prints as
@@ -135,11 +199,12 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         tolerance: None,
         step_size: DEFAULT_STEP,
     },
-    units: common::UNITS,
+    units: &UNITS,
     enum_types: &[&VARIANT_TYPE, &RESTITUTION_TYPE],
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
+    model_exchange: true,
     documentation: DOCUMENTATION,
 };
 
@@ -170,11 +235,24 @@ records the reduced charge. A step the integrator cannot complete (for example t
 variant pinned at its pole) returns fmi2Error with the reason; the instance can then be restored \
 from a saved FMU state or reset.</p>";
 
-/// The kinetic model behind the FMU: the simulation plus the scales for SI conversion.
+/// The kinetic model behind the FMU: the simulation plus the scales for SI conversion, and in
+/// Model Exchange the importer's state.
 #[derive(Clone, Debug)]
 pub struct KineticFmu {
     sim: KineticSim,
     scales: ReferenceScales,
+    /// Model Exchange: the states and time the importer set (created from the simulation's
+    /// start state at the first Model Exchange call; `None` in co-simulation).
+    me: Option<MeState>,
+}
+
+/// The state of a Model Exchange run: reduced time t* and y = (n*, T*, ⟨δq²⟩*), exactly as the
+/// importer set them (the simulation's own state is kept in logarithms, which would not
+/// round-trip).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct MeState {
+    t: f64,
+    y: [f64; 3],
 }
 
 fn kinetic_params(p: &ParameterValues) -> KineticParams {
@@ -230,17 +308,148 @@ fn scales(p: &ParameterValues) -> Result<ReferenceScales, ModelError> {
 }
 
 impl KineticFmu {
+    /// Reduced time and state: the importer's in Model Exchange, the simulation's otherwise.
+    fn current(&self) -> MeState {
+        self.me.unwrap_or_else(|| MeState {
+            t: self.sim.time(),
+            y: self.sim.state(),
+        })
+    }
+
     fn outputs(&self) -> CommonOutputs {
-        let o = self.sim.observables();
+        let MeState { t, y } = self.current();
+        let rhs = self.sim.rhs();
         CommonOutputs {
-            t_star: self.sim.time(),
-            n_star: o.n,
-            temperature_star: o.temperature,
-            dq2_star: o.dq2,
-            d_star: o.diameter,
-            bjerrum: o.bjerrum,
-            m_star: o.mass,
+            t_star: t,
+            n_star: y[0],
+            temperature_star: y[1],
+            dq2_star: y[2],
+            d_star: rhs.diameter(y[0]),
+            bjerrum: rhs.bjerrum(&y),
+            m_star: rhs.aggregate_mass(y[0]),
         }
+    }
+
+    /// The Model Exchange state, started from the simulation's state at the first use.
+    fn me_state(&mut self) -> &mut MeState {
+        let start = self.current();
+        self.me.get_or_insert(start)
+    }
+
+    /// dy/dt in reduced values per second at `y` (the library's right-hand side, Eqs. 5–8,
+    /// per reduced time, divided by t_ref).
+    fn rates(&self, y: &[f64; 3]) -> Result<[f64; 3], ModelError> {
+        let f = self
+            .sim
+            .rhs()
+            .rhs_with_n_slack(y, N_SLACK_FOR_IMPORTERS)
+            .map_err(|e| ModelError(format!("the right-hand side is undefined: {e}")))?;
+        let t_ref = self.scales.time();
+        Ok(f.map(|v| v / t_ref))
+    }
+
+    /// Refuses a Model Exchange state outside the model's domain, naming the state, its value
+    /// and what is valid: each finite, n* > 0 (and at most n0* = 6 phi/pi, plus the slack
+    /// [`N_SLACK_FOR_IMPORTERS`], in the integrals variant: aggregates are never lighter than a
+    /// monomer), T* > 0, dq2* >= 0, and the
+    /// right-hand side finite there (the table variant with aggregation: B < 1, its g5 pole).
+    fn check_me_state(&self, y: &[f64; 3]) -> Result<(), ModelError> {
+        let rhs = self.sim.rhs();
+        let n0 = rhs.initial_number_density();
+        let integrals = rhs.params().variant == Variant::Integrals;
+        for (i, (&var, &x)) in STATES.iter().zip(y).enumerate() {
+            let name = DESCRIPTION.variables[var as usize].name;
+            let valid = match var {
+                Var::NStar if integrals => format!(
+                    "0 < n_star <= n0*·(1 + {N_SLACK_FOR_IMPORTERS:e}), n0* = 6 phi/pi = {} \
+                     (aggregates hold at least one monomer; the slack admits an importer's \
+                     difference quotients)",
+                    num(n0)
+                ),
+                Var::NStar => "0 < n_star (finite)".to_string(),
+                Var::TemperatureStar => "0 < T_star (finite)".to_string(),
+                _ => "0 <= dq2_star (finite)".to_string(),
+            };
+            let ok = x.is_finite()
+                && match var {
+                    Var::NStar if integrals => x > 0.0 && x <= n0 * (1.0 + N_SLACK_FOR_IMPORTERS),
+                    Var::NStar | Var::TemperatureStar => x > 0.0,
+                    _ => x >= 0.0,
+                };
+            if !ok {
+                return Err(ModelError(format!(
+                    "continuous state {name} (x[{i}]) = {} is {}; valid: {valid}",
+                    num(x),
+                    if x.is_finite() {
+                        "invalid"
+                    } else {
+                        "not finite"
+                    }
+                )));
+            }
+        }
+        let p = rhs.params();
+        if p.variant == Variant::Table && p.aggregation {
+            let b = rhs.bjerrum(y);
+            if b.is_nan() || b >= 1.0 {
+                return Err(ModelError(format!(
+                    "continuous states n_star = {}, T_star = {}, dq2_star = {} give B = {} >= 1: \
+                     the table variant's g5 has its pole at B = 1 (docs/kinetic-g5-pole.md), so \
+                     its derivative is undefined there; valid: B < 1 (or variant = integrals, \
+                     defined for every B >= 0)",
+                    num(y[0]),
+                    num(y[1]),
+                    num(y[2]),
+                    num(b)
+                )));
+            }
+        }
+        let f = self.rates(y).map_err(|e| {
+            ModelError(format!(
+                "continuous states n_star = {}, T_star = {}, dq2_star = {}: {}",
+                num(y[0]),
+                num(y[1]),
+                num(y[2]),
+                e.0
+            ))
+        })?;
+        if let Some(i) = f.iter().position(|v| !v.is_finite()) {
+            return Err(ModelError(format!(
+                "continuous states n_star = {}, T_star = {}, dq2_star = {} give a non-finite \
+                 derivative {} = {}",
+                num(y[0]),
+                num(y[1]),
+                num(y[2]),
+                DESCRIPTION.variables[Var::DerNStar as usize + i].name,
+                f[i]
+            )));
+        }
+        Ok(())
+    }
+
+    /// Refuses a reduced time the model cannot represent (not finite, past the horizon).
+    fn check_time(&self, t_si: f64) -> Result<f64, ModelError> {
+        let t = self.scales.time_from_si(t_si);
+        if !t.is_finite() {
+            return Err(ModelError(format!(
+                "t = {} s is {} in reduced time (t_ref = {} s)",
+                num(t_si),
+                num(t),
+                num(self.scales.time())
+            )));
+        }
+        let horizon = self.sim.horizon();
+        if t > horizon {
+            return Err(ModelError(format!(
+                "t = {} s is past the kinetic model's horizon {} s ({:e} initial mean free \
+                 times: aggregates of ~1e17 monomers); valid: t <= {} s",
+                num(t_si),
+                num(self.scales.time_to_si(horizon)),
+                crate::kinetic::sim::HORIZON_MEAN_FREE_TIMES,
+                num(self.scales.time_to_si(horizon))
+            )));
+        }
+        Ok(t)
     }
 }
 
@@ -258,31 +467,15 @@ impl Model for KineticFmu {
     fn new(p: &ParameterValues, start_time: f64) -> Result<Self, ModelError> {
         let scales = scales(p)?;
         let sim = KineticSim::new(&kinetic_params(p), scales.time_from_si(start_time))?;
-        Ok(Self { sim, scales })
+        Ok(Self {
+            sim,
+            scales,
+            me: None,
+        })
     }
 
     fn check_step(&self, t_end: f64) -> Result<(), ModelError> {
-        let t = self.scales.time_from_si(t_end);
-        if !t.is_finite() {
-            return Err(ModelError(format!(
-                "t = {} s is {} in reduced time (t_ref = {} s)",
-                num(t_end),
-                num(t),
-                num(self.scales.time())
-            )));
-        }
-        let horizon = self.sim.horizon();
-        if t > horizon {
-            return Err(ModelError(format!(
-                "t = {} s is past the kinetic model's horizon {} s ({:e} initial mean free \
-                 times: aggregates of ~1e17 monomers); valid: t <= {} s",
-                num(t_end),
-                num(self.scales.time_to_si(horizon)),
-                crate::kinetic::sim::HORIZON_MEAN_FREE_TIMES,
-                num(self.scales.time_to_si(horizon))
-            )));
-        }
-        Ok(())
+        self.check_time(t_end).map(|_| ())
     }
 
     fn advance_to(
@@ -296,7 +489,7 @@ impl Model for KineticFmu {
     fn check_times(&self, start: f64, time: f64) -> Result<(), ModelError> {
         for (what, fmi, reduced) in [
             ("start time", start, self.sim.start_time()),
-            ("time", time, self.sim.time()),
+            ("time", time, self.current().t),
         ] {
             let own = self.scales.time_from_si(fmi);
             if !same_time(own, reduced) {
@@ -316,19 +509,110 @@ impl Model for KineticFmu {
             Var::from_vr(vr).ok_or_else(|| ModelError(format!("unknown value reference {vr}")))?;
         match var {
             Var::CEps => Ok(self.sim.series_coefficient()),
+            Var::DerNStar | Var::DerTStar | Var::DerDq2Star => {
+                let f = self.rates(&self.current().y)?;
+                Ok(f[var as usize - Var::DerNStar as usize])
+            }
             _ => common_var(var)
                 .map(|c| self.outputs().value_of(c, &self.scales))
                 .ok_or_else(|| ModelError(format!("variable #{vr} is not an output"))),
         }
     }
 
+    fn continuous_states(&mut self) -> Result<Vec<f64>, ModelError> {
+        Ok(self.me_state().y.to_vec())
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
+        let y: [f64; 3] = x
+            .try_into()
+            .map_err(|_| ModelError(format!("{} states given; this FMU has 3", x.len())))?;
+        self.check_me_state(&y)?;
+        self.me_state().y = y;
+        Ok(())
+    }
+
+    fn set_time(&mut self, t: f64) -> Result<(), ModelError> {
+        let t = self.check_time(t)?;
+        self.me_state().t = t;
+        Ok(())
+    }
+
+    fn derivatives(&mut self) -> Result<Vec<f64>, ModelError> {
+        let y = self.me_state().y;
+        Ok(self.rates(&y)?.to_vec())
+    }
+
+    /// n0* and T0* (the start values: n* only falls from n0*, T* starts at T0*), and for
+    /// dq2* the charge variance at which B = 1 at the start, T0*·d0*/K (d0* = 1; where the
+    /// charge starts to matter), or 1 (q_ref²) when K = 0.
+    fn nominals(&mut self) -> Result<Vec<f64>, ModelError> {
+        let p = self.sim.rhs().params();
+        let dq2 = if p.coulomb_strength > 0.0 {
+            p.initial_temperature / p.coulomb_strength
+        } else {
+            1.0
+        };
+        Ok(vec![
+            self.sim.rhs().initial_number_density(),
+            p.initial_temperature,
+            dq2,
+        ])
+    }
+
+    /// The simulation's blob after a tag: 0, or 1 and the Model Exchange state (t*, y; 32
+    /// bytes, little-endian).
     fn save(&self) -> Result<Vec<u8>, ModelError> {
-        Ok(self.sim.save()?)
+        let mut out = Vec::new();
+        match self.me {
+            None => out.push(0),
+            Some(MeState { t, y }) => {
+                out.push(1);
+                for x in [t, y[0], y[1], y[2]] {
+                    out.extend_from_slice(&x.to_le_bytes());
+                }
+            }
+        }
+        out.extend_from_slice(&self.sim.save()?);
+        Ok(out)
     }
 
     fn restore(p: &ParameterValues, bytes: &[u8]) -> Result<Self, ModelError> {
         let scales = scales(p)?;
-        let sim = KineticSim::restore(&kinetic_params(p), bytes)?;
-        Ok(Self { sim, scales })
+        let mut b = bytes;
+        let malformed = || ModelError("the kinetic FMU state is truncated or malformed".into());
+        let me = match take(&mut b, 1).ok_or_else(malformed)?[0] {
+            0 => None,
+            1 => {
+                let mut v = [0.0; 4];
+                for x in &mut v {
+                    *x = f64::from_le_bytes(
+                        take(&mut b, 8)
+                            .ok_or_else(malformed)?
+                            .try_into()
+                            .map_err(|_| malformed())?,
+                    );
+                }
+                Some(MeState {
+                    t: v[0],
+                    y: [v[1], v[2], v[3]],
+                })
+            }
+            _ => return Err(malformed()),
+        };
+        let sim = KineticSim::restore(&kinetic_params(p), b)?;
+        let fmu = Self { sim, scales, me };
+        if let Some(me) = me {
+            fmu.check_time(fmu.scales.time_to_si(me.t))?;
+            if me.t.is_nan() || me.t < fmu.sim.start_time() {
+                return Err(ModelError(format!(
+                    "the Model Exchange time t* = {} is before the start t* = {}",
+                    num(me.t),
+                    num(fmu.sim.start_time())
+                )));
+            }
+            fmu.check_me_state(&me.y)?;
+        }
+        Ok(fmu)
     }
 }

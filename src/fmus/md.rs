@@ -270,6 +270,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
+    model_exchange: false,
     documentation: DOCUMENTATION,
 };
 

@@ -29,6 +29,13 @@ use std::sync::LazyLock;
 /// Relative slack on n ≤ n0 for round-off (integrals variant).
 const N_ROUNDOFF: f64 = 1e-9;
 
+/// Relative slack on n ≤ n0 of [`KineticRhs::rhs_with_n_slack`] for an importer's own solver
+/// (Model Exchange): its difference-quotient Jacobian perturbs n upwards by √ε ≈ 1.5e-8 of n,
+/// and with aggregation off n stays at n0, so every Jacobian is taken at that edge. Beyond n0
+/// the same formulas continue smoothly (aggregates a little lighter than a monomer); 1e-6 of
+/// n0 admits those perturbations and nothing a solution could reach (n only falls).
+pub const N_SLACK_FOR_IMPORTERS: f64 = 1e-6;
+
 #[derive(Clone, Debug)]
 enum Law {
     /// ε = 1 − C_ε g^{1/5}/d, dissipation from its leading term (C_ε of monomers).
@@ -291,6 +298,10 @@ impl KineticRhs {
     }
 
     fn check_state(&self, y: &[f64; 3]) -> Result<(), OutOfDomain> {
+        self.check_state_with(y, N_ROUNDOFF)
+    }
+
+    fn check_state_with(&self, y: &[f64; 3], n_slack: f64) -> Result<(), OutOfDomain> {
         let [n, t, s] = *y;
         let bad = |why: &str| {
             Err(OutOfDomain {
@@ -305,7 +316,7 @@ impl KineticRhs {
         }
         // The printed g1 is negative for B < 0.978, so the table variant's n may exceed n0
         // (docs/kinetic-g1-g3-sign.md); the integrals variant never increases n.
-        if matches!(self.model, Model::Integrals { .. }) && n > self.n0 * (1.0 + N_ROUNDOFF) {
+        if matches!(self.model, Model::Integrals { .. }) && n > self.n0 * (1.0 + n_slack) {
             return bad("n > n0");
         }
         if t <= 0.0 {
@@ -463,9 +474,16 @@ impl KineticRhs {
     }
 }
 
-impl OdeSystem<3> for KineticRhs {
-    fn rhs(&self, _t: f64, y: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
-        self.check_state(y)?;
+impl KineticRhs {
+    /// [`OdeSystem::rhs`] with n ≤ n0·(1 + `n_slack`) instead of the round-off slack 1e-9
+    /// (the integrals variant; the table variant has no such bound): for an importer's solver,
+    /// [`N_SLACK_FOR_IMPORTERS`]. Identical values wherever `rhs` is defined.
+    pub fn rhs_with_n_slack(&self, y: &[f64; 3], n_slack: f64) -> Result<[f64; 3], OutOfDomain> {
+        self.check_state_with(y, n_slack)?;
+        self.rhs_unchecked(y)
+    }
+
+    fn rhs_unchecked(&self, y: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
         let f = match &self.model {
             Model::Integrals { rates, law, fast } => self.rhs_integrals(rates, law, Some(fast), y),
             Model::Table {
@@ -481,5 +499,12 @@ impl OdeSystem<3> for KineticRhs {
                 reason: format!("non-finite rate {f:?} at state {y:?}"),
             })
         }
+    }
+}
+
+impl OdeSystem<3> for KineticRhs {
+    fn rhs(&self, _t: f64, y: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
+        self.check_state(y)?;
+        self.rhs_unchecked(y)
     }
 }

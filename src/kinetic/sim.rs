@@ -313,6 +313,12 @@ impl KineticSim {
         self.t0 + HORIZON_MEAN_FREE_TIMES * self.time_scale
     }
 
+    /// The right-hand side the simulation integrates (Eqs. 5–8 of its variant, in y = (n, T,
+    /// ⟨δq²⟩) and reduced time): what a Model Exchange importer's own solver integrates.
+    pub fn rhs(&self) -> &KineticRhs {
+        &self.rhs
+    }
+
     /// Reduced start time t0 of the run.
     pub fn start_time(&self) -> f64 {
         self.t0
