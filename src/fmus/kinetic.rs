@@ -229,6 +229,15 @@ approaches but never passes; restitution is the series 1 - C_eps g^(1/5).</li>\
 <p><b>aggregation = false</b> keeps n and d fixed (restitution only): B then grows without \
 bound. <b>restitution</b>: auto = exact for integrals, series for table; exact is refused with \
 table.</p>\
+<h2>Interfaces</h2>\
+<p>Co-simulation (the FMU integrates with its own solver and tolerance rtol) and Model Exchange \
+(the importer's solver integrates; rtol is not used). In Model Exchange the continuous states are \
+n_star, T_star and dq2_star (reduced units), their derivatives der(n_star), der(T_star), \
+der(dq2_star) per second; nominals n0* = 6 phi/pi, T0_star, T0_star/K (1 for K = 0); no event \
+indicators. A state outside the model's domain (not finite, n_star &lt;= 0 or above n0* by more \
+than 1e-6 in the integrals variant, T_star &lt;= 0, dq2_star &lt; 0, and with the table variant \
+and aggregation B &gt;= 1, its pole) is refused by fmi2SetContinuousStates with fmi2Error and a \
+message naming the state; the states stay as they were.</p>\
 <h2>Limits</h2>\
 <p>K = 0 sets the charge scale q_ref to 0, so the SI dq2 output is 0 while dq2_star still \
 records the reduced charge. A step the integrator cannot complete (for example the table \
