@@ -6,6 +6,7 @@
 
 use chargedgas::fmi::c_types::fmi2Status;
 use chargedgas::fmi::importer::Importer;
+use chargedgas::fmi::{Model, ParameterValues, Value};
 use chargedgas::fmus::{kinetic, md, FMU_TYPES};
 use chargedgas::kinetic::{KineticParams, KineticRhs, KineticSim, Variant};
 use chargedgas::ode::OdeSystem;
@@ -434,4 +435,91 @@ fn tampered_temperature_is_refused(f: &Importer, bytes: &[u8]) -> bool {
         f.free_state(state);
     }
     refused
+}
+
+#[test]
+fn the_md_model_answers_not_supported_to_every_model_exchange_method() {
+    // Unreachable through the C API (fmi2Instantiate refuses fmi2ModelExchange for the MD FMU);
+    // the trait's defaults still answer cleanly.
+    let mut p = ParameterValues::defaults(&md::DESCRIPTION);
+    assert!(p.set(md::Var::N as u32, Value::Integer(8)));
+    let mut m = md::MdFmu::new(&p, 0.0).expect("a small MD model");
+    let errors = [
+        m.continuous_states().err(),
+        m.set_continuous_states(&[1.0; 3]).err(),
+        m.set_time(0.0).err(),
+        m.derivatives().err(),
+        m.nominals().err(),
+    ];
+    for e in errors {
+        let e = e.expect("refused");
+        assert!(
+            e.0.contains("ChargedGasMD does not support Model Exchange"),
+            "{}",
+            e.0
+        );
+    }
+}
+
+#[test]
+fn a_classical_runge_kutta_loop_through_the_c_api_reaches_the_co_simulation_state() {
+    // The importer's side of Model Exchange in a few lines: RK4 on fmi2SetTime,
+    // fmi2SetContinuousStates, fmi2GetDerivatives to t* = 100, against co-simulation at
+    // rtol = 1e-12. The charge rate has a sqrt(dq2) term, so the solution is not smooth at the
+    // neutral start: on a uniform mesh RK4 converges at about first order (measured deviation
+    // of n_star 1.7e-5, 5.9e-6, 2.1e-6, 2.6e-7 for 1000 … 16 000 steps); the mesh is graded
+    // towards t = 0 instead, t_i = t_end (i/N)^4, and converges at fourth order: largest
+    // relative deviation 2.6e-8, 1.6e-9, 1.0e-10, 6.7e-12 for N = 250, 500, 1000, 2000.
+    let t_end = 100.0 * t_ref();
+    let steps = 2000;
+    let f = me_fmu();
+    me_in_continuous_time(&f);
+    let mut x = f.get_continuous_states(NX).1;
+    let rate = |t: f64, x: &[f64]| {
+        assert_eq!(f.set_time(t), OK, "{}", f.last_message());
+        assert_eq!(f.set_continuous_states(x), OK, "{}", f.last_message());
+        let (s, dx) = f.get_derivatives(NX);
+        assert_eq!(s, OK, "{}", f.last_message());
+        dx
+    };
+    let axpy = |x: &[f64], a: f64, k: &[f64]| -> Vec<f64> {
+        x.iter().zip(k).map(|(x, k)| x + a * k).collect()
+    };
+    let mesh = |i: usize| t_end * (i as f64 / steps as f64).powi(4);
+    for i in 0..steps {
+        let (t, h) = (mesh(i), mesh(i + 1) - mesh(i));
+        let k1 = rate(t, &x);
+        let k2 = rate(t + h / 2.0, &axpy(&x, h / 2.0, &k1));
+        let k3 = rate(t + h / 2.0, &axpy(&x, h / 2.0, &k2));
+        let k4 = rate(t + h, &axpy(&x, h, &k3));
+        for j in 0..NX {
+            x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        }
+    }
+    let cs = Importer::new(&FMU_TYPES, kinetic::DESCRIPTION.guid).unwrap();
+    assert_eq!(cs.set_real(&[kinetic::Var::Rtol as u32], &[1e-12]), OK);
+    assert_eq!(cs.initialize(None), OK);
+    assert_eq!(cs.do_step(0.0, t_end), OK, "{}", cs.last_message());
+    let (_, reference) = cs.get_real(&[
+        kinetic::Var::NStar as u32,
+        kinetic::Var::TemperatureStar as u32,
+        kinetic::Var::Dq2Star as u32,
+    ]);
+    let worst = (0..NX)
+        .map(|j| ((x[j] - reference[j]) / reference[j]).abs())
+        .fold(0.0, f64::max);
+    println!("RK4, {steps} graded steps: largest relative deviation from CS {worst:.1e}");
+    for j in 0..NX {
+        assert!(
+            close(x[j], reference[j], 1e-9),
+            "state {j}: RK4 {} vs CS {}",
+            x[j],
+            reference[j]
+        );
+    }
+    // It moved: T fell from 1/3, charge appeared, aggregates formed.
+    assert!(
+        x[1] < 0.2 && x[2] > 0.0 && x[0] < 0.9 * f.get_nominals(NX).1[0],
+        "{x:?}"
+    );
 }

@@ -1,6 +1,7 @@
-//! The FMI 2.0 co-simulation layer: C types, the static model description (variable table and
-//! generated modelDescription.xml), the [`Model`] trait a physics adapter implements, the
-//! generic instance state machine, and the exported C entry points. No physics here.
+//! The FMI 2.0 layer (co-simulation, and Model Exchange for an FMU whose table declares
+//! continuous states): C types, the static model description (variable table and generated
+//! modelDescription.xml), the [`Model`] trait a physics adapter implements, the generic instance
+//! state machines, and the exported C entry points. No physics here.
 
 pub mod abi;
 pub mod c_types;
