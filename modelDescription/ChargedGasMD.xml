@@ -18,6 +18,19 @@
         <Item name="ewald" value="2" description="Plain Ewald summation, O(N^1.5): the reference solver"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="AggregateRule">
+      <Enumeration>
+        <Item name="bound" value="1" description="Monomers in contact whose two-body energy (relative kinetic + Hertz + Coulomb) is negative: pairs that stay together"/>
+        <Item name="distance" value="2" description="The paper&apos;s rule: every pair whose centres are at most cluster_cutoff apart, colliding or not"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="FractalFit">
+      <Enumeration>
+        <Item name="radius_on_mass" value="1" description="Regress log R_g on log m, D_f = 1/slope (m exact, the scatter sits in R_g)"/>
+        <Item name="mass_on_radius" value="2" description="Regress log m on log R_g, D_f = slope (biased low by r^2 for random aggregates)"/>
+        <Item name="reduced_major_axis" value="3" description="Geometric-mean regression, symmetric (biased low by |r| for random aggregates)"/>
+      </Enumeration>
+    </SimpleType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
@@ -151,6 +164,33 @@
     <ScalarVariable name="mts_interval" valueReference="40" description="Multiple time stepping: long-range Coulomb force every k steps; 0 = automatic k, 1 = off" causality="parameter" variability="fixed" initial="exact">
       <Integer min="0" max="64" start="0"/>
     </ScalarVariable>
+    <ScalarVariable name="aggregate_rule" valueReference="41" description="Which monomers form an aggregate: bound (pairs in contact with negative two-body energy, default) or distance (every pair within cluster_cutoff, the paper&apos;s rule)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="AggregateRule" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_fit" valueReference="42" description="Regression behind D_f: radius_on_mass (default), mass_on_radius (the output before issue 11) or reduced_major_axis" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="FractalFit" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="min_fit_mass_range" valueReference="43" description="Least ratio m_max/m_min of the fitted clusters&apos; masses for which D_f is defined" causality="parameter" variability="fixed" initial="exact">
+      <Real min="1" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_r2" valueReference="44" description="Squared correlation of log m and log R_g over the fitted clusters (0 when D_f is undefined)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_mass_min" valueReference="45" description="Smallest cluster mass in the D_f fit, or of the eligible clusters when their mass range is too narrow (0 when fewer than 3 are eligible)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_mass_max" valueReference="46" description="Largest cluster mass in the D_f fit, or of the eligible clusters when their mass range is too narrow (0 when fewer than 3 are eligible)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_defined" valueReference="47" description="1 when D_f is defined (at least 3 clusters &gt;= min_fit_mass spanning min_fit_mass_range in mass), else 0 and D_f = 0" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="percolating_clusters" valueReference="48" description="Aggregates that wrap around the periodic box (0: none percolates)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="Ma_noise_floor" valueReference="49" description="Ma of a gas with no flow at all, sqrt(N_occupied_cells/N_agg): Ma measures flow only well above it" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -171,6 +211,12 @@
       <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="19"/>
@@ -194,6 +240,12 @@
       <Unknown index="37"/>
       <Unknown index="38"/>
       <Unknown index="39"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

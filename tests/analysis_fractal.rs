@@ -2,8 +2,8 @@
 //! regression is pinned in docs/analysis-fractal-fit.md).
 
 use chargedgas::analysis::synthetic::{
-    ideal_random_walk, lattice_ball, pack, self_avoiding_walk, square_sheet, straight_chain,
-    SplitMix64,
+    ballistic_cluster_cluster, diffusion_limited, ideal_random_walk, lattice_ball, pack,
+    self_avoiding_walk, square_sheet, straight_chain, SplitMix64,
 };
 use chargedgas::analysis::{
     AnalysisParams, Analyzer, FitMethod, FractalDimension, FractalFit, Request, MIN_FIT_CLUSTERS,
@@ -35,6 +35,13 @@ fn fit_with(shapes: &[Vec<[f64; 3]>], method: FitMethod) -> FractalFit {
         other => panic!("expected a fit, got {other:?}"),
     }
 }
+
+/// Reference dimensions of the synthetic aggregates and the spread of the published values and
+/// finite-size corrections at these sizes (docs/analysis-fractal-fit.md).
+const BCCA_DF: f64 = 1.9;
+const BCCA_DF_SPREAD: f64 = 0.05;
+const DLA_DF: f64 = 2.5;
+const DLA_DF_SPREAD: f64 = 0.05;
 
 // Spacing 0.99: lattice neighbours are joined robustly (0.99 < cutoff 1), lattice diagonals
 // (≥ 1.40) are not.
@@ -139,6 +146,7 @@ fn min_fit_mass_selects_clusters() {
     for min_fit_mass in [2, 10, 30] {
         let mut a = Analyzer::new(AnalysisParams {
             min_fit_mass,
+            min_fit_mass_range: 1.0,
             ..AnalysisParams::default()
         })
         .unwrap();
@@ -163,4 +171,162 @@ fn fit_is_skipped_unless_requested() {
         )
         .unwrap();
     assert_eq!(obs.fractal_dimension, None);
+}
+
+/// The three regressions on one population: (mass on radius, radius on mass, reduced major axis).
+fn all_fits(shapes: &[Vec<[f64; 3]>]) -> [FractalFit; 3] {
+    [
+        FitMethod::MassOnRadius,
+        FitMethod::RadiusOnMass,
+        FitMethod::ReducedMajorAxis,
+    ]
+    .map(|m| fit_with(shapes, m))
+}
+
+fn report(name: &str, fits: &[FractalFit; 3]) {
+    for (method, f) in ["mass on radius", "radius on mass", "reduced major axis"]
+        .iter()
+        .zip(fits)
+    {
+        println!(
+            "{name}: {method}: D_f = {:.3} ± {:.3}, r² = {:.3}, {} clusters, m = {}..{}",
+            f.dimension, f.standard_error, f.r_squared, f.clusters_used, f.mass_min, f.mass_max
+        );
+    }
+}
+
+#[test]
+fn the_default_fit_is_radius_on_mass_and_the_three_fits_are_tied_by_r() {
+    assert_eq!(
+        AnalysisParams::default().fit_method,
+        FitMethod::RadiusOnMass
+    );
+    let mut rng = SplitMix64::new(3);
+    let shapes: Vec<_> = (0..300)
+        .map(|_| {
+            let m = (10.0 * 30f64.powf(rng.uniform())) as usize;
+            ideal_random_walk(m, SPACING, &mut rng)
+        })
+        .collect();
+    let [mor, rom, rma] = all_fits(&shapes);
+    // RMA is the geometric mean of the two ordinary regressions: D_RMA = |r| D_RoM = D_MoR/|r|.
+    let r = rom.r_squared.sqrt();
+    assert!((rma.dimension - r * rom.dimension).abs() < 1e-12 * rom.dimension);
+    assert!((rma.dimension - (mor.dimension * rom.dimension).sqrt()).abs() < 1e-12);
+    assert_eq!(
+        dimension(&shapes, FitMethod::default()),
+        FractalDimension::Fit(rom)
+    );
+    assert!(rom.mass_min >= 10 && rom.mass_max as f64 >= 10.0 * rom.mass_min as f64);
+}
+
+/// Hierarchical ballistic cluster–cluster aggregates (4 hierarchies of 512 monomers, the
+/// clusters of 16 … 512 monomers): D_f ≈ 1.9 with ln R_g regressed on ln m.
+#[test]
+fn ballistic_cluster_cluster_aggregates_have_dimension_near_1_9() {
+    let mut rng = SplitMix64::new(21);
+    let shapes: Vec<_> = (0..4)
+        .flat_map(|_| ballistic_cluster_cluster(9, SPACING, 16, &mut rng))
+        .collect();
+    let fits = all_fits(&shapes);
+    report("BCCA", &fits);
+    let f = fits[1];
+    assert_eq!(f.clusters_used, 4 * (32 + 16 + 8 + 4 + 2 + 1));
+    assert!((f.mass_min, f.mass_max) == (16, 512), "{f:?}");
+    assert!(
+        (f.dimension - BCCA_DF).abs() < 3.0 * f.standard_error + BCCA_DF_SPREAD,
+        "{f:?}"
+    );
+    // R_g scatters at fixed m here (r² ≈ 0.9): the paper's reading misses by > 3 errors.
+    let m = fits[0];
+    assert!(
+        BCCA_DF - BCCA_DF_SPREAD - m.dimension > 3.0 * m.standard_error,
+        "{m:?}"
+    );
+}
+
+/// Off-lattice diffusion-limited particle–cluster aggregates (Witten–Sander), m log-uniform in
+/// [30, 3000]: D_f ≈ 2.5.
+#[test]
+fn diffusion_limited_aggregates_have_dimension_near_2_5() {
+    let mut rng = SplitMix64::new(5);
+    let shapes: Vec<_> = (0..40)
+        .map(|_| {
+            let m = (30.0 * 100f64.powf(rng.uniform())) as usize;
+            diffusion_limited(m, SPACING, &mut rng)
+        })
+        .collect();
+    let fits = all_fits(&shapes);
+    report("DLA", &fits);
+    let f = fits[1];
+    assert!(
+        (f.dimension - DLA_DF).abs() < 3.0 * f.standard_error + DLA_DF_SPREAD,
+        "{f:?}"
+    );
+}
+
+/// Random walks and chains with the default fit: 2 and 1 within three standard errors.
+#[test]
+fn random_walks_and_chains_with_the_default_fit() {
+    let mut rng = SplitMix64::new(17);
+    let walks: Vec<_> = (0..1000)
+        .map(|_| {
+            let m = (10.0 * 100f64.powf(rng.uniform())) as usize;
+            ideal_random_walk(m, SPACING, &mut rng)
+        })
+        .collect();
+    let fits = all_fits(&walks);
+    report("random walks", &fits);
+    let f = fits[1];
+    assert!((f.dimension - 2.0).abs() < 3.0 * f.standard_error, "{f:?}");
+    // The symmetric fit is biased low by |r| here: more than 3 standard errors below 2.
+    assert!(
+        2.0 - fits[2].dimension > 3.0 * fits[2].standard_error,
+        "{:?}",
+        fits[2]
+    );
+    let chains: Vec<_> = (0..24)
+        .map(|k| straight_chain(10 + 20 * k, SPACING))
+        .collect();
+    let c = fit_with(&chains, FitMethod::default());
+    assert!((c.dimension - 1.0).abs() < 0.01, "{c:?}");
+}
+
+#[test]
+fn a_narrow_mass_range_leaves_the_dimension_undefined() {
+    // Chains of 10 … 39 monomers: a factor 3.9 in mass.
+    let shapes: Vec<_> = (10..40).map(|m| straight_chain(m, SPACING)).collect();
+    let (snap, _) = pack(&shapes, 2.5);
+    for (range, defined) in [(10.0, false), (3.9, true), (4.0, false)] {
+        let mut a = Analyzer::new(AnalysisParams {
+            min_fit_mass_range: range,
+            ..AnalysisParams::default()
+        })
+        .unwrap();
+        let d = a
+            .analyze(&snap.view(), &FIT_ONLY)
+            .unwrap()
+            .fractal_dimension
+            .unwrap();
+        assert_eq!(d.mass_range(), Some((10, 39)));
+        assert_eq!(d.eligible_clusters(), 30);
+        if defined {
+            assert!(d.fit().is_some(), "{d:?}");
+        } else {
+            assert_eq!(
+                d,
+                FractalDimension::NarrowMassRange {
+                    clusters: 30,
+                    mass_min: 10,
+                    mass_max: 39,
+                    required_ratio: range
+                }
+            );
+        }
+    }
+    assert!(Analyzer::new(AnalysisParams {
+        min_fit_mass_range: 0.5,
+        ..AnalysisParams::default()
+    })
+    .is_err());
 }

@@ -143,6 +143,11 @@ const LANES: usize = 3;
 struct PairTest<'a> {
     /// Wrapped positions in slot order, followed by `LANES` padding entries (never accepted).
     pos: &'a [[f64; 3]],
+    /// With the bound rule: velocity and charge [vx, vy, vz, q] in slot order (else empty).
+    kin: &'a [[f64; 4]],
+    /// With the bound rule: the contact and Coulomb strengths E and K.
+    elastic: f64,
+    coulomb: f64,
     box_len: f64,
     inv_box: f64,
     half: f64,
@@ -150,13 +155,32 @@ struct PairTest<'a> {
 }
 
 impl PairTest<'_> {
-    /// Joins slot `s` with every slot of `first..end` whose centre is ≤ cutoff away. With
+    /// Whether slots `s` and `t`, `bond` = r_t − r_s apart, are bound as a two-body system
+    /// (docs/analysis-bound-aggregates.md): relative kinetic energy ½μ|v_t − v_s|² (μ = ½ for
+    /// two monomers of mass 1) plus the Hertz elastic energy (2/5) E ξ^{5/2} (ξ = 1 − r, the
+    /// overlap of two unit spheres; 0 when apart) plus the Coulomb energy K q_s q_t / r is
+    /// negative.
+    #[inline(always)]
+    fn bound(&self, s: usize, t: usize, bond: [f64; 3]) -> bool {
+        let (a, b) = (self.kin[s], self.kin[t]);
+        let (dvx, dvy, dvz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+        let kinetic = 0.25 * (dvx * dvx + dvy * dvy + dvz * dvz);
+        let r = (bond[0] * bond[0] + bond[1] * bond[1] + bond[2] * bond[2]).sqrt();
+        let xi = (1.0 - r).max(0.0);
+        let elastic = 0.4 * self.elastic * xi * xi * xi.sqrt();
+        let coulomb = self.coulomb * a[3] * b[3] / r;
+        // NaN (coincident neutral centres) is not bound.
+        kinetic + elastic + coulomb < 0.0
+    }
+
+    /// Joins slot `s` with every slot of `first..end` whose centre is ≤ cutoff away (and, with
+    /// `BOUND`, that is bound to it as a two-body system: [`PairTest::bound`]). With
     /// `PERIODIC` the distance is the minimum image: the magnitude min(|d|, L − |d|) is the same
     /// floating-point value as the signed minimum image, and the sign is only worked out for the
     /// pairs that bond. Without it the plain difference is used, which is the same value for
     /// pairs that cannot straddle the boundary (|d| ≤ a few cutoffs < L/2), the callers' case.
     #[inline(always)]
-    fn against<const OFF: bool, const PERIODIC: bool>(
+    fn against<const OFF: bool, const PERIODIC: bool, const BOUND: bool>(
         &self,
         sets: &mut DisjointSets,
         s: usize,
@@ -195,6 +219,9 @@ impl PairTest<'_> {
                 } else {
                     d
                 };
+                if BOUND && !self.bound(s, first + j, bond) {
+                    continue;
+                }
                 sets.union::<OFF>(s as u32, (first + j) as u32, bond, half);
             }
             first += LANES;
@@ -219,6 +246,8 @@ pub(crate) struct ClusterFinder {
     columns_per_edge: usize,
     /// Bins per column (along x) of the current cell list.
     x_bins: usize,
+    /// With the bound rule: [vx, vy, vz, q] in slot order, followed by `LANES` padding entries.
+    kin: Vec<[f64; 4]>,
     /// Slot of every original index.
     monomer_slot: Vec<u32>,
     sets: DisjointSets,
@@ -244,6 +273,18 @@ pub(crate) struct Geometry<'a> {
     pub z: &'a [f64],
     pub box_len: f64,
     pub cutoff: f64,
+    /// `Some`: only pairs within the cutoff that are bound join (the bound rule).
+    pub binding: Option<Binding<'a>>,
+}
+
+/// What the bound rule needs besides positions: velocities, charges, E and K.
+pub(crate) struct Binding<'a> {
+    pub vx: &'a [f64],
+    pub vy: &'a [f64],
+    pub vz: &'a [f64],
+    pub q: &'a [f64],
+    pub elastic_strength: f64,
+    pub coulomb_strength: f64,
 }
 
 impl ClusterFinder {
@@ -253,10 +294,11 @@ impl ClusterFinder {
         let n = g.x.len();
         self.build_cells(g);
         self.sets.reset(n, unwrap);
-        if unwrap {
-            self.join_pairs::<true>(g);
-        } else {
-            self.join_pairs::<false>(g);
+        match (unwrap, g.binding.is_some()) {
+            (true, true) => self.join_pairs::<true, true>(g),
+            (true, false) => self.join_pairs::<true, false>(g),
+            (false, true) => self.join_pairs::<false, true>(g),
+            (false, false) => self.join_pairs::<false, false>(g),
         }
         self.label(n, unwrap)
     }
@@ -308,9 +350,15 @@ impl ClusterFinder {
         // need no clearing; the padding lets every pass read `LANES` entries.
         self.pos.resize(n + LANES, [0.0; 3]);
         self.monomer_slot.resize(n, 0);
-        let (pos, monomer_slot) = (&mut self.pos, &mut self.monomer_slot);
+        let kin_len = if g.binding.is_some() { n + LANES } else { 0 };
+        self.kin.resize(kin_len, [0.0; 4]);
+        let (pos, kin, monomer_slot) = (&mut self.pos, &mut self.kin, &mut self.monomer_slot);
+        let binding = g.binding.as_ref();
         sort_by_cell_with(&self.bin_of, bins, &mut self.bin_start, |i, s| {
             pos[s] = wrapped(i);
+            if let Some(b) = binding {
+                kin[s] = [b.vx[i], b.vy[i], b.vz[i], b.q[i]];
+            }
             monomer_slot[i] = s as u32;
         });
     }
@@ -318,10 +366,17 @@ impl ClusterFinder {
     /// Every pair of the half stencil: for every slot, the later slots of its own column and the
     /// slots of 4 of its 8 neighbour columns, each over the x-bins within a cutoff of it (one or,
     /// across the periodic boundary in x, two contiguous slot ranges).
-    fn join_pairs<const OFF: bool>(&mut self, g: &Geometry<'_>) {
+    fn join_pairs<const OFF: bool, const BOUND: bool>(&mut self, g: &Geometry<'_>) {
         let n = g.x.len();
+        let (elastic, coulomb) = g
+            .binding
+            .as_ref()
+            .map_or((0.0, 0.0), |b| (b.elastic_strength, b.coulomb_strength));
         let pairs = PairTest {
             pos: &self.pos,
+            kin: &self.kin,
+            elastic,
+            coulomb,
             box_len: g.box_len,
             inv_box: 1.0 / g.box_len,
             half: 0.5 * g.box_len,
@@ -331,7 +386,7 @@ impl ClusterFinder {
         let nc = self.columns_per_edge;
         if nc == 1 {
             for s in 0..n {
-                pairs.against::<OFF, true>(sets, s, s as u32 + 1, n as u32);
+                pairs.against::<OFF, true, BOUND>(sets, s, s as u32 + 1, n as u32);
             }
             return;
         }
@@ -375,24 +430,44 @@ impl ClusterFinder {
                     // side only when the box is a few bins long, a harmless repeat).
                     if x_wraps {
                         let own_end = if hi_wraps { own + nb } else { own + hi + 1 };
-                        pairs.against::<OFF, true>(sets, s, s as u32 + 1, start[own_end]);
+                        pairs.against::<OFF, true, BOUND>(sets, s, s as u32 + 1, start[own_end]);
                         if hi_wraps {
-                            pairs.against::<OFF, true>(sets, s, start[own], start[own + hi + 1]);
+                            pairs.against::<OFF, true, BOUND>(
+                                sets,
+                                s,
+                                start[own],
+                                start[own + hi + 1],
+                            );
                         }
                     } else {
-                        pairs.against::<OFF, false>(sets, s, s as u32 + 1, start[own + hi + 1]);
+                        pairs.against::<OFF, false, BOUND>(
+                            sets,
+                            s,
+                            s as u32 + 1,
+                            start[own + hi + 1],
+                        );
                     }
                     for (base, yz_wraps) in neighbours {
                         if x_wraps {
                             // Two pieces: from lo to the column's end, from its start to hi.
-                            pairs.against::<OFF, true>(sets, s, start[base + lo], start[base + nb]);
-                            pairs.against::<OFF, true>(sets, s, start[base], start[base + hi + 1]);
+                            pairs.against::<OFF, true, BOUND>(
+                                sets,
+                                s,
+                                start[base + lo],
+                                start[base + nb],
+                            );
+                            pairs.against::<OFF, true, BOUND>(
+                                sets,
+                                s,
+                                start[base],
+                                start[base + hi + 1],
+                            );
                         } else if yz_wraps {
                             let (a, b) = (start[base + lo], start[base + hi + 1]);
-                            pairs.against::<OFF, true>(sets, s, a, b);
+                            pairs.against::<OFF, true, BOUND>(sets, s, a, b);
                         } else {
                             let (a, b) = (start[base + lo], start[base + hi + 1]);
-                            pairs.against::<OFF, false>(sets, s, a, b);
+                            pairs.against::<OFF, false, BOUND>(sets, s, a, b);
                         }
                     }
                 }

@@ -36,7 +36,7 @@ pub use fractal::{FitMethod, FractalDimension, FractalFit, MIN_FIT_CLUSTERS};
 
 use crate::params::{ParamError, Range};
 use aggregates::AggregateBuffers;
-use clusters::{ClusterFinder, Geometry};
+use clusters::{Binding, ClusterFinder, Geometry};
 use flow::{FlowGrid, FlowInput};
 use std::fmt;
 
@@ -54,12 +54,31 @@ pub struct Snapshot<'a> {
     pub box_len: f64,
 }
 
+/// Which pairs of monomers belong to the same aggregate (docs/analysis-bound-aggregates.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum AggregateRule {
+    /// Pairs within `cutoff` whose two-body energy — relative kinetic energy, Hertz elastic
+    /// energy and Coulomb energy — is negative: pairs that stay together. The MD FMU's default.
+    Bound,
+    /// The paper's rule (Fig. 1): every pair within `cutoff`, colliding or not. The library's
+    /// default, for geometric snapshots without velocities or charges.
+    #[default]
+    Distance,
+}
+
 /// Analysis parameters (snapshot-independent; the ranges that depend on L are checked per call).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AnalysisParams {
-    /// Contact distance for cluster membership: centres ≤ `cutoff` apart join. Default 1 (one
-    /// diameter, as in the paper). Valid: 0 < cutoff < L/2.
+    /// Contact distance for cluster membership: centres ≤ `cutoff` apart join (with
+    /// [`AggregateRule::Bound`] only if they are bound as well). Default 1 (one diameter, as in
+    /// the paper). Valid: 0 < cutoff < L/2.
     pub cutoff: f64,
+    /// Which pairs within `cutoff` join. Default [`AggregateRule::Distance`] (the MD FMU
+    /// defaults to [`AggregateRule::Bound`]).
+    pub aggregate_rule: AggregateRule,
+    /// Elastic strength E of the Hertz contact, for the contact energy (2/5) E ξ^{5/2} of the
+    /// bound rule. Default 278 (the paper's). Valid: ≥ 0, finite.
+    pub elastic_strength: f64,
     /// Flow-cell size ℓ of the local advective velocity (`docs/analysis-flow.md`). Default 10.
     /// Valid: positive and finite; with `local_flow` requested also L/64 ≤ ℓ (at most 64 cells
     /// per edge). ℓ ≥ L means one cell (V = the mean velocity).
@@ -67,6 +86,10 @@ pub struct AnalysisParams {
     /// Smallest cluster mass m_min in the D_f fit. Default 10 (the paper's Fig. 1 and 4).
     /// Valid: ≥ 2 (a monomer has R_g = 0).
     pub min_fit_mass: usize,
+    /// Least ratio m_max/m_min of the largest to the smallest fitted cluster for which D_f is
+    /// reported (a power law needs a range; docs/analysis-fractal-fit.md). Default
+    /// [`DEFAULT_MIN_FIT_MASS_RANGE`]. Valid: ≥ 1, finite.
+    pub min_fit_mass_range: f64,
     /// Coulomb strength K for B = K⟨δq²⟩/(T d). Default 1. Valid: ≥ 0, finite.
     pub coulomb_strength: f64,
     /// Regression used for D_f.
@@ -76,24 +99,50 @@ pub struct AnalysisParams {
 /// Most flow cells per box edge (64³ cells ≈ 8 MB of accumulators).
 pub const MAX_FLOW_CELLS_PER_EDGE: usize = 64;
 
+/// Default of [`AnalysisParams::min_fit_mass_range`]: one decade in mass.
+pub const DEFAULT_MIN_FIT_MASS_RANGE: f64 = 10.0;
+
 impl Default for AnalysisParams {
     fn default() -> Self {
         Self {
             cutoff: 1.0,
+            aggregate_rule: AggregateRule::Distance,
+            elastic_strength: 278.0,
             flow_cell: 10.0,
             min_fit_mass: 10,
+            min_fit_mass_range: DEFAULT_MIN_FIT_MASS_RANGE,
             coulomb_strength: 1.0,
-            fit_method: FitMethod::MassOnRadius,
+            fit_method: FitMethod::default(),
         }
     }
 }
 
 impl AnalysisParams {
+    /// The MD FMU's defaults for a gas of contact strength E and Coulomb strength K: the bound
+    /// rule, everything else as [`AnalysisParams::default`].
+    pub fn bound(elastic_strength: f64, coulomb_strength: f64) -> Self {
+        Self {
+            aggregate_rule: AggregateRule::Bound,
+            elastic_strength,
+            coulomb_strength,
+            ..Self::default()
+        }
+    }
+
     /// Checks the parameters that do not depend on the box.
     pub fn validate(&self) -> Result<(), ParamError> {
         Range::positive("cutoff").check(self.cutoff)?;
         Range::positive("flow_cell").check(self.flow_cell)?;
         Range::non_negative("K").check(self.coulomb_strength)?;
+        Range::non_negative("E").check(self.elastic_strength)?;
+        Range {
+            name: "min_fit_mass_range",
+            lo: 1.0,
+            lo_inclusive: true,
+            hi: f64::INFINITY,
+            hi_inclusive: false,
+        }
+        .check(self.min_fit_mass_range)?;
         if self.min_fit_mass < 2 {
             return Err(ParamError {
                 name: "min_fit_mass",
@@ -312,6 +361,14 @@ impl Analyzer {
                 z: snap.z,
                 box_len: l,
                 cutoff: self.params.cutoff,
+                binding: (self.params.aggregate_rule == AggregateRule::Bound).then_some(Binding {
+                    vx: snap.vx,
+                    vy: snap.vy,
+                    vz: snap.vz,
+                    q: snap.q,
+                    elastic_strength: self.params.elastic_strength,
+                    coulomb_strength: self.params.coulomb_strength,
+                }),
             },
             geometry,
         );
@@ -371,6 +428,7 @@ impl Analyzer {
                 &agg.mass,
                 &agg.rg,
                 self.params.min_fit_mass,
+                self.params.min_fit_mass_range,
                 self.params.fit_method,
             )
         });

@@ -345,3 +345,234 @@ pub fn thermalize(s: &mut OwnedSnapshot, temperature: f64, rng: &mut SplitMix64)
         s.q[i] = rng.normal();
     }
 }
+
+/// A uniformly random rotation (from a normalised quaternion of four standard normals).
+fn random_rotation(rng: &mut SplitMix64) -> [[f64; 3]; 3] {
+    let q = [rng.normal(), rng.normal(), rng.normal(), rng.normal()];
+    let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+    let [w, x, y, z] = q.map(|c| c / n);
+    [
+        [
+            1.0 - 2.0 * (y * y + z * z),
+            2.0 * (x * y - w * z),
+            2.0 * (x * z + w * y),
+        ],
+        [
+            2.0 * (x * y + w * z),
+            1.0 - 2.0 * (x * x + z * z),
+            2.0 * (y * z - w * x),
+        ],
+        [
+            2.0 * (x * z - w * y),
+            2.0 * (y * z + w * x),
+            1.0 - 2.0 * (x * x + y * y),
+        ],
+    ]
+}
+
+fn centred(p: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let n = p.len().max(1) as f64;
+    let mut c = [0.0; 3];
+    for r in p {
+        for d in 0..3 {
+            c[d] += r[d] / n;
+        }
+    }
+    p.iter()
+        .map(|r| [r[0] - c[0], r[1] - c[1], r[2] - c[2]])
+        .collect()
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Two unit vectors perpendicular to `u` and to each other.
+fn perpendicular_basis(u: [f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let a = if u[0].abs() < 0.9 {
+        [1.0, 0.0, 0.0]
+    } else {
+        [0.0, 1.0, 0.0]
+    };
+    let k = dot(a, u);
+    let e1 = [a[0] - k * u[0], a[1] - k * u[1], a[2] - k * u[2]];
+    let n1 = dot(e1, e1).sqrt();
+    let e1 = e1.map(|c| c / n1);
+    let e2 = [
+        u[1] * e1[2] - u[2] * e1[1],
+        u[2] * e1[0] - u[0] * e1[2],
+        u[0] * e1[1] - u[1] * e1[0],
+    ];
+    (e1, e2)
+}
+
+/// Joins cluster `b` to cluster `a` by a ballistic collision: `b`, randomly rotated, travels in a
+/// straight line along a random direction with a random impact parameter (uniform over the disc
+/// that can give a contact) until one of its monomers first comes within `bond` of one of `a`'s;
+/// it stops there, touching. Both are given centred; the union is returned.
+fn ballistic_join(
+    a: &[[f64; 3]],
+    b: &[[f64; 3]],
+    bond: f64,
+    rng: &mut SplitMix64,
+) -> Vec<[f64; 3]> {
+    let radius = |p: &[[f64; 3]]| p.iter().map(|r| dot(*r, *r).sqrt()).fold(0.0, f64::max);
+    let rot = random_rotation(rng);
+    let b: Vec<[f64; 3]> = b
+        .iter()
+        .map(|r| [dot(rot[0], *r), dot(rot[1], *r), dot(rot[2], *r)])
+        .collect();
+    let reach = radius(a) + radius(&b) + bond;
+    loop {
+        let u = rng.unit_vector();
+        let (e1, e2) = perpendicular_basis(u);
+        // Uniform over the disc of radius `reach` perpendicular to u.
+        let rho = reach * rng.uniform().sqrt();
+        let phi = 2.0 * PI * rng.uniform();
+        let off = [0, 1, 2].map(|d| rho * (phi.cos() * e1[d] + phi.sin() * e2[d]));
+        // b's monomer j sits at b_j + off + t u; first t at which some pair is `bond` apart.
+        let mut first = f64::INFINITY;
+        for &ra in a {
+            for &rb in &b {
+                let s = [0, 1, 2].map(|d| ra[d] - rb[d] - off[d]);
+                let along = dot(s, u);
+                let perp2 = dot(s, s) - along * along;
+                if perp2 < bond * bond {
+                    first = first.min(along - (bond * bond - perp2).sqrt());
+                }
+            }
+        }
+        if first.is_finite() {
+            let mut out = a.to_vec();
+            out.extend(
+                b.iter()
+                    .map(|r| [0, 1, 2].map(|d| r[d] + off[d] + first * u[d])),
+            );
+            return centred(&out);
+        }
+    }
+}
+
+/// Hierarchical ballistic cluster–cluster aggregation (BCCA, Jullien & Kolb 1984, off-lattice):
+/// 2^levels monomers, `bond` apart when touching; at every level the clusters are paired and each
+/// pair joined by a ballistic collision ([`ballistic_join`]). Returns the clusters of every level
+/// that has at least `min_mass` monomers (level k holds 2^(levels−k) clusters of 2^k monomers;
+/// clusters of one level are independent, those of different levels nested), smallest first.
+/// D_f ≈ 1.9 for large clusters. O(4^levels) work: meant for levels ≤ 10.
+pub fn ballistic_cluster_cluster(
+    levels: u32,
+    bond: f64,
+    min_mass: usize,
+    rng: &mut SplitMix64,
+) -> Vec<Vec<[f64; 3]>> {
+    let mut level: Vec<Vec<[f64; 3]>> = (0..1usize << levels).map(|_| vec![[0.0; 3]]).collect();
+    let mut out = Vec::new();
+    while level.len() > 1 {
+        level = level
+            .chunks(2)
+            .map(|pair| ballistic_join(&pair[0], &pair[1], bond, rng))
+            .collect();
+        if level[0].len() >= min_mass {
+            out.extend(level.iter().cloned());
+        }
+    }
+    out
+}
+
+/// Diffusion-limited particle–cluster aggregation (Witten & Sander 1981, off-lattice): `m`
+/// monomers; each walker starts on a sphere just outside the cluster and performs Brownian motion
+/// until it comes within `bond` of a monomer, where it stays (placed at exactly `bond` from the
+/// nearest one). The Brownian motion is simulated exactly by jumps to a uniform point on the
+/// largest sphere around the walker that holds no monomer within `bond` (first passage); a walker
+/// that wanders beyond a few cluster radii is relaunched. D_f ≈ 2.5 in 3-D for large clusters.
+pub fn diffusion_limited(m: usize, bond: f64, rng: &mut SplitMix64) -> Vec<[f64; 3]> {
+    let mut p: Vec<[f64; 3]> = Vec::with_capacity(m);
+    if m == 0 {
+        return p;
+    }
+    // A dense grid of unit cells over [−half, half)³ holding the monomers, rebuilt larger when the
+    // cluster outgrows it.
+    let mut half: i64 = 8;
+    let mut grid: Vec<Vec<u32>> = Vec::new();
+    let index = |half: i64, c: [i64; 3]| -> Option<usize> {
+        let side = 2 * half;
+        let [x, y, z] = c.map(|v| v + half);
+        ((0..side).contains(&x) && (0..side).contains(&y) && (0..side).contains(&z))
+            .then(|| ((z * side + y) * side + x) as usize)
+    };
+    let cell = |r: [f64; 3]| r.map(|c| c.floor() as i64);
+    let rebuild = |grid: &mut Vec<Vec<u32>>, half: i64, p: &[[f64; 3]]| {
+        let side = (2 * half) as usize;
+        grid.clear();
+        grid.resize(side * side * side, Vec::new());
+        for (j, r) in p.iter().enumerate() {
+            if let Some(k) = index(half, cell(*r)) {
+                grid[k].push(j as u32);
+            }
+        }
+    };
+    p.push([0.0; 3]);
+    rebuild(&mut grid, half, &p);
+    let mut r_max: f64 = 0.0;
+    // Cells (edge 1) searched around the walker: every monomer within SEARCH is found.
+    const SEARCH: i64 = 2;
+    while p.len() < m {
+        let launch = r_max + bond + 2.0;
+        let mut w = rng.unit_vector().map(|c| c * launch);
+        loop {
+            let r = dot(w, w).sqrt();
+            if r > 3.0 * launch + 20.0 {
+                w = rng.unit_vector().map(|c| c * launch);
+                continue;
+            }
+            // Distance to the nearest monomer: exact if below SEARCH, else a lower bound (every
+            // monomer lies within r_max of the origin, and the search finds every one within
+            // SEARCH of the walker).
+            let mut near = r - r_max;
+            let mut nearest = None;
+            if near < SEARCH as f64 {
+                near = SEARCH as f64;
+                let c = cell(w);
+                for dz in -SEARCH..=SEARCH {
+                    for dy in -SEARCH..=SEARCH {
+                        for dx in -SEARCH..=SEARCH {
+                            let Some(k) = index(half, [c[0] + dx, c[1] + dy, c[2] + dz]) else {
+                                continue;
+                            };
+                            for &j in &grid[k] {
+                                let s = p[j as usize];
+                                let d = [w[0] - s[0], w[1] - s[1], w[2] - s[2]];
+                                let d = dot(d, d).sqrt();
+                                if d < near {
+                                    near = d;
+                                    nearest = Some(j as usize);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            let gap = near - bond;
+            if let (Some(j), true) = (nearest, gap < 1e-3 * bond) {
+                // Stick at exactly `bond` from the nearest monomer.
+                let s = p[j];
+                let d = [w[0] - s[0], w[1] - s[1], w[2] - s[2]];
+                let n = dot(d, d).sqrt().max(f64::MIN_POSITIVE);
+                let at = [0, 1, 2].map(|k| s[k] + d[k] * bond / n);
+                r_max = r_max.max(dot(at, at).sqrt());
+                p.push(at);
+                if (r_max + (SEARCH + 3) as f64) as i64 >= half {
+                    half *= 2;
+                    rebuild(&mut grid, half, &p);
+                } else if let Some(k) = index(half, cell(at)) {
+                    grid[k].push((p.len() - 1) as u32);
+                }
+                break;
+            }
+            let jump = rng.unit_vector();
+            let len = gap.max(1e-3 * bond);
+            w = [0, 1, 2].map(|k| w[k] + len * jump[k]);
+        }
+    }
+    p
+}

@@ -8,7 +8,10 @@
 //! unwrapped geometry and the fit for D_f).
 
 use super::common::{self, CommonOutputs, CommonVar};
-use crate::analysis::{AnalysisParams, Analyzer, FitMethod, Observables, Request, Snapshot};
+use crate::analysis::{
+    AggregateRule, AnalysisParams, Analyzer, FitMethod, Observables, Request, Snapshot,
+    DEFAULT_MIN_FIT_MASS_RANGE,
+};
 use crate::fmi::EnumType;
 use crate::fmi::{
     Bounds, DefaultExperiment, Model, ModelDescription, ModelError, ParameterValues, Variable,
@@ -29,6 +32,40 @@ pub static COULOMB_SOLVER_TYPE: EnumType = EnumType {
         (
             "ewald",
             "Plain Ewald summation, O(N^1.5): the reference solver",
+        ),
+    ],
+};
+
+pub static AGGREGATE_RULE_TYPE: EnumType = EnumType {
+    name: "AggregateRule",
+    items: &[
+        (
+            "bound",
+            "Monomers in contact whose two-body energy (relative kinetic + Hertz + Coulomb) is \
+             negative: pairs that stay together",
+        ),
+        (
+            "distance",
+            "The paper's rule: every pair whose centres are at most cluster_cutoff apart, \
+             colliding or not",
+        ),
+    ],
+};
+
+pub static FRACTAL_FIT_TYPE: EnumType = EnumType {
+    name: "FractalFit",
+    items: &[
+        (
+            "radius_on_mass",
+            "Regress log R_g on log m, D_f = 1/slope (m exact, the scatter sits in R_g)",
+        ),
+        (
+            "mass_on_radius",
+            "Regress log m on log R_g, D_f = slope (biased low by r^2 for random aggregates)",
+        ),
+        (
+            "reduced_major_axis",
+            "Geometric-mean regression, symmetric (biased low by |r| for random aggregates)",
         ),
     ],
 };
@@ -160,6 +197,59 @@ crate::variable_table! {
             "Multiple time stepping: long-range Coulomb force every k steps; \
              0 = automatic k, 1 = off",
         ),
+        // Issue 11: appended, so earlier value references stay valid.
+        AggregateRuleParam => Variable::enum_parameter(
+            "aggregate_rule",
+            &AGGREGATE_RULE_TYPE,
+            1,
+            "Which monomers form an aggregate: bound (pairs in contact with negative two-body \
+             energy, default) or distance (every pair within cluster_cutoff, the paper's rule)",
+        ),
+        FractalFitParam => Variable::enum_parameter(
+            "D_f_fit",
+            &FRACTAL_FIT_TYPE,
+            1,
+            "Regression behind D_f: radius_on_mass (default), mass_on_radius (the output before \
+             issue 11) or reduced_major_axis",
+        ),
+        MinFitMassRange => Variable::real_parameter(
+            "min_fit_mass_range",
+            DEFAULT_MIN_FIT_MASS_RANGE,
+            "",
+            Bounds::min(1.0),
+            "Least ratio m_max/m_min of the fitted clusters' masses for which D_f is defined",
+        ),
+        FractalRSquared => Variable::real_output(
+            "D_f_r2",
+            "",
+            "Squared correlation of log m and log R_g over the fitted clusters (0 when D_f is \
+             undefined)",
+        ),
+        FractalMassMin => Variable::integer_output(
+            "D_f_mass_min",
+            "Smallest cluster mass in the D_f fit, or of the eligible clusters when their mass \
+             range is too narrow (0 when fewer than 3 are eligible)",
+        ),
+        FractalMassMax => Variable::integer_output(
+            "D_f_mass_max",
+            "Largest cluster mass in the D_f fit, or of the eligible clusters when their mass \
+             range is too narrow (0 when fewer than 3 are eligible)",
+        ),
+        FractalDefined => Variable::integer_output(
+            "D_f_defined",
+            "1 when D_f is defined (at least 3 clusters >= min_fit_mass spanning \
+             min_fit_mass_range in mass), else 0 and D_f = 0",
+        ),
+        PercolatingClusters => Variable::integer_output(
+            "percolating_clusters",
+            "Aggregates that wrap around the periodic box (0: none percolates)",
+        ),
+        MachNoiseFloor => Variable::real_output(
+            "Ma_noise_floor",
+            "",
+            "Ma of a gas with no flow at all, sqrt(N_occupied_cells/N_agg): Ma measures flow only \
+             well above it",
+        ),
     }
 }
 
@@ -236,7 +326,11 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         step_size: DEFAULT_STOP / 100.0,
     },
     units: common::UNITS,
-    enum_types: &[&COULOMB_SOLVER_TYPE],
+    enum_types: &[
+        &COULOMB_SOLVER_TYPE,
+        &AGGREGATE_RULE_TYPE,
+        &FRACTAL_FIT_TYPE,
+    ],
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
@@ -306,10 +400,20 @@ fn md_params(p: &ParameterValues) -> MdParams {
 fn analysis_params(p: &ParameterValues) -> AnalysisParams {
     AnalysisParams {
         cutoff: p.real(Var::ClusterCutoff),
+        aggregate_rule: match p.integer(Var::AggregateRuleParam) {
+            2 => AggregateRule::Distance,
+            _ => AggregateRule::Bound,
+        },
+        elastic_strength: p.real(Var::E),
         flow_cell: p.real(Var::FlowCell),
         min_fit_mass: p.integer(Var::MinFitMass).max(0) as usize,
+        min_fit_mass_range: p.real(Var::MinFitMassRange),
         coulomb_strength: p.real(Var::K),
-        fit_method: FitMethod::MassOnRadius,
+        fit_method: match p.integer(Var::FractalFitParam) {
+            2 => FitMethod::MassOnRadius,
+            3 => FitMethod::ReducedMajorAxis,
+            _ => FitMethod::RadiusOnMass,
+        },
     }
 }
 
@@ -320,6 +424,11 @@ fn scales(p: &ParameterValues) -> Result<ReferenceScales, ModelError> {
 /// The analysis depth behind T, B and Ma.
 const FLOW: Request = Request {
     local_flow: true,
+    ..Request::POPULATION
+};
+/// The analysis depth behind the percolation count.
+const GEOMETRY: Request = Request {
+    geometry: true,
     ..Request::POPULATION
 };
 /// The analysis depth behind D_f.
@@ -340,8 +449,15 @@ fn needed(var: Var) -> Option<Request> {
         | Var::DStar
         | Var::NAgg
         | Var::LargestCluster => Some(Request::POPULATION),
-        Var::T | Var::TemperatureStar | Var::B | Var::Mach => Some(FLOW),
-        Var::FractalDimension | Var::FractalDimensionError | Var::FractalClusters => Some(FRACTAL),
+        Var::T | Var::TemperatureStar | Var::B | Var::Mach | Var::MachNoiseFloor => Some(FLOW),
+        Var::FractalDimension
+        | Var::FractalDimensionError
+        | Var::FractalClusters
+        | Var::FractalRSquared
+        | Var::FractalMassMin
+        | Var::FractalMassMax
+        | Var::FractalDefined => Some(FRACTAL),
+        Var::PercolatingClusters => Some(GEOMETRY),
         _ => None,
     }
 }
@@ -657,11 +773,13 @@ impl Model for MdFmu {
             Var::BoxLength => Ok(scales.length_to_si(self.sim.box_length())),
             Var::TimeStepUsed => Ok(scales.time_to_si(self.sim.time_step())),
             Var::Mach => Ok(self.analysed(FLOW)?.flow.mach.unwrap_or(0.0)),
-            Var::FractalDimension | Var::FractalDimensionError => {
+            Var::MachNoiseFloor => Ok(self.analysed(FLOW)?.flow.mach_noise_floor),
+            Var::FractalDimension | Var::FractalDimensionError | Var::FractalRSquared => {
                 let o = self.analysed(FRACTAL)?;
                 let fit = o.fractal_dimension.as_ref().and_then(|f| f.fit());
                 Ok(match (var, fit) {
                     (Var::FractalDimension, Some(f)) => f.dimension,
+                    (Var::FractalRSquared, Some(f)) => f.r_squared,
                     (_, Some(f)) => f.standard_error,
                     (_, None) => 0.0,
                 })
@@ -684,17 +802,24 @@ impl Model for MdFmu {
             Var::from_vr(vr).ok_or_else(|| ModelError(format!("unknown value reference {vr}")))?;
         match var {
             Var::Collisions => Ok(integer(self.sim.collisions())),
-            Var::NAgg | Var::LargestCluster | Var::FractalClusters => {
+            Var::NAgg
+            | Var::LargestCluster
+            | Var::FractalClusters
+            | Var::FractalMassMin
+            | Var::FractalMassMax
+            | Var::FractalDefined
+            | Var::PercolatingClusters => {
                 let o = self.analysed(needed(var).unwrap_or(Request::POPULATION))?;
+                let fractal = o.fractal_dimension.as_ref();
+                let range = fractal.and_then(|f| f.mass_range());
                 Ok(match var {
                     Var::NAgg => integer(o.aggregates),
                     Var::LargestCluster => integer(o.largest_cluster),
-                    _ => integer(
-                        o.fractal_dimension
-                            .as_ref()
-                            .and_then(|f| f.fit())
-                            .map_or(0, |f| f.clusters_used),
-                    ),
+                    Var::FractalMassMin => integer(range.map_or(0, |r| r.0)),
+                    Var::FractalMassMax => integer(range.map_or(0, |r| r.1)),
+                    Var::FractalDefined => i32::from(fractal.and_then(|f| f.fit()).is_some()),
+                    Var::PercolatingClusters => integer(o.percolating_clusters.unwrap_or(0)),
+                    _ => integer(fractal.and_then(|f| f.fit()).map_or(0, |f| f.clusters_used)),
                 })
             }
             _ => Err(ModelError(format!(
