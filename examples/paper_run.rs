@@ -386,10 +386,11 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
         }
     };
     let p = *sim.params();
-    let mut analyzer = Analyzer::new(AnalysisParams {
-        coulomb_strength: p.coulomb_strength,
-        ..AnalysisParams::default()
-    })
+    // The FMU's defaults: bound aggregates (docs/analysis-bound-aggregates.md), ln R_g on ln m.
+    let mut analyzer = Analyzer::new(AnalysisParams::bound(
+        p.elastic_strength,
+        p.coulomb_strength,
+    ))
     .map_err(|e| format!("analysis parameters: {e}"))?;
     let mut csv = std::fs::OpenOptions::new()
         .append(true)

@@ -330,3 +330,53 @@ fn a_narrow_mass_range_leaves_the_dimension_undefined() {
     })
     .is_err());
 }
+
+/// Why a mass range is required: the same number of clusters fitted over a narrower range of
+/// masses gives a standard error that grows like 1/ln(m_max/m_min) and, for small clusters,
+/// the local slope of short aggregates rather than D_f. Ideal random walks (D_f = 2) and
+/// diffusion-limited aggregates (D_f ≈ 2.5), 200 and 40 clusters log-uniform in [10, 10·ratio].
+#[test]
+fn narrow_mass_ranges_blur_the_dimension() {
+    let mut errors = Vec::new();
+    for ratio in [2.0f64, 4.0, 10.0, 100.0] {
+        let mut rng = SplitMix64::new(29);
+        let walks: Vec<_> = (0..200)
+            .map(|_| {
+                let m = (10.0 * ratio.powf(rng.uniform())).round() as usize;
+                ideal_random_walk(m, SPACING, &mut rng)
+            })
+            .collect();
+        let dla: Vec<_> = (0..40)
+            .map(|_| {
+                let m = (10.0 * ratio.powf(rng.uniform())).round() as usize;
+                diffusion_limited(m, SPACING, &mut rng)
+            })
+            .collect();
+        let fit = |shapes: &[Vec<[f64; 3]>]| {
+            let (snap, _) = pack(shapes, 2.5);
+            let mut a = Analyzer::new(AnalysisParams {
+                min_fit_mass_range: 1.0,
+                ..AnalysisParams::default()
+            })
+            .unwrap();
+            *a.analyze(&snap.view(), &FIT_ONLY)
+                .unwrap()
+                .fractal_dimension
+                .unwrap()
+                .fit()
+                .unwrap()
+        };
+        let (w, d) = (fit(&walks), fit(&dla));
+        println!(
+            "m in [10, {:.0}]: random walks D_f = {:.3} ± {:.3}; DLA D_f = {:.3} ± {:.3}",
+            10.0 * ratio,
+            w.dimension,
+            w.standard_error,
+            d.dimension,
+            d.standard_error
+        );
+        errors.push(w.standard_error);
+    }
+    // The error at a factor 2 in mass is several times that at a decade.
+    assert!(errors[0] > 3.0 * errors[2], "{errors:?}");
+}

@@ -2,9 +2,11 @@
 //! the fractal section and the Supplementary's Mach number), in reduced units (monomer diameter 1,
 //! monomer mass 1). Used by the MD FMU at communication points; works offline on any snapshot.
 //!
-//! - Clusters ([`Analyzer::analyze`]): monomers whose centres are ≤ `cutoff` apart, joined
-//!   transitively under periodic boundaries (cell list + union-find, O(N)); each cluster is
-//!   unwrapped across the boundary and one that winds around the box is flagged as percolating
+//! - Clusters ([`Analyzer::analyze`]): monomers whose centres are ≤ `cutoff` apart — with
+//!   [`AggregateRule::Bound`] only pairs whose two-body energy (relative kinetic, Hertz elastic,
+//!   Coulomb) is negative (`docs/analysis-bound-aggregates.md`) — joined transitively under
+//!   periodic boundaries (cell list + union-find, O(N)); each cluster is unwrapped across the
+//!   boundary and one that winds around the box is flagged as percolating
 //!   (`docs/analysis-clusters.md`).
 //! - [`Aggregates`]: mass, charge, centre-of-mass position and velocity, radius of gyration.
 //! - [`Observables`]: N_agg, n = N_agg/L³, d = (N/N_agg)^{1/3} (Eq. 8), ⟨δq²⟩, T with the local

@@ -346,11 +346,15 @@ coulomb_accuracy in K q_rms^2/d0^2; none at K = 0). \
 The start is random and non-overlapping, Maxwellian at T0_star, neutral. Same parameters and \
 seed give the same numbers whatever the thread count.</p>\
 <h2>Outputs</h2>\
-<p>At each communication point the snapshot is analysed into aggregates (monomers closer than \
-cluster_cutoff, transitively, across the periodic boundary): n, d = d0 (N/N_agg)^(1/3) (Eq. 8), \
+<p>At each communication point the snapshot is analysed into aggregates (aggregate_rule = bound, \
+the default: monomers within cluster_cutoff whose two-body energy, relative kinetic + Hertz + \
+Coulomb, is negative; distance: every pair within cluster_cutoff, the paper's rule; transitively, \
+across the periodic boundary): n, d = d0 (N/N_agg)^(1/3) (Eq. 8), \
 &lt;dq^2&gt; and T of the aggregates, T with the local advective velocity (averaged over cells of \
-edge flow_cell) removed, B = K&lt;dq^2&gt;*/(T* d*), Ma, the largest cluster and the fractal \
-dimension D_f. Only the outputs that are read are computed. With dt_star = 0 the time step \
+edge flow_cell) removed, B = K&lt;dq^2&gt;*/(T* d*), Ma and its noise floor, the largest \
+cluster, the number of percolating clusters and the fractal dimension D_f (log R_g regressed on \
+log m by default, D_f_fit; defined only over at least min_fit_mass_range in mass, D_f_defined; \
+with r^2 and the mass range used). Only the outputs that are read are computed. With dt_star = 0 the time step \
 adapts to the fastest possible contact and each communication point is reached exactly; with a \
 fixed dt_star the MD advances in whole steps and reaches each point to within half a step. \
 mts_interval sets how often the long-range Coulomb force is evaluated.</p>";

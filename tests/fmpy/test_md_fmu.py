@@ -130,3 +130,48 @@ def test_the_densest_gas_starts_and_an_impossible_insertion_fails_with_a_message
     assert any("cannot place N = 9" in m for m in md.log.errors()), md.log.errors()
     md.free_instance()
     md.instantiate()
+
+
+ANALYSIS = ["N_agg", "D_f", "D_f_error", "D_f_defined", "D_f_r2", "D_f_clusters", "D_f_mass_min",
+            "D_f_mass_max", "percolating_clusters", "Ma", "Ma_noise_floor"]
+
+
+def test_aggregate_rule_fractal_and_flow_outputs_are_consistent():
+    runs = {
+        rule: simulate_fmu(
+            fmu_path(NAME), stop_time=4 * T_REF, output_interval=T_REF,
+            start_values={**SMALL, "aggregate_rule": rule}, output=ANALYSIS,
+        )
+        for rule in (1, 2)  # bound (default), distance
+    }
+    bound, distance = runs[1], runs[2]
+    # The same trajectory: the distance rule joins every pair the bound rule joins, and more.
+    assert np.all(distance["N_agg"] <= bound["N_agg"])
+    assert np.any(distance["N_agg"][1:] < SMALL["N"])
+    for res in runs.values():
+        undefined = res["D_f_defined"] == 0
+        for name in ["D_f", "D_f_error", "D_f_r2", "D_f_clusters"]:
+            assert np.all(res[name][undefined] == 0), name
+        defined = ~undefined
+        assert np.all(res["D_f_mass_max"][defined] >= 10 * res["D_f_mass_min"][defined])
+        assert np.all((res["D_f_r2"][defined] > 0) & (res["D_f_r2"][defined] <= 1))
+        assert np.all(res["percolating_clusters"] == 0)  # a dilute gas
+        # N = 400 at phi = 0.076: L = 14 d0 < 2 flow cells, one cell, so the floor is
+        # sqrt(1/N_agg).
+        np.testing.assert_allclose(res["Ma_noise_floor"], 1 / np.sqrt(res["N_agg"]), rtol=1e-12)
+
+
+def test_a_dense_gas_with_a_long_cutoff_percolates_under_the_distance_rule():
+    # phi = 0.5 and cluster_cutoff = 1.5 d0: the contact network spans the box. Without Coulomb
+    # (K = 0) no pair is bound, so under the bound rule nothing percolates.
+    res = {
+        rule: simulate_fmu(
+            fmu_path(NAME), stop_time=T_REF, output_interval=T_REF,
+            start_values={"N": 2000, "phi": 0.5, "K": 0.0, "cluster_cutoff": 1.5,
+                          "aggregate_rule": rule},
+            output=["N_agg", "percolating_clusters", "largest_cluster"],
+        )
+        for rule in (1, 2)
+    }
+    assert res[2]["percolating_clusters"][0] >= 1 and res[2]["largest_cluster"][0] > 1000
+    assert res[1]["percolating_clusters"][0] == 0 and res[1]["N_agg"][0] == 2000
