@@ -215,3 +215,80 @@ fn bound_pairs_stay_in_contact_and_colliding_pairs_part() {
     assert!(bound.len() >= 50 && colliding.len() >= 5);
     assert!(kept > 0.6 && parted < 0.3, "{kept} {parted}");
 }
+
+/// The cell-list search with the bound rule labels exactly as an O(N²) loop over all pairs with
+/// the energy written out (random walks of 40 monomers with step 1, cutoff 1.001 so that no
+/// pair sits at the cutoff to rounding, Maxwellian velocities at T = 0.05 and standard-normal
+/// charges, so that many but not all contacts bind).
+#[test]
+fn bound_labels_match_an_all_pairs_reference() {
+    use chargedgas::analysis::synthetic::{random_walk_gas, SplitMix64};
+    let mut rng = SplitMix64::new(9);
+    let s = random_walk_gas(3000, 40, 0.076, 0.05, &mut rng);
+    const CUTOFF: f64 = 1.001;
+    let mut a = Analyzer::new(AnalysisParams {
+        cutoff: CUTOFF,
+        ..AnalysisParams::bound(E, 1.0)
+    })
+    .unwrap();
+    let o = a.analyze(&s.view(), &Request::POPULATION).unwrap();
+    let labels = a.monomer_cluster().to_vec();
+    // The unwrapping search (geometry requested) joins the same pairs.
+    let geometry = Request {
+        geometry: true,
+        ..Request::POPULATION
+    };
+    assert_eq!(
+        a.analyze(&s.view(), &geometry).unwrap().aggregates,
+        o.aggregates
+    );
+    assert_eq!(a.monomer_cluster(), &labels[..]);
+    let n = s.len();
+    let l = s.box_len;
+    let image = |d: f64| {
+        let d = d.rem_euclid(l);
+        if d > 0.5 * l {
+            d - l
+        } else {
+            d
+        }
+    };
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    let mut bonds = 0;
+    for i in 0..n {
+        for j in i + 1..n {
+            let d = [s.x[j] - s.x[i], s.y[j] - s.y[i], s.z[j] - s.z[i]].map(image);
+            let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            if r > CUTOFF {
+                continue;
+            }
+            let dv = [s.vx[j] - s.vx[i], s.vy[j] - s.vy[i], s.vz[j] - s.vz[i]];
+            let kinetic = 0.25 * (dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]);
+            let xi = (1.0 - r).max(0.0);
+            let energy = kinetic + 0.4 * E * xi.powf(2.5) + s.q[i] * s.q[j] / r;
+            if energy < 0.0 {
+                bonds += 1;
+                let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+                parent[a] = b;
+            }
+        }
+    }
+    assert!(bonds > 100 && o.aggregates > 100 && o.aggregates < n - 100);
+    for i in 0..n {
+        for j in [i + 1, (i * 7919) % n] {
+            if j < n {
+                let same = root(&mut parent, i) == root(&mut parent, j);
+                assert_eq!(same, labels[i] == labels[j], "{i} {j}");
+            }
+        }
+    }
+    let roots: std::collections::BTreeSet<_> = (0..n).map(|i| root(&mut parent, i)).collect();
+    assert_eq!(roots.len(), o.aggregates);
+}
