@@ -42,8 +42,9 @@ pub struct FractalFit {
     /// Smallest and largest mass among the fitted clusters (m_max/m_min ≥ the required range).
     pub mass_min: u32,
     pub mass_max: u32,
-    /// Squared correlation r² of ln m and ln R_g. The two regressions are tied by
-    /// D_f(MassOnRadius) = r² · D_f(RadiusOnMass), so either converts into the other.
+    /// Squared correlation r² of ln m and ln R_g. The regressions are tied by
+    /// D_f(MassOnRadius) = r² · D_f(RadiusOnMass) and D_f(ReducedMajorAxis) = |r| ·
+    /// D_f(RadiusOnMass), so any one converts into the others.
     pub r_squared: f64,
 }
 
@@ -150,7 +151,7 @@ pub(crate) fn fit(
     if srr <= MIN_LOG_VARIANCE * nf || smm <= MIN_LOG_VARIANCE * nf {
         return FractalDimension::NoSpread { clusters: n };
     }
-    // Integer masses: the ratio is exact for any m_max < 2^53.
+    // m_max < ratio · m_min with exact integer masses: one rounding, in the product.
     if (mass_max as f64) < min_mass_range * mass_min as f64 {
         return FractalDimension::NarrowMassRange {
             clusters: n,
