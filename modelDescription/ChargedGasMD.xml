@@ -36,10 +36,25 @@
     <SimpleType name="FractalDimension" description="Mass-radius exponent of aggregates (m ~ R_g^D_f)"><Real quantity="FractalDimension" unit="1"/></SimpleType>
     <SimpleType name="MachNumber" description="Speed of a flow over the thermal speed"><Real quantity="MachNumber" unit="1"/></SimpleType>
     <SimpleType name="ReducedMass" description="Mass in units of the monomer mass m0"><Real quantity="ReducedMass" unit="1"/></SimpleType>
+    <SimpleType name="MassRatio" description="A ratio of two cluster masses"><Real quantity="MassRatio" unit="1"/></SimpleType>
+    <SimpleType name="CoefficientOfDetermination" description="Squared correlation coefficient of a fit, 0 to 1"><Real quantity="CoefficientOfDetermination" unit="1"/></SimpleType>
     <SimpleType name="CoulombSolver">
       <Enumeration>
         <Item name="mesh" value="1" description="Particle-mesh Ewald: B-spline mesh with the optimal influence function, O(N log N)"/>
         <Item name="ewald" value="2" description="Plain Ewald summation, O(N^1.5): the reference solver"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="AggregateRule">
+      <Enumeration>
+        <Item name="bound" value="1" description="Monomers in contact whose two-body energy (relative kinetic + Hertz + Coulomb) is negative: pairs that stay together"/>
+        <Item name="distance" value="2" description="The paper&apos;s rule: every pair whose centres are at most cluster_cutoff apart, colliding or not"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="FractalFit">
+      <Enumeration>
+        <Item name="radius_on_mass" value="1" description="Regress log R_g on log m, D_f = 1/slope (m exact, the scatter sits in R_g)"/>
+        <Item name="mass_on_radius" value="2" description="Regress log m on log R_g, D_f = slope (biased low by r^2 for random aggregates)"/>
+        <Item name="reduced_major_axis" value="3" description="Geometric-mean regression, symmetric (biased low by |r| for random aggregates)"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -178,6 +193,33 @@
     <ScalarVariable name="m_star" valueReference="41" description="Aggregate mass in monomer masses m0 (mean number of monomers per aggregate)" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="ReducedMass" quantity="ReducedMass" unit="1"/>
     </ScalarVariable>
+    <ScalarVariable name="aggregate_rule" valueReference="42" description="Which monomers form an aggregate: bound (pairs in contact with negative two-body energy, default) or distance (every pair within cluster_cutoff, the paper&apos;s rule)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="AggregateRule" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_fit" valueReference="43" description="Regression behind D_f: radius_on_mass (default), mass_on_radius (the output before issue 11) or reduced_major_axis" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="FractalFit" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="min_fit_mass_range" valueReference="44" description="Least ratio m_max/m_min of the fitted clusters&apos; masses for which D_f is defined" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="MassRatio" quantity="MassRatio" unit="1" min="1" start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_r2" valueReference="45" description="Squared correlation of log m and log R_g over the fitted clusters (0 when D_f is undefined)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="CoefficientOfDetermination" quantity="CoefficientOfDetermination" unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_mass_min" valueReference="46" description="Smallest cluster mass in the D_f fit, or of the eligible clusters when their mass range is too narrow (0 when fewer than 3 are eligible)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_mass_max" valueReference="47" description="Largest cluster mass in the D_f fit, or of the eligible clusters when their mass range is too narrow (0 when fewer than 3 are eligible)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="D_f_defined" valueReference="48" description="1 when D_f is defined (at least 3 clusters &gt;= min_fit_mass spanning min_fit_mass_range in mass), else 0 and D_f = 0" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="percolating_clusters" valueReference="49" description="Aggregates that wrap around the periodic box (0: none percolates)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="Ma_noise_floor" valueReference="50" description="Ma of a gas with no flow at all, sqrt(N_occupied_cells/N_agg): Ma measures flow only well above it" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="MachNumber" quantity="MachNumber" unit="1"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -199,6 +241,12 @@
       <Unknown index="38"/>
       <Unknown index="39"/>
       <Unknown index="42"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="19"/>
@@ -223,6 +271,12 @@
       <Unknown index="38"/>
       <Unknown index="39"/>
       <Unknown index="42"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -533,11 +533,8 @@ fn md_m_star_is_the_kinetic_one_monomers_per_aggregate() {
         (v.name, v.description, v.unit(), v.causality)
     };
     assert_eq!(row(&kinetic::DESCRIPTION), row(&md::DESCRIPTION));
-    // Appended: every earlier value reference stays where it was.
-    assert_eq!(
-        md::DESCRIPTION.value_reference("m_star"),
-        Some(md::DESCRIPTION.variables.len() as u32 - 1)
-    );
+    // Appended after mts_interval (40): every earlier value reference stays where it was.
+    assert_eq!(md::DESCRIPTION.value_reference("m_star"), Some(41));
     let d = &md::DESCRIPTION;
     let f = Importer::new(&FMU_TYPES, d.guid).expect("MD");
     let vr = |n: &str| d.value_reference(n).unwrap();
