@@ -5,8 +5,8 @@
 
 use chargedgas::analysis::synthetic;
 use chargedgas::md::coulomb::{
-    estimate, Accelerations, ChargeSet, CoulombError, CoulombSolver, Ewald, LongRangeRate,
-    MeshParameters, Pme, Workload,
+    estimate, rms_force_error, Accelerations, ChargeSet, CoulombError, CoulombSolver, Ewald,
+    LongRangeRate, MeshParameters, Pme, Workload,
 };
 use chargedgas::md::{start, MdParams, Simulation};
 
@@ -81,18 +81,9 @@ fn reference(c: &Config) -> ([Vec<f64>; 3], f64) {
     forces(&mut ewald, c, 2)
 }
 
-/// Absolute RMS force error in K q_rms²/d0².
+/// Absolute RMS force error in K q_rms²/d0² (the engine's accuracy measure).
 fn rms_error(f: &[Vec<f64>; 3], reference: &[Vec<f64>; 3], q: &[f64]) -> f64 {
-    let n = q.len() as f64;
-    let q2 = q.iter().map(|q| q * q).sum::<f64>() / n;
-    let sum: f64 = (0..q.len())
-        .map(|i| {
-            (0..3)
-                .map(|c| (f[c][i] - reference[c][i]).powi(2))
-                .sum::<f64>()
-        })
-        .sum();
-    (sum / n).sqrt() / q2
+    rms_force_error(f, reference, q)
 }
 
 /// The gas after charge exchange has grown its charges: N monomers at φ = 0.076, K = 1,

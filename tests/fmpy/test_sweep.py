@@ -112,7 +112,7 @@ def test_a_failing_point_is_recorded_and_a_rerun_computes_only_what_is_missing(c
     assert (res.computed, res.failed) == (4, 1)
     [bad] = res.errors()
     assert bad["phi"] == 0.7 and bad["time"] is None and bad["B"] is None
-    assert "phi = 0.7" in bad["error"] and "0 < phi <= 0.5" in bad["error"], bad  # the FMU's log
+    assert "phi = 0.7" in bad["error"] and "<= phi <= 0.5" in bad["error"], bad  # the FMU's log
     for phi in [0.05, 0.1, 0.2]:
         ref = direct("ChargedGasKinetic", {"phi": phi}, 20 * T_REF, 5, ["B", "n_star"])
         assert_run_equals(cs.runs_of(res.rows, ["phi"])[(phi,)], ref, ["B", "n_star"])
@@ -200,7 +200,7 @@ def test_a_scheduler_by_address_with_a_worker_started_elsewhere(tmp_path):
         res = cs.run_sweep(fmu_path("ChargedGasKinetic"), cs.grid(phi=[0.9, 0.05], K=[1.0]),
                            times=[10 * T_REF], outputs=["B"], scheduler=address, progress=False)
         assert (res.computed, res.failed) == (2, 1)
-        assert "0 < phi <= 0.5" in res.errors()[0]["error"], res.errors()
+        assert "<= phi <= 0.5" in res.errors()[0]["error"], res.errors()
     finally:
         for p in reversed(procs):
             p.terminate()
