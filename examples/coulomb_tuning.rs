@@ -103,7 +103,12 @@ fn main() -> Result<(), String> {
         "Ewald reference (relative 1e-10) {:.1} s",
         t0.elapsed().as_secs_f64()
     );
-    for (name, solver) in [("uniform", &uniform), ("calibrated", &tuned)] {
+    // The solver the run itself was using at the checkpoint (its last re-tune's workload).
+    let in_use = match sim.coulomb_workload() {
+        Some(w) => Pme::for_workload(l, n, target, w).map_err(|e| e.to_string())?,
+        None => Pme::new(l, n, target).map_err(|e| e.to_string())?,
+    };
+    for (name, solver) in [("in use", &in_use), ("uniform", &uniform), ("calibrated", &tuned)] {
         let p = *solver.parameters();
         let err = rms_force_error(
             &forces(
