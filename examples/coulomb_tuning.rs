@@ -108,7 +108,11 @@ fn main() -> Result<(), String> {
         Some(w) => Pme::for_workload(l, n, target, w).map_err(|e| e.to_string())?,
         None => Pme::new(l, n, target).map_err(|e| e.to_string())?,
     };
-    for (name, solver) in [("in use", &in_use), ("uniform", &uniform), ("calibrated", &tuned)] {
+    for (name, solver) in [
+        ("in use", &in_use),
+        ("uniform", &uniform),
+        ("calibrated", &tuned),
+    ] {
         let p = *solver.parameters();
         let err = rms_force_error(
             &forces(
