@@ -109,6 +109,7 @@ pub mod estimate;
 pub mod ewald;
 mod fft3;
 pub mod influence;
+mod pair_kernel;
 pub mod pme;
 pub mod real_space;
 mod reciprocal;

@@ -11,6 +11,7 @@
 //! order. Every particle thus receives its contributions in one fixed order, whatever the
 //! number of threads.
 
+use super::pair_kernel::{pair_sums, simd_available, PairConstants, Pairs, LANES};
 use super::special::KernelTable;
 use super::{Accelerations, ChargeSet};
 use crate::geometry::{cell_coord, cell_image, sort_by_cell, wrap};
@@ -34,6 +35,8 @@ pub struct RealSpace {
     truncation: Truncation,
     /// Whether [`RealSpace::add_accelerations`] computes the energy (else it returns 0).
     energy_wanted: bool,
+    /// Whether the pair arithmetic runs on AVX2 (same bits either way).
+    simd: bool,
     /// Cells per side, and the half-shell neighbour rows (o_x, o_y, o_z from, o_z to): cells
     /// that can hold partners within r_cut and come after the home cell in the order
     /// (o_x, o_y, o_z) > 0; the home cell itself is handled apart (pairs j > i).
@@ -133,6 +136,7 @@ impl RealSpace {
             table: KernelTable::new(alpha, r_cut),
             truncation,
             energy_wanted: true,
+            simd: simd_available(),
             n_side,
             rows,
             reach: reach as usize,
@@ -209,6 +213,7 @@ impl RealSpace {
             rows: &self.rows,
             table: &self.table,
             truncation: self.truncation,
+            simd: self.simd,
             r_cut: self.r_cut,
             cell_start: &self.cell_start,
             xs: &self.xs,
@@ -307,6 +312,7 @@ struct CellView<'a> {
     rows: &'a [(i64, i64, i64, i64)],
     table: &'a KernelTable,
     truncation: Truncation,
+    simd: bool,
     r_cut: f64,
     cell_start: &'a [usize],
     xs: &'a [f64],
@@ -387,6 +393,8 @@ impl CellView<'_> {
                 .iter()
                 .map(|(a, b, _)| b - a)
                 .sum::<usize>();
+        // LANES slots beyond the candidates pad the last group of the pair arithmetic.
+        let padded_capacity = capacity + LANES;
         for buf in [
             &mut scratch.dx,
             &mut scratch.dy,
@@ -394,22 +402,22 @@ impl CellView<'_> {
             &mut scratch.s,
             &mut scratch.q,
         ] {
-            buf.resize(capacity.max(buf.len()), 0.0);
+            buf.resize(padded_capacity.max(buf.len()), 0.0);
         }
-        scratch.j.resize(capacity.max(scratch.j.len()), 0);
+        scratch.j.resize(padded_capacity.max(scratch.j.len()), 0);
         let last = capacity - 1;
         let mut energy = 0.0;
         for i in first..end {
             let (xi, yi, zi, qi) = (self.xs[i], self.ys[i], self.zs[i], self.qs[i]);
             let (bx, by, bz) = (
-                &mut scratch.dx[..capacity],
-                &mut scratch.dy[..capacity],
-                &mut scratch.dz[..capacity],
+                &mut scratch.dx[..padded_capacity],
+                &mut scratch.dy[..padded_capacity],
+                &mut scratch.dz[..padded_capacity],
             );
             let (bs, bq, bj) = (
-                &mut scratch.s[..capacity],
-                &mut scratch.q[..capacity],
-                &mut scratch.j[..capacity],
+                &mut scratch.s[..padded_capacity],
+                &mut scratch.q[..padded_capacity],
+                &mut scratch.j[..padded_capacity],
             );
             // Gather the partners within r_cut without branching on the distance: the later
             // particles of the home cell, then the neighbour runs.
@@ -433,29 +441,39 @@ impl CellView<'_> {
                     count += usize::from((s < self.r_cut2) & (s > 0.0));
                 }
             }
-            let (mut fx, mut fy, mut fz) = (0.0, 0.0, 0.0);
             // Shifted force: f(r) − f_c along r̂, energy U(r) − U_c + (r − r_c) f_c (both zero
-            // for a plain truncation, which then computes exactly the unshifted values).
-            let Truncation {
-                force_at_cut: f_c,
-                energy_at_cut: u_c,
-            } = self.truncation;
-            let r_cut = self.r_cut;
-            for m in 0..count {
-                let s = bs[m];
-                let r_inv = 1.0 / s.sqrt();
-                let (g, h) = self.table.eval(s);
-                let qq = qi * bq[m];
-                let f = qq * (r_inv * r_inv * r_inv - h - f_c * r_inv);
-                let (gx, gy, gz) = (f * bx[m], f * by[m], f * bz[m]);
-                fx -= gx;
-                fy -= gy;
-                fz -= gz;
-                region.add(bj[m], [gx, gy, gz]);
-                if ENERGY {
-                    energy += qq * ((r_inv - g) - u_c + (s * r_inv - r_cut) * f_c);
-                }
+            // for a plain truncation, which then computes exactly the unshifted values), in
+            // groups of LANES pairs; the padding pairs have q = 0 and add ±0.
+            let padded = count.div_ceil(LANES) * LANES;
+            for m in count..padded {
+                bs[m] = 0.5 * self.r_cut2;
+                bq[m] = 0.0;
+                bx[m] = 0.0;
+                by[m] = 0.0;
+                bz[m] = 0.0;
             }
+            let [fx, fy, fz, e] = pair_sums::<ENERGY>(
+                self.table,
+                PairConstants {
+                    q_i: qi,
+                    force_at_cut: self.truncation.force_at_cut,
+                    energy_at_cut: self.truncation.energy_at_cut,
+                    r_cut: self.r_cut,
+                },
+                Pairs {
+                    s: &bs[..padded],
+                    q: &bq[..padded],
+                    dx: &mut bx[..padded],
+                    dy: &mut by[..padded],
+                    dz: &mut bz[..padded],
+                },
+                self.simd,
+            );
+            // Each partner appears once per particle i: the scatter order does not matter.
+            for m in 0..count {
+                region.add(bj[m], [bx[m], by[m], bz[m]]);
+            }
+            energy += e;
             region.add(i, [fx, fy, fz]);
         }
         energy

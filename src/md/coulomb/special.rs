@@ -66,7 +66,7 @@ pub fn screened_force(alpha: f64, r: f64) -> f64 {
 /// Degree of the polynomial on each table interval.
 const DEGREE: usize = 5;
 /// Coefficients per interval: G then H, each `DEGREE + 1` monomials in w ∈ [−1, 1].
-const STRIDE: usize = 2 * (DEGREE + 1);
+pub(super) const STRIDE: usize = 2 * (DEGREE + 1);
 
 /// Piecewise degree-5 Chebyshev interpolants of G(s) and H(s) on [0, r_cut²], uniform in s:
 /// piece i covers s/Δs ∈ [i − ½, i + ½), i = 0..=INTERVALS, so that the piece is found by
@@ -80,7 +80,7 @@ pub struct KernelTable {
 }
 
 /// 1.5·2⁵²: adding it to 0 ≤ t < 2³¹ rounds t to an integer held in the low mantissa bits.
-const ROUNDING_MAGIC: f64 = 6_755_399_441_055_744.0;
+pub(super) const ROUNDING_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 impl KernelTable {
     /// Number of intervals: enough for (α r_cut)² up to ~40 at full accuracy.
@@ -138,6 +138,12 @@ impl KernelTable {
             last: n,
             coef,
         }
+    }
+
+    /// The raw table for vector evaluation (`super::pair_kernel`): coefficients (`STRIDE` per
+    /// interval: G's then H's monomials in w), 1/Δs and the last interval index.
+    pub(super) fn raw(&self) -> (&[f64], f64, usize) {
+        (&self.coef, self.inv_ds, self.last)
     }
 
     /// (G(s), H(s)) for 0 ≤ s ≤ r_cut² (s outside gives the nearest end piece, extrapolated).
