@@ -6,10 +6,10 @@
 //!     --times times.txt
 //! ```
 //! Options: --phi --K --E --D --C_dq --eta --T0_star --rtol (numbers), --variant
-//! integrals|table, --aggregation true|false, --restitution auto|exact|series, --times FILE
-//! (one reduced time per line, increasing).
+//! integrals|table, --aggregation true|false, --restitution auto|exact|series, --enskog
+//! auto|on|off, --times FILE (one reduced time per line, increasing).
 
-use chargedgas::kinetic::{KineticParams, KineticSim, Restitution, Variant};
+use chargedgas::kinetic::{Enskog, KineticParams, KineticSim, Restitution, Variant};
 use std::process::ExitCode;
 
 fn parse(args: &[String]) -> Result<(KineticParams, Vec<f64>), String> {
@@ -53,6 +53,14 @@ fn parse(args: &[String]) -> Result<(KineticParams, Vec<f64>), String> {
                     "exact" => Restitution::Exact,
                     "series" => Restitution::Series,
                     _ => return Err(format!("--restitution {value}: auto, exact or series")),
+                }
+            }
+            "--enskog" => {
+                p.enskog = match value {
+                    "auto" => Enskog::Auto,
+                    "on" => Enskog::On,
+                    "off" => Enskog::Off,
+                    _ => return Err(format!("--enskog {value}: auto, on or off")),
                 }
             }
             "--times" => {

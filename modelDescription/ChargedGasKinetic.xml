@@ -53,6 +53,13 @@
         <Item name="series" value="3" description="Leading series term e = 1 - C_eps g^(1/5), C_eps from E, D"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="Enskog">
+      <Enumeration>
+        <Item name="auto" value="1" description="on for integrals, off for table"/>
+        <Item name="on" value="2" description="Carnahan-Starling contact value chi(phi) on every collision rate"/>
+        <Item name="off" value="3" description="dilute Boltzmann rates (chi = 1)"/>
+      </Enumeration>
+    </SimpleType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
@@ -155,6 +162,9 @@
     </ScalarVariable>
     <ScalarVariable name="der(dq2_star)" valueReference="30" description="Time derivative of the continuous state dq2_star (Eq. 7), per second" causality="local" variability="continuous" initial="calculated">
       <Real declaredType="ReducedChargeVarianceRate" quantity="ReducedChargeVarianceRate" unit="1/s" derivative="26"/>
+    </ScalarVariable>
+    <ScalarVariable name="enskog" valueReference="31" description="Enskog contact value chi(phi) on the collision rates; on is not available with variant = table" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Enskog" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

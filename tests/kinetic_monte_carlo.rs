@@ -8,7 +8,7 @@
 //! reduced rate functions, only the model's definitions.
 
 use chargedgas::kinetic::restitution::{delta_per_g15, RestitutionTable};
-use chargedgas::kinetic::{KineticParams, KineticRhs, Restitution, Variant};
+use chargedgas::kinetic::{Enskog, KineticParams, KineticRhs, Restitution, Variant};
 use chargedgas::ode::OdeSystem;
 use std::f64::consts::PI;
 
@@ -184,6 +184,9 @@ fn params(aggregation: bool, restitution: Restitution) -> KineticParams {
         variant: Variant::Integrals,
         aggregation,
         restitution,
+        // The Monte Carlo samples the dilute (Boltzmann) collision integral: no contact value
+        // (χ is pinned in tests/kinetic_enskog.rs).
+        enskog: Enskog::Off,
         ..Default::default()
     }
 }

@@ -2,7 +2,9 @@
 //! normalisations checked against independent closed forms (Haff for `table`, the viscoelastic
 //! cooling constant for `integrals`), the domain edges, restitution-only runs and bad input.
 
-use chargedgas::kinetic::{KineticParams, KineticRhs, Restitution, TableFn, TableShapes, Variant};
+use chargedgas::kinetic::{
+    Enskog, KineticParams, KineticRhs, Restitution, TableFn, TableShapes, Variant,
+};
 use chargedgas::ode::OdeSystem;
 use std::f64::consts::PI;
 
@@ -72,6 +74,9 @@ fn integrals_b0_cooling_matches_the_viscoelastic_haff_constant() {
     let p = KineticParams {
         coulomb_strength: 0.0,
         restitution: Restitution::Series,
+        // The dilute constant; with the default Enskog factor it is χ(φ) times this
+        // (tests/kinetic_enskog.rs).
+        enskog: Enskog::Off,
         ..Default::default()
     };
     let rhs = KineticRhs::new(&p).unwrap();
@@ -129,6 +134,8 @@ fn linear_charging_term_scales_with_the_charge_spread() {
         coulomb_strength: 0.0,
         aggregation: false,
         charge_exchange: 0.05,
+        // The closed form below is the dilute rate (no contact value χ).
+        enskog: Enskog::Off,
         ..Default::default()
     };
     let rhs = KineticRhs::new(&p).unwrap();

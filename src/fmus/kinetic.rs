@@ -8,7 +8,7 @@ use crate::fmi::{
     RealType, UnitDefinition, Variable,
 };
 use crate::kinetic::rhs::N_SLACK_FOR_IMPORTERS;
-use crate::kinetic::{KineticParams, KineticSim, Restitution, Variant};
+use crate::kinetic::{Enskog, KineticParams, KineticSim, Restitution, Variant};
 use crate::params::num;
 use crate::units::ReferenceScales;
 
@@ -38,6 +38,18 @@ pub static RESTITUTION_TYPE: EnumType = EnumType {
             "series",
             "Leading series term e = 1 - C_eps g^(1/5), C_eps from E, D",
         ),
+    ],
+};
+
+pub static ENSKOG_TYPE: EnumType = EnumType {
+    name: "Enskog",
+    items: &[
+        ("auto", "on for integrals, off for table"),
+        (
+            "on",
+            "Carnahan-Starling contact value chi(phi) on every collision rate",
+        ),
+        ("off", "dilute Boltzmann rates (chi = 1)"),
     ],
 };
 
@@ -171,6 +183,14 @@ crate::variable_table! {
             Var::Dq2Star as u32,
             "Time derivative of the continuous state dq2_star (Eq. 7), per second",
         ),
+        // Appended (vr 31): the Enskog contact value on the collision rates.
+        Enskog => Variable::enum_parameter(
+            "enskog",
+            &ENSKOG_TYPE,
+            1,
+            "Enskog contact value chi(phi) on the collision rates; on is not available with \
+             variant = table",
+        ),
     }
 }
 
@@ -200,7 +220,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         step_size: DEFAULT_STEP,
     },
     units: &UNITS,
-    enum_types: &[&VARIANT_TYPE, &RESTITUTION_TYPE],
+    enum_types: &[&VARIANT_TYPE, &RESTITUTION_TYPE, &ENSKOG_TYPE],
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
@@ -229,6 +249,11 @@ approaches but never passes; restitution is the series 1 - C_eps g^(1/5).</li>\
 <p><b>aggregation = false</b> keeps n and d fixed (restitution only): B then grows without \
 bound. <b>restitution</b>: auto = exact for integrals, series for table; exact is refused with \
 table.</p>\
+<p><b>enskog</b>: auto = on for integrals, off for table; on multiplies every collision rate \
+(collision frequency, aggregation, restitutive cooling, charging) by the Carnahan-Starling contact \
+value chi = (1 - phi/2)/(1 - phi)^3 of hard spheres at the filling fraction of the aggregates, \
+which by Eq. 8 stays phi (1.219 at phi = 0.076); on is refused with table (the paper's dilute \
+model).</p>\
 <h2>Interfaces</h2>\
 <p>Co-simulation (the FMU integrates with its own solver and tolerance rtol) and Model Exchange \
 (the importer's solver integrates; rtol is not used). In Model Exchange the continuous states are \
@@ -282,6 +307,11 @@ fn kinetic_params(p: &ParameterValues) -> KineticParams {
             2 => Restitution::Exact,
             3 => Restitution::Series,
             _ => Restitution::Auto,
+        },
+        enskog: match p.integer(Var::Enskog) {
+            2 => Enskog::On,
+            3 => Enskog::Off,
+            _ => Enskog::Auto,
         },
         rtol: p.real(Var::Rtol),
     }

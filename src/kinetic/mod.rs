@@ -21,7 +21,9 @@ pub mod table;
 mod tables;
 
 pub use integrals::IntegralRates;
-pub use params::{KineticParams, ParamError, Restitution, Variant};
+pub use params::{
+    carnahan_starling_contact, Enskog, KineticParams, ParamError, Restitution, Variant,
+};
 pub use rhs::KineticRhs;
 pub use sim::{KineticError, KineticSim, Observables};
 pub use table::{TableFn, TableShapes};

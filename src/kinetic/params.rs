@@ -26,6 +26,25 @@ pub enum Restitution {
     Series,
 }
 
+/// Whether the collision rates carry the Enskog contact value χ(φ_agg) of the pair correlation
+/// (docs/kinetic-enskog.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Enskog {
+    /// On for the `integrals` variant, off for `table` (the paper's dilute Boltzmann model).
+    #[default]
+    Auto,
+    /// χ(φ_agg) on every collision rate; refused with `table`.
+    On,
+    /// The dilute (Boltzmann) rates, χ = 1.
+    Off,
+}
+
+/// Carnahan–Starling contact value of the hard-sphere pair correlation,
+/// χ(φ) = (1 − φ/2)/(1 − φ)³ (Enskog's factor on the collision frequency; 1.219 at φ = 0.076).
+pub fn carnahan_starling_contact(phi: f64) -> f64 {
+    (1.0 - 0.5 * phi) / (1.0 - phi).powi(3)
+}
+
 /// All parameters of the reduced kinetic model (names as in the FMU contract).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct KineticParams {
@@ -47,6 +66,9 @@ pub struct KineticParams {
     /// `false`: restitution only (no aggregation; n and d stay fixed).
     pub aggregation: bool,
     pub restitution: Restitution,
+    /// Enskog contact value on the collision rates (`Auto`: on for `integrals`, off for `table`).
+    #[serde(default)]
+    pub enskog: Enskog,
     /// Relative tolerance of the integrator.
     pub rtol: f64,
 }
@@ -66,6 +88,7 @@ impl Default for KineticParams {
             variant: Variant::Integrals,
             aggregation: true,
             restitution: Restitution::Auto,
+            enskog: Enskog::Auto,
             rtol: 1e-8,
         }
     }
@@ -103,7 +126,35 @@ impl KineticParams {
                     .into(),
             });
         }
+        if self.variant == Variant::Table && self.enskog == Enskog::On {
+            return Err(ParamError {
+                name: "enskog",
+                value: "on".into(),
+                valid: "auto or off with variant = table (Table I is the paper's dilute \
+                        Boltzmann model, without the Enskog contact value)"
+                    .into(),
+            });
+        }
         Ok(())
+    }
+
+    /// Whether the Enskog contact value is applied once `Auto` is resolved for the variant.
+    pub fn effective_enskog(&self) -> bool {
+        match (self.enskog, self.variant) {
+            (Enskog::Auto, Variant::Integrals) | (Enskog::On, _) => true,
+            (Enskog::Auto, Variant::Table) | (Enskog::Off, _) => false,
+        }
+    }
+
+    /// The factor on every collision rate of Eqs. 5–7: χ(φ_agg) with the Enskog correction,
+    /// 1 without. φ_agg = n π d³/6 with d from Eq. 8 equals φ at every time (n d³ = n0 = 6φ/π),
+    /// so the factor is a constant of the run (docs/kinetic-enskog.md).
+    pub fn enskog_factor(&self) -> f64 {
+        if self.effective_enskog() {
+            carnahan_starling_contact(self.phi)
+        } else {
+            1.0
+        }
     }
 
     /// The restitution law actually used once `Auto` is resolved for the variant.
@@ -151,6 +202,14 @@ pub fn invalid_examples() -> Vec<(KineticParams, &'static str)> {
             ..Default::default()
         },
         "restitution",
+    ));
+    out.push((
+        KineticParams {
+            variant: Variant::Table,
+            enskog: Enskog::On,
+            ..Default::default()
+        },
+        "enskog",
     ));
     out
 }

@@ -11,7 +11,8 @@
 //!   d⟨δq²⟩/dt = (Ṡ_res + Ṡ_agg)/n + ⟨δq²⟩ R_n/n,
 //!           Ṡ_res = π n² d² [2C²(2√(T/m))^{1+2η} Q₂/(2+2η) + 2C√⟨δq²⟩(2√(T/m))^{1+η} Q₁/(2+η)],
 //!           Ṡ_agg = 2π n² d² √(T/m) ⟨δq²⟩ A_q
-//! with the pair averages of [`IntegralRates`].
+//! with the pair averages of [`IntegralRates`]; each of these collision rates is multiplied by the
+//! Enskog contact value χ(φ_agg) unless `enskog` is off (docs/kinetic-enskog.md).
 //!
 //! `table`: Eqs. 5–7 as printed with Table I's prefactors, g4's sign reversed
 //! (docs/kinetic-g4-sign.md); g5's pole at B = 1 is the edge of the domain.
@@ -189,6 +190,9 @@ enum Model {
 pub struct KineticRhs {
     params: KineticParams,
     n0: f64,
+    /// Enskog contact value χ(φ_agg) on every collision rate of `integrals` (1 when off, and
+    /// for `table`).
+    chi: f64,
     model: Model,
 }
 
@@ -240,12 +244,24 @@ impl KineticRhs {
         Ok(Self {
             params: *params,
             n0: params.initial_number_density(),
+            chi: params.enskog_factor(),
             model,
         })
     }
 
     pub fn params(&self) -> &KineticParams {
         &self.params
+    }
+
+    /// The factor χ(φ_agg) on the collision rates (1 without the Enskog correction).
+    pub fn enskog_factor(&self) -> f64 {
+        self.chi
+    }
+
+    /// Filling fraction of the aggregates φ_agg = n π d³/6 (spheres of the Eq. 8 diameter; equal
+    /// to φ at every n, since n d³ = n0).
+    pub fn aggregate_filling_fraction(&self, n: f64) -> f64 {
+        n * PI * self.diameter(n).powi(3) / 6.0
     }
 
     /// n0 = 6φ/π.
@@ -344,7 +360,11 @@ impl KineticRhs {
         let ln_b = ln_or_nan(b);
         let vth = (t / m).sqrt();
         let n2d2 = n * n * d * d;
-        let collision = PI * n2d2 * vth;
+        // Every term below is a collision rate (pairs meeting at contact per volume and time,
+        // ∝ n²d²: R_n, ė_res, ė_agg, Ṡ_res, Ṡ_agg; the +T R_n/n, +S R_n/n terms inherit R_n):
+        // in a dense gas each carries the Enskog contact value χ(φ_agg) (docs/kinetic-enskog.md).
+        let contact = self.chi * PI * n2d2;
+        let collision = contact * vth;
         // Restitutive energy loss per volume.
         let d_t = match law {
             Law::Series { c_eps } => {
@@ -389,7 +409,7 @@ impl KineticRhs {
             } else {
                 0.0
             };
-            PI * n2d2 * (quad + lin)
+            contact * (quad + lin)
         } else {
             0.0
         };

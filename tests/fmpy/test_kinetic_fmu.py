@@ -304,3 +304,41 @@ def test_bad_calls_are_refused_with_a_logged_message(kinetic):
     # After all of that the instance still steps from t = 0 to the stop time.
     s.doStep(currentCommunicationPoint=0.0, communicationStepSize=10.0)
     assert all(math.isfinite(x) for x in s.getReal([vr["T"], vr["B"]]))
+
+
+ENSKOG = {"auto": 1, "on": 2, "off": 3}
+
+
+def test_enskog_switch_through_the_fmu(kinetic):
+    """docs/kinetic-enskog.md: enskog (vr 31, appended) auto = on for integrals; on/off reach the
+    library's right-hand side; on is refused with table; table is unaffected."""
+    assert kinetic.vr["enskog"] == 31
+    chi = (1 - 0.076 / 2) / (1 - 0.076) ** 3  # Carnahan-Starling at the default phi
+    # Neutral, restitution-only cooling: the whole RHS scales by chi, so T_on(t) = T_off(chi t).
+    base = {"K": 0.0, "aggregation": False, "rtol": 1e-11}
+    stop = 5.0
+    auto = simulate(base, stop_star=stop, points=5)
+    on = simulate(dict(base, enskog=ENSKOG["on"]), stop_star=stop, points=5)
+    off = simulate(dict(base, enskog=ENSKOG["off"]), stop_star=stop * chi, points=5)
+    np.testing.assert_array_equal(auto["T_star"], on["T_star"])
+    np.testing.assert_allclose(on["T_star"], off["T_star"], rtol=1e-8)
+    assert on["T_star"][-1] < simulate(dict(base, enskog=ENSKOG["off"]), stop_star=stop,
+                                       points=5)["T_star"][-1]
+    # Charged and aggregating: the FMU equals the library with the same switch.
+    for mode in ("on", "off"):
+        res = simulate({"phi": 0.1, "K": 2.0, "enskog": ENSKOG[mode]}, stop_star=stop, points=5)
+        ref = rust_trajectory({"phi": 0.1, "K": 2.0, "enskog": mode}, res["time"] / T_REF)
+        for name in ["n_star", "T_star", "dq2_star", "B"]:
+            np.testing.assert_allclose(res[name], ref[name], rtol=1e-10, atol=1e-300,
+                                       err_msg=f"{mode} {name}")
+    # table: auto and off are the paper's model, on is refused at initialisation.
+    table = {"variant": VARIANTS["table"]}
+    np.testing.assert_array_equal(
+        simulate(table, stop_star=stop, points=5)["T_star"],
+        simulate(dict(table, enskog=ENSKOG["off"]), stop_star=stop, points=5)["T_star"],
+    )
+    vr = kinetic.vr
+    s = kinetic.instantiate()
+    s.setInteger([vr["variant"]], [VARIANTS["table"]])
+    expect_error(kinetic, lambda: s.setInteger([vr["enskog"]], [ENSKOG["on"]]), "enskog")
+    expect_error(kinetic, lambda: s.setInteger([vr["enskog"]], [4]), "not an item of Enskog")
