@@ -73,8 +73,11 @@ def test_cvode_on_the_derivatives_matches_co_simulation(scene):
     dev = deviation(cs, me)
     print(f"{scene}: CVode rtol {CVODE_RTOL:g} vs CS rtol {CS_RTOL:g}: max rel deviation {dev:.2e}")
     assert dev <= AGREEMENT
-    # The comparison can fail: a loose CVode tolerance is visibly off.
-    loose = simulate("ModelExchange", SCENES[scene], 1e-4)
+    # The comparison can fail: a loose CVode tolerance is visibly off (1e-6: 2.6e-2 restitution
+    # only, 5.5e-3 integrals). Not looser: with the Enskog factor (default) CVode at 1e-4 steps
+    # T_star below 0 in the restitution-only scene, the FMU refuses that state, and FMPy's CVode
+    # callback raising on it crashed the interpreter once (segfault in the full suite).
+    loose = simulate("ModelExchange", SCENES[scene], 1e-6)
     assert deviation(cs, loose) > 10 * AGREEMENT
 
 
