@@ -21,7 +21,8 @@ def main():
     ap.add_argument("--stop", type=float, default=10.0, help="final reduced time t*")
     args = ap.parse_args()
     shared = {"phi": 0.076, "K": 0.0}
-    t_star = np.array([0.25, 0.5, 1.0, 2.0, 3.0, 5.0, 7.0, args.stop])
+    t_star = np.array([t for t in (0.25, 0.5, 1.0, 2.0, 3.0, 5.0, 7.0) if t < args.stop]
+                      + [args.stop])
     kin = {
         mode: run(str(ROOT / "fmu" / "ChargedGasKinetic.fmu"), dict(shared, enskog=code), t_star)
         for mode, code in (("on", 2), ("off", 3))
@@ -42,11 +43,25 @@ def main():
               f"{kin['off']['T_star'][i]:10.5g} {kin['on']['T_star'][i] / mean[i] - 1:+8.3f} "
               f"{kin['off']['T_star'][i] / mean[i] - 1:+9.3f}")
     # Cooling-rate ratio from (T0/T)^{3/5} − 1 (linear in t for Haff's law) at the last time.
-    t0 = kin["on"]["T_star"][0]
-    haff = {k: (t0 / v) ** 0.6 - 1 for k, v in
-            (("MD", mean[-1]), ("on", kin["on"]["T_star"][-1]), ("off", kin["off"]["T_star"][-1]))}
+    haff = {k: (v[0] / v[-1]) ** 0.6 - 1 for k, v in
+            (("MD", mean), ("on", kin["on"]["T_star"]), ("off", kin["off"]["T_star"]))}
     print(f"Haff-rate ratio at t* = {t_star[-1]:g}: MD/on = {haff['MD'] / haff['on']:.4f}, "
           f"MD/off = {haff['MD'] / haff['off']:.4f}")
+    # Collision counts against Enskog's and Boltzmann's rate N/2 · 4nχ√π ∫√T dt with the MD's
+    # own T(t) (output every t* = 0.1).
+    from fmpy import simulate_fmu
+
+    n, chi = 6 * 0.076 / np.pi, (1 - 0.038) / (1 - 0.076) ** 3
+    for s in args.seeds:
+        r = simulate_fmu(str(ROOT / "fmu" / "ChargedGasMD.fmu"), stop_time=args.stop * 4.78e-3,
+                         output_interval=0.1 * 4.78e-3,
+                         start_values=dict(shared, N=args.N, seed=s, threads=1),
+                         output=["T_star", "collisions", "t_star"])
+        integral = np.trapezoid(np.sqrt(np.asarray(r["T_star"])), np.asarray(r["t_star"]))
+        count = float(r["collisions"][-1])
+        rate = args.N / 2 * 4 * n * np.sqrt(np.pi) * integral
+        print(f"seed {s}: {count:.0f} collisions by t* = {args.stop:g}; / Enskog "
+              f"{count / (chi * rate):.3f}, / Boltzmann {count / rate:.3f}")
 
 
 if __name__ == "__main__":
