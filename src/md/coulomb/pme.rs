@@ -289,6 +289,84 @@ fn axis<const P: usize>(x: f64, m: usize, box_len: f64, cells_per_length: f64) -
     }
 }
 
+impl<const P: usize> Axis<P> {
+    /// The P mesh indices start, start + 1, … on a periodic axis of `m` points, each times
+    /// `stride`, without a division per point (start < m and P ≤ m: one wrap at most).
+    #[inline(always)]
+    fn offsets(&self, m: usize, stride: usize) -> [usize; P] {
+        let mut out = [0; P];
+        let mut index = self.start;
+        for o in &mut out {
+            *o = index * stride;
+            index += 1;
+            if index == m {
+                index = 0;
+            }
+        }
+        out
+    }
+}
+
+/// The B-spline axes of every particle: per particle and axis x, y, z the first mesh index in
+/// `starts`, and P weights then P derivatives in `weights`.
+#[derive(Clone, Debug, Default)]
+struct Splines {
+    starts: Vec<[usize; 3]>,
+    weights: Vec<f64>,
+}
+
+impl Splines {
+    /// Computes the axes of all particles for a mesh of `m` points per side, in parallel over
+    /// fixed chunks (each particle's own, so any chunking gives the same bits).
+    fn compute<const P: usize>(
+        &mut self,
+        p: ChargeSet<'_>,
+        m: usize,
+        box_len: f64,
+        pool: &rayon::ThreadPool,
+    ) {
+        let cpl = m as f64 / box_len;
+        let n = p.q.len();
+        let stride = 6 * P;
+        self.starts.resize(n, [0; 3]);
+        self.weights.resize(n * stride, 0.0);
+        pool.install(|| {
+            self.starts
+                .par_chunks_mut(CHUNK)
+                .zip(self.weights.par_chunks_mut(CHUNK * stride))
+                .enumerate()
+                .for_each(|(chunk, (starts, weights))| {
+                    let per_particle = starts.iter_mut().zip(weights.chunks_mut(stride));
+                    for (k, (start, w)) in per_particle.enumerate() {
+                        let i = chunk * CHUNK + k;
+                        for (c, x) in [p.x[i], p.y[i], p.z[i]].into_iter().enumerate() {
+                            let a = axis::<P>(x, m, box_len, cpl);
+                            start[c] = a.start;
+                            w[2 * P * c..][..P].copy_from_slice(&a.w);
+                            w[2 * P * c + P..][..P].copy_from_slice(&a.dw);
+                        }
+                    }
+                });
+        });
+    }
+
+    /// The axes x, y, z of particle `i`.
+    #[inline(always)]
+    fn axes<const P: usize>(&self, i: usize) -> [Axis<P>; 3] {
+        let w = &self.weights[6 * P * i..][..6 * P];
+        std::array::from_fn(|c| {
+            let mut a = Axis {
+                start: self.starts[i][c],
+                w: [0.0; P],
+                dw: [0.0; P],
+            };
+            a.w.copy_from_slice(&w[2 * P * c..][..P]);
+            a.dw.copy_from_slice(&w[2 * P * c + P..][..P]);
+            a
+        })
+    }
+}
+
 /// The mesh part: spreading, FFTs, influence function, interpolation.
 #[derive(Clone, Debug)]
 struct Mesh {
@@ -305,6 +383,9 @@ struct Mesh {
     slab_bounds: Vec<usize>,
     slab_charge: Vec<Vec<f64>>,
     slab_members: Vec<Vec<u32>>,
+    /// The B-spline weights of every particle for the current evaluation (computed once, used
+    /// by the spreading and the interpolation).
+    splines: Splines,
     force: [Vec<f64>; 3],
 }
 
@@ -338,6 +419,7 @@ impl Mesh {
             slab_bounds,
             slab_charge,
             slab_members: vec![Vec::new(); slabs],
+            splines: Splines::default(),
             force: [Vec::new(), Vec::new(), Vec::new()],
         }
     }
@@ -358,6 +440,7 @@ impl Mesh {
     }
 
     fn solve_order<const P: usize>(&mut self, p: ChargeSet<'_>, pool: &rayon::ThreadPool) -> f64 {
+        self.splines.compute::<P>(p, self.m, self.box_len, pool);
         self.spread::<P>(p, pool);
         // E = (1/2V) Σ_k G |ρ̂|² and φ = IFFT(G ρ̂)/V (the influence table holds G/V).
         let energy = 0.5 * self.fft.convolve(&mut self.charge, &self.influence, pool);
@@ -369,20 +452,19 @@ impl Mesh {
     /// buffer; the buffers are then added plane by plane in slab order. The sums therefore run
     /// in one fixed order whatever the thread count.
     fn spread<const P: usize>(&mut self, p: ChargeSet<'_>, pool: &rayon::ThreadPool) {
-        let (m, l) = (self.m, self.box_len);
-        let cpl = m as f64 / l;
+        let m = self.m;
         let bounds = &self.slab_bounds;
         for members in &mut self.slab_members {
             members.clear();
         }
         for i in 0..p.q.len() {
             if p.q[i] != 0.0 {
-                let start = axis::<P>(p.x[i], m, l, cpl).start;
+                let start = self.splines.starts[i][0];
                 let slab = bounds.partition_point(|&b| b <= start) - 1;
                 self.slab_members[slab].push(i as u32);
             }
         }
-        let members = &self.slab_members;
+        let (members, splines) = (&self.slab_members, &self.splines);
         pool.install(|| {
             self.slab_charge
                 .par_iter_mut()
@@ -391,18 +473,15 @@ impl Mesh {
                     buf.fill(0.0);
                     for &i in &members[k] {
                         let i = i as usize;
-                        let (ax, ay, az) = (
-                            axis::<P>(p.x[i], m, l, cpl),
-                            axis::<P>(p.y[i], m, l, cpl),
-                            axis::<P>(p.z[i], m, l, cpl),
-                        );
+                        let [ax, ay, az] = splines.axes::<P>(i);
                         let plane0 = ax.start - bounds[k];
+                        let rows = ay.offsets(m, m);
                         for a in 0..P {
                             let qa = p.q[i] * ax.w[a];
                             let plane = &mut buf[(plane0 + a) * m * m..][..m * m];
                             for b in 0..P {
                                 let qab = qa * ay.w[b];
-                                let row = &mut plane[((ay.start + b) % m) * m..][..m];
+                                let row = &mut plane[rows[b]..][..m];
                                 if az.start + P <= m {
                                     let run = &mut row[az.start..az.start + P];
                                     for (r, w) in run.iter_mut().zip(&az.w) {
@@ -446,7 +525,7 @@ impl Mesh {
             f.clear();
             f.resize(n, 0.0);
         }
-        let phi = &self.charge;
+        let (phi, splines) = (&self.charge, &self.splines);
         let [force_x, force_y, force_z] = &mut self.force;
         let sums: Vec<[f64; 3]> = pool.install(|| {
             force_x
@@ -462,16 +541,13 @@ impl Mesh {
                         if q == 0.0 {
                             continue;
                         }
-                        let (ax, ay, az) = (
-                            axis::<P>(p.x[i], m, l, cpl),
-                            axis::<P>(p.y[i], m, l, cpl),
-                            axis::<P>(p.z[i], m, l, cpl),
-                        );
+                        let [ax, ay, az] = splines.axes::<P>(i);
                         let mut g = [0.0; 3];
+                        let (planes, rows) = (ax.offsets(m, m * m), ay.offsets(m, m));
                         for a in 0..P {
-                            let plane = &phi[((ax.start + a) % m) * m * m..][..m * m];
+                            let plane = &phi[planes[a]..][..m * m];
                             for b in 0..P {
-                                let row = &plane[((ay.start + b) % m) * m..][..m];
+                                let row = &plane[rows[b]..][..m];
                                 let (mut s, mut sz) = (0.0, 0.0);
                                 if az.start + P <= m {
                                     let run = &row[az.start..az.start + P];
