@@ -470,9 +470,11 @@ fn a_state_broken_by_a_failed_md_step_is_not_handed_out() {
 }
 
 #[test]
-fn an_adaptive_step_that_collapses_is_a_model_failure_not_a_crawl() {
-    // The same runaway charging with the adaptive step: the step follows the ever faster
-    // possible contacts down; below 1/1000 of the start's step the call fails at once.
+fn runaway_charging_with_the_adaptive_step_is_a_model_failure_not_a_crawl() {
+    // The same runaway charging with the adaptive step: opposite charges of ±172 fall into
+    // each other within a few steps; the overlap limit (docs/md-overlap-limit.md) stops the
+    // call there, before the adaptive step would follow the ever faster contacts down (its own
+    // floor, 1/1000 of the start's step, is the second line of defence).
     let f = Importer::new(&FMU_TYPES, md::DESCRIPTION.guid).expect("MD");
     assert_eq!(
         f.set_real(&[md::Var::D as u32, md::Var::Eta as u32], &[0.0, 10.0]),
@@ -482,7 +484,9 @@ fn an_adaptive_step_that_collapses_is_a_model_failure_not_a_crawl() {
     let t = std::time::Instant::now();
     assert_eq!(f.do_step(0.0, 1e-3), ERROR);
     assert!(
-        f.last_message().contains("adaptive time step shrank"),
+        f.last_message()
+            .contains("Hertz contact model stops holding")
+            && f.last_message().contains("lower C_dq or K"),
         "{}",
         f.last_message()
     );

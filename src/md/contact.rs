@@ -13,6 +13,16 @@ pub fn normal_force(e: f64, d: f64, xi: f64, xi_dot: f64) -> f64 {
     xi.sqrt() * (e * xi + d * xi_dot)
 }
 
+/// Deepest overlap ξ (in diameters) the engine accepts (docs/md-overlap-limit.md): beyond half a
+/// diameter the Hertz law no longer describes two spheres, and with point charges inside them
+/// opposite charges can fall onto each other (the Coulomb pull K|q_i q_j|/r² beats the largest
+/// Hertz push at every overlap once K|q_i q_j| > [`COLLAPSE_COEFFICIENT`]·E).
+pub const MAX_OVERLAP: f64 = 0.5;
+
+/// max over ξ ∈ (0, 1) of ξ^{3/2} (1 − ξ)², at ξ = 3/7: opposite charges with
+/// K|q_i q_j| above this times E are pulled together at any overlap (unit diameter, r = 1 − ξ).
+pub const COLLAPSE_COEFFICIENT: f64 = 0.091_613_341_673_419_5;
+
 /// Elastic energy (2/5) E ξ^{5/2} of one contact.
 #[inline]
 pub fn elastic_energy(e: f64, xi: f64) -> f64 {
@@ -74,6 +84,21 @@ impl ChargeExchange {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn collapse_coefficient_is_the_largest_hertz_push_times_r_squared() {
+        // Hertz push E ξ^{3/2} against the Coulomb pull K|q_i q_j|/(1 − ξ)²: their ratio's
+        // largest value over the overlaps, scanned.
+        let best = (1..100_000)
+            .map(|k| {
+                let xi = f64::from(k) / 100_000.0;
+                xi.powf(1.5) * (1.0 - xi).powi(2)
+            })
+            .fold(0.0, f64::max);
+        assert!((best - COLLAPSE_COEFFICIENT).abs() < 1e-9, "{best}");
+        let at = 3.0f64 / 7.0;
+        assert!((at.powf(1.5) * (1.0 - at).powi(2) - COLLAPSE_COEFFICIENT).abs() < 1e-15);
+    }
 
     #[test]
     fn damping_opposes_approach_and_tensile_force_is_kept() {

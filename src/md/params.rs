@@ -224,6 +224,16 @@ pub enum MdError {
     Coulomb(String),
     /// The simulation's thread pool could not be created.
     ThreadPool(String),
+    /// A contact went deeper than [`crate::md::contact::MAX_OVERLAP`]: the contact model no
+    /// longer holds (docs/md-overlap-limit.md). The advance stopped after that outer step.
+    Overlap {
+        xi: f64,
+        monomers: (usize, usize),
+        charges: (f64, f64),
+        step: u64,
+        coulomb_strength: f64,
+        elastic_strength: f64,
+    },
 }
 
 impl fmt::Display for MdError {
@@ -241,6 +251,38 @@ impl fmt::Display for MdError {
             MdError::State { what } => write!(f, "invalid particle state: {what}"),
             MdError::Coulomb(e) => write!(f, "Coulomb solver: {e}"),
             MdError::ThreadPool(e) => write!(f, "thread pool: {e}"),
+            MdError::Overlap {
+                xi,
+                monomers: (i, j),
+                charges: (q_i, q_j),
+                step,
+                coulomb_strength: k,
+                elastic_strength: e,
+            } => {
+                use crate::md::contact::{COLLAPSE_COEFFICIENT, MAX_OVERLAP};
+                write!(
+                    f,
+                    "at step {step} monomers {i} and {j} overlap by xi = {xi:.3} diameters, \
+                     beyond {MAX_OVERLAP} where the Hertz contact model stops holding; "
+                )?;
+                let pull = -k * q_i * q_j;
+                if pull > COLLAPSE_COEFFICIENT * e {
+                    write!(
+                        f,
+                        "their opposite charges q = {q_i:.4} and {q_j:.4} (in q_ref) attract with \
+                         K|q_i q_j| = {pull:.4}, more than the contact of E = {e} can hold at any \
+                         overlap ({COLLAPSE_COEFFICIENT:.4} E = {:.4}): lower C_dq or K, or \
+                         raise E",
+                        COLLAPSE_COEFFICIENT * e
+                    )
+                } else {
+                    write!(
+                        f,
+                        "the collision is too energetic for the contact strength E = {e} \
+                         (K|q_i q_j| = {pull:.4}): raise E or lower the temperature"
+                    )
+                }
+            }
         }
     }
 }

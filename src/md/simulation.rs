@@ -19,7 +19,7 @@
 //! Adaptive step (docs/md-adaptive-step.md, `MdParams::adaptive_time_step`): h is set at outer
 //! step starts from the fastest possible contact ([`adaptive_time_step`]).
 
-use super::contact::{elastic_energy, normal_force, ChargeExchange};
+use super::contact::{elastic_energy, normal_force, ChargeExchange, MAX_OVERLAP};
 use super::coulomb::{
     Accelerations, ChargeSet, CoulombError, CoulombSolver, LongRangeRate, Workload,
 };
@@ -244,6 +244,20 @@ pub struct Simulation {
     /// Predicted velocities v̂(t+h) and per-step charge gains (scratch).
     vel_pred: [Vec<f64>; 3],
     dq: Vec<f64>,
+    /// The first contact found deeper than [`MAX_OVERLAP`] since the last advance checked
+    /// (the advance then stops with [`MdError::Overlap`]).
+    overlap: Option<OverlapFault>,
+}
+
+/// A contact deeper than [`MAX_OVERLAP`]: where the model stopped holding.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct OverlapFault {
+    xi: f64,
+    i: usize,
+    j: usize,
+    q_i: f64,
+    q_j: f64,
+    step: u64,
 }
 
 impl std::fmt::Debug for Simulation {
@@ -489,6 +503,7 @@ impl Simulation {
             split,
             vel_pred: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             dq: vec![0.0; n],
+            overlap: None,
         })
     }
 
@@ -524,6 +539,18 @@ impl Simulation {
         s.contacts = out.contacts;
         s.contact_energy = out.energy;
         s.collisions += out.onsets;
+        let (xi, key) = out.deepest;
+        if xi > MAX_OVERLAP && self.overlap.is_none() {
+            let (i, j) = ((key >> 32) as usize, (key & 0xFFFF_FFFF) as usize);
+            self.overlap = Some(OverlapFault {
+                xi,
+                i,
+                j,
+                q_i: s.q[i],
+                q_j: s.q[j],
+                step: s.step,
+            });
+        }
         if out.exchanged {
             s.q.iter_mut().zip(&self.dq).for_each(|(q, dq)| *q += dq);
             self.charged = s.q.iter().any(|&q| q != 0.0);
@@ -855,20 +882,27 @@ impl Simulation {
             }));
         }
         let left = target as u64 - self.state.step;
-        Ok(self.run_steps_observed(left, observe))
+        self.run_steps_observed(left, observe)
     }
 
     /// Runs `n` steps as [`Simulation::run_steps`], calling `observe` between batches of whole
-    /// outer steps; stops early (returning false) when it returns false.
-    fn run_steps_observed(&mut self, n: u64, observe: &mut dyn FnMut(&Simulation) -> bool) -> bool {
+    /// outer steps; stops early (returning false) when it returns false, and with
+    /// [`MdError::Overlap`] after an outer step that found a contact deeper than
+    /// [`MAX_OVERLAP`].
+    fn run_steps_observed(
+        &mut self,
+        n: u64,
+        observe: &mut dyn FnMut(&Simulation) -> bool,
+    ) -> Result<bool, MdError> {
         let pool = Arc::clone(&self.pool);
         let mut left = n;
         let mut batch = ObservationBatch::new();
+        self.overlap = None;
         while left > 0 {
             let outer_steps = batch.size();
             pool.install(|| {
                 for _ in 0..outer_steps {
-                    if left == 0 {
+                    if left == 0 || self.overlap.is_some() {
                         break;
                     }
                     let (h, k) = self.plan_outer_step();
@@ -877,12 +911,29 @@ impl Simulation {
                     left -= j;
                 }
             });
+            self.check_overlap()?;
             batch.done();
             if !observe(self) {
-                return false;
+                return Ok(false);
             }
         }
-        true
+        Ok(true)
+    }
+
+    /// The error for a contact deeper than [`MAX_OVERLAP`] found since the last check.
+    fn check_overlap(&mut self) -> Result<(), MdError> {
+        let Some(f) = self.overlap.take() else {
+            return Ok(());
+        };
+        let p = &self.state.params;
+        Err(MdError::Overlap {
+            xi: f.xi,
+            monomers: (f.i, f.j),
+            charges: (f.q_i, f.q_j),
+            step: f.step,
+            coulomb_strength: p.coulomb_strength,
+            elastic_strength: p.elastic_strength,
+        })
     }
 
     fn advance_adaptive(
@@ -900,11 +951,12 @@ impl Simulation {
         }
         let pool = Arc::clone(&self.pool);
         let mut batch = ObservationBatch::new();
+        self.overlap = None;
         while self.state.time < t {
             let outer_steps = batch.size();
             pool.install(|| {
                 for _ in 0..outer_steps {
-                    if self.state.time >= t {
+                    if self.state.time >= t || self.overlap.is_some() {
                         break;
                     }
                     let (h, k) = self.plan_outer_step();
@@ -919,6 +971,7 @@ impl Simulation {
                     }
                 }
             });
+            self.check_overlap()?;
             batch.done();
             if !observe(self) {
                 return Ok(false);
@@ -1129,6 +1182,9 @@ struct ContactOutput {
     energy: f64,
     onsets: u64,
     exchanged: bool,
+    /// The deepest overlap ξ and its pair's key (the first in list order among equals; 0 when
+    /// nothing touches).
+    deepest: (f64, u64),
 }
 
 /// One pair in contact, found from its lower-index partner i.
@@ -1142,7 +1198,8 @@ struct PairContact {
 }
 
 /// Per chunk: its pairs in contact (ascending keys), elastic energy, onsets.
-type ChunkResult = (Vec<PairContact>, f64, u64);
+/// A chunk's contacts, elastic energy, onsets and deepest contact.
+type ChunkResult = (Vec<PairContact>, f64, u64, (f64, u64));
 
 /// Sort key of the pair (i, j), i < j, in the contact bookkeeping.
 #[inline]
@@ -1183,6 +1240,7 @@ fn contact_pass(
                 }
                 let mut pairs = Vec::new();
                 let (mut energy, mut onsets) = (0.0, 0u64);
+                let mut deepest = (0.0, 0u64);
                 let first = chunk * CHUNK;
                 let (owners, partners) = inp.list.pairs_of(first, first + ax.len());
                 let separation = |i: usize, j: usize| {
@@ -1217,6 +1275,9 @@ fn contact_pass(
                         let fr = normal_force(inp.elastic, inp.damping, xi, xi_dot) / r;
                         energy += elastic_energy(inp.elastic, xi);
                         let key = contact_key(i, j);
+                        if xi > deepest.0 {
+                            deepest = (xi, key);
+                        }
                         let mut gain = 0.0;
                         if inp.prev_contacts.binary_search(&key).is_err() {
                             onsets += 1;
@@ -1231,7 +1292,7 @@ fn contact_pass(
                         });
                     }
                 }
-                (pairs, energy, onsets)
+                (pairs, energy, onsets, deepest)
             })
             .collect()
     });
@@ -1240,9 +1301,13 @@ fn contact_pass(
         energy: 0.0,
         onsets: 0,
         exchanged: false,
+        deepest: (0.0, 0),
     };
     // Chunks hold ascending i, partners ascending j: the concatenation is sorted.
-    for (pairs, energy, onsets) in chunks {
+    for (pairs, energy, onsets, deepest) in chunks {
+        if deepest.0 > out.deepest.0 {
+            out.deepest = deepest;
+        }
         for p in &pairs {
             let (i, j) = ((p.key >> 32) as usize, (p.key & 0xFFFF_FFFF) as usize);
             ax[i] += p.force[0];
