@@ -19,7 +19,9 @@
 //!   accuracy**: both codes' absolute RMS force errors, sqrt((1/N) Σ_i |F_i − F_i^ref|²) in
 //!   K·q²/d0², against one reference (our Ewald at [`REFERENCE_ACCURACY`]) on the start
 //!   configuration (no contacts there, so the forces are Coulomb only); LAMMPS's PPPM accuracy is
-//!   scanned and the one whose measured error is closest at or below ours is timed against ours.
+//!   scanned, the setting matching our measured error is found by interpolation and measured
+//!   (secant refinement), and the one whose measured error is within ±5 % of ours (else the
+//!   closest below ours) is timed against ours.
 //!   The bench reports measured errors only, so it does not depend on what a solver's accuracy
 //!   parameter means.
 
@@ -32,6 +34,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
+/// Two measured RMS force errors within this relative distance count as equal accuracy.
+const EQUAL_ERROR_TOLERANCE: f64 = 0.05;
 /// Shortest timed window of one measurement (seconds), both codes.
 const MIN_WINDOW_S: f64 = 1.0;
 /// Interleaved repetitions per row (min and median reported).
@@ -780,31 +784,50 @@ fn main() {
                             scan.push((acc, e));
                         }
                     }
-                    // Interpolate log(error) against log(acc) to our error, verify by measuring;
-                    // fall back to the closest scanned setting at or below our error.
+                    // Interpolate log(error) against log(acc) to our error and verify by
+                    // measuring, refining by the secant up to twice; pair with the measured
+                    // setting nearest to our error within EQUAL_ERROR_TOLERANCE, else with the
+                    // closest one below it (more accurate than ours: flatters LAMMPS' cost).
                     let mut candidates: Vec<(f64, f64)> = scan.clone();
                     if our_err.is_finite() {
-                        if let Some(w) = scan
+                        let mut bracket = scan
                             .windows(2)
                             .find(|w| (w[0].1 - our_err) * (w[1].1 - our_err) <= 0.0)
-                        {
-                            let (a0, e0, a1, e1) =
-                                (w[0].0.ln(), w[0].1.ln(), w[1].0.ln(), w[1].1.ln());
-                            let a = (a0 + (our_err.ln() - e0) * (a1 - a0) / (e1 - e0)).exp();
-                            // A little below the interpolated value (the match is at or under).
-                            let a = 0.97 * a;
-                            let a = format!("{a:.2e}").parse().unwrap_or(a);
-                            if let Some((e, _)) = run_scan(a, &mut guess, &mut points) {
-                                candidates.push((a, e));
+                            .map(|w| (w[0], w[1]));
+                        for _ in 0..3 {
+                            let Some(((a0, e0), (a1, e1))) = bracket else {
+                                break;
+                            };
+                            let (la0, le0, la1, le1) = (a0.ln(), e0.ln(), a1.ln(), e1.ln());
+                            let a = (la0 + (our_err.ln() - le0) * (la1 - la0) / (le1 - le0)).exp();
+                            let a = format!("{a:.3e}").parse().unwrap_or(a);
+                            let Some((e, _)) = run_scan(a, &mut guess, &mut points) else {
+                                break;
+                            };
+                            candidates.push((a, e));
+                            if (e / our_err - 1.0).abs() <= EQUAL_ERROR_TOLERANCE {
+                                break;
                             }
+                            // Keep the new point and the old one on the other side of ours.
+                            bracket = Some(if (e - our_err) * (e0 - our_err) <= 0.0 {
+                                ((a0, e0), (a, e))
+                            } else {
+                                ((a, e), (a1, e1))
+                            });
                         }
                     }
+                    let distance = |c: &&(f64, f64)| (c.1 / our_err).ln().abs();
+                    let equal = candidates
+                        .iter()
+                        .filter(|c| (c.1 / our_err - 1.0).abs() <= EQUAL_ERROR_TOLERANCE)
+                        .min_by(|x, y| distance(x).total_cmp(&distance(y)));
                     let below = candidates
                         .iter()
                         .filter(|c| c.1 <= our_err)
                         .max_by(|x, y| x.1.total_cmp(&y.1));
-                    let chosen =
-                        below.or_else(|| candidates.iter().min_by(|x, y| x.1.total_cmp(&y.1)));
+                    let chosen = equal
+                        .or(below)
+                        .or_else(|| candidates.iter().min_by(|x, y| x.1.total_cmp(&y.1)));
                     if let Some(&(a, e)) = chosen {
                         pppm_acc = a;
                         lmp_err = e;
