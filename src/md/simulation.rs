@@ -83,6 +83,13 @@ pub fn hertz_contact_duration(elastic_strength: f64, v: f64) -> f64 {
     2.0 * HALF_INTEGRAL * xi_max / v
 }
 
+/// Fewest particle chunks ([`CHUNK`]) per parallel task of the per-particle passes (drift,
+/// kick, contacts): a pass over fewer than twice this many runs on the calling thread, where
+/// handing work to the other threads would cost more than the work (N = 5000 on 2 threads:
+/// 0.09 ms per contacts-only step split, 0.06 serial). Results do not depend on it (each chunk
+/// is computed alone and combined in chunk order).
+const MIN_CHUNKS_PER_TASK: usize = 8;
+
 /// Steps per contact in the default time step.
 pub const STEPS_PER_CONTACT: f64 = 50.0;
 
@@ -607,6 +614,7 @@ impl Simulation {
         let work = chunks3(&self.state.vel);
         let v2 = self.pool.install(|| {
             work.into_par_iter()
+                .with_min_len(MIN_CHUNKS_PER_TASK)
                 .map(|[x, y, z]| {
                     x.iter()
                         .zip(y)
@@ -811,6 +819,7 @@ impl Simulation {
                 .collect();
             self.pool.install(|| {
                 work.into_par_iter()
+                    .with_min_len(MIN_CHUNKS_PER_TASK)
                     .map(|((((x, v), vp), a), r)| {
                         // Component by component over equal-length slices, so the loops
                         // vectorise and carry no bounds checks.
@@ -1089,14 +1098,16 @@ impl Simulation {
 fn kick(vel: &mut [Vec<f64>; 3], acc: &[Vec<f64>; 3], c: f64, pool: &rayon::ThreadPool) {
     let work: Vec<_> = chunks3_mut(vel).into_iter().zip(chunks3(acc)).collect();
     pool.install(|| {
-        work.into_par_iter().for_each(|(v, a)| {
-            for c3 in 0..3 {
-                v[c3]
-                    .iter_mut()
-                    .zip(a[c3].iter())
-                    .for_each(|(v, a)| *v += c * a);
-            }
-        })
+        work.into_par_iter()
+            .with_min_len(MIN_CHUNKS_PER_TASK)
+            .for_each(|(v, a)| {
+                for c3 in 0..3 {
+                    v[c3]
+                        .iter_mut()
+                        .zip(a[c3].iter())
+                        .for_each(|(v, a)| *v += c * a);
+                }
+            })
     });
 }
 
@@ -1231,6 +1242,7 @@ fn contact_pass(
             .zip(az.par_chunks_mut(CHUNK))
             .zip(dq.par_chunks_mut(CHUNK))
             .enumerate()
+            .with_min_len(MIN_CHUNKS_PER_TASK)
             .map(|(chunk, (((ax, ay), az), dq))| {
                 ax.fill(0.0);
                 ay.fill(0.0);
