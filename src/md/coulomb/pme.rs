@@ -544,28 +544,36 @@ impl Mesh {
                         let [ax, ay, az] = splines.axes::<P>(i);
                         let mut g = [0.0; 3];
                         let (planes, rows) = (ax.offsets(m, m * m), ay.offsets(m, m));
+                        let columns = az.offsets(m, 1);
+                        let contiguous = az.start + P <= m;
                         for a in 0..P {
                             let plane = &phi[planes[a]..][..m * m];
+                            // Sums over the (y, z) square of this plane: Σ w_y s, Σ w_y' s and
+                            // Σ w_y s_z with s = Σ w_z φ, s_z = Σ w_z' φ along each z run.
+                            let (mut sy, mut sdy, mut sz) = (0.0, 0.0, 0.0);
                             for b in 0..P {
                                 let row = &plane[rows[b]..][..m];
-                                let (mut s, mut sz) = (0.0, 0.0);
-                                if az.start + P <= m {
+                                let (mut s, mut s_z) = (0.0, 0.0);
+                                if contiguous {
                                     let run = &row[az.start..az.start + P];
                                     for ((v, w), dw) in run.iter().zip(&az.w).zip(&az.dw) {
                                         s += w * v;
-                                        sz += dw * v;
+                                        s_z += dw * v;
                                     }
                                 } else {
                                     for c in 0..P {
-                                        let v = row[(az.start + c) % m];
+                                        let v = row[columns[c]];
                                         s += az.w[c] * v;
-                                        sz += az.dw[c] * v;
+                                        s_z += az.dw[c] * v;
                                     }
                                 }
-                                g[0] += ax.dw[a] * ay.w[b] * s;
-                                g[1] += ax.w[a] * ay.dw[b] * s;
-                                g[2] += ax.w[a] * ay.w[b] * sz;
+                                sy += ay.w[b] * s;
+                                sdy += ay.dw[b] * s;
+                                sz += ay.w[b] * s_z;
                             }
+                            g[0] += ax.dw[a] * sy;
+                            g[1] += ax.w[a] * sdy;
+                            g[2] += ax.w[a] * sz;
                         }
                         let scale = -q * cpl;
                         gx[k] = scale * g[0];
