@@ -548,3 +548,72 @@ fn population_request_skips_geometry() {
     assert!(a.size_distribution().is_empty());
     assert_eq!(a.unwrapped_position(0), None);
 }
+
+/// docs/analysis-percolation.md: ⟨δq²⟩, d and B over the finite aggregates leave the percolating
+/// one out; without percolation they are the full population's, bit for bit.
+#[test]
+fn finite_aggregates_leave_the_percolating_cluster_out() {
+    let l = 12.0;
+    // A ring of 13 touching monomers around the box (percolates) carrying +13, and six lone
+    // monomers well apart from it and from each other.
+    let mut positions: Vec<[f64; 3]> = (0..13).map(|i| [i as f64 * l / 13.0, 6.0, 6.0]).collect();
+    positions.extend([
+        [2.0, 2.0, 2.0],
+        [2.0, 2.0, 9.0],
+        [2.0, 9.0, 2.0],
+        [9.0, 2.0, 2.0],
+        [9.0, 9.0, 2.0],
+        [2.0, 9.0, 9.0],
+    ]);
+    let mut s = OwnedSnapshot::at_rest(&positions, l);
+    s.q[..13].fill(1.0);
+    s.q[13..].copy_from_slice(&[1.0, -1.0, 3.0, 5.0, 1.0, 2.0]);
+    let mut rng = SplitMix64::new(5);
+    for i in 13..19 {
+        (s.vx[i], s.vy[i], s.vz[i]) = (rng.normal(), rng.normal(), rng.normal());
+    }
+    let params = AnalysisParams {
+        coulomb_strength: 2.5,
+        ..AnalysisParams::default()
+    };
+    let global = Request {
+        local_flow: false,
+        ..Request::ALL
+    };
+    let obs = Analyzer::new(params)
+        .unwrap()
+        .analyze(&s.view(), &global)
+        .unwrap();
+    assert_eq!((obs.aggregates, obs.percolating_clusters), (7, Some(1)));
+    let finite = obs.finite.expect("geometry was computed");
+    assert_eq!((finite.aggregates, finite.monomers), (6, 6));
+    // Charges 1, −1, 3, 5, 1, 2: ⟨q⟩ = 11/6, ⟨δq²⟩ = 41/6 − 121/36 = 125/36; d = 1.
+    assert!((finite.charge_variance - 125.0 / 36.0).abs() < 1e-14);
+    assert_eq!(finite.size, 1.0);
+    let t = obs.flow.temperature.expect("moving aggregates");
+    let b = finite.bjerrum.expect("T > 0");
+    assert!((b - 2.5 * (125.0 / 36.0) / t).abs() < 1e-12 * b);
+    // The full population's variance is dominated by the ring's +13.
+    assert!(obs.charge_variance > 5.0 * finite.charge_variance);
+
+    // Without the ring nothing percolates: the finite observables are the full ones.
+    let lone = OwnedSnapshot {
+        x: s.x[13..].to_vec(),
+        y: s.y[13..].to_vec(),
+        z: s.z[13..].to_vec(),
+        vx: s.vx[13..].to_vec(),
+        vy: s.vy[13..].to_vec(),
+        vz: s.vz[13..].to_vec(),
+        q: s.q[13..].to_vec(),
+        box_len: l,
+    };
+    let obs = Analyzer::new(params)
+        .unwrap()
+        .analyze(&lone.view(), &global)
+        .unwrap();
+    let finite = obs.finite.unwrap();
+    assert_eq!(obs.percolating_clusters, Some(0));
+    assert_eq!(finite.charge_variance, obs.charge_variance);
+    assert_eq!(finite.size, obs.size);
+    assert_eq!(finite.bjerrum, obs.bjerrum);
+}

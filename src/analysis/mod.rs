@@ -310,6 +310,28 @@ pub struct Observables {
     pub bjerrum: Option<f64>,
     /// ⟨D_f⟩; `None` when not requested.
     pub fractal_dimension: Option<FractalDimension>,
+    /// The same population observables over the aggregates that do not percolate; `None` when
+    /// geometry was not computed (docs/analysis-percolation.md).
+    pub finite: Option<FiniteAggregates>,
+}
+
+/// ⟨δq²⟩, d and B over the aggregates that do not span the box: once one cluster percolates
+/// it is no longer a particle of the gas the kinetic model describes, and its net charge
+/// (weight 1/N_agg in ⟨δq²⟩) dominates B (docs/analysis-percolation.md). Without a
+/// percolating aggregate these equal the fields of [`Observables`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FiniteAggregates {
+    /// Their number, and the monomers they hold.
+    pub aggregates: usize,
+    pub monomers: usize,
+    /// ⟨δq²⟩ over them (about their own mean charge); 0 when there are none.
+    pub charge_variance: f64,
+    /// d = (monomers/aggregates)^{1/3} over them; 0 when there are none.
+    pub size: f64,
+    /// B = K⟨δq²⟩/(T d) with the temperature of [`Observables::flow`] (one percolating
+    /// aggregate among N_agg moves T by O(1/N_agg)); `None` when that B is undefined or no
+    /// aggregate is finite.
+    pub bjerrum: Option<f64>,
 }
 
 /// Reusable analysis engine: parameters plus every buffer (cell list, union-find arrays,
@@ -425,6 +447,38 @@ impl Analyzer {
             .filter(|&t| t > 0.0)
             .map(|t| self.params.coulomb_strength * charge_variance / (t * size));
 
+        let finite = geometry.then(|| {
+            let keep = || (0..n_agg).filter(|&k| !agg.percolates[k]);
+            let count = keep().count();
+            let monomers: usize = keep().map(|k| agg.mass[k] as usize).sum();
+            if count == 0 {
+                return FiniteAggregates {
+                    aggregates: 0,
+                    monomers: 0,
+                    charge_variance: 0.0,
+                    size: 0.0,
+                    bjerrum: None,
+                };
+            }
+            let c = count as f64;
+            let mean = keep().map(|k| agg.charge[k]).sum::<f64>() / c;
+            let charge_variance = keep()
+                .map(|k| (agg.charge[k] - mean) * (agg.charge[k] - mean))
+                .sum::<f64>()
+                / c;
+            let size = (monomers as f64 / c).cbrt();
+            FiniteAggregates {
+                aggregates: count,
+                monomers,
+                charge_variance,
+                size,
+                bjerrum: flow
+                    .temperature
+                    .filter(|&t| t > 0.0)
+                    .map(|t| self.params.coulomb_strength * charge_variance / (t * size)),
+            }
+        });
+
         let fractal_dimension = request.fractal_dimension.then(|| {
             fractal::fit(
                 &agg.mass,
@@ -448,6 +502,7 @@ impl Analyzer {
             flow,
             bjerrum,
             fractal_dimension,
+            finite,
         })
     }
 
