@@ -1,9 +1,9 @@
 //! The overlap limit (docs/md-overlap-limit.md): an advance stops with `MdError::Overlap` as
-//! soon as a contact goes deeper than `MAX_OVERLAP` diameters, naming the pair and the reason:
-//! a head-on collision too fast for the contact strength, or opposite charges that the Hertz
-//! contact cannot hold apart (Coulomb collapse). Below the limit nothing changes.
+//! soon as a contact goes deeper than `MAX_OVERLAP` diameters (spheres passing through each
+//! other) or a pair of opposite charges falls past its barrier (Coulomb collapse), naming the
+//! pair and the reason. Below the limit nothing changes.
 
-use chargedgas::md::contact::{COLLAPSE_COEFFICIENT, MAX_OVERLAP};
+use chargedgas::md::contact::{collapsing, COLLAPSE_ONSET, MAX_OVERLAP};
 use chargedgas::md::{MdError, MdParams, Particles, Simulation};
 
 const E: f64 = 278.0;
@@ -38,7 +38,8 @@ fn speed_for_overlap(xi: f64) -> f64 {
 fn a_collision_just_below_the_limit_runs_and_one_above_it_is_refused() {
     let below = speed_for_overlap(0.95 * MAX_OVERLAP);
     let mut sim = head_on(below);
-    sim.advance_to(0.5)
+    // The contact lasts ≈ 0.14 from t ≈ 0.01; the pair meets again through the box at ≈ 0.4.
+    sim.advance_to(0.3)
         .expect("a contact below the limit is accepted");
     assert!(
         sim.collisions() == 1 && sim.contacts() == 0,
@@ -46,7 +47,7 @@ fn a_collision_just_below_the_limit_runs_and_one_above_it_is_refused() {
     );
 
     let above = speed_for_overlap(1.05 * MAX_OVERLAP);
-    let err = head_on(above).advance_to(0.5).unwrap_err();
+    let err = head_on(above).advance_to(0.3).unwrap_err();
     match err {
         MdError::Overlap {
             xi, monomers, step, ..
@@ -87,12 +88,30 @@ fn coulomb_collapse_of_opposite_charges_stops_the_advance_with_the_reason() {
     else {
         panic!("expected an overlap error, got {err}");
     };
-    assert!(xi > MAX_OVERLAP);
+    assert!(xi > COLLAPSE_ONSET && xi < MAX_OVERLAP, "xi = {xi}");
     assert!(q_i * q_j < 0.0, "opposite charges: {q_i}, {q_j}");
-    assert!(-coulomb_strength * q_i * q_j > COLLAPSE_COEFFICIENT * elastic_strength);
+    assert!(collapsing(elastic_strength, coulomb_strength, xi, q_i, q_j));
     // Stopped at once: the gas is still at its ordinary temperature.
     assert!(sim.temperature() < 1.0, "T = {}", sim.temperature());
     assert!(sim.time() < 3.0);
     let message = err.to_string();
     assert!(message.contains("lower C_dq or K"), "{message}");
+}
+
+#[test]
+fn soft_neutral_contacts_may_overlap_deeply() {
+    // E = 27.8, ten times softer than the paper's: the fast collisions at T0 = 1/3 reach
+    // overlaps of 0.5 and more, which the model still describes without charges.
+    let params = MdParams {
+        n_particles: 2000,
+        elastic_strength: 27.8,
+        coulomb_strength: 0.0,
+        charge_exchange: 0.0,
+        threads: 1,
+        seed: 3,
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(&params).unwrap();
+    sim.advance_to(2.0).expect("no pair passes through another");
+    assert!(sim.collisions() > 1000);
 }

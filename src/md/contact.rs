@@ -13,15 +13,27 @@ pub fn normal_force(e: f64, d: f64, xi: f64, xi_dot: f64) -> f64 {
     xi.sqrt() * (e * xi + d * xi_dot)
 }
 
-/// Deepest overlap ξ (in diameters) the engine accepts (docs/md-overlap-limit.md): beyond half a
-/// diameter the Hertz law no longer describes two spheres, and with point charges inside them
-/// opposite charges can fall onto each other (the Coulomb pull K|q_i q_j|/r² beats the largest
-/// Hertz push at every overlap once K|q_i q_j| > [`COLLAPSE_COEFFICIENT`]·E).
-pub const MAX_OVERLAP: f64 = 0.5;
+/// Deepest overlap ξ (in diameters) the engine accepts from any pair (docs/md-overlap-limit.md):
+/// centres a tenth of a diameter apart, two spheres passing through each other.
+pub const MAX_OVERLAP: f64 = 0.9;
 
-/// max over ξ ∈ (0, 1) of ξ^{3/2} (1 − ξ)², at ξ = 3/7: opposite charges with
-/// K|q_i q_j| above this times E are pulled together at any overlap (unit diameter, r = 1 − ξ).
+/// The overlap ξ = 3/7 where the Hertz push E ξ^{3/2} is weakest against a Coulomb pull
+/// K|q_i q_j|/(1 − ξ)² (unit diameter, centre distance 1 − ξ): their ratio ξ^{3/2}(1 − ξ)²
+/// peaks there and falls monotonically to 0 beyond.
+pub const COLLAPSE_ONSET: f64 = 3.0 / 7.0;
+
+/// max over ξ ∈ (0, 1) of ξ^{3/2} (1 − ξ)², at [`COLLAPSE_ONSET`]: opposite charges with
+/// K|q_i q_j| above this times E are pulled together at any overlap.
 pub const COLLAPSE_COEFFICIENT: f64 = 0.091_613_341_673_419_5;
+
+/// Whether a pair in contact at overlap ξ has fallen past its barrier: deeper than
+/// [`COLLAPSE_ONSET`] and pulled together by its charges harder than the Hertz contact of
+/// strength `e` pushes, which then holds at every deeper overlap too (the point charges fall
+/// into each other: docs/md-overlap-limit.md).
+#[inline]
+pub fn collapsing(e: f64, coulomb_strength: f64, xi: f64, q_i: f64, q_j: f64) -> bool {
+    xi > COLLAPSE_ONSET && -coulomb_strength * q_i * q_j > e * xi * xi.sqrt() * (1.0 - xi).powi(2)
+}
 
 /// Elastic energy (2/5) E ξ^{5/2} of one contact.
 #[inline]

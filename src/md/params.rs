@@ -259,27 +259,30 @@ impl fmt::Display for MdError {
                 coulomb_strength: k,
                 elastic_strength: e,
             } => {
-                use crate::md::contact::{COLLAPSE_COEFFICIENT, MAX_OVERLAP};
+                use crate::md::contact::{collapsing, COLLAPSE_COEFFICIENT, MAX_OVERLAP};
                 write!(
                     f,
                     "at step {step} monomers {i} and {j} overlap by xi = {xi:.3} diameters, \
-                     beyond {MAX_OVERLAP} where the Hertz contact model stops holding; "
+                     where the Hertz contact model stops holding: "
                 )?;
                 let pull = -k * q_i * q_j;
-                if pull > COLLAPSE_COEFFICIENT * e {
+                if collapsing(*e, *k, *xi, *q_i, *q_j) {
                     write!(
                         f,
-                        "their opposite charges q = {q_i:.4} and {q_j:.4} (in q_ref) attract with \
-                         K|q_i q_j| = {pull:.4}, more than the contact of E = {e} can hold at any \
-                         overlap ({COLLAPSE_COEFFICIENT:.4} E = {:.4}): lower C_dq or K, or \
-                         raise E",
+                        "their opposite charges q = {q_i:.4} and {q_j:.4} (in q_ref) pull them \
+                         together with K|q_i q_j| = {pull:.4}, harder than the contact of E = {e} \
+                         pushes at this overlap and at any deeper one (E xi^1.5 (1 - xi)^2 = \
+                         {:.4}): the point charges fall into each other; lower C_dq or K, or \
+                         raise E (no overlap holds K|q_i q_j| > {COLLAPSE_COEFFICIENT:.4} E = {:.4})",
+                        e * xi.powf(1.5) * (1.0 - xi).powi(2),
                         COLLAPSE_COEFFICIENT * e
                     )
                 } else {
                     write!(
                         f,
-                        "the collision is too energetic for the contact strength E = {e} \
-                         (K|q_i q_j| = {pull:.4}): raise E or lower the temperature"
+                        "beyond {MAX_OVERLAP} the spheres pass through each other; the collision \
+                         is too energetic for the contact strength E = {e}: raise E or lower the \
+                         temperature"
                     )
                 }
             }

@@ -19,7 +19,7 @@
 //! Adaptive step (docs/md-adaptive-step.md, `MdParams::adaptive_time_step`): h is set at outer
 //! step starts from the fastest possible contact ([`adaptive_time_step`]).
 
-use super::contact::{elastic_energy, normal_force, ChargeExchange, MAX_OVERLAP};
+use super::contact::{collapsing, elastic_energy, normal_force, ChargeExchange, MAX_OVERLAP};
 use super::coulomb::{
     Accelerations, ChargeSet, CoulombError, CoulombSolver, LongRangeRate, Workload,
 };
@@ -251,12 +251,13 @@ pub struct Simulation {
     /// Predicted velocities v̂(t+h) and per-step charge gains (scratch).
     vel_pred: [Vec<f64>; 3],
     dq: Vec<f64>,
-    /// The first contact found deeper than [`MAX_OVERLAP`] since the last advance checked
-    /// (the advance then stops with [`MdError::Overlap`]).
+    /// The first contact found deeper than [`MAX_OVERLAP`] or collapsing
+    /// ([`super::contact::collapsing`]) since the last advance checked (the advance then stops
+    /// with [`MdError::Overlap`]).
     overlap: Option<OverlapFault>,
 }
 
-/// A contact deeper than [`MAX_OVERLAP`]: where the model stopped holding.
+/// A contact deeper than [`MAX_OVERLAP`] or collapsing: where the model stopped holding.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct OverlapFault {
     xi: f64,
@@ -538,6 +539,11 @@ impl Simulation {
             l: self.box_length,
             elastic: p.elastic_strength,
             damping: p.dissipative_strength,
+            coulomb: if self.coulomb.is_some() {
+                p.coulomb_strength
+            } else {
+                0.0
+            },
             exchange: (exchange && p.charge_exchange > 0.0).then_some(law),
             step: s.step,
         };
@@ -546,8 +552,7 @@ impl Simulation {
         s.contacts = out.contacts;
         s.contact_energy = out.energy;
         s.collisions += out.onsets;
-        let (xi, key) = out.deepest;
-        if xi > MAX_OVERLAP && self.overlap.is_none() {
+        if let (Some((xi, key)), None) = (out.fault, self.overlap) {
             let (i, j) = ((key >> 32) as usize, (key & 0xFFFF_FFFF) as usize);
             self.overlap = Some(OverlapFault {
                 xi,
@@ -1184,6 +1189,8 @@ struct ContactInput<'a> {
     l: f64,
     elastic: f64,
     damping: f64,
+    /// K, for the collapse test of deep contacts.
+    coulomb: f64,
     exchange: Option<ChargeExchange>,
     step: u64,
 }
@@ -1193,9 +1200,9 @@ struct ContactOutput {
     energy: f64,
     onsets: u64,
     exchanged: bool,
-    /// The deepest overlap ξ and its pair's key (the first in list order among equals; 0 when
-    /// nothing touches).
-    deepest: (f64, u64),
+    /// The first pair in list order deeper than [`MAX_OVERLAP`] or collapsing: its overlap ξ
+    /// and key.
+    fault: Option<(f64, u64)>,
 }
 
 /// One pair in contact, found from its lower-index partner i.
@@ -1209,8 +1216,8 @@ struct PairContact {
 }
 
 /// Per chunk: its pairs in contact (ascending keys), elastic energy, onsets.
-/// A chunk's contacts, elastic energy, onsets and deepest contact.
-type ChunkResult = (Vec<PairContact>, f64, u64, (f64, u64));
+/// A chunk's contacts, elastic energy, onsets and first faulty contact.
+type ChunkResult = (Vec<PairContact>, f64, u64, Option<(f64, u64)>);
 
 /// Sort key of the pair (i, j), i < j, in the contact bookkeeping.
 #[inline]
@@ -1252,7 +1259,7 @@ fn contact_pass(
                 }
                 let mut pairs = Vec::new();
                 let (mut energy, mut onsets) = (0.0, 0u64);
-                let mut deepest = (0.0, 0u64);
+                let mut fault = None;
                 let first = chunk * CHUNK;
                 let (owners, partners) = inp.list.pairs_of(first, first + ax.len());
                 let separation = |i: usize, j: usize| {
@@ -1287,8 +1294,11 @@ fn contact_pass(
                         let fr = normal_force(inp.elastic, inp.damping, xi, xi_dot) / r;
                         energy += elastic_energy(inp.elastic, xi);
                         let key = contact_key(i, j);
-                        if xi > deepest.0 {
-                            deepest = (xi, key);
+                        if fault.is_none()
+                            && (xi > MAX_OVERLAP
+                                || collapsing(inp.elastic, inp.coulomb, xi, inp.q[i], inp.q[ju]))
+                        {
+                            fault = Some((xi, key));
                         }
                         let mut gain = 0.0;
                         if inp.prev_contacts.binary_search(&key).is_err() {
@@ -1304,7 +1314,7 @@ fn contact_pass(
                         });
                     }
                 }
-                (pairs, energy, onsets, deepest)
+                (pairs, energy, onsets, fault)
             })
             .collect()
     });
@@ -1313,13 +1323,11 @@ fn contact_pass(
         energy: 0.0,
         onsets: 0,
         exchanged: false,
-        deepest: (0.0, 0),
+        fault: None,
     };
     // Chunks hold ascending i, partners ascending j: the concatenation is sorted.
-    for (pairs, energy, onsets, deepest) in chunks {
-        if deepest.0 > out.deepest.0 {
-            out.deepest = deepest;
-        }
+    for (pairs, energy, onsets, fault) in chunks {
+        out.fault = out.fault.or(fault);
         for p in &pairs {
             let (i, j) = ((p.key >> 32) as usize, (p.key & 0xFFFF_FFFF) as usize);
             ax[i] += p.force[0];
