@@ -288,7 +288,8 @@ fn bad_parameters_give_a_typed_error_naming_them() {
 #[test]
 fn interpolation_tables_reproduce_the_direct_quadratures() {
     // docs/kinetic-rhs-tables.md: the tabulated RHS against the direct one on states spanning
-    // B = 1e-7 … 3e4, aggregated and not, both restitution laws.
+    // B = 1e-12 … 3e4 (below B = 1e-6 the tables' small-B continuation), aggregated and not,
+    // both restitution laws.
     let n0 = KineticParams::default().initial_number_density();
     let mut worst = 0.0_f64;
     for restitution in [Restitution::Exact, Restitution::Series] {
@@ -298,7 +299,7 @@ fn interpolation_tables_reproduce_the_direct_quadratures() {
             ..Default::default()
         };
         let rhs = KineticRhs::new(&p).unwrap();
-        let mut b = 1e-7;
+        let mut b = 1e-12;
         while b < 3e4 {
             for (n, t) in [(n0, 0.3), (0.3 * n0, 0.01), (0.02 * n0, 1e-5)] {
                 let y = [n, t, b * t * rhs.diameter(n)];
@@ -479,7 +480,7 @@ fn interpolation_tables_hold_on_every_delta_panel() {
             ..Default::default()
         };
         let rhs = KineticRhs::new(&p).unwrap();
-        for b in [0.0, 2e-6, 1e-3, 0.4, 6.0, 300.0, 5e5] {
+        for b in [0.0, 1e-9, 3e-7, 2e-6, 1e-3, 0.4, 6.0, 300.0, 5e5] {
             for (n, t) in [(n0, 1.0), (0.2 * n0, 0.05)] {
                 let y = [n, t, b * t * rhs.diameter(n)];
                 let fast = rhs.rhs(0.0, &y).unwrap();
@@ -513,7 +514,7 @@ fn interpolation_tables_hold_for_every_eta() {
             ..Default::default()
         };
         let rhs = KineticRhs::new(&p).unwrap();
-        for b in [0.0, 2e-6, 1e-3, 0.4, 6.0, 300.0, 5e5] {
+        for b in [0.0, 1e-9, 3e-7, 2e-6, 1e-3, 0.4, 6.0, 300.0, 5e5] {
             for (n, t) in [(n0, 0.3), (0.2 * n0, 0.01)] {
                 let y = [n, t, b * t * rhs.diameter(n)];
                 let fast = rhs.rhs(0.0, &y).unwrap();

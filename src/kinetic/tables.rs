@@ -2,7 +2,10 @@
 //! interpolants on panels of x = ln B (each panel spans a factor 4 in B, 24 nodes). The rate
 //! functions are analytic in B off the negative real axis, i.e. in the strip |Im x| < π/2 or
 //! wider, which makes such panels converge to ~1e-16 (docs/kinetic-rhs-tables.md). Outside the
-//! tabulated range the callers fall back to the direct quadratures.
+//! tabulated range the callers fall back to the direct quadratures, except between B = 0 and the
+//! lowest panel, where a two-term power law in B continues each table (`SmallB`: the start of a
+//! run from neutral monomers, B ∝ t, lives there, and the direct quadratures cost 0.3–11 µs per
+//! call against 0.02 µs for a panel).
 //!
 //! [`LogTable`] is built eagerly from a closure; [`LazyLogDeltaGrid`] (two variables, for
 //! process-wide `static`s of universal functions) computes each cell on first use.
@@ -77,16 +80,63 @@ pub(crate) fn ln_or_nan(b: f64) -> f64 {
     }
 }
 
-/// f(B) on [b_lo, b_hi] (rounded out to whole panels).
+/// f(B) ≈ B^k (g0 + g1 B) for 0 < B < b_lo: the rate functions are analytic at B = 0 up to a
+/// whole power of B (the aggregation averages vanish as B² or B³, the others tend to a limit),
+/// so g = f/B^k is smooth there and its chord through b_lo/4 and b_lo continues it with an error
+/// of order g''·b_lo² (≈ 1e-12 relative at b_lo = 1e-6; tests/kinetic_rhs.rs measures it).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SmallB {
+    power: i32,
+    g0: f64,
+    g1: f64,
+}
+
+/// Largest distance of the measured small-B exponent from a whole number for which a table is
+/// continued below its range (else the callers use the direct quadratures there).
+const POWER_TOLERANCE: f64 = 1e-3;
+
+impl SmallB {
+    /// The continuation of f below `b_lo` from f at b_lo/4 and b_lo; `None` when f does not
+    /// behave as a whole power of B there (or is zero).
+    fn fit(b_lo: f64, f: impl Fn(f64) -> f64) -> Option<Self> {
+        let (b_a, b_b) = (0.25 * b_lo, b_lo);
+        let (f_a, f_b) = (f(b_a), f(b_b));
+        let exponent = (f_b / f_a).ln() / (b_b / b_a).ln();
+        let power = exponent.round();
+        // NaN (f = 0, or f changing sign) is not close to anything.
+        let close = (exponent - power).abs() < POWER_TOLERANCE;
+        if !close || !(0.0..=8.0).contains(&power) {
+            return None;
+        }
+        let power = power as i32;
+        let (g_a, g_b) = (f_a / b_a.powi(power), f_b / b_b.powi(power));
+        let g1 = (g_b - g_a) / (b_b - b_a);
+        Some(Self {
+            power,
+            g0: g_a - g1 * b_a,
+            g1,
+        })
+    }
+
+    #[inline]
+    fn eval(&self, b: f64) -> f64 {
+        b.powi(self.power) * (self.g0 + self.g1 * b)
+    }
+}
+
+/// f(B) on [b_lo, b_hi] (rounded out to whole panels), continued to 0 < B < b_lo by [`SmallB`]
+/// where f allows it.
 #[derive(Clone, Debug)]
 pub(crate) struct LogTable {
     x_lo: f64,
     panels: usize,
     coeffs: Vec<[f64; NODES]>,
+    small: Option<SmallB>,
 }
 
 impl LogTable {
     pub fn build(b_lo: f64, b_hi: f64, f: impl Fn(f64) -> f64) -> Self {
+        let small = SmallB::fit(b_lo, &f);
         let x_lo = b_lo.ln();
         let panels = ((b_hi.ln() - x_lo) / WIDTH).ceil().max(1.0) as usize;
         let nodes = cheb_nodes(NODES);
@@ -107,6 +157,7 @@ impl LogTable {
             x_lo,
             panels,
             coeffs,
+            small,
         }
     }
 
@@ -129,6 +180,9 @@ impl LogTable {
     /// As [`Self::eval`] with ln B given (shared by several tables at one B).
     #[inline]
     pub fn eval_ln(&self, ln_b: f64) -> Option<f64> {
+        if ln_b < self.x_lo {
+            return self.small.map(|s| s.eval(ln_b.exp()));
+        }
         let (p, t) = Self::locate(self.x_lo, self.panels, ln_b)?;
         let c = &self.coeffs[p];
         let (mut b1, mut b2) = (0.0, 0.0);
@@ -259,11 +313,43 @@ impl LazyLogDeltaGrid {
                 out
             })
             .collect();
+        let b_lo = self.x_lo.exp();
+        let small = self.small_b(k, &kd, b_lo);
         Some(LogTable {
             x_lo: self.x_lo,
             panels: self.panels,
             coeffs,
+            small: Some(small),
         })
+    }
+
+    /// The continuation below b_lo at one δ (basis `kd` in δ panel k): the chord from f(0, δ)
+    /// (the B = 0 row) to f(b_lo, δ) (every universal f of these grids tends to a limit at
+    /// B = 0 with a linear first correction; tests/kinetic_rhs.rs measures the chord's error).
+    fn small_b(&self, k: usize, kd: &[f64; DELTA_NODES], b_lo: f64) -> SmallB {
+        let zero = self.zero[k].get_or_init(|| self.build_zero(k));
+        let g0: f64 = zero.iter().zip(kd).map(|(c, t)| c * t).sum();
+        let at_lo = self.eval_cell(k, kd, 0, -1.0);
+        SmallB {
+            power: 0,
+            g0,
+            g1: (at_lo - g0) / b_lo,
+        }
+    }
+
+    /// f at local coordinates (t_B in B panel p, basis `kd` in δ panel k).
+    #[inline]
+    fn eval_cell(&self, k: usize, kd: &[f64; DELTA_NODES], p: usize, tb: f64) -> f64 {
+        let kb = chebyshev_basis::<NODES>(tb);
+        let c = self.cells[k * self.panels + p].get_or_init(|| self.build_cell(p, k));
+        // Contract along B first: 24 independent accumulators (vectorisable), then along δ.
+        let mut r = [0.0; DELTA_NODES];
+        for (row, kb_i) in c.iter().zip(&kb) {
+            for (r_j, c_ij) in r.iter_mut().zip(row) {
+                *r_j += c_ij * kb_i;
+            }
+        }
+        r.iter().zip(kd).map(|(r_j, kd_j)| r_j * kd_j).sum()
     }
 
     /// δ panel of δ and the local coordinate t ∈ [−1, 1], if tabulated.
@@ -288,16 +374,10 @@ impl LazyLogDeltaGrid {
             let c = self.zero[k].get_or_init(|| self.build_zero(k));
             return Some(c.iter().zip(&kd).map(|(c, t)| c * t).sum());
         }
-        let (p, tb) = LogTable::locate(self.x_lo, self.panels, ln_b)?;
-        let kb = chebyshev_basis::<NODES>(tb);
-        let c = self.cells[k * self.panels + p].get_or_init(|| self.build_cell(p, k));
-        // Contract along B first: 24 independent accumulators (vectorisable), then along δ.
-        let mut r = [0.0; DELTA_NODES];
-        for (row, kb_i) in c.iter().zip(&kb) {
-            for (r_j, c_ij) in r.iter_mut().zip(row) {
-                *r_j += c_ij * kb_i;
-            }
+        if ln_b < self.x_lo {
+            return Some(self.small_b(k, &kd, self.x_lo.exp()).eval(b));
         }
-        Some(r.iter().zip(&kd).map(|(r_j, kd_j)| r_j * kd_j).sum())
+        let (p, tb) = LogTable::locate(self.x_lo, self.panels, ln_b)?;
+        Some(self.eval_cell(k, &kd, p, tb))
     }
 }
