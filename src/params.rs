@@ -211,6 +211,37 @@ pub mod ranges {
         Range::closed("coulomb_accuracy", lo, ABSOLUTE.1)
     };
 
+    /// Inputs of two-way coupling (docs/coupling.md), SI, start 0 = off. Their upper ends bound
+    /// the drive far beyond any process (and keep every reduced rate finite); a drive that
+    /// would take the gas out of the model's domain within a step (a compression or a source
+    /// that fills more than phi = 0.5, a dilution below phi = 1e-12) is refused per step.
+    ///
+    /// Granular heating per monomer mass (W/kg): 1e12 W/kg heats a grain to 1e6 m/s in 1 s.
+    pub const HEATING: Range = Range::closed("heating", 0.0, 1e12);
+    /// Charge relaxation rate (1/s): up to 1e12 1/s (a picosecond: faster than any dielectric
+    /// or ionic relaxation).
+    pub const CHARGE_RELAXATION: Range = Range::closed("charge_relaxation", 0.0, 1e12);
+    /// Volume strain rate (1/s), + expansion, − compression: |rate| ≤ 1e12 1/s.
+    pub const DILUTION: Range = Range::closed("dilution", -1e12, 1e12);
+    /// Fresh monomers per volume and time (1/(m3 s)): 1e40 fills the closest packing of the
+    /// smallest monomers (d0 = 1 nm, 1.2e27 per m3) in a picosecond.
+    pub const MONOMER_SOURCE: Range = Range::closed("monomer_source", 0.0, 1e40);
+    /// Temperature of the inserted monomers in m0 v_ref² (0: inserted at rest); the upper end
+    /// is T0_star's.
+    pub const T_SOURCE_STAR: Range = Range::closed("T_source_star", 0.0, 1e6);
+    /// Initial charge variance in q_ref² (0: neutral start). Only K·dq2 enters (the rescaling
+    /// of K), so 1e12 with K ≤ 1e6 reaches B0 = K dq2/T0 far past every regime.
+    pub const DQ2_0_STAR: Range = Range::closed("dq2_0_star", 0.0, 1e12);
+    /// The coupling ranges (docs/coupling.md lists them; a test keeps the two in step).
+    pub const COUPLING: [Range; 6] = [
+        HEATING,
+        CHARGE_RELAXATION,
+        DILUTION,
+        MONOMER_SOURCE,
+        T_SOURCE_STAR,
+        DQ2_0_STAR,
+    ];
+
     /// Every shared range (docs/fmi.md lists them; a test keeps the two in step).
     pub const ALL: [Range; 10] = [PHI, K, E, D, C_DQ, ETA, T0_STAR, D0, M0, V_REF];
     /// The MD FMU's own ranges kept here (docs/fmi.md lists them too).

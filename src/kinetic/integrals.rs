@@ -152,6 +152,12 @@ impl IntegralRates {
         })
     }
 
+    /// R_c = E[u(1 − a/u²) 1_res]: the restitutive collisions per π n² d² √(T/m) (2/√π at
+    /// B = 0, the hard-sphere collision rate 2√π n² d² √(T/m) per volume).
+    pub fn collision_number(&self, b: f64) -> f64 {
+        self.power_restitution(b, 2.0, 1.0)
+    }
+
     /// Q₂ = E[u^{1+2η}(1 − a/u²) 1_res].
     pub fn exchange_quadratic(&self, b: f64) -> f64 {
         self.power_restitution(b, 2.0 + self.eta, self.gamma_q2)

@@ -7,9 +7,11 @@
 //! - [`restitution`]: the viscoelastic restitution coefficient ε(g), exact and series.
 //! - [`integrals`]: the rates re-derived from the appendix definitions (the default variant).
 //! - [`rhs`]: Eqs. 5–8 of either variant as an [`crate::ode::OdeSystem`].
+//! - [`drive`]: the external drives of two-way coupling and their source terms.
 //! - [`sim`]: the model advanced in time by the stiff integrator; observables; save/restore.
 
 mod complex;
+pub mod drive;
 pub mod integrals;
 pub mod params;
 mod quad;
@@ -20,10 +22,11 @@ mod special;
 pub mod table;
 mod tables;
 
+pub use drive::{Drive, MonomerPath};
 pub use integrals::IntegralRates;
 pub use params::{
     carnahan_starling_contact, Enskog, KineticParams, ParamError, Restitution, Variant,
 };
-pub use rhs::KineticRhs;
+pub use rhs::{KineticRhs, VolumeRates};
 pub use sim::{KineticError, KineticSim, Observables};
 pub use table::{TableFn, TableShapes};

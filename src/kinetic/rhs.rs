@@ -17,6 +17,7 @@
 //! `table`: Eqs. 5–7 as printed with Table I's prefactors, g4's sign reversed
 //! (docs/kinetic-g4-sign.md); g5's pole at B = 1 is the edge of the domain.
 
+use super::drive::Drive;
 use super::integrals::IntegralRates;
 use super::params::{KineticParams, ParamError, Restitution, Variant};
 use super::restitution::{delta_per_g15, series_coefficient, RestitutionTable};
@@ -36,6 +37,14 @@ const N_ROUNDOFF: f64 = 1e-9;
 /// the same formulas continue smoothly (aggregates a little lighter than a monomer); 1e-6 of
 /// n0 admits those perturbations and nothing a solution could reach (n only falls).
 pub const N_SLACK_FOR_IMPORTERS: f64 = 1e-6;
+
+/// Relative slack on n ≤ ρ once a drive has moved the total monomer density ρ away from n0
+/// (docs/kinetic-monomer-density.md): ρ is exact ([`super::MonomerPath`]) while n carries the
+/// integrator's error, so n ≈ ρ (no aggregation yet, or aggregation off, under dilution or a
+/// source) drifts above ρ by the tolerance. The formulas continue smoothly there; 1e-3 of ρ
+/// (aggregates of 0.999 monomers) admits any such drift and no solution (n − ρ never grows:
+/// d(n − ρ)/dt = −r(n − ρ) − R_n).
+pub const N_SLACK_DRIVEN: f64 = 1e-3;
 
 #[derive(Clone, Debug)]
 enum Law {
@@ -194,6 +203,34 @@ pub struct KineticRhs {
     /// for `table`).
     chi: f64,
     model: Model,
+    /// The external drive (zero unless set; docs/coupling.md).
+    drive: Drive,
+}
+
+/// The collision terms of Eqs. 5–7 per volume and reduced time at one state (integrals
+/// variant; the table variant fills what Table I defines).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Terms {
+    /// Aggregation rate R_n = −dn/dt of the collisions.
+    r_n: f64,
+    /// Restitutive and aggregation energy changes ė_res, ė_agg (≤ 0).
+    e_res: f64,
+    e_agg: f64,
+    /// Charge-variance production Ṡ_res, Ṡ_agg.
+    s_res: f64,
+    s_agg: f64,
+}
+
+/// Rates per volume and reduced time a process model needs as sink/source terms
+/// (docs/coupling.md), reduced: per d0³ per t_ref, energy in m0 v_ref².
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VolumeRates {
+    /// Aggregation rate of the collisions, R_n = −(dn/dt) without the drive's terms.
+    pub aggregation: f64,
+    /// Pair collisions (restitutive and aggregating) per volume and time.
+    pub collisions: f64,
+    /// Kinetic energy dissipated per volume and time, −(ė_res + ė_agg) ≥ 0.
+    pub dissipation: f64,
 }
 
 impl KineticRhs {
@@ -246,7 +283,30 @@ impl KineticRhs {
             n0: params.initial_number_density(),
             chi: params.enskog_factor(),
             model,
+            drive: Drive::default(),
         })
+    }
+
+    /// Replaces the external drive (validated; the rates hold until the next call).
+    pub fn set_drive(&mut self, drive: Drive) -> Result<(), ParamError> {
+        drive.validate()?;
+        self.drive = drive;
+        Ok(())
+    }
+
+    /// The external drive.
+    pub fn drive(&self) -> &Drive {
+        &self.drive
+    }
+
+    /// χ at the total monomer density ρ: the aggregates fill φ_agg = π ρ/6 (n d³ = ρ); exactly
+    /// the run's constant χ(φ) at ρ = n0.
+    fn chi_at(&self, rho: f64) -> f64 {
+        if rho == self.n0 || !self.params.effective_enskog() {
+            self.chi
+        } else {
+            super::params::carnahan_starling_contact(PI * rho / 6.0)
+        }
     }
 
     pub fn params(&self) -> &KineticParams {
@@ -277,8 +337,14 @@ impl KineticRhs {
     /// Aggregate mass m = n0/n in monomer masses (Eq. 8, mass conservation); 1 without
     /// aggregation.
     pub fn aggregate_mass(&self, n: f64) -> f64 {
+        self.aggregate_mass_at(n, self.n0)
+    }
+
+    /// Aggregate mass m = ρ/n at the total monomer density ρ (Eq. 8 with ρ for n0:
+    /// docs/kinetic-monomer-density.md); 1 without aggregation.
+    pub fn aggregate_mass_at(&self, n: f64, rho: f64) -> f64 {
         if self.params.aggregation {
-            self.n0 / n
+            rho / n
         } else {
             1.0
         }
@@ -289,9 +355,19 @@ impl KineticRhs {
         self.aggregate_mass(n).cbrt()
     }
 
+    /// Aggregate diameter d = (ρ/n)^{1/3} at the total monomer density ρ.
+    pub fn diameter_at(&self, n: f64, rho: f64) -> f64 {
+        self.aggregate_mass_at(n, rho).cbrt()
+    }
+
     /// Bjerrum number B = K⟨δq²⟩/(T d).
     pub fn bjerrum(&self, y: &[f64; 3]) -> f64 {
-        self.params.coulomb_strength * y[2] / (y[1] * self.diameter(y[0]))
+        self.bjerrum_at(y, self.n0)
+    }
+
+    /// Bjerrum number at the total monomer density ρ.
+    pub fn bjerrum_at(&self, y: &[f64; 3], rho: f64) -> f64 {
+        self.params.coulomb_strength * y[2] / (y[1] * self.diameter_at(y[0], rho))
     }
 
     /// C^T_res of Table I for aggregates of mass m and diameter d (monomer C_ε).
@@ -314,10 +390,10 @@ impl KineticRhs {
     }
 
     fn check_state(&self, y: &[f64; 3]) -> Result<(), OutOfDomain> {
-        self.check_state_with(y, N_ROUNDOFF)
+        self.check_state_with(y, self.n0, N_ROUNDOFF)
     }
 
-    fn check_state_with(&self, y: &[f64; 3], n_slack: f64) -> Result<(), OutOfDomain> {
+    fn check_state_with(&self, y: &[f64; 3], rho: f64, n_slack: f64) -> Result<(), OutOfDomain> {
         let [n, t, s] = *y;
         let bad = |why: &str| {
             Err(OutOfDomain {
@@ -327,13 +403,18 @@ impl KineticRhs {
         if !(n.is_finite() && t.is_finite() && s.is_finite()) {
             return bad("not finite");
         }
+        if !(rho.is_finite() && rho > 0.0) {
+            return Err(OutOfDomain {
+                reason: format!("monomer density {rho:e} is not finite and > 0"),
+            });
+        }
         if n <= 0.0 {
             return bad("n <= 0");
         }
         // The printed g1 is negative for B < 0.978, so the table variant's n may exceed n0
         // (docs/kinetic-g1-g3-sign.md); the integrals variant never increases n.
-        if matches!(self.model, Model::Integrals { .. }) && n > self.n0 * (1.0 + n_slack) {
-            return bad("n > n0");
+        if matches!(self.model, Model::Integrals { .. }) && n > rho * (1.0 + n_slack) {
+            return bad("n > the monomer density (aggregates lighter than a monomer)");
         }
         if t <= 0.0 {
             return bad("T <= 0");
@@ -350,11 +431,37 @@ impl KineticRhs {
         law: &Law,
         fast: Option<&FastRates>,
         y: &[f64; 3],
+        rho: f64,
     ) -> [f64; 3] {
+        let [n, t, s] = *y;
+        let Terms {
+            r_n,
+            e_res,
+            e_agg,
+            s_res,
+            s_agg,
+        } = self.terms_integrals(rates, law, fast, y, rho);
+        let src = self.drive.source_terms(y);
+        [
+            -r_n + src[0],
+            (2.0 / 3.0) * (e_res + e_agg) / n + t * r_n / n + src[1],
+            (s_res + s_agg) / n + s * r_n / n + src[2],
+        ]
+    }
+
+    /// The collision terms of the integrals variant at y and total monomer density ρ.
+    fn terms_integrals(
+        &self,
+        rates: &IntegralRates,
+        law: &Law,
+        fast: Option<&FastRates>,
+        y: &[f64; 3],
+        rho: f64,
+    ) -> Terms {
         let p = &self.params;
         let [n, t, s] = *y;
         let aggregation = p.aggregation;
-        let m = self.aggregate_mass(n);
+        let m = self.aggregate_mass_at(n, rho);
         let d = m.cbrt();
         let b = p.coulomb_strength * s / (t * d);
         let ln_b = ln_or_nan(b);
@@ -363,7 +470,7 @@ impl KineticRhs {
         // Every term below is a collision rate (pairs meeting at contact per volume and time,
         // ∝ n²d²: R_n, ė_res, ė_agg, Ṡ_res, Ṡ_agg; the +T R_n/n, +S R_n/n terms inherit R_n):
         // in a dense gas each carries the Enskog contact value χ(φ_agg) (docs/kinetic-enskog.md).
-        let contact = self.chi * PI * n2d2;
+        let contact = self.chi_at(rho) * PI * n2d2;
         let collision = contact * vth;
         // Restitutive energy loss per volume.
         let d_t = match law {
@@ -436,11 +543,13 @@ impl KineticRhs {
         } else {
             (0.0, 0.0, 0.0)
         };
-        [
-            -r_n,
-            (2.0 / 3.0) * (e_res + e_agg) / n + t * r_n / n,
-            (s_res + s_agg) / n + s * r_n / n,
-        ]
+        Terms {
+            r_n,
+            e_res,
+            e_agg,
+            s_res,
+            s_agg,
+        }
     }
 
     fn rhs_table(
@@ -449,10 +558,11 @@ impl KineticRhs {
         c_eps: f64,
         g4_sign: f64,
         y: &[f64; 3],
-    ) -> Result<[f64; 3], OutOfDomain> {
+        rho: f64,
+    ) -> Result<([f64; 3], Terms), OutOfDomain> {
         let p = &self.params;
         let [n, t, s] = *y;
-        let m = self.aggregate_mass(n);
+        let m = self.aggregate_mass_at(n, rho);
         let d = m.cbrt();
         let b = p.coulomb_strength * s / (t * d);
         let all = shapes.printed_all(b);
@@ -467,7 +577,8 @@ impl KineticRhs {
         let c_t_res = Self::table_c_t_res(c_eps, m, d);
         let c_q_res = 1.4080 * d * d * c * c * (2.0 + eta) * (4.0 / m).powf(eta + 0.5) / PI;
         let mut dn = 0.0;
-        let mut heat = -n2 * t.powf(1.6) * c_t_res * g(TableFn::G2)?;
+        let restitutive_heat = -n2 * t.powf(1.6) * c_t_res * g(TableFn::G2)?;
+        let mut heat = restitutive_heat;
         let mut dq = n2 * t.powf(eta + 0.5) * c_q_res * g4_sign * -g(TableFn::G4)?;
         if p.aggregation {
             let (c_n, c_t_agg, c_q_agg) =
@@ -476,7 +587,16 @@ impl KineticRhs {
             heat += n2 * t.powf(1.5) * c_t_agg * g(TableFn::G3)?;
             dq -= n2 * s * t.sqrt() * c_q_agg * g(TableFn::G5)?;
         }
-        Ok([dn, heat / 1.5, dq])
+        // Table I's temperature equation is per aggregate, (3/2) dT/dt = heat: its restitutive
+        // part is n·(3/2)·(its term) per volume; the aggregation terms of g1, g3 are not split
+        // into a loss and a renormalisation, so only restitution counts as dissipation.
+        let terms = Terms {
+            r_n: -dn,
+            e_res: n * restitutive_heat,
+            ..Terms::default()
+        };
+        let src = self.drive.source_terms(y);
+        Ok(([dn + src[0], heat / 1.5 + src[1], dq + src[2]], terms))
     }
 }
 
@@ -487,7 +607,7 @@ impl KineticRhs {
         match &self.model {
             Model::Integrals { rates, law, .. } => {
                 self.check_state(y)?;
-                Ok(self.rhs_integrals(rates, law, None, y))
+                Ok(self.rhs_integrals(rates, law, None, y, self.n0))
             }
             Model::Table { .. } => self.rhs(0.0, y),
         }
@@ -499,18 +619,91 @@ impl KineticRhs {
     /// (the integrals variant; the table variant has no such bound): for an importer's solver,
     /// [`N_SLACK_FOR_IMPORTERS`]. Identical values wherever `rhs` is defined.
     pub fn rhs_with_n_slack(&self, y: &[f64; 3], n_slack: f64) -> Result<[f64; 3], OutOfDomain> {
-        self.check_state_with(y, n_slack)?;
-        self.rhs_unchecked(y)
+        self.rhs_driven_with_slack(y, self.n0, n_slack)
     }
 
-    fn rhs_unchecked(&self, y: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
-        let f = match &self.model {
-            Model::Integrals { rates, law, fast } => self.rhs_integrals(rates, law, Some(fast), y),
+    /// Eqs. 5–7 with the drive's source terms at y and the total monomer density ρ (Eq. 8 with
+    /// m = ρ/n), n ≤ ρ·(1 + `n_slack`) in the integrals variant.
+    pub fn rhs_driven_with_slack(
+        &self,
+        y: &[f64; 3],
+        rho: f64,
+        n_slack: f64,
+    ) -> Result<[f64; 3], OutOfDomain> {
+        self.check_state_with(y, rho, n_slack)?;
+        self.rhs_unchecked(y, rho)
+    }
+
+    /// [`Self::rhs_driven_with_slack`] with the slack of the integrator: round-off at ρ = n0
+    /// under a drive that keeps it, [`N_SLACK_DRIVEN`] otherwise.
+    pub fn rhs_driven(&self, y: &[f64; 3], rho: f64) -> Result<[f64; 3], OutOfDomain> {
+        self.rhs_driven_with_slack(y, rho, self.n_slack(rho))
+    }
+
+    /// The slack on n ≤ ρ of the integrator at ρ (see [`N_SLACK_DRIVEN`]).
+    pub fn n_slack(&self, rho: f64) -> f64 {
+        if rho == self.n0 && self.drive.keeps_monomer_density() {
+            N_ROUNDOFF
+        } else {
+            N_SLACK_DRIVEN
+        }
+    }
+
+    /// The rates per volume of the collisions at y and ρ (docs/coupling.md): R_n and the
+    /// dissipation −(ė_res + ė_agg) of the variant (the table variant: its restitutive loss
+    /// only), and the collision count π χ n² d² √(T/m) (E[u(1 − a/u²) 1_res] + A_n) of the
+    /// integrals kinematics (Table I has no collision count; its own R_n replaces A_n).
+    pub fn volume_rates(&self, y: &[f64; 3], rho: f64) -> Result<VolumeRates, OutOfDomain> {
+        self.check_state_with(y, rho, N_SLACK_FOR_IMPORTERS.max(self.n_slack(rho)))?;
+        let terms = match &self.model {
+            Model::Integrals { rates, law, fast } => {
+                self.terms_integrals(rates, law, Some(fast), y, rho)
+            }
             Model::Table {
                 shapes,
                 c_eps,
                 g4_sign,
-            } => self.rhs_table(shapes, *c_eps, *g4_sign, y)?,
+            } => self.rhs_table(shapes, *c_eps, *g4_sign, y, rho)?.1,
+        };
+        let [n, t, s] = *y;
+        let m = self.aggregate_mass_at(n, rho);
+        let d = m.cbrt();
+        let b = self.params.coulomb_strength * s / (t * d);
+        let restitutive = self.chi_at(rho)
+            * PI
+            * n
+            * n
+            * d
+            * d
+            * (t / m).sqrt()
+            * DEFAULT_RATES.collision_number(b);
+        let out = VolumeRates {
+            aggregation: terms.r_n,
+            collisions: restitutive + terms.r_n,
+            dissipation: -(terms.e_res + terms.e_agg),
+        };
+        if [out.aggregation, out.collisions, out.dissipation]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            Ok(out)
+        } else {
+            Err(OutOfDomain {
+                reason: format!("non-finite rates per volume {out:?} at state {y:?}"),
+            })
+        }
+    }
+
+    fn rhs_unchecked(&self, y: &[f64; 3], rho: f64) -> Result<[f64; 3], OutOfDomain> {
+        let f = match &self.model {
+            Model::Integrals { rates, law, fast } => {
+                self.rhs_integrals(rates, law, Some(fast), y, rho)
+            }
+            Model::Table {
+                shapes,
+                c_eps,
+                g4_sign,
+            } => self.rhs_table(shapes, *c_eps, *g4_sign, y, rho)?.0,
         };
         if f.iter().all(|v| v.is_finite()) {
             Ok(f)
@@ -522,9 +715,12 @@ impl KineticRhs {
     }
 }
 
+/// Eqs. 5–7 at the constant monomer density n0 (with the drive's heating and relaxation if
+/// one is set; a drive that changes the monomer density is integrated by
+/// [`super::KineticSim`], which follows ρ(t)).
 impl OdeSystem<3> for KineticRhs {
     fn rhs(&self, _t: f64, y: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
         self.check_state(y)?;
-        self.rhs_unchecked(y)
+        self.rhs_unchecked(y, self.n0)
     }
 }

@@ -13,8 +13,9 @@
 //! (measured: 10–33× per 100× rtol from rtol 1e-4 … 1e-7 on). In s the steps are nearly constant
 //! and the error follows rtol (`docs/kinetic-integration.md`).
 
+use super::drive::{Drive, MonomerPath};
 use super::restitution::series_coefficient;
-use super::rhs::KineticRhs;
+use super::rhs::{KineticRhs, VolumeRates};
 use super::{KineticParams, ParamError};
 use crate::ode::{
     Integrator, IntegratorState, OdeSystem, OutOfDomain, Settings, SolveError, Tolerances,
@@ -47,6 +48,11 @@ pub enum KineticError {
     Solve(SolveError),
     /// A saved state could not be read back.
     State(String),
+    /// The drive would take the gas out of the model's domain during the advance (the message
+    /// names the input, the state it would reach and what is valid).
+    Drive(String),
+    /// A quantity is undefined at the current state (the reason says where).
+    Domain(String),
 }
 
 impl fmt::Display for KineticError {
@@ -55,6 +61,8 @@ impl fmt::Display for KineticError {
             KineticError::Param(e) => write!(f, "{e}"),
             KineticError::Solve(e) => write!(f, "the kinetic model cannot proceed: {e}"),
             KineticError::State(e) => write!(f, "saved kinetic state unusable: {e}"),
+            KineticError::Drive(e) => write!(f, "{e}"),
+            KineticError::Domain(e) => write!(f, "undefined at the current state: {e}"),
         }
     }
 }
@@ -88,6 +96,8 @@ pub struct Observables {
     pub diameter: f64,
     /// Aggregate mass in monomer masses.
     pub mass: f64,
+    /// Total monomer number density ρ* (per d0³; n0 = 6φ/π without source and dilution).
+    pub monomer_density: f64,
 }
 
 /// The right-hand side in z = (ln n, ln T, ⟨δq²⟩): the system the simulation integrates (public so
@@ -169,6 +179,49 @@ pub fn initial_mean_free_time(params: &KineticParams) -> f64 {
     1.0 / (4.0 * std::f64::consts::PI.sqrt() * n0 * params.initial_temperature.sqrt())
 }
 
+/// [`LogTime`] of [`LogCoordinates`] with the drive and the exact monomer density ρ(t) of the
+/// current advance ([`MonomerPath`]): the system [`KineticSim`] integrates. With a constant ρ
+/// (no source, no dilution) it computes exactly what `LogTime` does (same operations), and
+/// with the zero drive exactly today's Eqs. 5–8.
+struct DrivenLogTime<'a> {
+    rhs: &'a KineticRhs,
+    time_scale: f64,
+    t0: f64,
+    path: MonomerPath,
+}
+
+impl DrivenLogTime<'_> {
+    fn t_of(&self, s: f64) -> f64 {
+        self.t0 + self.time_scale * s.exp_m1()
+    }
+}
+
+impl OdeSystem<3> for DrivenLogTime<'_> {
+    fn rhs(&self, s: f64, z: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
+        let y = from_z(z);
+        let rho = self.path.at(self.t_of(s));
+        let f = self.rhs.rhs_driven(&y, rho)?;
+        let dt_ds = self.time_scale * s.exp();
+        Ok([f[0] / y[0], f[1] / y[1], f[2]].map(|v| v * dt_ds))
+    }
+
+    /// With ρ constant, ∂/∂s of t_c e^s f(z) is the right-hand side itself; otherwise a
+    /// one-sided difference in s (ρ(t(s)) moves).
+    fn time_derivative(
+        &self,
+        s: f64,
+        z: &[f64; 3],
+        f0: &[f64; 3],
+    ) -> Result<[f64; 3], OutOfDomain> {
+        if self.path.is_constant() {
+            return Ok(*f0);
+        }
+        let ds = 1.4901161193847656e-8 * s.abs().max(1.0);
+        let f1 = self.rhs(s + ds, z)?;
+        Ok(std::array::from_fn(|i| (f1[i] - f0[i]) / ds))
+    }
+}
+
 /// What [`KineticSim::save`] writes: the integrator's state in s and the physical clock.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct SavedState {
@@ -178,6 +231,9 @@ struct SavedState {
     t0: f64,
     time_scale: f64,
     integrator: IntegratorState<3>,
+    /// Total monomer density ρ* at t and the drive in force.
+    monomer_density: f64,
+    drive: Drive,
 }
 
 /// A running kinetic simulation.
@@ -190,11 +246,24 @@ pub struct KineticSim {
     /// The current time exactly as requested (s ↦ t does not round-trip bit for bit).
     t: f64,
     integrator: Integrator<3>,
+    /// Total monomer density ρ* at `t` (exact: [`MonomerPath`] over each advance).
+    rho: f64,
 }
 
 impl KineticSim {
-    /// Starts the gas of `params` (validated) at reduced time `t0`.
+    /// Starts the gas of `params` (validated) at reduced time `t0`: neutral monomers.
     pub fn new(params: &KineticParams, t0: f64) -> Result<Self, KineticError> {
+        Self::with_initial_charge(params, t0, 0.0)
+    }
+
+    /// Starts the gas of `params` at `t0` with the charge variance ⟨δq²⟩*(t0) = `dq2_0`
+    /// (≥ 0, finite; 0 is [`Self::new`]'s neutral start).
+    pub fn with_initial_charge(
+        params: &KineticParams,
+        t0: f64,
+        dq2_0: f64,
+    ) -> Result<Self, KineticError> {
+        crate::params::ranges::DQ2_0_STAR.check(dq2_0)?;
         let rhs = KineticRhs::new(params)?;
         if !t0.is_finite() {
             return Err(SolveError::NonFiniteTime {
@@ -203,7 +272,9 @@ impl KineticSim {
             }
             .into());
         }
-        let y0 = rhs.initial_state();
+        let mut y0 = rhs.initial_state();
+        y0[2] = dq2_0;
+        let rho = rhs.initial_number_density();
         let z0 = LogCoordinates::to_z(&y0);
         let rtol = params.rtol;
         let tolerances = Tolerances::new(rtol, [rtol, rtol, rtol * DQ2_ATOL_PER_RTOL])?;
@@ -230,6 +301,7 @@ impl KineticSim {
             time_scale,
             t: t0,
             integrator,
+            rho,
         })
     }
 
@@ -238,6 +310,41 @@ impl KineticSim {
             system: LogCoordinates(&self.rhs),
             time_scale: self.time_scale,
         }
+    }
+
+    /// The exact monomer density from now on under the current drive.
+    fn path(&self) -> MonomerPath {
+        MonomerPath::new(self.t, self.rho, self.rhs.drive())
+    }
+
+    /// Replaces the drive (validated), in force from the current time on (piecewise constant).
+    pub fn set_drive(&mut self, drive: Drive) -> Result<(), KineticError> {
+        Ok(self.rhs.set_drive(drive)?)
+    }
+
+    /// Refuses an advance to `t` that would take the aggregates' filling fraction π ρ/6 out of
+    /// the valid range of phi (the drive's dilution or source; ρ(t) is exact and monotone over
+    /// the advance, so its end decides), before any work.
+    pub fn check_advance(&self, t: f64) -> Result<(), KineticError> {
+        if self.path().is_constant() || !(t > self.t) {
+            return Ok(());
+        }
+        let rho = self.path().at(t);
+        let phi = std::f64::consts::PI * rho / 6.0;
+        let range = crate::params::ranges::PHI;
+        if range.contains(phi) {
+            return Ok(());
+        }
+        let d = self.rhs.drive();
+        Err(KineticError::Drive(format!(
+            "dilution = {} and monomer_source = {} (reduced) would take the filling fraction              of the aggregates from {} to {} by t* = {}; valid: {} throughout the step              (a shorter step, or a smaller compression or source)",
+            crate::params::num(d.dilution),
+            crate::params::num(d.monomer_source),
+            crate::params::num(std::f64::consts::PI * self.rho / 6.0),
+            crate::params::num(phi),
+            crate::params::num(t),
+            range.describe()
+        )))
     }
 
     /// Advances to reduced time `t` (≥ the current time), landing on it exactly.
@@ -270,28 +377,35 @@ impl KineticSim {
                 ),
             }));
         }
-        let system = LogTime {
-            system: LogCoordinates(&self.rhs),
+        self.check_advance(t)?;
+        let path = self.path();
+        let system = DrivenLogTime {
+            rhs: &self.rhs,
             time_scale: self.time_scale,
+            t0: self.t0,
+            path,
         };
         // s of t is increasing, so t > self.t gives s_end ≥ the integrator's s.
         let s_now = self.integrator.t();
-        let s_end = system.s_of(self.t0, t).max(s_now);
+        let s_end = self.system().s_of(self.t0, t).max(s_now);
         // A step too short for the integrator to resolve (a denormal h from t = 0, or below
         // the rounding of s) changes z by at most |dz/ds|·(s_end − s_now), far below rounding:
         // the clock moves, the state stays.
         if s_end - s_now <= (16.0 * f64::EPSILON * s_now.abs()).max(MIN_RESOLVED_STEP) {
             self.t = t;
+            self.rho = path.at(t);
             return Ok(());
         }
         match self.integrator.advance_to(&system, s_end) {
             Ok(()) => {
                 self.t = t;
+                self.rho = path.at(t);
                 Ok(())
             }
             Err(e) => {
                 // The state is at the last accepted step: report its time.
                 self.t = self.t_of_integrator();
+                self.rho = path.at(self.t);
                 Err(KineticError::from(e))
             }
         }
@@ -329,15 +443,28 @@ impl KineticSim {
         from_z(&self.integrator.y())
     }
 
+    /// Total monomer number density ρ* at the current time (per d0³).
+    pub fn monomer_density(&self) -> f64 {
+        self.rho
+    }
+
+    /// The collisions' rates per volume at the current state (docs/coupling.md).
+    pub fn volume_rates(&self) -> Result<VolumeRates, KineticError> {
+        self.rhs
+            .volume_rates(&self.state(), self.rho)
+            .map_err(|e| KineticError::Domain(e.reason))
+    }
+
     pub fn observables(&self) -> Observables {
         let y = self.state();
         Observables {
             n: y[0],
             temperature: y[1],
             dq2: y[2],
-            bjerrum: self.rhs.bjerrum(&y),
-            diameter: self.rhs.diameter(y[0]),
-            mass: self.rhs.aggregate_mass(y[0]),
+            bjerrum: self.rhs.bjerrum_at(&y, self.rho),
+            diameter: self.rhs.diameter_at(y[0], self.rho),
+            mass: self.rhs.aggregate_mass_at(y[0], self.rho),
+            monomer_density: self.rho,
         }
     }
 
@@ -361,13 +488,15 @@ impl KineticSim {
             t0: self.t0,
             time_scale: self.time_scale,
             integrator: self.integrator.state(),
+            monomer_density: self.rho,
+            drive: *self.rhs.drive(),
         };
         bincode::serialize(&saved).map_err(|e| KineticError::State(e.to_string()))
     }
 
     /// Rebuilds a simulation from its parameters and a blob written by [`KineticSim::save`].
     pub fn restore(params: &KineticParams, bytes: &[u8]) -> Result<Self, KineticError> {
-        let rhs = KineticRhs::new(params)?;
+        let mut rhs = KineticRhs::new(params)?;
         let saved: SavedState =
             bincode::deserialize(bytes).map_err(|e| KineticError::State(e.to_string()))?;
         if saved.params != *params {
@@ -397,6 +526,13 @@ impl KineticSim {
                 saved.t, saved.t0
             )));
         }
+        let rho = saved.monomer_density;
+        if !(rho.is_finite() && rho > 0.0) {
+            return Err(KineticError::State(format!(
+                "saved monomer density {rho} is not finite and > 0"
+            )));
+        }
+        rhs.set_drive(saved.drive)?;
         let integrator = Integrator::from_state(saved.integrator)?;
         Ok(Self {
             rhs,
@@ -404,6 +540,7 @@ impl KineticSim {
             time_scale,
             t: saved.t,
             integrator,
+            rho,
         })
     }
 }
