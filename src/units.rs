@@ -81,6 +81,37 @@ impl ReferenceScales {
         let q = self.charge();
         dq2_star * q * q
     }
+
+    // Coupling quantities (docs/coupling.md).
+
+    /// A rate in 1/s (charge relaxation, volume strain) to per t_ref.
+    pub fn rate_from_si(&self, per_second: f64) -> f64 {
+        per_second * self.time()
+    }
+    /// A rate per t_ref to 1/s.
+    pub fn rate_to_si(&self, rate_star: f64) -> f64 {
+        rate_star / self.time()
+    }
+    /// Power per mass in W/kg to m0 v_ref² per t_ref per m0 (= v_ref³/d0).
+    pub fn specific_power_from_si(&self, w_per_kg: f64) -> f64 {
+        w_per_kg * self.time() / (self.v_ref * self.v_ref)
+    }
+    /// Events per volume and time in 1/(m³ s) to per d0³ per t_ref.
+    pub fn volume_rate_from_si(&self, per_m3_s: f64) -> f64 {
+        per_m3_s * self.time() / self.number_density()
+    }
+    /// Events per d0³ per t_ref to 1/(m³ s).
+    pub fn volume_rate_to_si(&self, rate_star: f64) -> f64 {
+        rate_star * self.number_density() / self.time()
+    }
+    /// Power per volume: m0 v_ref² per d0³ per t_ref to W/m³.
+    pub fn power_density_to_si(&self, p_star: f64) -> f64 {
+        p_star * self.energy() * self.number_density() / self.time()
+    }
+    /// Monomers per d0³ to the monomer mass density in kg/m³.
+    pub fn mass_density_to_si(&self, n_star: f64) -> f64 {
+        self.m0 * self.number_density_to_si(n_star)
+    }
 }
 
 #[cfg(test)]

@@ -14,7 +14,7 @@ use chargedgas::units::ReferenceScales;
 
 const OK: fmi2Status = fmi2Status::OK;
 const ERROR: fmi2Status = fmi2Status::Error;
-const NX: usize = 3;
+const NX: usize = 4;
 
 /// t_ref = d0/v_ref of the FMU defaults (s).
 fn t_ref() -> f64 {
@@ -89,7 +89,9 @@ fn derivatives_are_the_library_rhs_at_the_start_state_and_at_a_set_state() {
         let sim = KineticSim::new(&p, 0.0).unwrap();
         let (s, x) = f.get_continuous_states(NX);
         assert_eq!(s, OK, "{}", f.last_message());
-        assert_eq!(x, sim.state().to_vec(), "{variant:?}");
+        assert_eq!(x[..3], sim.state(), "{variant:?}");
+        // The fourth state, the total monomer density, starts at n0.
+        assert_eq!(x[3], rhs.initial_number_density());
         for (a, b) in x.iter().zip(rhs.initial_state()) {
             assert!(close(*a, b, 1e-15), "{x:?}");
         }
@@ -97,11 +99,9 @@ fn derivatives_are_the_library_rhs_at_the_start_state_and_at_a_set_state() {
         let expected = rhs.rhs(0.0, &y).unwrap().map(|v| v / t_ref());
         let (s, dx) = f.get_derivatives(NX);
         assert_eq!(s, OK, "{}", f.last_message());
-        assert_eq!(
-            dx,
-            expected.to_vec(),
-            "{variant:?} aggregation {aggregation}"
-        );
+        assert_eq!(dx[..3], expected, "{variant:?} aggregation {aggregation}");
+        // No source, no dilution: the monomer density stays.
+        assert_eq!(dx[3], 0.0);
         // Rates that could be wrong: T falls, the charge grows; neutral monomers do not
         // aggregate yet (integrals variant).
         assert!(dx[1] < 0.0 && dx[2] > 0.0, "{dx:?}");
@@ -113,6 +113,7 @@ fn derivatives_are_the_library_rhs_at_the_start_state_and_at_a_set_state() {
             kinetic::Var::DerNStar as u32,
             kinetic::Var::DerTStar as u32,
             kinetic::Var::DerDq2Star as u32,
+            kinetic::Var::DerMonomerDensityStar as u32,
         ];
         let (s, via_vr) = f.get_real(&ders);
         assert_eq!(s, OK);
@@ -120,12 +121,18 @@ fn derivatives_are_the_library_rhs_at_the_start_state_and_at_a_set_state() {
 
         // Another state, set by the importer: the derivatives and outputs follow it exactly.
         let y = [0.5 * y[0], 0.05, 0.004];
+        let n0 = rhs.initial_number_density();
         assert_eq!(f.set_time(1.25), OK, "{}", f.last_message());
-        assert_eq!(f.set_continuous_states(&y), OK, "{}", f.last_message());
-        assert_eq!(f.get_continuous_states(NX).1, y.to_vec());
+        assert_eq!(
+            f.set_continuous_states(&[y[0], y[1], y[2], n0]),
+            OK,
+            "{}",
+            f.last_message()
+        );
+        assert_eq!(f.get_continuous_states(NX).1, vec![y[0], y[1], y[2], n0]);
         let expected = rhs.rhs(0.0, &y).unwrap().map(|v| v / t_ref());
         let dx = f.get_derivatives(NX).1;
-        assert_eq!(dx, expected.to_vec());
+        assert_eq!(dx[..3], expected);
         // Charged aggregates aggregate (integrals variant), unless aggregation is off.
         if variant == Variant::Integrals {
             assert_eq!(dx[0] < 0.0, aggregation, "{dx:?}");
@@ -172,7 +179,8 @@ fn nominals_are_the_start_scales_and_there_are_no_event_indicators() {
         vec![
             p.initial_number_density(),
             p.initial_temperature,
-            p.initial_temperature / 4.0
+            p.initial_temperature / 4.0,
+            p.initial_number_density()
         ]
     );
     me_in_continuous_time(&f);
@@ -265,7 +273,7 @@ fn the_model_exchange_state_machine_refuses_calls_out_of_order() {
         m.contains("nx = 2") && m.contains("n_star, T_star, dq2_star"),
         "{m}"
     );
-    assert_eq!(f.set_continuous_states(&[1.0; 4]), ERROR);
+    assert_eq!(f.set_continuous_states(&[1.0; 5]), ERROR);
     // Times before the start, or not finite, are refused.
     for t in [-1.0, f64::NAN, f64::INFINITY] {
         assert_eq!(f.set_time(t), ERROR, "t = {t}");
@@ -310,13 +318,29 @@ fn bad_states_are_refused_naming_the_state_and_change_nothing() {
     let x0 = f.get_continuous_states(NX).1;
     let n0 = KineticParams::default().initial_number_density();
     for (x, name, what) in [
-        ([f64::NAN, x0[1], x0[2]], "n_star", "not finite"),
-        ([x0[0], -1.0, x0[2]], "T_star", "= -1 is invalid"),
-        ([x0[0], 0.0, x0[2]], "T_star", "= 0 is invalid"),
-        ([x0[0], x0[1], -1e-3], "dq2_star", "is invalid"),
-        ([x0[0], x0[1], f64::INFINITY], "dq2_star", "not finite"),
-        ([-0.1, x0[1], x0[2]], "n_star", "invalid"),
-        ([n0 * 1.01, x0[1], x0[2]], "n_star", "invalid"),
+        ([f64::NAN, x0[1], x0[2], x0[3]], "n_star", "not finite"),
+        ([x0[0], -1.0, x0[2], x0[3]], "T_star", "= -1 is invalid"),
+        ([x0[0], 0.0, x0[2], x0[3]], "T_star", "= 0 is invalid"),
+        ([x0[0], x0[1], -1e-3, x0[3]], "dq2_star", "is invalid"),
+        (
+            [x0[0], x0[1], f64::INFINITY, x0[3]],
+            "dq2_star",
+            "not finite",
+        ),
+        ([-0.1, x0[1], x0[2], x0[3]], "n_star", "invalid"),
+        ([n0 * 1.01, x0[1], x0[2], x0[3]], "n_star", "invalid"),
+        // n_star above the monomer density: aggregates lighter than a monomer.
+        ([x0[0], x0[1], x0[2], 0.9 * n0], "n_star", "invalid"),
+        (
+            [x0[0], x0[1], x0[2], -1.0],
+            "monomer_density_star",
+            "invalid",
+        ),
+        (
+            [x0[0], x0[1], x0[2], f64::NAN],
+            "monomer_density_star",
+            "not finite",
+        ),
     ] {
         assert_eq!(f.set_continuous_states(&x), ERROR, "{x:?}");
         let m = f.last_message();
@@ -331,7 +355,7 @@ fn bad_states_are_refused_naming_the_state_and_change_nothing() {
     }
     // An importer's difference quotient just above n0 (√ε relative) is evaluated.
     assert_eq!(
-        f.set_continuous_states(&[x0[0] * (1.0 + 1.5e-8), x0[1], x0[2]]),
+        f.set_continuous_states(&[x0[0] * (1.0 + 1.5e-8), x0[1], x0[2], x0[3]]),
         OK,
         "{}",
         f.last_message()
@@ -348,13 +372,13 @@ fn the_table_variant_refuses_states_at_or_past_its_pole() {
     let rhs = KineticRhs::new(&params(Variant::Table, true)).unwrap();
     // B = K dq2/(T d): dq2 for B = 0.999 (accepted) and B = 1, 1.5 (refused).
     let dq2_for = |b: f64| b * x0[1] * rhs.diameter(x0[0]) / 1.0;
-    let below = [x0[0], x0[1], dq2_for(0.999)];
-    assert!(rhs.bjerrum(&below) < 1.0);
+    let below = [x0[0], x0[1], dq2_for(0.999), x0[3]];
+    assert!(rhs.bjerrum(&[below[0], below[1], below[2]]) < 1.0);
     assert_eq!(f.set_continuous_states(&below), OK, "{}", f.last_message());
     let (s, dx) = f.get_derivatives(NX);
     assert!(s == OK && dx.iter().all(|v| v.is_finite()), "{dx:?}");
     for b in [1.0, 1.5] {
-        let y = [x0[0], x0[1], dq2_for(b) * (1.0 + 1e-12)];
+        let y = [x0[0], x0[1], dq2_for(b) * (1.0 + 1e-12), x0[3]];
         assert_eq!(f.set_continuous_states(&y), ERROR);
         let m = f.last_message();
         assert!(m.contains("B = ") && m.contains("pole at B = 1"), "{m}");
@@ -364,7 +388,7 @@ fn the_table_variant_refuses_states_at_or_past_its_pole() {
     let f = me_fmu();
     me_in_continuous_time(&f);
     assert_eq!(
-        f.set_continuous_states(&[x0[0], x0[1], dq2_for(1.5)]),
+        f.set_continuous_states(&[x0[0], x0[1], dq2_for(1.5), x0[3]]),
         OK,
         "{}",
         f.last_message()
@@ -376,7 +400,7 @@ fn the_table_variant_refuses_states_at_or_past_its_pole() {
 fn model_exchange_fmu_states_round_trip_and_stay_model_exchange() {
     let f = me_fmu();
     me_in_continuous_time(&f);
-    let y = [0.1, 0.2, 0.003];
+    let y = [0.1, 0.2, 0.003, 0.15];
     assert_eq!(f.set_time(2.5), OK);
     assert_eq!(f.set_continuous_states(&y), OK);
     let (s, state) = f.get_state();
@@ -384,7 +408,7 @@ fn model_exchange_fmu_states_round_trip_and_stay_model_exchange() {
     let (s, bytes) = f.serialize(&state);
     assert_eq!(s, OK, "{}", f.last_message());
     // Move on, then restore in place.
-    assert_eq!(f.set_continuous_states(&[0.05, 0.1, 0.004]), OK);
+    assert_eq!(f.set_continuous_states(&[0.05, 0.1, 0.004, 0.15]), OK);
     assert_eq!(f.set_state(&state), OK, "{}", f.last_message());
     assert_eq!(f.get_continuous_states(NX).1, y.to_vec());
     assert_eq!(f.last_successful_time().1, 2.5);
@@ -504,6 +528,7 @@ fn a_classical_runge_kutta_loop_through_the_c_api_reaches_the_co_simulation_stat
         kinetic::Var::NStar as u32,
         kinetic::Var::TemperatureStar as u32,
         kinetic::Var::Dq2Star as u32,
+        kinetic::Var::MonomerDensityStar as u32,
     ]);
     let worst = (0..NX)
         .map(|j| ((x[j] - reference[j]) / reference[j]).abs())

@@ -70,10 +70,22 @@ fn xml_agrees_with_the_table_variable_by_variable() {
             let causality = match var.causality {
                 Causality::Parameter => "parameter",
                 Causality::CalculatedParameter => "calculatedParameter",
+                Causality::Input => "input",
                 Causality::Output => "output",
                 Causality::Local => "local",
             };
             assert_eq!(node.attribute("causality"), Some(causality), "{}", var.name);
+            // FMI 2.0: an input carries a start value and no `initial`.
+            if var.causality == Causality::Input {
+                assert_eq!(node.attribute("initial"), None, "{}", var.name);
+                assert_eq!(
+                    node.first_element_child()
+                        .and_then(|t| t.attribute("start")),
+                    Some("0"),
+                    "{}",
+                    var.name
+                );
+            }
             let variability = match var.variability {
                 Variability::Fixed => "fixed",
                 Variability::Tunable => "tunable",
@@ -669,5 +681,97 @@ fn model_exchange_is_declared_by_the_kinetic_fmu_only_with_its_states_and_deriva
             assert_eq!(v.variability, Variability::Continuous);
             assert_eq!(v.unit(), Some("1/s"));
         }
+    }
+}
+
+/// ModelStructure: every declared dependency of an output or a derivative is an input or a
+/// continuous state (1-based indices), the kinetic FMU declares them for every row but t_star,
+/// each derivative depends on exactly the inputs that enter its equation (docs/coupling.md),
+/// and no input is an initial unknown.
+#[test]
+fn model_structure_lists_the_real_dependencies_on_inputs_and_states() {
+    let d = <kinetic::KineticFmu as chargedgas::fmi::Model>::description();
+    let xml = d.to_xml(GENERATION_TOOL);
+    let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+    let states: Vec<u32> = d.states().iter().map(|&(x, _)| x).collect();
+    let index_of = |name: &str| d.value_reference(name).unwrap() + 1;
+    let section = |tag: &str| {
+        doc.descendants()
+            .find(|n| n.has_tag_name(tag))
+            .unwrap_or_else(|| panic!("no {tag}"))
+    };
+    let deps_of = |tag: &str, name: &str| -> Option<Vec<u32>> {
+        let index = index_of(name).to_string();
+        let u = section(tag)
+            .children()
+            .find(|n| n.attribute("index") == Some(index.as_str()))
+            .unwrap_or_else(|| panic!("{name} not in {tag}"));
+        u.attribute("dependencies").map(|s| {
+            s.split_whitespace()
+                .map(|i| i.parse::<u32>().unwrap())
+                .collect()
+        })
+    };
+    for tag in ["Outputs", "Derivatives"] {
+        for u in section(tag).children().filter(|n| n.is_element()) {
+            for i in u
+                .attribute("dependencies")
+                .unwrap_or("")
+                .split_whitespace()
+                .map(|i| i.parse::<u32>().unwrap())
+            {
+                let v = d.variable(i - 1).unwrap();
+                assert!(
+                    v.causality == Causality::Input || states.contains(&(i - 1)),
+                    "{tag}: {} is neither input nor state",
+                    v.name
+                );
+            }
+        }
+    }
+    let inputs = |names: &[&str]| -> Vec<u32> { names.iter().map(|n| index_of(n)).collect() };
+    let only_inputs = |deps: Vec<u32>| -> Vec<u32> {
+        deps.into_iter()
+            .filter(|&i| d.variable(i - 1).unwrap().causality == Causality::Input)
+            .collect()
+    };
+    for (der, expected) in [
+        ("der(n_star)", inputs(&["dilution", "monomer_source"])),
+        (
+            "der(T_star)",
+            inputs(&["heating", "dilution", "monomer_source"]),
+        ),
+        (
+            "der(dq2_star)",
+            inputs(&["charge_relaxation", "monomer_source"]),
+        ),
+        (
+            "der(monomer_density_star)",
+            inputs(&["dilution", "monomer_source"]),
+        ),
+    ] {
+        let deps = deps_of("Derivatives", der).expect(der);
+        assert_eq!(only_inputs(deps), expected, "{der}");
+    }
+    // Outputs are states or functions of them: no direct feedthrough of an input.
+    for out in [
+        "n",
+        "T",
+        "B",
+        "monomer_mass_density",
+        "aggregation_rate",
+        "dissipation_rate",
+    ] {
+        let deps = deps_of("Outputs", out).expect(out);
+        assert!(only_inputs(deps.clone()).is_empty(), "{out}: {deps:?}");
+        assert!(!deps.is_empty(), "{out}");
+    }
+    assert_eq!(deps_of("Outputs", "t_star"), None);
+    let initial = section("InitialUnknowns");
+    for name in ["heating", "charge_relaxation", "dilution", "monomer_source"] {
+        let index = index_of(name).to_string();
+        assert!(initial
+            .children()
+            .all(|n| n.attribute("index") != Some(index.as_str())));
     }
 }

@@ -8,6 +8,9 @@ use std::fmt::Write as _;
 pub enum Causality {
     Parameter,
     CalculatedParameter,
+    /// A continuous Real the importer sets, also in step mode (held constant over the next
+    /// step; start 0 = off).
+    Input,
     Output,
     /// A variable that is neither input nor output: here the state derivatives of Model
     /// Exchange (`der(x)`).
@@ -158,6 +161,10 @@ pub struct Variable {
     /// `derivative` attribute, 1-based there). The derivative rows, in table order, define the
     /// continuous states of Model Exchange and their order.
     pub derivative_of: Option<u32>,
+    /// For an output or a state derivative: the value references of the inputs and continuous
+    /// states it depends on directly (the XML's ModelStructure `dependencies`); `None` claims
+    /// a dependence on every known (FMI's default).
+    pub dependencies: Option<&'static [u32]>,
 }
 
 impl Variable {
@@ -173,6 +180,7 @@ impl Variable {
             description,
             causality: Causality::Parameter,
             derivative_of: None,
+            dependencies: None,
             variability: Variability::Fixed,
             kind: Kind::Real {
                 start: Some(start),
@@ -192,6 +200,7 @@ impl Variable {
             description,
             causality: Causality::Parameter,
             derivative_of: None,
+            dependencies: None,
             variability: Variability::Fixed,
             kind: Kind::Integer {
                 start: Some(start),
@@ -209,6 +218,7 @@ impl Variable {
             description,
             causality: Causality::Parameter,
             derivative_of: None,
+            dependencies: None,
             variability: Variability::Fixed,
             kind: Kind::Boolean { start: Some(start) },
         }
@@ -224,6 +234,7 @@ impl Variable {
             description,
             causality: Causality::Parameter,
             derivative_of: None,
+            dependencies: None,
             variability: Variability::Fixed,
             kind: Kind::Enumeration {
                 start: Some(start),
@@ -241,6 +252,7 @@ impl Variable {
             description,
             causality: Causality::CalculatedParameter,
             derivative_of: None,
+            dependencies: None,
             variability: Variability::Fixed,
             kind: Kind::Real {
                 start: None,
@@ -259,6 +271,7 @@ impl Variable {
             description,
             causality: Causality::Output,
             derivative_of: None,
+            dependencies: None,
             variability: Variability::Continuous,
             kind: Kind::Real {
                 start: None,
@@ -273,6 +286,7 @@ impl Variable {
             description,
             causality: Causality::Output,
             derivative_of: None,
+            dependencies: None,
             variability: Variability::Discrete,
             kind: Kind::Integer {
                 start: None,
@@ -293,6 +307,7 @@ impl Variable {
             description,
             causality: Causality::Local,
             derivative_of: Some(state),
+            dependencies: None,
             variability: Variability::Continuous,
             kind: Kind::Real {
                 start: None,
@@ -302,8 +317,48 @@ impl Variable {
         }
     }
 
+    /// A continuous Real input with start 0 (off) and the valid range `bounds`.
+    pub const fn real_input(
+        name: &'static str,
+        ty: &'static RealType,
+        bounds: Bounds,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::Input,
+            derivative_of: None,
+            dependencies: None,
+            variability: Variability::Continuous,
+            kind: Kind::Real {
+                start: Some(0.0),
+                ty,
+                bounds,
+            },
+        }
+    }
+
+    /// The same row with its direct dependencies on inputs and continuous states (value
+    /// references; `&[]`: none).
+    pub const fn depending_on(self, vrs: &'static [u32]) -> Self {
+        Self {
+            dependencies: Some(vrs),
+            ..self
+        }
+    }
+
     pub fn is_parameter(&self) -> bool {
         self.causality == Causality::Parameter
+    }
+
+    pub fn is_input(&self) -> bool {
+        self.causality == Causality::Input
+    }
+
+    /// A parameter or an input: a variable with a value slot the importer sets.
+    pub fn is_settable(&self) -> bool {
+        self.is_parameter() || self.is_input()
     }
     /// The unit of a Real (`None` for the other types).
     pub fn unit(&self) -> Option<&'static str> {
@@ -519,6 +574,7 @@ impl ModelDescription {
             let causality = match v.causality {
                 Causality::Parameter => "parameter",
                 Causality::CalculatedParameter => "calculatedParameter",
+                Causality::Input => "input",
                 Causality::Output => "output",
                 Causality::Local => "local",
             };
@@ -528,13 +584,15 @@ impl ModelDescription {
                 Variability::Continuous => "continuous",
                 Variability::Discrete => "discrete",
             };
+            // FMI 2.0 allows no `initial` on an input (its start is required instead).
             let initial = match v.causality {
-                Causality::Parameter => "exact",
-                _ => "calculated",
+                Causality::Parameter => r#" initial="exact""#,
+                Causality::Input => "",
+                _ => r#" initial="calculated""#,
             };
             let _ = writeln!(
                 x,
-                r#"    <ScalarVariable name="{}" valueReference="{vr}" description="{}" causality="{causality}" variability="{variability}" initial="{initial}">"#,
+                r#"    <ScalarVariable name="{}" valueReference="{vr}" description="{}" causality="{causality}" variability="{variability}"{initial}>"#,
                 e(v.name),
                 e(v.description)
             );
@@ -583,21 +641,30 @@ impl ModelDescription {
             let _ = writeln!(x, "      {body}\n    </ScalarVariable>");
         }
         x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
-        for (i, _) in self.outputs() {
-            let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, i + 1);
+        for (i, v) in self.outputs() {
+            let _ = writeln!(
+                x,
+                r#"      <Unknown index="{}"{}/>"#,
+                i + 1,
+                dependencies_attribute(v)
+            );
         }
         x.push_str("    </Outputs>\n");
         let states = self.states();
         if !states.is_empty() {
             x.push_str("    <Derivatives>\n");
             for (_, der) in states {
-                let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, der + 1);
+                let deps = self
+                    .variable(der)
+                    .map(dependencies_attribute)
+                    .unwrap_or_default();
+                let _ = writeln!(x, r#"      <Unknown index="{}"{deps}/>"#, der + 1);
             }
             x.push_str("    </Derivatives>\n");
         }
         x.push_str("    <InitialUnknowns>\n");
         for (i, v) in self.variables.iter().enumerate() {
-            if v.causality != Causality::Parameter {
+            if !v.is_settable() {
                 let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, i + 1);
             }
         }
@@ -626,16 +693,22 @@ impl ModelDescription {
             _ => String::new(),
         };
         h.push_str(
-            "<h2>Parameters</h2><p>Valid ranges are inclusive, as FMI's min and max; a value \
-             outside is refused by fmi2Set with a message, and some combinations are refused \
-             as such (the message names the parameters).</p>\
+            "<h2>Parameters and inputs</h2><p>Valid ranges are inclusive, as FMI's min and max; \
+             a value outside is refused by fmi2Set with a message, and some combinations are \
+             refused as such (the message names the parameters). Inputs (marked) may also be set \
+             in step mode and hold over the next step; their default 0 is off.</p>\
              <table><tr><th>name</th><th>meaning</th><th>unit (quantity)</th><th>default</th>\
              <th>valid</th><th>vr</th></tr>\n",
         );
         for (vr, v) in self.variables.iter().enumerate() {
-            if v.causality != Causality::Parameter {
+            if !v.is_settable() {
                 continue;
             }
+            let meaning = if v.is_input() {
+                format!("(input) {}", v.description)
+            } else {
+                v.description.to_string()
+            };
             let (default, valid) = match v.kind {
                 Kind::Real { start, bounds, .. } => (
                     start.map(fmt_real).unwrap_or_default(),
@@ -669,7 +742,7 @@ impl ModelDescription {
                 "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
                  <td>{vr}</td></tr>",
                 e(v.name),
-                e(v.description),
+                e(&meaning),
                 unit(v),
                 e(&default),
                 e(&valid)
@@ -811,6 +884,17 @@ impl ModelDescription {
             .iter()
             .enumerate()
             .filter(|(_, v)| v.causality == Causality::Output)
+    }
+}
+
+/// ` dependencies="i j"` (1-based indices) of a row that declares them; empty otherwise.
+fn dependencies_attribute(v: &Variable) -> String {
+    match v.dependencies {
+        None => String::new(),
+        Some(vrs) => {
+            let list: Vec<String> = vrs.iter().map(|vr| (vr + 1).to_string()).collect();
+            format!(r#" dependencies="{}""#, list.join(" "))
+        }
     }
 }
 

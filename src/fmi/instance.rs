@@ -299,7 +299,7 @@ pub struct Instance<M: Model> {
 /// Magic bytes and layout version of serialized FMU states. Bump the version whenever the
 /// layout of the FMI part or of any model's blob changes.
 const STATE_MAGIC: &[u8; 8] = b"CGASFMU\0";
-const STATE_FORMAT_VERSION: u32 = 3;
+const STATE_FORMAT_VERSION: u32 = 4;
 
 /// 64-bit FNV-1a of `bytes`: the checksum that ends every serialized FMU state (it catches
 /// corruption in storage or transport, not a deliberate forgery; the cross-checks of
@@ -442,14 +442,24 @@ impl<M: Model> Instance<M> {
     /// Sets parameters: every value is checked (type, finiteness, enumeration item), then the
     /// whole new set is validated by the model once, then committed — or the call is refused
     /// and nothing changes.
+    ///
+    /// Before fmi2ExitInitializationMode parameters and inputs may be set (the model is rebuilt
+    /// from them on its next use); afterwards only inputs (co-simulation step mode, Model
+    /// Exchange event and continuous-time mode), handed to the running model by
+    /// [`Model::set_inputs`], which may refuse them and then keeps its state.
     fn set_values(&mut self, vrs: &[u32], values: &[Value], type_name: &str) -> Outcome {
-        self.require("fmi2Set", &[Phase::Instantiated, Phase::Initialization])
-            .map_err(|f| {
+        const BEFORE_RUN: &[Phase] = &[Phase::Instantiated, Phase::Initialization];
+        const RUNNING: &[Phase] = &[Phase::StepMode, Phase::EventMode, Phase::ContinuousTimeMode];
+        let running = RUNNING.contains(&self.s.phase);
+        if !running {
+            self.require("fmi2Set", BEFORE_RUN).map_err(|f| {
                 Failure::error(format!(
-                    "{}; all parameters are fixed (set them before fmi2ExitInitializationMode)",
+                    "{}; parameters are fixed after fmi2ExitInitializationMode, inputs may be \
+                     set in step mode, event mode and continuous-time mode too",
                     f.message
                 ))
             })?;
+        }
         let description = M::description();
         let mut candidate = self.s.params.clone();
         for (&vr, &value) in vrs.iter().zip(values) {
@@ -459,10 +469,18 @@ impl<M: Model> Instance<M> {
                     description.variables.len()
                 ))
             })?;
-            if var.causality != Causality::Parameter {
+            if !var.is_settable() {
                 return Err(Failure::error(format!(
-                    "variable {} (vr {vr}) is not a parameter and cannot be set",
+                    "variable {} (vr {vr}) is not a parameter or an input and cannot be set",
                     var.name
+                )));
+            }
+            if running && !var.is_input() {
+                return Err(Failure::error(format!(
+                    "parameter {} (vr {vr}) is fixed in {}: parameters are set before \
+                     fmi2ExitInitializationMode; only inputs may be set now",
+                    var.name,
+                    self.s.phase.name()
                 )));
             }
             let matches = matches!(
@@ -482,7 +500,7 @@ impl<M: Model> Instance<M> {
             check_value(var, value).map_err(Failure::error)?;
             if !candidate.set(vr, value) {
                 return Err(Failure::error(format!(
-                    "internal: parameter {} has no value slot",
+                    "internal: variable {} has no value slot",
                     var.name
                 )));
             }
@@ -504,8 +522,14 @@ impl<M: Model> Instance<M> {
                 .collect();
             Failure::error(format!("{} (refused: {})", e.0, set.join(", ")))
         })?;
+        if running {
+            self.model()?
+                .set_inputs(&candidate)
+                .map_err(|e| Failure::error(format!("{}; the instance keeps its state", e.0)))?;
+        } else {
+            self.model = None;
+        }
         self.s.params = candidate;
-        self.model = None;
         Ok(())
     }
 
@@ -555,7 +579,9 @@ impl<M: Model> Instance<M> {
             .variable(vr)
             .ok_or_else(|| Failure::error(format!("unknown value reference {vr}")))?;
         match (var.causality, var.kind) {
-            (Causality::Parameter, Kind::Real { .. }) => Ok(self.s.params.real(vr)),
+            (Causality::Parameter | Causality::Input, Kind::Real { .. }) => {
+                Ok(self.s.params.real(vr))
+            }
             (_, Kind::Real { .. }) => {
                 let x = self.model()?.get_real(vr)?;
                 if x.is_finite() {
@@ -978,7 +1004,8 @@ impl<M: Model> FmuInstance for Instance<M> {
         if version != STATE_FORMAT_VERSION {
             return Err(Failure::error(format!(
                 "serialized FMU state has format version {version}; this build reads version \
-                 {STATE_FORMAT_VERSION} only"
+                 {STATE_FORMAT_VERSION} only (version 4 added the input values; save the state \
+                 again with this build)"
             )));
         }
         // The checksum over everything before it, checked before any field is trusted.
@@ -1199,7 +1226,8 @@ pub fn check_value(var: &Variable, value: Value) -> Result<(), String> {
     if let (Some(b), Some(x)) = (bounds, number) {
         if !(x.is_finite() && b.contains(x)) {
             return Err(format!(
-                "parameter {} = {} is {}; valid: {}",
+                "{} {} = {} is {}; valid: {}",
+                if var.is_input() { "input" } else { "parameter" },
                 var.name,
                 match value {
                     Value::Integer(i) => i.to_string(),

@@ -10,8 +10,8 @@ pub enum Value {
     Boolean(bool),
 }
 
-/// The current values of an FMU's parameters, indexed by value reference. Entries for
-/// non-parameters are `None`.
+/// The current values of an FMU's parameters and inputs, indexed by value reference. Entries
+/// for the other variables are `None`. Inputs are part of it, so they travel with the FMU state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParameterValues {
     values: Vec<Option<Value>>,
@@ -24,7 +24,7 @@ impl ParameterValues {
             .variables
             .iter()
             .map(|v| {
-                if !v.is_parameter() {
+                if !v.is_settable() {
                     return None;
                 }
                 match v.kind {
@@ -43,7 +43,7 @@ impl ParameterValues {
         self.values.get(vr as usize).copied().flatten()
     }
 
-    /// Replaces the value of an existing parameter; false if `vr` is not a parameter.
+    /// Replaces the value of an existing parameter or input; false if `vr` is neither.
     pub fn set(&mut self, vr: u32, value: Value) -> bool {
         match self.values.get_mut(vr as usize) {
             Some(slot @ Some(_)) => {
@@ -163,8 +163,18 @@ pub trait Model: Sized + Send + 'static {
     /// kept; the message names the variable, the value and the valid range).
     fn validate(params: &ParameterValues) -> Result<(), ModelError>;
 
-    /// Builds the model at FMU time `start_time` (s) from valid parameters.
+    /// Builds the model at FMU time `start_time` (s) from valid parameters (and the inputs'
+    /// current values, which are part of `params`).
     fn new(params: &ParameterValues, start_time: f64) -> Result<Self, ModelError>;
+
+    /// Takes new input values (a complete set, already range-checked per value and by
+    /// [`Model::validate`]) while the model runs: they hold from the current time until the
+    /// next call (piecewise constant over the next step). A refusal (the message names the
+    /// input, the value and what is valid) must leave the model as it was. A model without
+    /// inputs is never called.
+    fn set_inputs(&mut self, _values: &ParameterValues) -> Result<(), ModelError> {
+        Ok(())
+    }
 
     /// Refuses a step to FMU time `t_end` for its arguments, before any work: a time the model
     /// cannot represent, a step that would take more work than one call may (the message says

@@ -240,6 +240,111 @@ pub const M_STAR_OUT: Variable = Variable::real_output(
     "Aggregate mass in monomer masses m0 (mean number of monomers per aggregate)",
 );
 
+// Two-way coupling (docs/coupling.md): the inputs, their parameters and the rate outputs, the
+// same names, units and meaning in every FMU that has them.
+pub static SPECIFIC_POWER: RealType = real_type(
+    "SpecificPower",
+    "SpecificPower",
+    "W/kg",
+    "Power per unit mass (SI)",
+);
+pub static RATE: RealType = real_type("Rate", "Rate", "1/s", "Rate per second (SI)");
+pub static STRAIN_RATE: RealType = real_type(
+    "VolumeStrainRate",
+    "VolumeStrainRate",
+    "1/s",
+    "Relative rate of change of the volume, (dV/dt)/V (SI)",
+);
+pub static VOLUME_RATE: RealType = real_type(
+    "VolumetricRate",
+    "VolumetricRate",
+    "1/(m3.s)",
+    "Events per volume and time (SI)",
+);
+pub static MASS_DENSITY: RealType = real_type(
+    "MassDensity",
+    "MassDensity",
+    "kg/m3",
+    "Mass per volume (SI)",
+);
+pub static POWER_DENSITY: RealType = real_type(
+    "PowerDensity",
+    "PowerDensity",
+    "W/m3",
+    "Power per volume (SI)",
+);
+
+pub const HEATING_IN: Variable = Variable::real_input(
+    "heating",
+    &SPECIFIC_POWER,
+    Bounds::of(ranges::HEATING),
+    "Granular heating per monomer mass (stirring, vibration): white-noise forcing of every \
+     monomer; an aggregate's centre of mass gains heating*m0 per second whatever its size",
+);
+pub const CHARGE_RELAXATION_IN: Variable = Variable::real_input(
+    "charge_relaxation",
+    &RATE,
+    Bounds::of(ranges::CHARGE_RELAXATION),
+    "Rate at which charges leak to the surroundings: dq/dt = -rate q",
+);
+pub const DILUTION_IN: Variable = Variable::real_input(
+    "dilution",
+    &STRAIN_RATE,
+    Bounds::of(ranges::DILUTION),
+    "Volume strain rate (dV/dt)/V: positive expands (n falls as exp(-rate t)), negative \
+     compresses",
+);
+pub const MONOMER_SOURCE_IN: Variable = Variable::real_input(
+    "monomer_source",
+    &VOLUME_RATE,
+    Bounds::of(ranges::MONOMER_SOURCE),
+    "Fresh neutral monomers inserted per volume and time, at temperature T_source_star",
+);
+pub const T_SOURCE_STAR: Variable = Variable::real_parameter(
+    "T_source_star",
+    1.0 / 3.0,
+    &REDUCED_TEMPERATURE,
+    Bounds::of(ranges::T_SOURCE_STAR),
+    "Temperature of the monomers the source inserts, in m0 v_ref^2",
+);
+pub const DQ2_0_STAR: Variable = Variable::real_parameter(
+    "dq2_0_star",
+    0.0,
+    &REDUCED_CHARGE_VARIANCE,
+    Bounds::of(ranges::DQ2_0_STAR),
+    "Initial charge variance in q_ref^2 (0: neutral start)",
+);
+pub const MONOMER_MASS_DENSITY_OUT: Variable = Variable::real_output(
+    "monomer_mass_density",
+    &MASS_DENSITY,
+    "Mass of all monomers (free or in aggregates) per volume",
+);
+pub const AGGREGATION_RATE_OUT: Variable = Variable::real_output(
+    "aggregation_rate",
+    &VOLUME_RATE,
+    "Aggregates lost to sticking collisions per volume and time (-dn/dt without dilution and \
+     source)",
+);
+pub const COLLISION_RATE_OUT: Variable = Variable::real_output(
+    "collision_rate",
+    &VOLUME_RATE,
+    "Pair collisions (bouncing and sticking) per volume and time",
+);
+pub const DISSIPATION_RATE_OUT: Variable = Variable::real_output(
+    "dissipation_rate",
+    &POWER_DENSITY,
+    "Kinetic energy dissipated by collisions per volume and time",
+);
+
+/// The units of the coupling rows (an FMU with them appends these to [`UNITS`]).
+pub const COUPLING_UNITS: &[UnitDefinition] = &[
+    unit("W/kg", 0, 2, -3, 0, &[]),
+    unit("1/s", 0, 0, -1, 0, &[]),
+    unit("1/(m3.s)", 0, -3, -1, 0, &[]),
+    unit("kg/m3", 1, -3, 0, 0, &[]),
+    unit("W/m3", 1, -1, -3, 0, &[]),
+];
+
 /// Units used by the tables (name, kg, m, s, A exponents, display units): lengths may be given
 /// in mm or µm, times in ms (FMPy: `start_values={"d0": (4.78, "mm")}`).
 pub const UNITS: &[UnitDefinition] = &[

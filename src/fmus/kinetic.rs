@@ -8,7 +8,9 @@ use crate::fmi::{
     RealType, UnitDefinition, Variable,
 };
 use crate::kinetic::rhs::N_SLACK_FOR_IMPORTERS;
-use crate::kinetic::{Enskog, KineticParams, KineticSim, Restitution, Variant};
+use crate::kinetic::{
+    Drive, Enskog, KineticError, KineticParams, KineticSim, Restitution, Variant,
+};
 use crate::params::num;
 use crate::units::ReferenceScales;
 
@@ -88,23 +90,29 @@ static DQ2_STAR_RATE: RealType = RealType {
     description: "Rate of change of dq2_star (q_ref^2) per second",
 };
 
-/// The common units and 1/s (the state derivatives: reduced values per second).
-static UNITS: [UnitDefinition; common::UNITS.len() + 1] = {
-    let mut units = [UnitDefinition {
-        name: "1/s",
-        kg: 0,
-        m: 0,
-        s: -1,
-        a: 0,
-        display_units: &[],
-    }; common::UNITS.len() + 1];
+/// The common units and the coupling ones (with 1/s, also the unit of the state derivatives:
+/// reduced values per second).
+static UNITS: [UnitDefinition; common::UNITS.len() + common::COUPLING_UNITS.len()] = {
+    let mut units = [common::UNITS[0]; common::UNITS.len() + common::COUPLING_UNITS.len()];
     let mut i = 0;
     while i < common::UNITS.len() {
         units[i] = common::UNITS[i];
         i += 1;
     }
+    while i < units.len() {
+        units[i] = common::COUPLING_UNITS[i - common::UNITS.len()];
+        i += 1;
+    }
     units
 };
+
+/// The continuous states (value references) every rate may depend on.
+const ALL_STATES: &[u32] = &[
+    Var::NStar as u32,
+    Var::TemperatureStar as u32,
+    Var::Dq2Star as u32,
+    Var::MonomerDensityStar as u32,
+];
 
 crate::variable_table! {
     /// Value references of ChargedGasKinetic.
@@ -152,17 +160,17 @@ crate::variable_table! {
         ),
         QRef => common::Q_REF,
         TRef => common::T_REF,
-        N => common::N_OUT,
-        T => common::T_OUT,
-        Dq2 => common::DQ2_OUT,
-        B => common::B_OUT,
-        Diameter => common::D_OUT,
+        N => common::N_OUT.depending_on(&[Var::NStar as u32]),
+        T => common::T_OUT.depending_on(&[Var::TemperatureStar as u32]),
+        Dq2 => common::DQ2_OUT.depending_on(&[Var::Dq2Star as u32]),
+        B => common::B_OUT.depending_on(ALL_STATES),
+        Diameter => common::D_OUT.depending_on(&[Var::NStar as u32, Var::MonomerDensityStar as u32]),
         TStar => common::T_STAR_OUT,
-        NStar => common::N_STAR_OUT,
-        TemperatureStar => common::T_STAR_TEMP_OUT,
-        Dq2Star => common::DQ2_STAR_OUT,
-        DStar => common::D_STAR_OUT,
-        MStar => common::M_STAR_OUT,
+        NStar => common::N_STAR_OUT.depending_on(&[Var::NStar as u32]),
+        TemperatureStar => common::T_STAR_TEMP_OUT.depending_on(&[Var::TemperatureStar as u32]),
+        Dq2Star => common::DQ2_STAR_OUT.depending_on(&[Var::Dq2Star as u32]),
+        DStar => common::D_STAR_OUT.depending_on(&[Var::NStar as u32, Var::MonomerDensityStar as u32]),
+        MStar => common::M_STAR_OUT.depending_on(&[Var::NStar as u32, Var::MonomerDensityStar as u32]),
         // Model Exchange: the continuous states are n_star, T_star, dq2_star (the reduced
         // outputs above); their derivatives per second of FMU time, appended (vr 28-30).
         DerNStar => Variable::real_derivative(
@@ -170,19 +178,44 @@ crate::variable_table! {
             &N_STAR_RATE,
             Var::NStar as u32,
             "Time derivative of the continuous state n_star (Eq. 5), per second",
-        ),
+        )
+        .depending_on(&[
+            Var::NStar as u32,
+            Var::TemperatureStar as u32,
+            Var::Dq2Star as u32,
+            Var::MonomerDensityStar as u32,
+            Var::Dilution as u32,
+            Var::MonomerSource as u32,
+        ]),
         DerTStar => Variable::real_derivative(
             "der(T_star)",
             &T_STAR_RATE,
             Var::TemperatureStar as u32,
             "Time derivative of the continuous state T_star (Eq. 6), per second",
-        ),
+        )
+        .depending_on(&[
+            Var::NStar as u32,
+            Var::TemperatureStar as u32,
+            Var::Dq2Star as u32,
+            Var::MonomerDensityStar as u32,
+            Var::Heating as u32,
+            Var::Dilution as u32,
+            Var::MonomerSource as u32,
+        ]),
         DerDq2Star => Variable::real_derivative(
             "der(dq2_star)",
             &DQ2_STAR_RATE,
             Var::Dq2Star as u32,
             "Time derivative of the continuous state dq2_star (Eq. 7), per second",
-        ),
+        )
+        .depending_on(&[
+            Var::NStar as u32,
+            Var::TemperatureStar as u32,
+            Var::Dq2Star as u32,
+            Var::MonomerDensityStar as u32,
+            Var::ChargeRelaxation as u32,
+            Var::MonomerSource as u32,
+        ]),
         // Appended (vr 31): the Enskog contact value on the collision rates.
         Enskog => Variable::enum_parameter(
             "enskog",
@@ -191,11 +224,48 @@ crate::variable_table! {
             "Enskog contact value chi(phi) on the collision rates; on is not available with \
              variant = table",
         ),
+        // Appended (vr 32-43): two-way coupling (docs/coupling.md).
+        Heating => common::HEATING_IN,
+        ChargeRelaxation => common::CHARGE_RELAXATION_IN,
+        Dilution => common::DILUTION_IN,
+        MonomerSource => common::MONOMER_SOURCE_IN,
+        TSourceStar => common::T_SOURCE_STAR,
+        Dq20Star => common::DQ2_0_STAR,
+        MonomerMassDensity => common::MONOMER_MASS_DENSITY_OUT
+            .depending_on(&[Var::MonomerDensityStar as u32]),
+        AggregationRate => common::AGGREGATION_RATE_OUT.depending_on(ALL_STATES),
+        CollisionRate => common::COLLISION_RATE_OUT.depending_on(ALL_STATES),
+        DissipationRate => common::DISSIPATION_RATE_OUT.depending_on(ALL_STATES),
+        // The fourth continuous state: the total monomer density of the Eq. 8 closure.
+        MonomerDensityStar => Variable::real_output(
+            "monomer_density_star",
+            &common::REDUCED_NUMBER_DENSITY,
+            "Total monomer number density (free or in aggregates) in 1/d0^3; n0* = 6 phi/pi \
+             without source and dilution",
+        )
+        .depending_on(&[Var::MonomerDensityStar as u32]),
+        DerMonomerDensityStar => Variable::real_derivative(
+            "der(monomer_density_star)",
+            &N_STAR_RATE,
+            Var::MonomerDensityStar as u32,
+            "Time derivative of the total monomer density: monomer_source - dilution times it \
+             (reduced, per second)",
+        )
+        .depending_on(&[
+            Var::MonomerDensityStar as u32,
+            Var::Dilution as u32,
+            Var::MonomerSource as u32,
+        ]),
     }
 }
 
 /// The continuous states of Model Exchange, in the order of their derivative rows.
-const STATES: [Var; 3] = [Var::NStar, Var::TemperatureStar, Var::Dq2Star];
+const STATES: [Var; 4] = [
+    Var::NStar,
+    Var::TemperatureStar,
+    Var::Dq2Star,
+    Var::MonomerDensityStar,
+];
 
 /// The default experiment: to t* = 1e4 with the default scales (Table III: t_ref = 4.78 ms),
 /// 1000 steps of t* = 10. Written as decimals (a quotient such as 47.8/1000 prints as
@@ -280,14 +350,43 @@ pub struct KineticFmu {
     me: Option<MeState>,
 }
 
-/// The state of a Model Exchange run: reduced time t* and y = (n*, T*, ⟨δq²⟩*), exactly as the
-/// importer set them (the simulation's own state is kept in logarithms, which would not
-/// round-trip).
+/// The state of a Model Exchange run: reduced time t* and y = (n*, T*, ⟨δq²⟩*, ρ*), exactly
+/// as the importer set them (the simulation's own state is kept in logarithms, which would not
+/// round-trip); ρ* is the total monomer density of the Eq. 8 closure.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct MeState {
     t: f64,
-    y: [f64; 3],
+    y: [f64; 4],
 }
+
+/// The first three states (n*, T*, ⟨δq²⟩*) of a Model Exchange state.
+fn gas(y: &[f64; 4]) -> [f64; 3] {
+    [y[0], y[1], y[2]]
+}
+
+/// The drive in reduced units from the inputs (SI) and T_source_star.
+fn drive_of(p: &ParameterValues, s: &ReferenceScales) -> Drive {
+    Drive {
+        heating: s.specific_power_from_si(p.real(Var::Heating)),
+        charge_relaxation: s.rate_from_si(p.real(Var::ChargeRelaxation)),
+        dilution: s.rate_from_si(p.real(Var::Dilution)),
+        monomer_source: s.volume_rate_from_si(p.real(Var::MonomerSource)),
+        source_temperature: p.real(Var::TSourceStar),
+    }
+}
+
+/// The inputs and coupling parameters with their one valid range each.
+const COUPLING_ROWS: [(Var, crate::params::Range); 6] = {
+    use crate::params::ranges;
+    [
+        (Var::Heating, ranges::HEATING),
+        (Var::ChargeRelaxation, ranges::CHARGE_RELAXATION),
+        (Var::Dilution, ranges::DILUTION),
+        (Var::MonomerSource, ranges::MONOMER_SOURCE),
+        (Var::TSourceStar, ranges::T_SOURCE_STAR),
+        (Var::Dq20Star, ranges::DQ2_0_STAR),
+    ]
+};
 
 fn kinetic_params(p: &ParameterValues) -> KineticParams {
     KineticParams {
@@ -349,24 +448,51 @@ fn scales(p: &ParameterValues) -> Result<ReferenceScales, ModelError> {
 impl KineticFmu {
     /// Reduced time and state: the importer's in Model Exchange, the simulation's otherwise.
     fn current(&self) -> MeState {
-        self.me.unwrap_or_else(|| MeState {
-            t: self.sim.time(),
-            y: self.sim.state(),
+        self.me.unwrap_or_else(|| {
+            let [n, t, s] = self.sim.state();
+            MeState {
+                t: self.sim.time(),
+                y: [n, t, s, self.sim.monomer_density()],
+            }
         })
     }
 
     fn outputs(&self) -> CommonOutputs {
         let MeState { t, y } = self.current();
         let rhs = self.sim.rhs();
+        let rho = y[3];
         CommonOutputs {
             t_star: t,
             n_star: y[0],
             temperature_star: y[1],
             dq2_star: y[2],
-            d_star: rhs.diameter(y[0]),
-            bjerrum: rhs.bjerrum(&y),
-            m_star: rhs.aggregate_mass(y[0]),
+            d_star: rhs.diameter_at(y[0], rho),
+            bjerrum: rhs.bjerrum_at(&gas(&y), rho),
+            m_star: rhs.aggregate_mass_at(y[0], rho),
         }
+    }
+
+    /// The slack on n* ≤ ρ* for an importer's state (difference quotients; once driven, the
+    /// integration error of n against ρ too).
+    fn n_slack(&self, rho: f64) -> f64 {
+        N_SLACK_FOR_IMPORTERS.max(self.sim.rhs().n_slack(rho))
+    }
+
+    /// The coupling outputs in SI: aggregation rate, collision rate (1/(m3 s)), dissipation
+    /// (W/m3) at the current state.
+    fn volume_rate(&self, var: Var) -> Result<f64, ModelError> {
+        let y = self.current().y;
+        let r = self.sim.rhs().volume_rates(&gas(&y), y[3]).map_err(|e| {
+            ModelError(format!(
+                "{} is undefined: {e}",
+                DESCRIPTION.variables[var as usize].name
+            ))
+        })?;
+        Ok(match var {
+            Var::AggregationRate => self.scales.volume_rate_to_si(r.aggregation),
+            Var::CollisionRate => self.scales.volume_rate_to_si(r.collisions),
+            _ => self.scales.power_density_to_si(r.dissipation),
+        })
     }
 
     /// The Model Exchange state, started from the simulation's state at the first use.
@@ -375,44 +501,48 @@ impl KineticFmu {
         self.me.get_or_insert(start)
     }
 
-    /// dy/dt in reduced values per second at `y` (the library's right-hand side, Eqs. 5–8,
-    /// per reduced time, divided by t_ref).
-    fn rates(&self, y: &[f64; 3]) -> Result<[f64; 3], ModelError> {
-        let f = self
-            .sim
-            .rhs()
-            .rhs_with_n_slack(y, N_SLACK_FOR_IMPORTERS)
+    /// dy/dt in reduced values per second at `y` (the library's right-hand side, Eqs. 5–8
+    /// with the drive's terms, and dρ/dt = S − rρ, per reduced time, divided by t_ref).
+    fn rates(&self, y: &[f64; 4]) -> Result<[f64; 4], ModelError> {
+        let rhs = self.sim.rhs();
+        let rho = y[3];
+        let f = rhs
+            .rhs_driven_with_slack(&gas(y), rho, self.n_slack(rho))
             .map_err(|e| ModelError(format!("the right-hand side is undefined: {e}")))?;
         let t_ref = self.scales.time();
-        Ok(f.map(|v| v / t_ref))
+        Ok([f[0], f[1], f[2], rhs.drive().monomer_density_rate(rho)].map(|v| v / t_ref))
     }
 
     /// Refuses a Model Exchange state outside the model's domain, naming the state, its value
-    /// and what is valid: each finite, n* > 0 (and at most n0* = 6 phi/pi, plus the slack
-    /// [`N_SLACK_FOR_IMPORTERS`], in the integrals variant: aggregates are never lighter than a
-    /// monomer), T* > 0, dq2* >= 0, and the
-    /// right-hand side finite there (the table variant with aggregation: B < 1, its g5 pole).
-    fn check_me_state(&self, y: &[f64; 3]) -> Result<(), ModelError> {
+    /// and what is valid: each finite, n* > 0 (and at most the monomer density ρ*, plus the
+    /// slack [`KineticFmu::n_slack`], in the integrals variant: aggregates are never lighter
+    /// than a monomer), T* > 0, dq2* >= 0, ρ* > 0, and the right-hand side finite there (the
+    /// table variant with aggregation: B < 1, its g5 pole).
+    fn check_me_state(&self, y: &[f64; 4]) -> Result<(), ModelError> {
         let rhs = self.sim.rhs();
-        let n0 = rhs.initial_number_density();
+        let rho = y[3];
+        let slack = self.n_slack(rho);
         let integrals = rhs.params().variant == Variant::Integrals;
-        for (i, (&var, &x)) in STATES.iter().zip(y).enumerate() {
+        // ρ* first: the bound on n* refers to it.
+        for (i, (&var, &x)) in STATES.iter().zip(y).enumerate().rev() {
             let name = DESCRIPTION.variables[var as usize].name;
             let valid = match var {
                 Var::NStar if integrals => format!(
-                    "0 < n_star <= n0*·(1 + {N_SLACK_FOR_IMPORTERS:e}), n0* = 6 phi/pi = {} \
-                     (aggregates hold at least one monomer; the slack admits an importer's \
-                     difference quotients)",
-                    num(n0)
+                    "0 < n_star <= monomer_density_star·(1 + {slack:e}), monomer_density_star \
+                     = {} (aggregates hold at least one monomer; the slack admits an importer's \
+                     difference quotients; n0* = 6 phi/pi = {})",
+                    num(rho),
+                    num(rhs.initial_number_density())
                 ),
                 Var::NStar => "0 < n_star (finite)".to_string(),
                 Var::TemperatureStar => "0 < T_star (finite)".to_string(),
+                Var::MonomerDensityStar => "0 < monomer_density_star (finite)".to_string(),
                 _ => "0 <= dq2_star (finite)".to_string(),
             };
             let ok = x.is_finite()
                 && match var {
-                    Var::NStar if integrals => x > 0.0 && x <= n0 * (1.0 + N_SLACK_FOR_IMPORTERS),
-                    Var::NStar | Var::TemperatureStar => x > 0.0,
+                    Var::NStar if integrals => x > 0.0 && x <= rho * (1.0 + slack),
+                    Var::NStar | Var::TemperatureStar | Var::MonomerDensityStar => x > 0.0,
                     _ => x >= 0.0,
                 };
             if !ok {
@@ -429,7 +559,7 @@ impl KineticFmu {
         }
         let p = rhs.params();
         if p.variant == Variant::Table && p.aggregation {
-            let b = rhs.bjerrum(y);
+            let b = rhs.bjerrum_at(&gas(y), rho);
             if b.is_nan() || b >= 1.0 {
                 return Err(ModelError(format!(
                     "continuous states n_star = {}, T_star = {}, dq2_star = {} give B = {} >= 1: \
@@ -453,13 +583,15 @@ impl KineticFmu {
             ))
         })?;
         if let Some(i) = f.iter().position(|v| !v.is_finite()) {
+            let der = DESCRIPTION.states()[i].1;
             return Err(ModelError(format!(
-                "continuous states n_star = {}, T_star = {}, dq2_star = {} give a non-finite \
-                 derivative {} = {}",
+                "continuous states n_star = {}, T_star = {}, dq2_star = {}, monomer_density_star \
+                 = {} give a non-finite derivative {} = {}",
                 num(y[0]),
                 num(y[1]),
                 num(y[2]),
-                DESCRIPTION.variables[Var::DerNStar as usize + i].name,
+                num(y[3]),
+                DESCRIPTION.variables[der as usize].name,
                 f[i]
             )));
         }
@@ -499,13 +631,22 @@ impl Model for KineticFmu {
 
     fn validate(p: &ParameterValues) -> Result<(), ModelError> {
         kinetic_params(p).validate()?;
-        scales(p)?;
+        let s = scales(p)?;
+        for (var, range) in COUPLING_ROWS {
+            range.check(p.real(var))?;
+        }
+        drive_of(p, &s).validate()?;
         Ok(())
     }
 
     fn new(p: &ParameterValues, start_time: f64) -> Result<Self, ModelError> {
         let scales = scales(p)?;
-        let sim = KineticSim::new(&kinetic_params(p), scales.time_from_si(start_time))?;
+        let mut sim = KineticSim::with_initial_charge(
+            &kinetic_params(p),
+            scales.time_from_si(start_time),
+            p.real(Var::Dq20Star),
+        )?;
+        sim.set_drive(drive_of(p, &scales))?;
         Ok(Self {
             sim,
             scales,
@@ -513,8 +654,27 @@ impl Model for KineticFmu {
         })
     }
 
+    /// The inputs in reduced units replace the drive from the current time on (Model
+    /// Exchange: the derivatives use them at once).
+    fn set_inputs(&mut self, p: &ParameterValues) -> Result<(), ModelError> {
+        self.sim
+            .set_drive(drive_of(p, &self.scales))
+            .map_err(|e| ModelError(format!("input refused: {e}")))
+    }
+
     fn check_step(&self, t_end: f64) -> Result<(), ModelError> {
-        self.check_time(t_end).map(|_| ())
+        let t = self.check_time(t_end)?;
+        self.sim.check_advance(t).map_err(|e| match e {
+            KineticError::Drive(why) => {
+                let d = self.sim.rhs().drive();
+                ModelError(format!(
+                    "inputs dilution = {} 1/s and monomer_source = {} 1/(m3.s): {why}",
+                    num(self.scales.rate_to_si(d.dilution)),
+                    num(self.scales.volume_rate_to_si(d.monomer_source))
+                ))
+            }
+            other => ModelError(other.to_string()),
+        })
     }
 
     fn advance_to(
@@ -548,9 +708,19 @@ impl Model for KineticFmu {
             Var::from_vr(vr).ok_or_else(|| ModelError(format!("unknown value reference {vr}")))?;
         match var {
             Var::CEps => Ok(self.sim.series_coefficient()),
-            Var::DerNStar | Var::DerTStar | Var::DerDq2Star => {
+            Var::DerNStar | Var::DerTStar | Var::DerDq2Star | Var::DerMonomerDensityStar => {
                 let f = self.rates(&self.current().y)?;
-                Ok(f[var as usize - Var::DerNStar as usize])
+                let i = DESCRIPTION
+                    .states()
+                    .iter()
+                    .position(|&(_, der)| der == vr)
+                    .ok_or_else(|| ModelError(format!("internal: {vr} is no derivative")))?;
+                Ok(f[i])
+            }
+            Var::MonomerDensityStar => Ok(self.current().y[3]),
+            Var::MonomerMassDensity => Ok(self.scales.mass_density_to_si(self.current().y[3])),
+            Var::AggregationRate | Var::CollisionRate | Var::DissipationRate => {
+                self.volume_rate(var)
             }
             _ => common_var(var)
                 .map(|c| self.outputs().value_of(c, &self.scales))
@@ -563,9 +733,9 @@ impl Model for KineticFmu {
     }
 
     fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
-        let y: [f64; 3] = x
+        let y: [f64; 4] = x
             .try_into()
-            .map_err(|_| ModelError(format!("{} states given; this FMU has 3", x.len())))?;
+            .map_err(|_| ModelError(format!("{} states given; this FMU has 4", x.len())))?;
         self.check_me_state(&y)?;
         self.me_state().y = y;
         Ok(())
@@ -582,9 +752,9 @@ impl Model for KineticFmu {
         Ok(self.rates(&y)?.to_vec())
     }
 
-    /// n0* and T0* (the start values: n* only falls from n0*, T* starts at T0*), and for
+    /// n0* and T0* (the start values: n* only falls from n0*, T* starts at T0*), for
     /// dq2* the charge variance at which B = 1 at the start, T0*·d0*/K (d0* = 1; where the
-    /// charge starts to matter), or 1 (q_ref²) when K = 0.
+    /// charge starts to matter), or 1 (q_ref²) when K = 0, and n0* for the monomer density.
     fn nominals(&mut self) -> Result<Vec<f64>, ModelError> {
         let p = self.sim.rhs().params();
         let dq2 = if p.coulomb_strength > 0.0 {
@@ -592,14 +762,11 @@ impl Model for KineticFmu {
         } else {
             1.0
         };
-        Ok(vec![
-            self.sim.rhs().initial_number_density(),
-            p.initial_temperature,
-            dq2,
-        ])
+        let n0 = self.sim.rhs().initial_number_density();
+        Ok(vec![n0, p.initial_temperature, dq2, n0])
     }
 
-    /// The simulation's blob after a tag: 0, or 1 and the Model Exchange state (t*, y; 32
+    /// The simulation's blob after a tag: 0, or 1 and the Model Exchange state (t*, y; 40
     /// bytes, little-endian).
     fn save(&self) -> Result<Vec<u8>, ModelError> {
         let mut out = Vec::new();
@@ -607,7 +774,7 @@ impl Model for KineticFmu {
             None => out.push(0),
             Some(MeState { t, y }) => {
                 out.push(1);
-                for x in [t, y[0], y[1], y[2]] {
+                for x in [t, y[0], y[1], y[2], y[3]] {
                     out.extend_from_slice(&x.to_le_bytes());
                 }
             }
@@ -623,7 +790,7 @@ impl Model for KineticFmu {
         let me = match take(&mut b, 1).ok_or_else(malformed)?[0] {
             0 => None,
             1 => {
-                let mut v = [0.0; 4];
+                let mut v = [0.0; 5];
                 for x in &mut v {
                     *x = f64::from_le_bytes(
                         take(&mut b, 8)
@@ -634,12 +801,19 @@ impl Model for KineticFmu {
                 }
                 Some(MeState {
                     t: v[0],
-                    y: [v[1], v[2], v[3]],
+                    y: [v[1], v[2], v[3], v[4]],
                 })
             }
             _ => return Err(malformed()),
         };
         let sim = KineticSim::restore(&kinetic_params(p), b)?;
+        if *sim.rhs().drive() != drive_of(p, &scales) {
+            return Err(ModelError(format!(
+                "the kinetic state's drive {:?} disagrees with the FMU state's inputs {:?}",
+                sim.rhs().drive(),
+                drive_of(p, &scales)
+            )));
+        }
         let fmu = Self { sim, scales, me };
         if let Some(me) = me {
             fmu.check_time(fmu.scales.time_to_si(me.t))?;
