@@ -256,14 +256,15 @@ fn get_real_checks_every_value_reference_before_computing() {
 
 #[test]
 fn every_bounded_parameter_is_refused_just_outside_its_table_bounds() {
-    // The table's bounds are what fmi2Set enforces per value (the one place ranges live).
+    // The table's bounds are what fmi2Set enforces per value (the one place ranges live),
+    // for parameters and inputs alike.
     for ty in &FMU_TYPES {
         let d = (ty.description)();
         for (vr, v) in d.variables.iter().enumerate() {
             let Kind::Real { bounds, .. } = v.kind else {
                 continue;
             };
-            if v.causality != Causality::Parameter {
+            if !v.is_settable() {
                 continue;
             }
             let mut outside = vec![f64::NAN, f64::INFINITY];
@@ -282,8 +283,9 @@ fn every_bounded_parameter_is_refused_just_outside_its_table_bounds() {
                     d.model_name,
                     v.name
                 );
+                let what = if v.is_input() { "input" } else { "parameter" };
                 assert!(
-                    f.last_message().contains(&format!("parameter {}", v.name)),
+                    f.last_message().contains(&format!("{what} {}", v.name)),
                     "{}",
                     f.last_message()
                 );

@@ -200,7 +200,7 @@ fn generate(fmu: Fmu, seed: u64) -> Vec<Op> {
     let d = fmu.description();
     let n_vars = d.variables.len() as u32;
     let params: Vec<u32> = (0..n_vars)
-        .filter(|&vr| d.variables[vr as usize].is_parameter())
+        .filter(|&vr| d.variables[vr as usize].is_settable())
         .collect();
     let by_kind = |k: fn(&Kind) -> bool| -> Vec<u32> {
         params
@@ -500,16 +500,27 @@ fn step(
                 .all(|&(vr, x)| match d.variables.get(vr as usize) {
                     Some(v) => match v.kind {
                         Kind::Real { bounds, .. } => {
-                            v.causality == Causality::Parameter
-                                && x.is_finite()
-                                && bounds.contains(x)
+                            v.is_settable() && x.is_finite() && bounds.contains(x)
                         }
                         _ => false,
                     },
                     None => false,
                 });
-            if !allowed(sh.phase, &[Instantiated, Initialization]) || !per_value_ok {
+            // Inputs may also be set while running (step mode); parameters only before.
+            let all_inputs = set.iter().all(|&(vr, _)| {
+                d.variables
+                    .get(vr as usize)
+                    .is_some_and(|v| v.causality == Causality::Input)
+            });
+            let phase_ok = allowed(sh.phase, &[Instantiated, Initialization])
+                || (all_inputs && sh.phase == StepMode);
+            if !phase_ok || !per_value_ok {
                 expect_refused(s, "an out-of-phase or out-of-range fmi2SetReal")?;
+            } else if sh.phase == StepMode && s != ok {
+                return Err(format!(
+                    "a valid input set in step mode was refused: {}",
+                    f.last_message()
+                ));
             }
         }
         Op::SetInteger(vr, x) => {

@@ -1260,11 +1260,11 @@ pub fn check_value(var: &Variable, value: Value) -> Result<(), String> {
     Ok(())
 }
 
-/// What fmi2Set accepts for a whole parameter set: every parameter on its own
+/// What fmi2Set accepts for a whole parameter and input set: every value on its own
 /// ([`check_value`]), then the combination ([`Model::validate`]).
 pub fn validate<M: Model>(p: &ParameterValues) -> Result<(), ModelError> {
     for (vr, var) in M::description().variables.iter().enumerate() {
-        if var.causality != Causality::Parameter {
+        if !var.is_settable() {
             continue;
         }
         let value = p
