@@ -228,3 +228,18 @@ fn the_rate_outputs_are_the_library_rates_in_si() {
     );
     assert!(out[1] > 0.0 && out[2] > out[1] && out[3] > 0.0, "{out:?}");
 }
+
+#[test]
+fn docs_list_every_coupling_range_as_the_code_has_it() {
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/coupling.md"))
+        .expect("docs/coupling.md");
+    for r in chargedgas::params::ranges::COUPLING {
+        let cell = format!("| `{}` |", r.describe());
+        assert!(
+            docs.lines()
+                .any(|l| l.starts_with(&format!("| {} |", r.name)) && l.ends_with(&cell)),
+            "docs/coupling.md lacks the row of {} ending {cell}",
+            r.name
+        );
+    }
+}

@@ -327,12 +327,22 @@ model).</p>\
 <h2>Interfaces</h2>\
 <p>Co-simulation (the FMU integrates with its own solver and tolerance rtol) and Model Exchange \
 (the importer's solver integrates; rtol is not used). In Model Exchange the continuous states are \
-n_star, T_star and dq2_star (reduced units), their derivatives der(n_star), der(T_star), \
-der(dq2_star) per second; nominals n0* = 6 phi/pi, T0_star, T0_star/K (1 for K = 0); no event \
-indicators. A state outside the model's domain (not finite, n_star &lt;= 0 or above n0* by more \
-than 1e-6 in the integrals variant, T_star &lt;= 0, dq2_star &lt; 0, and with the table variant \
-and aggregation B &gt;= 1, its pole) is refused by fmi2SetContinuousStates with fmi2Error and a \
-message naming the state; the states stay as they were.</p>\
+n_star, T_star, dq2_star and monomer_density_star (reduced units), their derivatives per second; \
+nominals n0* = 6 phi/pi, T0_star, T0_star/K (1 for K = 0), n0*; no event indicators. A state \
+outside the model's domain (not finite, n_star &lt;= 0 or above monomer_density_star by more than \
+1e-6 in the integrals variant, T_star &lt;= 0, dq2_star &lt; 0, monomer_density_star &lt;= 0, and \
+with the table variant and aggregation B &gt;= 1, its pole) is refused by fmi2SetContinuousStates \
+with fmi2Error and a message naming the state; the states stay as they were.</p>\
+<h2>Coupling (inputs)</h2>\
+<p>Inputs, start 0 = off, settable also in step mode and held over the next step: heating (W/kg, \
+per monomer mass; dT/dt += (2/3) heating m0 per aggregate), charge_relaxation (1/s; \
+d&lt;dq^2&gt;/dt += -2 rate &lt;dq^2&gt;), dilution (1/s, volume strain rate, + expansion; \
+dn/dt += -rate n, dT/dt += -(2/3) rate T) and monomer_source (1/(m3 s), neutral monomers at \
+T_source_star). With a source or dilution the size closure (Eq. 8) follows the total monomer \
+density (output monomer_density_star, monomer_mass_density). Rate outputs: aggregation_rate, \
+collision_rate (1/(m3 s)), dissipation_rate (W/m3). dq2_0_star starts the gas charged. A step \
+over which dilution or source would take the aggregates' filling fraction outside 1e-12 ... 0.5 is \
+refused before any work. Details: docs/coupling.md of the source.</p>\
 <h2>Limits</h2>\
 <p>K = 0 sets the charge scale q_ref to 0, so the SI dq2 output is 0 while dq2_star still \
 records the reduced charge. A step the integrator cannot complete (for example the table \
