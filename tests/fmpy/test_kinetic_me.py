@@ -1,5 +1,5 @@
 """ChargedGasKinetic.fmu as FMI 2.0 Model Exchange through FMPy: the description declares both
-interfaces with three states, FMPy's CVode integrates the FMU's derivatives to the co-simulation
+interfaces with four states, FMPy's CVode integrates the FMU's derivatives to the co-simulation
 result, the FMU state works in Model Exchange, and the MD FMU stays co-simulation only."""
 
 import ctypes
@@ -22,19 +22,20 @@ AGREEMENT = 1e-6
 SCENES = {"integrals": {}, "restitution_only": {"aggregation": False}}
 
 
-def test_both_interfaces_are_declared_with_three_states_and_no_event_indicators():
+def test_both_interfaces_are_declared_with_four_states_and_no_event_indicators():
     assert validate_fmu(fmu_path(NAME)) == []
     md = read_model_description(fmu_path(NAME))
     assert md.modelExchange is not None and md.coSimulation is not None
     assert md.modelExchange.modelIdentifier == md.coSimulation.modelIdentifier == NAME
     assert not md.modelExchange.needsCompletedIntegratorStep
-    assert md.numberOfContinuousStates == 3 and md.numberOfEventIndicators == 0
+    assert md.numberOfContinuousStates == 4 and md.numberOfEventIndicators == 0
     ders = [u.variable for u in md.derivatives]
     pairs = [(d.derivative.name, d.name) for d in ders]
     assert pairs == [
         ("n_star", "der(n_star)"),
         ("T_star", "der(T_star)"),
         ("dq2_star", "der(dq2_star)"),
+        ("monomer_density_star", "der(monomer_density_star)"),
     ]
     assert all(d.unit == "1/s" and d.causality == "local" for d in ders)
     assert read_model_description(fmu_path("ChargedGasMD")).modelExchange is None
@@ -86,7 +87,7 @@ def test_the_md_fmu_refuses_model_exchange():
         simulate_fmu(fmu_path("ChargedGasMD"), stop_time=1e-3, fmi_type="ModelExchange")
 
 
-def read(call, nx=3):
+def read(call, nx=4):
     buf = (ctypes.c_double * nx)()
     call(buf, nx)
     return np.array(buf[:])
@@ -129,7 +130,7 @@ def test_model_exchange_state_machine_and_fmu_state_through_fmpy(tmp_path):
         assert fmu.getReal([vr["T_star"]])[0] == x1[1]
         # A negative temperature is refused with a message naming T_star; nothing changes.
         with pytest.raises(Exception):
-            write(fmu.setContinuousStates, [x1[0], -1.0, x1[2]])
+            write(fmu.setContinuousStates, [x1[0], -1.0, x1[2], x1[3]])
         assert any("T_star" in m for m in log.errors()), log.errors()
         np.testing.assert_array_equal(read(fmu.getContinuousStates), x1)
         fmu.freeFMUstate(state)
