@@ -326,7 +326,9 @@ impl KineticSim {
     /// the valid range of phi (the drive's dilution or source; ρ(t) is exact and monotone over
     /// the advance, so its end decides), before any work.
     pub fn check_advance(&self, t: f64) -> Result<(), KineticError> {
-        if self.path().is_constant() || !(t > self.t) {
+        // A time that is not after the current one (or NaN) is no advance: advance_to refuses it.
+        if self.path().is_constant() || t.partial_cmp(&self.t) != Some(std::cmp::Ordering::Greater)
+        {
             return Ok(());
         }
         let rho = self.path().at(t);
