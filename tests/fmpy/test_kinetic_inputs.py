@@ -143,3 +143,21 @@ def test_a_bad_input_is_refused_in_step_mode_naming_it_and_the_state_is_kept(kin
         s.setReal([vr["T_source_star"]], [1.0])
     assert "only inputs" in kinetic.log.errors()[-1]
     s.doStep(currentCommunicationPoint=0.05, communicationStepSize=0.05)
+
+
+def test_heating_against_cooling_reaches_the_closed_form_steady_temperature():
+    """Series restitution, K = 0, restitution only: (2/3) h* = restitutive cooling per aggregate
+    gives T*^1.6 = h* / (2 chi pi n* (10/21) C_eps 2^0.2 S_T(0)), S_T(0) = (2/sqrt(pi)) Gamma(3.1)
+    (docs/coupling-heating.md)."""
+    h_star = 1e-3
+    res = simulate_fmu(fmu_path(NAME), stop_time=1e5 * T_REF, output_interval=1e4 * T_REF,
+                       start_values={"K": 0.0, "aggregation": False, "restitution": 3,
+                                     "heating": h_star / T_REF},  # v_ref = 1 m/s
+                       output=["T_star", "C_eps"])
+    chi = (1 - 0.076 / 2) / (1 - 0.076) ** 3
+    s_t0 = 2 / math.sqrt(math.pi) * math.gamma(3.1)
+    t_ss = (h_star / (2 * chi * math.pi * N0 * (10 / 21) * res["C_eps"][-1] * 2 ** 0.2 * s_t0)) \
+        ** (1 / 1.6)
+    assert abs(res["T_star"][-1] / t_ss - 1) < 1e-6, (res["T_star"][-1], t_ss)
+    # It is a steady state, reached from above (the gas starts hotter).
+    assert abs(res["T_star"][-2] / t_ss - 1) < 1e-6 and res["T_star"][0] > t_ss
