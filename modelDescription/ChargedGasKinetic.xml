@@ -12,7 +12,11 @@
     <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="C"><BaseUnit s="1" A="1"/></Unit>
     <Unit name="C2"><BaseUnit s="2" A="2"/></Unit>
+    <Unit name="W/kg"><BaseUnit m="2" s="-3"/></Unit>
     <Unit name="1/s"><BaseUnit s="-1"/></Unit>
+    <Unit name="1/(m3.s)"><BaseUnit m="-3" s="-1"/></Unit>
+    <Unit name="kg/m3"><BaseUnit kg="1" m="-3"/></Unit>
+    <Unit name="W/m3"><BaseUnit kg="1" m="-1" s="-3"/></Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="VolumeFraction" description="Fraction of the volume filled by monomers"><Real quantity="VolumeFraction" unit="1"/></SimpleType>
@@ -40,6 +44,12 @@
     <SimpleType name="ReducedNumberDensityRate" description="Rate of change of n_star (1/d0^3) per second"><Real quantity="ReducedNumberDensityRate" unit="1/s"/></SimpleType>
     <SimpleType name="ReducedTemperatureRate" description="Rate of change of T_star (m0 v_ref^2) per second"><Real quantity="ReducedTemperatureRate" unit="1/s"/></SimpleType>
     <SimpleType name="ReducedChargeVarianceRate" description="Rate of change of dq2_star (q_ref^2) per second"><Real quantity="ReducedChargeVarianceRate" unit="1/s"/></SimpleType>
+    <SimpleType name="SpecificPower" description="Power per unit mass (SI)"><Real quantity="SpecificPower" unit="W/kg"/></SimpleType>
+    <SimpleType name="Rate" description="Rate per second (SI)"><Real quantity="Rate" unit="1/s"/></SimpleType>
+    <SimpleType name="VolumeStrainRate" description="Relative rate of change of the volume, (dV/dt)/V (SI)"><Real quantity="VolumeStrainRate" unit="1/s"/></SimpleType>
+    <SimpleType name="VolumetricRate" description="Events per volume and time (SI)"><Real quantity="VolumetricRate" unit="1/(m3.s)"/></SimpleType>
+    <SimpleType name="MassDensity" description="Mass per volume (SI)"><Real quantity="MassDensity" unit="kg/m3"/></SimpleType>
+    <SimpleType name="PowerDensity" description="Power per volume (SI)"><Real quantity="PowerDensity" unit="W/m3"/></SimpleType>
     <SimpleType name="Variant">
       <Enumeration>
         <Item name="integrals" value="1" description="Rates re-derived from the paper&apos;s appendix with its defects corrected (default)"/>
@@ -166,25 +176,67 @@
     <ScalarVariable name="enskog" valueReference="31" description="Enskog contact value chi(phi) on the collision rates; on is not available with variant = table" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Enskog" start="1"/>
     </ScalarVariable>
+    <ScalarVariable name="heating" valueReference="32" description="Granular heating per monomer mass (stirring, vibration): white-noise forcing of every monomer; an aggregate&apos;s centre of mass gains heating*m0 per second whatever its size" causality="input" variability="continuous">
+      <Real declaredType="SpecificPower" quantity="SpecificPower" unit="W/kg" min="0" max="1000000000000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="charge_relaxation" valueReference="33" description="Rate at which charges leak to the surroundings: dq/dt = -rate q" causality="input" variability="continuous">
+      <Real declaredType="Rate" quantity="Rate" unit="1/s" min="0" max="1000000000000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="dilution" valueReference="34" description="Volume strain rate (dV/dt)/V: positive expands (n falls as exp(-rate t)), negative compresses" causality="input" variability="continuous">
+      <Real declaredType="VolumeStrainRate" quantity="VolumeStrainRate" unit="1/s" min="-1000000000000" max="1000000000000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="monomer_source" valueReference="35" description="Fresh neutral monomers inserted per volume and time, at temperature T_source_star" causality="input" variability="continuous">
+      <Real declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)" min="0" max="1e40" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="T_source_star" valueReference="36" description="Temperature of the monomers the source inserts, in m0 v_ref^2" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="ReducedTemperature" quantity="ReducedTemperature" unit="1" min="0" max="1000000" start="0.3333333333333333"/>
+    </ScalarVariable>
+    <ScalarVariable name="dq2_0_star" valueReference="37" description="Initial charge variance in q_ref^2 (0: neutral start)" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1" min="0" max="1000000000000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="monomer_mass_density" valueReference="38" description="Mass of all monomers (free or in aggregates) per volume" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="MassDensity" quantity="MassDensity" unit="kg/m3"/>
+    </ScalarVariable>
+    <ScalarVariable name="aggregation_rate" valueReference="39" description="Aggregates lost to sticking collisions per volume and time (-dn/dt without dilution and source)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)"/>
+    </ScalarVariable>
+    <ScalarVariable name="collision_rate" valueReference="40" description="Pair collisions (bouncing and sticking) per volume and time" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)"/>
+    </ScalarVariable>
+    <ScalarVariable name="dissipation_rate" valueReference="41" description="Kinetic energy dissipated by collisions per volume and time" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="PowerDensity" quantity="PowerDensity" unit="W/m3"/>
+    </ScalarVariable>
+    <ScalarVariable name="monomer_density_star" valueReference="42" description="Total monomer number density (free or in aggregates) in 1/d0^3; n0* = 6 phi/pi without source and dilution" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="ReducedNumberDensity" quantity="ReducedNumberDensity" unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(monomer_density_star)" valueReference="43" description="Time derivative of the total monomer density: monomer_source - dilution times it (reduced, per second)" causality="local" variability="continuous" initial="calculated">
+      <Real declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s" derivative="43"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="18"/>
-      <Unknown index="19"/>
-      <Unknown index="20"/>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
+      <Unknown index="18" dependencies="24"/>
+      <Unknown index="19" dependencies="25"/>
+      <Unknown index="20" dependencies="26"/>
+      <Unknown index="21" dependencies="24 25 26 43"/>
+      <Unknown index="22" dependencies="24 43"/>
       <Unknown index="23"/>
-      <Unknown index="24"/>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
+      <Unknown index="24" dependencies="24"/>
+      <Unknown index="25" dependencies="25"/>
+      <Unknown index="26" dependencies="26"/>
+      <Unknown index="27" dependencies="24 43"/>
+      <Unknown index="28" dependencies="24 43"/>
+      <Unknown index="39" dependencies="43"/>
+      <Unknown index="40" dependencies="24 25 26 43"/>
+      <Unknown index="41" dependencies="24 25 26 43"/>
+      <Unknown index="42" dependencies="24 25 26 43"/>
+      <Unknown index="43" dependencies="43"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
+      <Unknown index="29" dependencies="24 25 26 43 35 36"/>
+      <Unknown index="30" dependencies="24 25 26 43 33 35 36"/>
+      <Unknown index="31" dependencies="24 25 26 43 34 36"/>
+      <Unknown index="44" dependencies="43 35 36"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="15"/>
@@ -204,6 +256,12 @@
       <Unknown index="29"/>
       <Unknown index="30"/>
       <Unknown index="31"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -659,8 +659,9 @@ fn model_exchange_is_declared_by_the_kinetic_fmu_only_with_its_states_and_deriva
         );
         assert_eq!(me.attribute("canGetAndSetFMUstate"), Some("true"));
         assert_eq!(me.attribute("canSerializeFMUstate"), Some("true"));
-        // The states are the reduced outputs n_star, T_star, dq2_star, in that order; their
-        // derivatives are local and were appended after every earlier row (vr 28-30).
+        // The states are the reduced outputs n_star, T_star, dq2_star, in that order, then the
+        // total monomer density (issue 9, appended at vr 42); their derivatives are local and
+        // were appended after every earlier row (vr 28-30, 43).
         let names: Vec<(&str, &str)> = derivative_rows
             .iter()
             .map(|&(s, der)| (d.variables[s - 1].name, d.variables[der - 1].name))
@@ -670,10 +671,13 @@ fn model_exchange_is_declared_by_the_kinetic_fmu_only_with_its_states_and_deriva
             [
                 ("n_star", "der(n_star)"),
                 ("T_star", "der(T_star)"),
-                ("dq2_star", "der(dq2_star)")
+                ("dq2_star", "der(dq2_star)"),
+                ("monomer_density_star", "der(monomer_density_star)")
             ]
         );
         assert_eq!(kinetic::Var::DerNStar as u32, 28);
+        assert_eq!(kinetic::Var::Heating as u32, 32);
+        assert_eq!(kinetic::Var::DerMonomerDensityStar as u32, 43);
         assert_eq!(kinetic::Var::MStar as u32, 27);
         for &(_, der) in &derivative_rows {
             let v = &d.variables[der - 1];
