@@ -161,3 +161,18 @@ def test_heating_against_cooling_reaches_the_closed_form_steady_temperature():
     assert abs(res["T_star"][-1] / t_ss - 1) < 1e-6, (res["T_star"][-1], t_ss)
     # It is a steady state, reached from above (the gas starts hotter).
     assert abs(res["T_star"][-2] / t_ss - 1) < 1e-6 and res["T_star"][0] > t_ss
+
+
+def test_model_exchange_follows_a_step_change_of_an_input_signal():
+    """Model Exchange with input=: dilution 0.2/s, then 1/s from 1 s (restitution only, K = 0):
+    n = n0 e^{-0.2 t}, then n(1) e^{-(t - 1)}; FMPy stops CVode at the input event."""
+    sig = np.array([(0.0, 0.2), (1.0, 0.2), (1.0, 1.0), (2.0, 1.0)],
+                   dtype=[("time", float), ("dilution", float)])
+    res = simulate_fmu(fmu_path(NAME), stop_time=2.0, output_interval=0.05, input=sig,
+                       fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10,
+                       start_values={"K": 0.0, "aggregation": False},
+                       output=["n_star", "monomer_density_star"])
+    t = res["time"]
+    exact = np.where(t <= 1.0, N0 * np.exp(-0.2 * t), N0 * np.exp(-0.2) * np.exp(-(t - 1.0)))
+    np.testing.assert_allclose(res["n_star"], exact, rtol=1e-6)
+    np.testing.assert_allclose(res["monomer_density_star"], exact, rtol=1e-6)
