@@ -87,7 +87,8 @@ pub struct Checkpoint {
 }
 
 /// 2: the state records the Coulomb solver's tuned workload (format 1 lacks it).
-const CHECKPOINT_FORMAT: u32 = 2;
+/// 3: the state records the drive, the box edge and the Coulomb solver's box (issue 9).
+const CHECKPOINT_FORMAT: u32 = 3;
 
 /// Physics flags, fixed by the checkpoint on resume.
 const PHYSICS_FLAGS: &[&str] = &[
@@ -279,7 +280,8 @@ pub fn load_checkpoint(path: &Path) -> Result<Checkpoint, String> {
     if let Some(format) = format.filter(|&f| f != CHECKPOINT_FORMAT && f < 1000) {
         return Err(format!(
             "{}: checkpoint format {format} (this program reads {CHECKPOINT_FORMAT}; \
-             format 1 is from before the Coulomb re-tuning and cannot be continued)",
+             format 1 is from before the Coulomb re-tuning, format 2 from before the drive of \
+             issue 9; neither can be continued)",
             path.display()
         ));
     }

@@ -211,6 +211,26 @@ pub mod ranges {
         Range::closed("coulomb_accuracy", lo, ABSOLUTE.1)
     };
 
+    /// Engine ranges of the MD drive (reduced units m0, d0, v_ref; docs/md-coupling-drive.md).
+    /// The FMU converts its SI inputs to these. Heating per unit mass (v_ref³/d0): 1e6 puts
+    /// 1e6 T0 per unit time into a gas at T0 = 1, beyond any thermal step.
+    pub const MD_HEATING: Range = Range::closed("heating", 0.0, 1e6);
+    /// Charge relaxation rate (v_ref/d0): the exact exponential takes any rate; 1e6 empties
+    /// the charges within one step of any gas.
+    pub const MD_CHARGE_RELAXATION: Range = Range::closed("charge_relaxation", 0.0, 1e6);
+    /// Volume strain rate (v_ref/d0), + expansion: |rate| ≤ 10, i.e. the volume changes by at
+    /// most e^{±10·h} per step, 5 % at the default step h = 0.005.
+    pub const MD_DILUTION: Range = Range::closed("dilution", -10.0, 10.0);
+    /// Monomer source (monomers per d0³ and per v_ref/d0): 1e3 fills an empty box to phi = 0.3
+    /// in 6e-4 time units; faster is no longer a gas being fed.
+    pub const MD_MONOMER_SOURCE: Range = Range::closed("monomer_source", 0.0, 1e3);
+    /// Temperature of the inserted monomers (m0 v_ref²), the range of T0_star.
+    pub const MD_SOURCE_TEMPERATURE: Range = Range::closed("T_source", 1e-6, 1e6);
+    /// Initial charge variance ⟨δq²⟩(0) in q_ref² (0: all charges zero, the paper's start);
+    /// 1e4 keeps partial sums of N ≤ 1e5 charges below 2^21, where sums on the charge grid are
+    /// exact (docs/md-charge-exchange.md).
+    pub const MD_DQ2_0: Range = Range::closed("dq2_0", 0.0, 1e4);
+
     /// Every shared range (docs/fmi.md lists them; a test keeps the two in step).
     pub const ALL: [Range; 10] = [PHI, K, E, D, C_DQ, ETA, T0_STAR, D0, M0, V_REF];
     /// The MD FMU's own ranges kept here (docs/fmi.md lists them too).

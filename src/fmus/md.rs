@@ -434,6 +434,8 @@ fn md_params(p: &ParameterValues) -> MdParams {
         charge_exchange: p.real(Var::CDq),
         charge_exchange_exponent: p.real(Var::Eta),
         initial_temperature: p.real(Var::T0Star),
+        // Part C of issue 9 wires the dq2_0_star parameter.
+        initial_charge_variance: 0.0,
         seed: p.integer(Var::Seed).max(0) as u64,
         time_step: (dt != 0.0).then_some(dt),
         adaptive_time_step: dt == 0.0,

@@ -28,6 +28,8 @@ pub struct VerletList {
     /// Interaction range of the list, 1 + skin.
     range: f64,
     skin: f64,
+    /// The skin asked for (the one in use may be shrunk to fit the box).
+    requested_skin: f64,
     /// CSR: partners of i are `partners[offsets[i]..offsets[i+1]]`, and `owners` holds i at
     /// those slots (so that passes over the pairs need no loop per particle).
     offsets: Vec<u32>,
@@ -56,10 +58,12 @@ impl VerletList {
     /// An empty list for a box of edge `l`; the skin is shrunk where needed so that the list
     /// range stays below L/2 (minimum image).
     pub fn new(l: f64, skin: f64) -> Self {
-        let skin = skin.min(0.999 * (0.5 * l - 1.0)).max(0.0);
+        let requested_skin = skin;
+        let skin = Self::fitted_skin(l, skin);
         Self {
             range: 1.0 + skin,
             skin,
+            requested_skin,
             offsets: vec![0],
             partners: Vec::new(),
             owners: Vec::new(),
@@ -84,6 +88,22 @@ impl VerletList {
     /// Number of builds so far.
     pub fn builds(&self) -> u64 {
         self.builds
+    }
+
+    fn fitted_skin(l: f64, skin: f64) -> f64 {
+        skin.min(0.999 * (0.5 * l - 1.0)).max(0.0)
+    }
+
+    /// Refits the skin to a new box edge `l` (a dilution changed it); the next [`Self::build`]
+    /// must be for that box.
+    pub fn set_box(&mut self, l: f64) {
+        self.skin = Self::fitted_skin(l, self.requested_skin);
+        self.range = 1.0 + self.skin;
+    }
+
+    /// Interaction range of the list, 1 + skin.
+    pub fn range(&self) -> f64 {
+        self.range
     }
 
     /// Squared displacement beyond which the list must be rebuilt, (skin/2)².

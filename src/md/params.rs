@@ -27,6 +27,11 @@ pub struct MdParams {
     pub charge_exchange_exponent: f64,
     /// `T0_star`: initial temperature T*(0) = ⟨v²⟩/3 in m0·v_ref² (> 0).
     pub initial_temperature: f64,
+    /// `dq2_0_star`: initial charge variance ⟨δq²⟩(0) in q_ref² (0: all charges zero, the
+    /// paper's start; > 0: Gaussian charges of that sample variance and zero total,
+    /// docs/md-coupling-drive.md).
+    #[serde(default)]
+    pub initial_charge_variance: f64,
     /// `seed`: seeds the start state and the random charge-exchange signs.
     pub seed: u64,
     /// Time step; `None` picks [`crate::md::default_time_step`] (docs/md-integrator.md), or
@@ -77,6 +82,7 @@ impl Default for MdParams {
             charge_exchange: DEFAULT_CHARGE_EXCHANGE,
             charge_exchange_exponent: 0.8,
             initial_temperature: 1.0 / 3.0,
+            initial_charge_variance: 0.0,
             seed: 1,
             time_step: None,
             adaptive_time_step: false,
@@ -135,6 +141,7 @@ impl MdParams {
         ranges::C_DQ.check(self.charge_exchange)?;
         ranges::ETA.check(self.charge_exchange_exponent)?;
         ranges::T0_STAR.check(self.initial_temperature)?;
+        ranges::MD_DQ2_0.check(self.initial_charge_variance)?;
         if let Some(dt) = self.time_step {
             Range::positive("dt").check(dt)?;
             if self.adaptive_time_step {

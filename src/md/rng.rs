@@ -21,6 +21,12 @@ pub enum Stream {
     Velocity = 3,
     /// Sign of the charge exchange between equal charges.
     ChargeSign = 4,
+    /// Initial Gaussian charges (`MdParams::initial_charge_variance`).
+    Charge = 5,
+    /// White-noise heating kicks (docs/md-coupling-drive.md).
+    Heating = 6,
+    /// Positions and velocities of monomers inserted by the source.
+    Source = 7,
 }
 
 /// A 64-bit random word for (seed, stream, a, b).
@@ -33,6 +39,14 @@ pub fn hash(seed: u64, stream: Stream, a: u64, b: u64) -> u64 {
 /// Uniform in [0, 1) with 53 random bits.
 pub fn uniform(seed: u64, stream: Stream, a: u64, b: u64) -> f64 {
     (hash(seed, stream, a, b) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// A standard normal number for (seed, stream, a, b) (Box–Muller from the uniforms at
+/// counters 2b and 2b + 1, one of the pair).
+pub fn normal(seed: u64, stream: Stream, a: u64, b: u64) -> f64 {
+    let u1 = 1.0 - uniform(seed, stream, a, 2 * b); // (0, 1]
+    let u2 = uniform(seed, stream, a, 2 * b + 1);
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 /// A sequential generator over one stream (used by the serial start-state builders).

@@ -18,15 +18,22 @@
 //!
 //! Adaptive step (docs/md-adaptive-step.md, `MdParams::adaptive_time_step`): h is set at outer
 //! step starts from the fastest possible contact ([`adaptive_time_step`]).
+//!
+//! Drive (docs/md-coupling-drive.md, [`Simulation::set_drive`]): per inner step, after the drift
+//! the box and the positions are scaled by e^{r h/3} (dilution) and the charges relaxed, after the
+//! last half kick the peculiar velocities are scaled by e^{−r h/3} and the heating kick added;
+//! the source inserts its monomers at outer-step ends.
 
 use super::contact::{elastic_energy, normal_force, ChargeExchange};
 use super::coulomb::{
     Accelerations, ChargeSet, CoulombError, CoulombSolver, LongRangeRate, Workload,
 };
+use super::drive::{self, Drive, DriveTotals, COULOMB_REBUILD_TOLERANCE, DRIVE_PHI_MAX};
 use super::neighbours::{VerletList, CHUNK, DEFAULT_SKIN};
 use super::params::{CoulombMethod, MdError, MdParams};
 use super::start;
 use crate::geometry::{min_image, wrap, wrap_near};
+use crate::params::ParamError;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -213,6 +220,20 @@ pub struct MdState {
     /// Step at which the workload is next measured.
     #[serde(default)]
     next_tune_step: u64,
+    /// The drive's rates (docs/md-coupling-drive.md).
+    drive: Drive,
+    /// Cumulative totals of the dissipation and the drive.
+    totals: DriveTotals,
+    /// Box edge now (the start's `params.box_length()` until a dilution changes it); N is the
+    /// length of the particle arrays (`params.n_particles` until the source adds monomers).
+    box_length: f64,
+    /// Box edge and N the Coulomb solver was built for (it runs on the rescaled box in between).
+    coulomb_box: f64,
+    coulomb_n: usize,
+    /// Fractional accumulator of the source: monomers owed, S·V·dt summed, less those inserted.
+    source_pending: f64,
+    /// Damping power Σ D ξ^{1/2} ξ̇² at the last force evaluation (trapezoidal accumulation).
+    dissipation_power: f64,
 }
 
 impl MdState {
@@ -231,7 +252,8 @@ impl MdState {
 /// A running MD simulation with its own thread pool.
 pub struct Simulation {
     state: MdState,
-    box_length: f64,
+    /// Box edge the neighbour list was last built in (its reference positions are in it).
+    list_box: f64,
     list: VerletList,
     /// Shared only so a whole run can execute inside it (one `install` per call, not per pass).
     pool: Arc<rayon::ThreadPool>,
@@ -244,6 +266,84 @@ pub struct Simulation {
     /// Predicted velocities v̂(t+h) and per-step charge gains (scratch).
     vel_pred: [Vec<f64>; 3],
     dq: Vec<f64>,
+    /// Rescaled positions and Coulomb accelerations while the box differs from the solver's.
+    scaled: ScaledCoulomb,
+}
+
+/// Scratch of [`add_coulomb`] on a rescaled box.
+#[derive(Default)]
+struct ScaledCoulomb {
+    pos: [Vec<f64>; 3],
+    acc: [Vec<f64>; 3],
+}
+
+/// Which part of the Coulomb force [`add_coulomb`] adds.
+#[derive(Clone, Copy, PartialEq)]
+enum CoulombPart {
+    All,
+    Short,
+    Long,
+}
+
+/// Adds `part` of the Coulomb force with prefactor `k` to `acc` and returns its energy, for
+/// particles in a box of edge `l` with a solver built for the edge `built`
+/// (docs/md-coupling-drive.md, "Coulomb solver"). Coulomb is homogeneous: in the box scaled by
+/// λ = built/l the same charges at λ·x feel λ^{-2}·F and have energy λ^{-1}·E, so the solver runs
+/// on the scaled positions and its result is scaled back, exactly. With l = built the solver
+/// runs directly (the trajectory without dilution is unchanged).
+#[allow(clippy::too_many_arguments)]
+fn add_coulomb(
+    solver: &mut dyn CoulombSolver,
+    part: CoulombPart,
+    pos: [&[f64]; 3],
+    q: &[f64],
+    l: f64,
+    built: f64,
+    k: f64,
+    acc: Accelerations<'_>,
+    scratch: &mut ScaledCoulomb,
+    pool: &rayon::ThreadPool,
+) -> f64 {
+    let call =
+        |solver: &mut dyn CoulombSolver, charges: ChargeSet<'_>, acc: Accelerations<'_>| match part
+        {
+            CoulombPart::All => solver.add_accelerations(charges, k, acc, pool),
+            CoulombPart::Short => solver.add_short_range(charges, k, acc, pool),
+            CoulombPart::Long => solver.add_long_range(charges, k, acc, pool),
+        };
+    if l == built {
+        let charges = ChargeSet {
+            x: pos[0],
+            y: pos[1],
+            z: pos[2],
+            q,
+        };
+        return call(solver, charges, acc);
+    }
+    let lambda = built / l;
+    let n = q.len();
+    for c in 0..3 {
+        scratch.pos[c].clear();
+        scratch.pos[c].extend(pos[c].iter().map(|x| wrap_near(x * lambda, built)));
+        scratch.acc[c].clear();
+        scratch.acc[c].resize(n, 0.0);
+    }
+    let charges = ChargeSet {
+        x: &scratch.pos[0],
+        y: &scratch.pos[1],
+        z: &scratch.pos[2],
+        q,
+    };
+    let [ax, ay, az] = &mut scratch.acc;
+    let energy = call(solver, charges, Accelerations { ax, ay, az });
+    let l2 = lambda * lambda;
+    for (a, s) in [&mut *acc.ax, &mut *acc.ay, &mut *acc.az]
+        .into_iter()
+        .zip(&scratch.acc)
+    {
+        a.iter_mut().zip(s).for_each(|(a, s)| *a += l2 * s);
+    }
+    lambda * energy
 }
 
 impl std::fmt::Debug for Simulation {
@@ -280,7 +380,9 @@ fn check_finite(named: &[(&str, &[f64])]) -> Result<(), MdError> {
 
 impl Simulation {
     /// The design note's start state: random non-overlapping positions, Maxwellian velocities
-    /// with ⟨v²⟩ = 3 T0 and zero momentum, all charges zero.
+    /// with ⟨v²⟩ = 3 T0 and zero momentum, all charges zero, or with
+    /// `initial_charge_variance` > 0 Gaussian charges of that variance and zero total
+    /// ([`drive::gaussian_charges`], docs/md-coupling-drive.md).
     pub fn new(params: &MdParams) -> Result<Self, MdError> {
         Self::new_with_coulomb(params, default_coulomb_factory())
     }
@@ -294,7 +396,7 @@ impl Simulation {
         let particles = Particles {
             pos: [x, y, z],
             vel: [vx, vy, vz],
-            q: vec![0.0; n],
+            q: drive::gaussian_charges(n, params.initial_charge_variance, params.seed),
         };
         Self::with_particles_and_coulomb(params, particles, factory)
     }
@@ -374,6 +476,13 @@ impl Simulation {
             mts_interval: 1,
             coulomb_workload: None,
             next_tune_step: 0,
+            drive: Drive::default(),
+            totals: DriveTotals::default(),
+            box_length: l,
+            coulomb_box: l,
+            coulomb_n: n,
+            source_pending: 0.0,
+            dissipation_power: 0.0,
         };
         let mut sim = Self::assemble(state, factory)?;
         // Forces at t = 0; present overlaps become the contact bookkeeping without exchange.
@@ -394,7 +503,38 @@ impl Simulation {
         factory: CoulombFactory,
     ) -> Result<Self, MdError> {
         state.params.validate()?;
-        let n = state.params.n_particles;
+        state.drive.validate()?;
+        let n = state.pos[0].len();
+        if !(2..=super::params::MAX_PARTICLES).contains(&n) {
+            return Err(bad_state(format!("N = {n} particles")));
+        }
+        let l = state.box_length;
+        let (lo, hi) = (super::params::MIN_BOX_LENGTH, super::params::MAX_BOX_LENGTH);
+        if !(l > lo && l <= hi) {
+            return Err(bad_state(format!("box edge {l} is not in ({lo}, {hi}]")));
+        }
+        let phi = drive::filling_fraction(n, l);
+        if !crate::params::ranges::PHI.contains(phi) {
+            return Err(bad_state(format!(
+                "filling fraction {phi} (N = {n}, L = {l}) is outside {}",
+                crate::params::ranges::PHI.describe()
+            )));
+        }
+        if !(state.coulomb_box.is_finite() && state.coulomb_box > lo && state.coulomb_n >= 1) {
+            return Err(bad_state(format!(
+                "Coulomb solver box {} with {} particles",
+                state.coulomb_box, state.coulomb_n
+            )));
+        }
+        let counters = [
+            ("source accumulator", state.source_pending),
+            ("damping power", state.dissipation_power),
+            ("dissipated energy", state.totals.dissipated_energy),
+            ("heating energy", state.totals.heating_energy),
+        ];
+        if let Some((name, v)) = counters.iter().find(|(_, v)| !v.is_finite() || *v < 0.0) {
+            return Err(bad_state(format!("{name} {v} is not a finite number >= 0")));
+        }
         let mut lens: Vec<(&str, usize)> = Vec::new();
         let mut fin: Vec<(&str, &[f64])> = Vec::new();
         for (c, name) in ["x", "y", "z"].iter().enumerate() {
@@ -453,7 +593,7 @@ impl Simulation {
     /// Pool, Coulomb solver and neighbour list around a checked state.
     fn assemble(state: MdState, factory: CoulombFactory) -> Result<Self, MdError> {
         let p = state.params;
-        let (n, l) = (p.n_particles, p.box_length());
+        let (n, l) = (state.pos[0].len(), state.box_length);
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(p.threads)
             .build()
@@ -461,8 +601,8 @@ impl Simulation {
             .map(Arc::new)?;
         let coulomb = if p.coulomb_strength > 0.0 {
             let setup = CoulombSetup {
-                box_length: l,
-                n_particles: n,
+                box_length: state.coulomb_box,
+                n_particles: state.coulomb_n,
                 accuracy: p.coulomb_accuracy,
                 method: p.coulomb_solver,
                 workload: state
@@ -480,7 +620,7 @@ impl Simulation {
         let split = coulomb.is_some() && p.mts_interval != 1;
         Ok(Self {
             state,
-            box_length: l,
+            list_box: l,
             list,
             pool,
             coulomb,
@@ -489,6 +629,7 @@ impl Simulation {
             split,
             vel_pred: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             dq: vec![0.0; n],
+            scaled: ScaledCoulomb::default(),
         })
     }
 
@@ -513,7 +654,7 @@ impl Simulation {
             q: &s.q,
             list: &self.list,
             prev_contacts: &s.contacts,
-            l: self.box_length,
+            l: s.box_length,
             elastic: p.elastic_strength,
             damping: p.dissipative_strength,
             exchange: (exchange && p.charge_exchange > 0.0).then_some(law),
@@ -524,6 +665,7 @@ impl Simulation {
         s.contacts = out.contacts;
         s.contact_energy = out.energy;
         s.collisions += out.onsets;
+        s.dissipation_power = out.damping_power;
         if out.exchanged {
             s.q.iter_mut().zip(&self.dq).for_each(|(q, dq)| *q += dq);
             self.charged = s.q.iter().any(|&q| q != 0.0);
@@ -532,18 +674,23 @@ impl Simulation {
         if self.charged {
             if let Some(solver) = self.coulomb.as_mut() {
                 let [ax, ay, az] = &mut s.acc;
-                let charges = ChargeSet {
-                    x: &s.pos[0],
-                    y: &s.pos[1],
-                    z: &s.pos[2],
-                    q: &s.q,
-                };
-                let acc = Accelerations { ax, ay, az };
-                s.coulomb_energy = if self.split {
-                    solver.add_short_range(charges, p.coulomb_strength, acc, &self.pool)
+                let part = if self.split {
+                    CoulombPart::Short
                 } else {
-                    solver.add_accelerations(charges, p.coulomb_strength, acc, &self.pool)
+                    CoulombPart::All
                 };
+                s.coulomb_energy = add_coulomb(
+                    solver.as_mut(),
+                    part,
+                    [&s.pos[0], &s.pos[1], &s.pos[2]],
+                    &s.q,
+                    s.box_length,
+                    s.coulomb_box,
+                    p.coulomb_strength,
+                    Accelerations { ax, ay, az },
+                    &mut self.scaled,
+                    &self.pool,
+                );
             }
         }
     }
@@ -560,15 +707,16 @@ impl Simulation {
         if self.charged {
             if let Some(solver) = self.coulomb.as_mut() {
                 let [ax, ay, az] = &mut s.acc_slow;
-                s.long_range_energy = solver.add_long_range(
-                    ChargeSet {
-                        x: &s.pos[0],
-                        y: &s.pos[1],
-                        z: &s.pos[2],
-                        q: &s.q,
-                    },
+                s.long_range_energy = add_coulomb(
+                    solver.as_mut(),
+                    CoulombPart::Long,
+                    [&s.pos[0], &s.pos[1], &s.pos[2]],
+                    &s.q,
+                    s.box_length,
+                    s.coulomb_box,
                     s.params.coulomb_strength,
                     Accelerations { ax, ay, az },
+                    &mut self.scaled,
                     &self.pool,
                 );
             }
@@ -598,7 +746,19 @@ impl Simulation {
         let p = self.state.params;
         let automatic_k = self.split && p.mts_interval == 0;
         let v_max = if p.adaptive_time_step || automatic_k {
-            self.max_speed()
+            // The heating kicks raise speeds within the outer step: the bound sees the margin.
+            let heating = self.state.drive.heating;
+            let steps = match (self.split, p.mts_interval) {
+                (false, _) => 1,
+                (true, 0) => u64::from(MAX_AUTO_MTS_INTERVAL),
+                (true, k) => u64::from(k),
+            };
+            let margin = if heating > 0.0 {
+                drive::heating_speed_margin(heating, self.state.time_step, steps)
+            } else {
+                0.0
+            };
+            self.max_speed() + margin
         } else {
             0.0
         };
@@ -627,10 +787,17 @@ impl Simulation {
         } else {
             LongRangeRate::fixed(p.mts_interval)
         };
+        self.follow_box_coulomb(false);
         if self.state.step >= self.state.next_tune_step {
             self.retune_coulomb(rate);
         }
-        let length = self.coulomb.as_ref().and_then(|c| c.long_range_length());
+        // The solver's length in its own box, scaled to the current one.
+        let stretch = self.state.box_length / self.state.coulomb_box;
+        let length = self
+            .coulomb
+            .as_ref()
+            .and_then(|c| c.long_range_length())
+            .map(|len| len * stretch);
         let k = if self.split { rate.interval(length) } else { 1 };
         self.state.mts_interval = k;
         (h, u64::from(k))
@@ -645,8 +812,10 @@ impl Simulation {
     /// of the trajectory (thread-count independent: forces and counts are); the state records
     /// the workload, and a restore rebuilds the same solver from it.
     fn retune_coulomb(&mut self, rate: LongRangeRate) {
+        self.state.next_tune_step = self.state.step + TUNE_INTERVAL;
+        // Tuning measures on the real box: a solver on a rescaled box is rebuilt first.
+        self.follow_box_coulomb(true);
         let s = &mut self.state;
-        s.next_tune_step = s.step + TUNE_INTERVAL;
         let Some(current) = self.coulomb.as_ref() else {
             return;
         };
@@ -660,7 +829,7 @@ impl Simulation {
             // Start from the last calibration.
             real_error_scale: tuned_for.real_error_scale,
             mesh_error_scale: tuned_for.mesh_error_scale,
-            ..Workload::measure(pos, self.box_length, rate, &self.pool)
+            ..Workload::measure(pos, s.box_length, rate, &self.pool)
         };
         let (Some(now), Some(before)) = (
             current.modelled_cost(&workload),
@@ -684,33 +853,90 @@ impl Simulation {
             return;
         };
         let setup = CoulombSetup {
-            box_length: self.box_length,
-            n_particles: p.n_particles,
+            box_length: s.box_length,
+            n_particles: s.pos[0].len(),
             accuracy: p.coulomb_accuracy,
             method: p.coulomb_solver,
             workload: calibrated.clone(),
         };
-        let Ok(mut tuned) = (self.factory)(&setup) else {
+        let Ok(tuned) = (self.factory)(&setup) else {
             return;
         };
         match tuned.modelled_cost(&workload) {
             Some(cost) if cost < TUNE_GAIN * now => {}
             _ => return,
         }
-        let k = p.coulomb_strength;
-        let [ax, ay, az] = &mut s.acc;
-        let mut acc = Accelerations { ax, ay, az };
-        if let Some(old) = self.coulomb.as_mut() {
-            if self.split {
-                old.add_short_range(charges, -k, acc.reborrow(), &self.pool);
-                s.coulomb_energy = tuned.add_short_range(charges, k, acc, &self.pool);
-            } else {
-                old.add_accelerations(charges, -k, acc.reborrow(), &self.pool);
-                s.coulomb_energy = tuned.add_accelerations(charges, k, acc, &self.pool);
+        self.swap_coulomb(tuned, Some(calibrated));
+    }
+
+    /// Rebuilds the Coulomb solver for the current box and N (same workload) when they differ
+    /// from the solver's by more than [`COULOMB_REBUILD_TOLERANCE`], or by anything when
+    /// `exactly` (docs/md-coupling-drive.md, "Coulomb solver"). A factory failure keeps the
+    /// solver on the rescaled box (exact physics, its error scaled by (L_built/L)²).
+    fn follow_box_coulomb(&mut self, exactly: bool) {
+        let s = &self.state;
+        let (l, n) = (s.box_length, s.pos[0].len());
+        if self.coulomb.is_none() || (l == s.coulomb_box && n == s.coulomb_n) {
+            return;
+        }
+        let tol = COULOMB_REBUILD_TOLERANCE;
+        let off = (l / s.coulomb_box).ln().abs() > tol.ln_1p()
+            || (n as f64 / s.coulomb_n as f64).ln().abs() > tol.ln_1p();
+        if !(off || exactly) {
+            return;
+        }
+        let setup = CoulombSetup {
+            box_length: l,
+            n_particles: n,
+            accuracy: s.params.coulomb_accuracy,
+            method: s.params.coulomb_solver,
+            workload: s.coulomb_workload.clone().unwrap_or_else(Workload::uniform),
+        };
+        if let Ok(solver) = (self.factory)(&setup) {
+            let workload = self.state.coulomb_workload.clone();
+            self.swap_coulomb(solver, workload);
+        }
+    }
+
+    /// Replaces the Coulomb solver by `new`, built for the current box and N: its forces replace
+    /// the old one's in the accelerations (the old solver's subtracted), the long-range part is
+    /// re-evaluated with MTS, and the state records what the new one was built for.
+    fn swap_coulomb(&mut self, mut new: Box<dyn CoulombSolver>, workload: Option<Workload>) {
+        let s = &mut self.state;
+        let k = s.params.coulomb_strength;
+        let part = if self.split {
+            CoulombPart::Short
+        } else {
+            CoulombPart::All
+        };
+        if self.charged {
+            if let Some(old) = self.coulomb.as_mut() {
+                let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
+                let [ax, ay, az] = &mut s.acc;
+                let mut acc = Accelerations { ax, ay, az };
+                let (l, built) = (s.box_length, s.coulomb_box);
+                let scratch = &mut self.scaled;
+                let pool = &self.pool;
+                add_coulomb(
+                    old.as_mut(),
+                    part,
+                    pos,
+                    &s.q,
+                    l,
+                    built,
+                    -k,
+                    acc.reborrow(),
+                    scratch,
+                    pool,
+                );
+                s.coulomb_energy =
+                    add_coulomb(new.as_mut(), part, pos, &s.q, l, l, k, acc, scratch, pool);
             }
         }
-        self.coulomb = Some(tuned);
-        self.state.coulomb_workload = Some(calibrated);
+        s.coulomb_box = s.box_length;
+        s.coulomb_n = s.pos[0].len();
+        s.coulomb_workload = workload;
+        self.coulomb = Some(new);
         self.evaluate_slow();
     }
 
@@ -743,6 +969,66 @@ impl Simulation {
                 &self.pool,
             );
         }
+        if self.state.source_pending >= 1.0 {
+            self.insert_monomers();
+        }
+    }
+
+    /// Inserts the whole monomers the source owes (docs/md-coupling-drive.md, "Source"): each at a
+    /// random free place ([`drive::free_position`]), neutral, with a Maxwellian velocity at the
+    /// source temperature; then every particle loses the inserted momentum over N, so the total
+    /// momentum is kept. A neutral monomer one diameter from all others feels no force and
+    /// exerts none, so its accelerations are zero and nobody else's change. An insertion that
+    /// finds no place, or would push phi above [`DRIVE_PHI_MAX`], is deferred (counted in
+    /// [`DriveTotals::deferred_insertions`], still owed).
+    fn insert_monomers(&mut self) {
+        let s = &mut self.state;
+        let l = s.box_length;
+        let (seed, t_source) = (s.params.seed, s.drive.source_temperature);
+        let mut momentum = [0.0; 3];
+        let mut added = 0u64;
+        while s.source_pending >= 1.0 {
+            let n = s.pos[0].len();
+            if n >= super::params::MAX_PARTICLES
+                || drive::filling_fraction(n + 1, l) > DRIVE_PHI_MAX
+            {
+                s.totals.deferred_insertions += 1;
+                break;
+            }
+            let index = s.totals.inserted;
+            let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
+            let Some(x) = drive::free_position(pos, l, seed, index, s.step) else {
+                s.totals.deferred_insertions += 1;
+                break;
+            };
+            let v = drive::source_velocity(t_source, seed, index);
+            for c in 0..3 {
+                s.pos[c].push(x[c]);
+                s.vel[c].push(v[c]);
+                s.acc[c].push(0.0);
+                if self.split {
+                    s.acc_slow[c].push(0.0);
+                }
+                self.vel_pred[c].push(0.0);
+                momentum[c] += v[c];
+            }
+            s.q.push(0.0);
+            self.dq.push(0.0);
+            s.totals.inserted += 1;
+            s.source_pending -= 1.0;
+            added += 1;
+        }
+        if added == 0 {
+            return;
+        }
+        let n = s.pos[0].len() as f64;
+        for (v, p) in s.vel.iter_mut().zip(momentum) {
+            let shift = p / n;
+            v.iter_mut().for_each(|v| *v -= shift);
+        }
+        let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
+        self.list.build(pos, l, &self.pool);
+        self.list_box = l;
     }
 
     /// One time step (see the module docs for the scheme).
@@ -769,9 +1055,12 @@ impl Simulation {
     /// One inner step of size `h` with the fast forces (all forces without MTS).
     fn step_in_pool(&mut self, h: f64) {
         let half = 0.5 * h;
-        let l = self.box_length;
+        let l = self.state.box_length;
         let inv_l = 1.0 / l;
+        // The list's reference positions, scaled from the box they were taken in to this one.
+        let ref_scale = l / self.list_box;
         let s = &mut self.state;
+        let drive = s.drive;
         // Kick, drift, predict; and the largest squared displacement since the list was built.
         let reference = self.list.reference_positions();
         let moved2 = if reference[0].len() == s.pos[0].len() {
@@ -799,7 +1088,7 @@ impl Simulation {
                                 vp[k] = vk + half * a[k];
                                 let xk = wrap_near(x[k] + h * vk, l);
                                 x[k] = xk;
-                                let d = min_image(xk - r[k], l, inv_l);
+                                let d = min_image(xk - ref_scale * r[k], l, inv_l);
                                 d2[k] += d * d;
                             }
                         }
@@ -814,14 +1103,90 @@ impl Simulation {
         if s.params.adaptive_time_step {
             s.time += h;
         }
-        if moved2 > self.list.rebuild_threshold2() {
-            let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
-            self.list.build(pos, l, &self.pool);
+        let mut moved2 = moved2;
+        // Dilution (docs/md-coupling-drive.md): the box and the positions grow by e^{r h/3}
+        // (the predicted velocities lose the factor the velocities lose below).
+        let mut diluted = false;
+        if drive.dilution != 0.0 {
+            let grow = (drive.dilution * h / 3.0).exp();
+            let l_new = l * grow;
+            if grow < 1.0 && drive::filling_fraction(s.pos[0].len(), l_new) > DRIVE_PHI_MAX {
+                s.totals.skipped_compressions += 1;
+            } else {
+                let shrink = (-drive.dilution * h / 3.0).exp();
+                let work: Vec<_> = chunks3_mut(&mut s.pos)
+                    .into_iter()
+                    .zip(chunks3_mut(&mut self.vel_pred))
+                    .collect();
+                self.pool.install(|| {
+                    work.into_par_iter().for_each(|(x, vp)| {
+                        for c in 0..3 {
+                            x[c].iter_mut()
+                                .for_each(|x| *x = wrap_near(*x * grow, l_new));
+                            vp[c].iter_mut().for_each(|v| *v *= shrink);
+                        }
+                    })
+                });
+                s.box_length = l_new;
+                moved2 *= grow * grow;
+                diluted = true;
+            }
         }
+        let l = s.box_length;
+        // A pair outside the list was at least `range` apart at the build; compressed since by
+        // c < 1 it is at least c·range − 2·(largest displacement) apart: the list holds while
+        // that exceeds the contact distance 1.
+        let c = l / self.list_box;
+        let threshold2 = if c >= 1.0 {
+            self.list.rebuild_threshold2()
+        } else {
+            (0.5 * (c * self.list.range() - 1.0)).max(0.0).powi(2)
+        };
+        if moved2 > threshold2 || threshold2 <= 0.0 {
+            let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
+            if l != self.list_box {
+                self.list.set_box(l);
+            }
+            self.list.build(pos, l, &self.pool);
+            self.list_box = l;
+        }
+        if drive.charge_relaxation > 0.0 && self.charged {
+            drive::relax_charges(&mut s.q, (-drive.charge_relaxation * h).exp(), s.step);
+            self.charged = s.q.iter().any(|&q| q != 0.0);
+        }
+        let power_before = self.state.dissipation_power;
         let vel_pred = std::mem::take(&mut self.vel_pred);
         self.evaluate_forces(&vel_pred, true);
         self.vel_pred = vel_pred;
-        kick(&mut self.state.vel, &self.state.acc, half, &self.pool);
+        let s = &mut self.state;
+        s.totals.dissipated_energy += half * (power_before + s.dissipation_power);
+        kick(&mut s.vel, &s.acc, half, &self.pool);
+        if diluted {
+            // Peculiar velocities: dv/dt = −(r/3) v, exactly over the step.
+            let shrink = (-drive.dilution * h / 3.0).exp();
+            let work = chunks3_mut(&mut s.vel);
+            self.pool.install(|| {
+                work.into_par_iter().for_each(|v| {
+                    for c in 0..3 {
+                        v[c].iter_mut().for_each(|v| *v *= shrink);
+                    }
+                })
+            });
+        }
+        if drive.heating > 0.0 {
+            s.totals.heating_energy += drive::heating_kick(
+                &mut s.vel,
+                &mut self.vel_pred,
+                drive.heating,
+                h,
+                s.params.seed,
+                s.step,
+                &self.pool,
+            );
+        }
+        if drive.monomer_source > 0.0 {
+            s.source_pending += drive.monomer_source * l * l * l * h;
+        }
     }
 
     /// Advances to `t`. With a fixed step: to the time-step grid point nearest to `t` (so
@@ -842,6 +1207,10 @@ impl Simulation {
         t: f64,
         observe: &mut dyn FnMut(&Simulation) -> bool,
     ) -> Result<bool, MdError> {
+        if t.is_finite() {
+            // The fixed step may land up to half a step beyond t.
+            self.check_filling(t - self.time() + self.state.time_step)?;
+        }
         if self.state.params.adaptive_time_step {
             return self.advance_adaptive(t, observe);
         }
@@ -971,11 +1340,96 @@ impl Simulation {
     pub fn steps_taken(&self) -> u64 {
         self.state.step
     }
+    /// Box edge now (changes with the dilution).
     pub fn box_length(&self) -> f64 {
-        self.box_length
+        self.state.box_length
     }
+    /// Monomers now (grows with the source).
     pub fn n_particles(&self) -> usize {
-        self.state.params.n_particles
+        self.state.pos[0].len()
+    }
+    /// Filling fraction now, Nπ/(6L³).
+    pub fn filling_fraction(&self) -> f64 {
+        drive::filling_fraction(self.n_particles(), self.state.box_length)
+    }
+    /// The drive in force ([`Simulation::set_drive`]).
+    pub fn drive(&self) -> &Drive {
+        &self.state.drive
+    }
+    /// Cumulative dissipation and drive totals since the start.
+    pub fn drive_totals(&self) -> &DriveTotals {
+        &self.state.totals
+    }
+    /// Monomers the source owes but has not inserted yet (the fractional accumulator, < 1
+    /// unless insertions were deferred).
+    pub fn source_pending(&self) -> f64 {
+        self.state.source_pending
+    }
+    /// Box edge the Coulomb solver was built for (it runs on the rescaled box while the two
+    /// differ, docs/md-coupling-drive.md).
+    pub fn coulomb_box_length(&self) -> f64 {
+        self.state.coulomb_box
+    }
+
+    /// Sets the drive's rates, held until the next call (docs/md-coupling-drive.md). Refused
+    /// with the state kept: a rate outside its range (`MdError::Param` naming it), or a
+    /// compression or source while phi already exceeds [`DRIVE_PHI_MAX`].
+    pub fn set_drive(&mut self, drive: Drive) -> Result<(), MdError> {
+        drive.validate()?;
+        let phi = self.filling_fraction();
+        if drive.fills() && phi > DRIVE_PHI_MAX {
+            let (name, value) = if drive.dilution < 0.0 {
+                ("dilution", drive.dilution)
+            } else {
+                ("monomer_source", drive.monomer_source)
+            };
+            return Err(MdError::Param(ParamError {
+                name,
+                value: crate::params::num(value),
+                valid: format!(
+                    "no compression or source while phi = {} exceeds {DRIVE_PHI_MAX} \
+                     (docs/md-coupling-drive.md)",
+                    crate::params::num(phi)
+                ),
+            }));
+        }
+        self.state.drive = drive;
+        Ok(())
+    }
+
+    /// Refuses a run of length `dt` whose compression or source would push phi above
+    /// [`DRIVE_PHI_MAX`] (an upper bound of phi at its end: the source at the larger of the two
+    /// volumes, plus the monomers owed).
+    fn check_filling(&self, dt: f64) -> Result<(), MdError> {
+        let d = self.state.drive;
+        if !d.fills() || dt <= 0.0 {
+            return Ok(());
+        }
+        let l = self.state.box_length;
+        let l_end = l * (d.dilution * dt / 3.0).exp();
+        let v_max = l.max(l_end).powi(3);
+        let n_end =
+            self.n_particles() as f64 + self.state.source_pending + d.monomer_source * v_max * dt;
+        let phi_end = n_end * std::f64::consts::PI / (6.0 * l_end.powi(3));
+        if phi_end <= DRIVE_PHI_MAX {
+            return Ok(());
+        }
+        let (name, value) = if d.dilution < 0.0 {
+            ("dilution", d.dilution)
+        } else {
+            ("monomer_source", d.monomer_source)
+        };
+        Err(MdError::Param(ParamError {
+            name,
+            value: crate::params::num(value),
+            valid: format!(
+                "a rate that keeps phi <= {DRIVE_PHI_MAX} over the next {} time units \
+                 (phi would reach {}; now {})",
+                crate::params::num(dt),
+                crate::params::num(phi_end),
+                crate::params::num(self.filling_fraction())
+            ),
+        }))
     }
     /// Positions x, y, z, wrapped into [0, L).
     pub fn positions(&self) -> [&[f64]; 3] {
@@ -983,6 +1437,11 @@ impl Simulation {
     }
     pub fn velocities(&self) -> [&[f64]; 3] {
         [&self.state.vel[0], &self.state.vel[1], &self.state.vel[2]]
+    }
+    /// Accelerations at the current positions: all forces without MTS, the fast ones (contacts
+    /// and short-range Coulomb) with it.
+    pub fn accelerations(&self) -> [&[f64]; 3] {
+        [&self.state.acc[0], &self.state.acc[1], &self.state.acc[2]]
     }
     pub fn charges(&self) -> &[f64] {
         &self.state.q
@@ -1127,6 +1586,8 @@ struct ContactInput<'a> {
 struct ContactOutput {
     contacts: Vec<u64>,
     energy: f64,
+    /// Damping power Σ D ξ^{1/2} ξ̇² of the pairs in contact.
+    damping_power: f64,
     onsets: u64,
     exchanged: bool,
 }
@@ -1141,8 +1602,8 @@ struct PairContact {
     gain: f64,
 }
 
-/// Per chunk: its pairs in contact (ascending keys), elastic energy, onsets.
-type ChunkResult = (Vec<PairContact>, f64, u64);
+/// Per chunk: its pairs in contact (ascending keys), elastic energy, onsets, damping power.
+type ChunkResult = (Vec<PairContact>, f64, u64, f64);
 
 /// Sort key of the pair (i, j), i < j, in the contact bookkeeping.
 #[inline]
@@ -1182,7 +1643,7 @@ fn contact_pass(
                     dq.fill(0.0);
                 }
                 let mut pairs = Vec::new();
-                let (mut energy, mut onsets) = (0.0, 0u64);
+                let (mut energy, mut onsets, mut power) = (0.0, 0u64, 0.0);
                 let first = chunk * CHUNK;
                 let (owners, partners) = inp.list.pairs_of(first, first + ax.len());
                 let separation = |i: usize, j: usize| {
@@ -1216,6 +1677,7 @@ fn contact_pass(
                         let xi = 1.0 - r;
                         let fr = normal_force(inp.elastic, inp.damping, xi, xi_dot) / r;
                         energy += elastic_energy(inp.elastic, xi);
+                        power += inp.damping * xi.sqrt() * xi_dot * xi_dot;
                         let key = contact_key(i, j);
                         let mut gain = 0.0;
                         if inp.prev_contacts.binary_search(&key).is_err() {
@@ -1231,18 +1693,19 @@ fn contact_pass(
                         });
                     }
                 }
-                (pairs, energy, onsets)
+                (pairs, energy, onsets, power)
             })
             .collect()
     });
     let mut out = ContactOutput {
         contacts: Vec::with_capacity(inp.prev_contacts.len() + 16),
         energy: 0.0,
+        damping_power: 0.0,
         onsets: 0,
         exchanged: false,
     };
     // Chunks hold ascending i, partners ascending j: the concatenation is sorted.
-    for (pairs, energy, onsets) in chunks {
+    for (pairs, energy, onsets, power) in chunks {
         for p in &pairs {
             let (i, j) = ((p.key >> 32) as usize, (p.key & 0xFFFF_FFFF) as usize);
             ax[i] += p.force[0];
@@ -1260,6 +1723,7 @@ fn contact_pass(
         }
         out.energy += energy;
         out.onsets += onsets;
+        out.damping_power += power;
     }
     out
 }

@@ -1,0 +1,247 @@
+//! The time-dependent drive of a simulation (docs/md-coupling-drive.md): white-noise heating,
+//! charge relaxation, dilution (an affinely expanding or compressing box) and a monomer source,
+//! in reduced units (m0, d0, v_ref). The rates hold from one [`crate::md::Simulation::set_drive`]
+//! to the next and are part of the saved state. This module holds the pieces that do not need
+//! the engine's internals; [`crate::md::simulation`] applies them in its steps.
+
+use super::contact::{quantize_charge, CHARGE_QUANTUM};
+use super::neighbours::CHUNK;
+use super::rng::{normal, uniform, Stream};
+use crate::geometry::{min_image, wrap};
+use crate::params::ranges;
+use crate::params::ParamError;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The drive's rates, held constant between two calls of the setter. All zero: no drive (the
+/// engine then runs exactly as without this module).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Drive {
+    /// Energy per unit mass and time fed to every monomer by a white-noise force
+    /// ([`ranges::MD_HEATING`]).
+    pub heating: f64,
+    /// Rate r of dq_i/dt = −r (q_i − q̄) ([`ranges::MD_CHARGE_RELAXATION`]).
+    pub charge_relaxation: f64,
+    /// Volume strain rate r = d ln V/dt, + expansion ([`ranges::MD_DILUTION`]).
+    pub dilution: f64,
+    /// Monomers inserted per volume and time ([`ranges::MD_MONOMER_SOURCE`]).
+    pub monomer_source: f64,
+    /// Temperature of the inserted monomers ([`ranges::MD_SOURCE_TEMPERATURE`]).
+    pub source_temperature: f64,
+}
+
+impl Default for Drive {
+    /// No drive; the source temperature is the default start temperature 1/3 (unused while
+    /// the source is 0, but valid).
+    fn default() -> Self {
+        Self {
+            heating: 0.0,
+            charge_relaxation: 0.0,
+            dilution: 0.0,
+            monomer_source: 0.0,
+            source_temperature: 1.0 / 3.0,
+        }
+    }
+}
+
+impl Drive {
+    /// Checks every rate against its range (the first violation is returned).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        ranges::MD_HEATING.check(self.heating)?;
+        ranges::MD_CHARGE_RELAXATION.check(self.charge_relaxation)?;
+        ranges::MD_DILUTION.check(self.dilution)?;
+        ranges::MD_MONOMER_SOURCE.check(self.monomer_source)?;
+        ranges::MD_SOURCE_TEMPERATURE.check(self.source_temperature)?;
+        Ok(())
+    }
+
+    /// Whether the drive can raise the filling fraction (compression or a source).
+    pub fn fills(&self) -> bool {
+        self.dilution < 0.0 || self.monomer_source > 0.0
+    }
+}
+
+/// Cumulative totals since the start, for rates over a communication interval (differences of
+/// two readings). The collision count is [`crate::md::Simulation::collisions`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DriveTotals {
+    /// Energy dissipated by the contact damping, ∫ Σ_contacts D ξ^{1/2} ξ̇² dt (trapezoidal
+    /// in the steps; it is dissipated with or without a drive).
+    pub dissipated_energy: f64,
+    /// Kinetic energy added by the heating kicks (exact: the sum of ½(v+Δv)² − ½v²).
+    pub heating_energy: f64,
+    /// Monomers inserted by the source.
+    pub inserted: u64,
+    /// Insertions that found no free place in [`MAX_INSERTION_TRIES`] tries and were deferred
+    /// to a later step (they stay in the source's fractional accumulator).
+    pub deferred_insertions: u64,
+    /// Steps whose compression was skipped because it would have pushed phi above
+    /// [`DRIVE_PHI_MAX`] (only `run_steps`, which has no error channel, can get there;
+    /// `advance_to` refuses such a request up front).
+    pub skipped_compressions: u64,
+}
+
+/// Largest filling fraction a compression or the source may reach (docs/md-coupling-drive.md):
+/// below it random insertion finds a free place in a few dozen tries, and the gas is dilute
+/// enough for the kinetic model the MD is coupled with.
+pub const DRIVE_PHI_MAX: f64 = 0.3;
+
+/// Random tries to place one inserted monomer without overlap.
+pub const MAX_INSERTION_TRIES: u64 = 10_000;
+
+/// The Coulomb solver is rebuilt for the current box when the box edge or N has changed by more
+/// than this fraction since it was built (in between it runs on the rescaled box, exactly:
+/// docs/md-coupling-drive.md).
+pub const COULOMB_REBUILD_TOLERANCE: f64 = 0.01;
+
+/// Standard deviations of the heating kicks over one outer step added to the largest speed that
+/// the adaptive step and the automatic MTS interval see.
+pub const HEATING_SPEED_SIGMAS: f64 = 6.0;
+
+/// The speed margin of the heating over `steps` inner steps of size `h`: the summed kick of one
+/// monomer has per-component variance 2·heating·h·steps/(3(1 − 1/N)) ≤ heating·h·steps (N ≥ 3).
+pub fn heating_speed_margin(heating: f64, h: f64, steps: u64) -> f64 {
+    HEATING_SPEED_SIGMAS * (heating * h * steps as f64).sqrt()
+}
+
+/// Filling fraction φ = Nπ/(6L³).
+pub fn filling_fraction(n: usize, l: f64) -> f64 {
+    n as f64 * std::f64::consts::PI / (6.0 * l * l * l)
+}
+
+/// Adds the white-noise kick of one inner step to `vel` (docs/md-coupling-drive.md): per
+/// component Δv_i = σ(g_i − ḡ) with g_i standard normal from (seed, step, particle, component),
+/// σ² = 2·heating·h/(3(1 − 1/N)), so E Σ ½|Δv_i|² = N·heating·h and Σ Δv_i = 0 (to round-off).
+/// `scratch` holds the kicks (3·N). Returns the kinetic energy gained, Σ (v·Δv + ½|Δv|²).
+/// Chunks are fixed-size and reduced in order, so the numbers do not depend on the threads.
+pub(crate) fn heating_kick(
+    vel: &mut [Vec<f64>; 3],
+    scratch: &mut [Vec<f64>; 3],
+    heating: f64,
+    h: f64,
+    seed: u64,
+    step: u64,
+    pool: &rayon::ThreadPool,
+) -> f64 {
+    let n = vel[0].len();
+    let nf = n as f64;
+    let sigma = (2.0 * heating * h / (3.0 * (1.0 - 1.0 / nf))).sqrt();
+    let mut means = [0.0; 3];
+    for (c, (g, mean)) in scratch.iter_mut().zip(means.iter_mut()).enumerate() {
+        let sums: Vec<f64> = pool.install(|| {
+            g.par_chunks_mut(CHUNK)
+                .enumerate()
+                .map(|(chunk, g)| {
+                    let first = chunk * CHUNK;
+                    let mut sum = 0.0;
+                    for (k, g) in g.iter_mut().enumerate() {
+                        let i = (first + k) as u64;
+                        *g = sigma * normal(seed, Stream::Heating, step, 3 * i + c as u64);
+                        sum += *g;
+                    }
+                    sum
+                })
+                .collect()
+        });
+        *mean = sums.iter().sum::<f64>() / nf;
+    }
+    let mut gained = 0.0;
+    for ((v, g), mean) in vel.iter_mut().zip(scratch.iter()).zip(means) {
+        let parts: Vec<f64> = pool.install(|| {
+            v.par_chunks_mut(CHUNK)
+                .zip(g.par_chunks(CHUNK))
+                .map(|(v, g)| {
+                    let mut e = 0.0;
+                    for (v, g) in v.iter_mut().zip(g) {
+                        let dv = g - mean;
+                        e += *v * dv + 0.5 * dv * dv;
+                        *v += dv;
+                    }
+                    e
+                })
+                .collect()
+        });
+        gained += parts.iter().sum::<f64>();
+    }
+    gained
+}
+
+/// Makes Σq exactly `target` (both on the charge grid, [`CHARGE_QUANTUM`]) by moving one quantum
+/// at a time on consecutive particles from `start` (the residual is a few √N quanta).
+fn restore_sum(q: &mut [f64], target: f64, start: usize) {
+    let n = q.len();
+    let residual = ((q.iter().sum::<f64>() - target) / CHARGE_QUANTUM).round();
+    let step = residual.signum() * CHARGE_QUANTUM;
+    let count = residual.abs() as usize;
+    for k in 0..count {
+        q[(start + k) % n] -= step;
+    }
+}
+
+/// Relaxes the charges over one step by `factor` = e^{−r h} (docs/md-coupling-drive.md):
+/// q_i ← q̄ + (q_i − q̄)·factor on the charge grid, q̄ the grid-rounded mean, then Σq restored
+/// to its value before (exactly), so a neutral box stays neutral.
+pub(crate) fn relax_charges(q: &mut [f64], factor: f64, step: u64) {
+    let n = q.len();
+    let total: f64 = q.iter().sum();
+    let mean = quantize_charge(total / n as f64);
+    q.iter_mut()
+        .for_each(|q| *q = mean + quantize_charge((*q - mean) * factor));
+    restore_sum(q, total, (step % n as u64) as usize);
+}
+
+/// Gaussian start charges with sample variance `variance` about a zero mean and Σq = 0 exactly
+/// (on the charge grid; the variance is met to a charge quantum), from (seed, particle).
+pub fn gaussian_charges(n: usize, variance: f64, seed: u64) -> Vec<f64> {
+    if variance == 0.0 {
+        return vec![0.0; n];
+    }
+    let g: Vec<f64> = (0..n as u64)
+        .map(|i| normal(seed, Stream::Charge, i, 0))
+        .collect();
+    let mean = g.iter().sum::<f64>() / n as f64;
+    let var = g.iter().map(|g| (g - mean).powi(2)).sum::<f64>() / n as f64;
+    let scale = (variance / var).sqrt();
+    let mut q: Vec<f64> = g
+        .iter()
+        .map(|g| quantize_charge((g - mean) * scale))
+        .collect();
+    restore_sum(&mut q, 0.0, 0);
+    q
+}
+
+/// A random place at least one diameter from every particle of `pos` in the box of edge `l`,
+/// for the `index`-th inserted monomer at step `step` (uniform tries from (seed, index, step,
+/// try)), or `None` after [`MAX_INSERTION_TRIES`] tries.
+pub(crate) fn free_position(
+    pos: [&[f64]; 3],
+    l: f64,
+    seed: u64,
+    index: u64,
+    step: u64,
+) -> Option<[f64; 3]> {
+    let inv_l = 1.0 / l;
+    let [x, y, z] = pos;
+    let first = step.wrapping_mul(4 * MAX_INSERTION_TRIES);
+    (0..MAX_INSERTION_TRIES).find_map(|t| {
+        let p = [0u64, 1, 2].map(|c| {
+            let b = first.wrapping_add(4 * t + c);
+            wrap(l * uniform(seed, Stream::Source, index, b), l)
+        });
+        let free = x.iter().zip(y).zip(z).all(|((&x, &y), &z)| {
+            let d = [
+                min_image(p[0] - x, l, inv_l),
+                min_image(p[1] - y, l, inv_l),
+                min_image(p[2] - z, l, inv_l),
+            ];
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= 1.0
+        });
+        free.then_some(p)
+    })
+}
+
+/// Maxwellian velocity at temperature `t` of the `index`-th inserted monomer.
+pub(crate) fn source_velocity(t: f64, seed: u64, index: u64) -> [f64; 3] {
+    let a = index | (1 << 63);
+    [0u64, 1, 2].map(|c| t.sqrt() * normal(seed, Stream::Source, a, c))
+}
