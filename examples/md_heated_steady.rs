@@ -14,6 +14,7 @@
 
 use chargedgas::kinetic::{restitution::series_coefficient, KineticParams, KineticRhs};
 use chargedgas::md::{Drive, MdParams, Simulation};
+use chargedgas::ode::OdeSystem;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -21,7 +22,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: usize = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(2000);
     let t_end: f64 = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(40.0);
     let seeds: Vec<u64> = if args.len() > 3 {
-        args[3..].iter().map(|s| s.parse()).collect::<Result<_, _>>()?
+        args[3..]
+            .iter()
+            .map(|s| s.parse())
+            .collect::<Result<_, _>>()?
     } else {
         vec![1, 2]
     };
@@ -55,9 +59,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let heating = 1.5 * cooling(t_target)? * t_target.powf(1.6);
     let c = cooling(t_target)?;
     let t_ss = (2.0 * heating / (3.0 * c)).powf(5.0 / 8.0);
+    // The leading-order (series) closed form, c = 5.682·n·χ(φ)·C_ε (docs/md-cooling.md).
+    let c_series = (10.0 * std::f64::consts::PI / 21.0) / 6.0 * 4f64.powf(1.6) * libm::tgamma(3.1)
+        / libm::tgamma(1.5)
+        * n0
+        * chargedgas::kinetic::params::carnahan_starling_contact(phi)
+        * series_coefficient(e, d);
+    let t_series = (2.0 * heating / (3.0 * c_series)).powf(5.0 / 8.0);
     println!(
         "scene {scene}: E = {e}, D = {d:.4}, phi = {phi}, N = {n}, heating = {heating:.6}; \
-         kinetic c = {c:.6} (at T = 0.01: {:.6}), T_ss = {t_ss:.6}",
+         kinetic c = {c:.6} at T_ss (at T = 0.01: {:.6}), kinetic steady T_ss = {t_ss:.6}; \
+         leading-order closed form {t_series:.6}",
         cooling(0.01)?
     );
     for seed in seeds {

@@ -359,17 +359,23 @@ fn every_drive_on_restores_bit_for_bit_and_does_not_depend_on_the_thread_count()
     let (p, d) = all_drives();
     let mut two = Simulation::new(&p).expect("sim");
     two.set_drive(d).expect("drive");
-    two.advance_to(1.0).expect("run");
+    two.advance_to(0.5).expect("run");
     let saved = bincode::serialize(two.state()).expect("serialize");
-    two.advance_to(2.5).expect("run");
+    two.advance_to(1.2).expect("run");
 
     let state: chargedgas::md::MdState = bincode::deserialize(&saved).expect("deserialize");
     let mut one = Simulation::from_state(state.with_threads(1)).expect("restore");
     assert_eq!(one.drive(), &d);
-    one.advance_to(2.5).expect("run");
+    one.advance_to(1.2).expect("run");
 
     let (a, b) = (two.state(), one.state());
-    assert_eq!(a.clone().with_threads(1), *b, "trajectories differ");
+    assert_eq!(a.clone().with_threads(1), *b, "restored run differs");
+    // The same calls on one thread without a restore.
+    let mut plain = Simulation::new(&MdParams { threads: 1, ..p }).expect("sim");
+    plain.set_drive(d).expect("drive");
+    plain.advance_to(0.5).expect("run");
+    plain.advance_to(1.2).expect("run");
+    assert_eq!(plain.state(), b, "1 thread differs from 2");
     // Every drive did something.
     assert!(two.n_particles() > 400, "N = {}", two.n_particles());
     assert!(two.box_length() > p.box_length());
@@ -461,6 +467,34 @@ fn bad_drives_are_refused_naming_the_input_and_the_state_is_kept() {
     // A short one fits: 0.25·e^{0.1} = 0.276.
     dense.advance_to(0.1).expect("short compression");
     assert!(dense.filling_fraction() > 0.27 && dense.filling_fraction() <= DRIVE_PHI_MAX);
+    // run_steps has no error channel: it stops compressing at the maximum and counts the
+    // skipped steps.
+    let mut stepped = Simulation::new(&gas(500, 0.29)).expect("sim");
+    stepped
+        .set_drive(Drive {
+            dilution: -2.0,
+            ..Drive::default()
+        })
+        .expect("drive");
+    stepped.run_steps(400);
+    assert!(stepped.filling_fraction() <= DRIVE_PHI_MAX);
+    assert!(stepped.filling_fraction() > 0.29);
+    assert!(stepped.drive_totals().skipped_dilutions > 0);
+    // An expansion beyond the largest box edge (1e6 d0) is refused up front too.
+    let mut wide = Simulation::new(&gas(200, 0.05)).expect("sim");
+    wide.set_drive(Drive {
+        dilution: 10.0,
+        ..Drive::default()
+    })
+    .expect("drive");
+    let before = wide.state().clone();
+    match wide.advance_to(10.0) {
+        Err(MdError::Param(e)) => {
+            assert!(e.name == "dilution" && e.valid.contains("box edge"), "{e}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(wide.state(), &before);
     // Above the maximum no compression or source is accepted at all.
     let mut full = Simulation::new(&gas(500, 0.35)).expect("sim");
     for d in [

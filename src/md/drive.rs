@@ -75,10 +75,11 @@ pub struct DriveTotals {
     /// Insertions that found no free place in [`MAX_INSERTION_TRIES`] tries and were deferred
     /// to a later step (they stay in the source's fractional accumulator).
     pub deferred_insertions: u64,
-    /// Steps whose compression was skipped because it would have pushed phi above
-    /// [`DRIVE_PHI_MAX`] (only `run_steps`, which has no error channel, can get there;
-    /// `advance_to` refuses such a request up front).
-    pub skipped_compressions: u64,
+    /// Steps whose dilution was skipped because it would have pushed phi above
+    /// [`DRIVE_PHI_MAX`] (compression) or the box edge or phi out of their ranges (only
+    /// `run_steps`, which has no error channel, can get there; `advance_to` refuses such a run
+    /// up front).
+    pub skipped_dilutions: u64,
 }
 
 /// Largest filling fraction a compression or the source may reach (docs/md-coupling-drive.md):

@@ -322,11 +322,11 @@ fn add_coulomb(
     }
     let lambda = built / l;
     let n = q.len();
-    for c in 0..3 {
-        scratch.pos[c].clear();
-        scratch.pos[c].extend(pos[c].iter().map(|x| wrap_near(x * lambda, built)));
-        scratch.acc[c].clear();
-        scratch.acc[c].resize(n, 0.0);
+    for ((sp, sa), x) in scratch.pos.iter_mut().zip(&mut scratch.acc).zip(pos) {
+        sp.clear();
+        sp.extend(x.iter().map(|x| wrap_near(x * lambda, built)));
+        sa.clear();
+        sa.resize(n, 0.0);
     }
     let charges = ChargeSet {
         x: &scratch.pos[0],
@@ -1110,8 +1110,13 @@ impl Simulation {
         if drive.dilution != 0.0 {
             let grow = (drive.dilution * h / 3.0).exp();
             let l_new = l * grow;
-            if grow < 1.0 && drive::filling_fraction(s.pos[0].len(), l_new) > DRIVE_PHI_MAX {
-                s.totals.skipped_compressions += 1;
+            let phi_new = drive::filling_fraction(s.pos[0].len(), l_new);
+            let out = phi_new > DRIVE_PHI_MAX && grow < 1.0
+                || phi_new < crate::params::ranges::PHI_MIN
+                || !(l_new > super::params::MIN_BOX_LENGTH
+                    && l_new <= super::params::MAX_BOX_LENGTH);
+            if out {
+                s.totals.skipped_dilutions += 1;
             } else {
                 let shrink = (-drive.dilution * h / 3.0).exp();
                 let work: Vec<_> = chunks3_mut(&mut s.pos)
@@ -1399,14 +1404,33 @@ impl Simulation {
 
     /// Refuses a run of length `dt` whose compression or source would push phi above
     /// [`DRIVE_PHI_MAX`] (an upper bound of phi at its end: the source at the larger of the two
-    /// volumes, plus the monomers owed).
+    /// volumes, plus the monomers owed), or whose dilution would take the box edge out of
+    /// (`MIN_BOX_LENGTH`, `MAX_BOX_LENGTH`] or phi below `PHI_MIN`.
     fn check_filling(&self, dt: f64) -> Result<(), MdError> {
         let d = self.state.drive;
-        if !d.fills() || dt <= 0.0 {
+        if dt <= 0.0 || (d.dilution == 0.0 && d.monomer_source == 0.0) {
             return Ok(());
         }
         let l = self.state.box_length;
         let l_end = l * (d.dilution * dt / 3.0).exp();
+        let (lo, hi) = (super::params::MIN_BOX_LENGTH, super::params::MAX_BOX_LENGTH);
+        let phi_end_now_n = drive::filling_fraction(self.n_particles(), l_end);
+        if !(l_end > lo && l_end <= hi) || phi_end_now_n < crate::params::ranges::PHI_MIN {
+            return Err(MdError::Param(ParamError {
+                name: "dilution",
+                value: crate::params::num(d.dilution),
+                valid: format!(
+                    "a rate that keeps the box edge in ({lo}, {hi:e}] and phi >= {:e} over the \
+                     next {} time units (the edge would reach {})",
+                    crate::params::ranges::PHI_MIN,
+                    crate::params::num(dt),
+                    crate::params::num(l_end)
+                ),
+            }));
+        }
+        if !d.fills() {
+            return Ok(());
+        }
         let v_max = l.max(l_end).powi(3);
         let n_end =
             self.n_particles() as f64 + self.state.source_pending + d.monomer_source * v_max * dt;
