@@ -515,3 +515,38 @@ fn bad_drives_are_refused_naming_the_input_and_the_state_is_kept() {
     })
     .expect("expansion is fine");
 }
+
+#[test]
+fn heating_raises_the_speed_the_adaptive_step_sees() {
+    use chargedgas::md::drive::heating_speed_margin;
+    use chargedgas::md::simulation::adaptive_time_step;
+    let p = MdParams {
+        adaptive_time_step: true,
+        ..gas(300, 0.05)
+    };
+    let heating = 50.0;
+    let mut plain = Simulation::new(&p).expect("sim");
+    let mut heated = Simulation::new(&p).expect("sim");
+    heated
+        .set_drive(Drive {
+            heating,
+            ..Drive::default()
+        })
+        .expect("drive");
+    let h0 = heated.time_step();
+    let [vx, vy, vz] = heated.velocities();
+    let v_max = (0..300)
+        .map(|i| (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]).sqrt())
+        .fold(0.0, f64::max);
+    plain.run_steps(1);
+    heated.run_steps(1);
+    // The first outer step's plan: the fastest monomer plus six deviations of one step's kick.
+    let expected = adaptive_time_step(
+        p.elastic_strength,
+        0.0,
+        v_max + heating_speed_margin(heating, h0, 1),
+        0.0,
+    );
+    assert_eq!(heated.time_step(), expected);
+    assert!(heated.time_step() < plain.time_step());
+}
