@@ -550,3 +550,54 @@ fn heating_raises_the_speed_the_adaptive_step_sees() {
     assert_eq!(heated.time_step(), expected);
     assert!(heated.time_step() < plain.time_step());
 }
+
+/// Pairs closer than one diameter, by brute force.
+fn touching_pairs(sim: &Simulation) -> usize {
+    let [x, y, z] = sim.positions();
+    let l = sim.box_length();
+    let n = sim.n_particles();
+    let mut count = 0;
+    for i in 0..n {
+        for j in i + 1..n {
+            let d = [x[i] - x[j], y[i] - y[j], z[i] - z[j]].map(|d| d - l * (d / l).round());
+            if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < 1.0 {
+                count += 1;
+            }
+        }
+    }
+    count
+}
+
+#[test]
+fn a_compressed_box_misses_no_contact() {
+    // The neighbour list is kept while its lowered threshold allows (docs/md-coupling-drive.md,
+    // "Neighbour list"); every pair in contact must still be found.
+    // φ 0.08 → 0.29: the box edge shrinks to 0.65 of its start, enough to bring pairs from
+    // beyond the list range (1.5) into contact without any displacement of their own; a cold
+    // gas has next to none, so only the compression term of the threshold rebuilds the list.
+    let p = MdParams {
+        initial_temperature: 1e-6,
+        ..gas(800, 0.08)
+    };
+    let mut sim = Simulation::new(&p).expect("sim");
+    sim.set_drive(Drive {
+        dilution: -3.0,
+        ..Drive::default()
+    })
+    .expect("drive");
+    let builds = sim.neighbour_list_builds();
+    let mut seen = 0;
+    for k in 1..=40 {
+        sim.advance_to(0.0105 * k as f64).expect("run");
+        let brute = touching_pairs(&sim);
+        assert_eq!(sim.contacts(), brute, "t = {}", sim.time());
+        seen += brute;
+    }
+    assert!(seen > 20, "{seen} contacts seen");
+    assert!(
+        sim.filling_fraction() > 0.28,
+        "phi {}",
+        sim.filling_fraction()
+    );
+    assert!(sim.neighbour_list_builds() > builds);
+}
