@@ -6,7 +6,7 @@
 
 use super::contact::{quantize_charge, CHARGE_QUANTUM};
 use super::neighbours::CHUNK;
-use super::rng::{normal, uniform, Stream};
+use super::rng::{normal, uniform, Keyed, Stream};
 use crate::geometry::{min_image, wrap};
 use crate::params::ranges;
 use crate::params::ParamError;
@@ -100,7 +100,8 @@ pub const COULOMB_REBUILD_TOLERANCE: f64 = 0.01;
 pub const HEATING_SPEED_SIGMAS: f64 = 6.0;
 
 /// The speed margin of the heating over `steps` inner steps of size `h`: the summed kick of one
-/// monomer has per-component variance 2·heating·h·steps/(3(1 − 1/N)) ≤ heating·h·steps (N ≥ 3).
+/// monomer has per-component variance 2·heating·h·steps/(3(1 − 1/N)) ≤ heating·h·steps (N ≥ 3)
+/// (the uniform kicks' tails are lighter than a Gaussian's).
 pub fn heating_speed_margin(heating: f64, h: f64, steps: u64) -> f64 {
     HEATING_SPEED_SIGMAS * (heating * h * steps as f64).sqrt()
 }
@@ -111,8 +112,10 @@ pub fn filling_fraction(n: usize, l: f64) -> f64 {
 }
 
 /// Adds the white-noise kick of one inner step to `vel` (docs/md-coupling-drive.md): per
-/// component Δv_i = σ(g_i − ḡ) with g_i standard normal from (seed, step, particle, component),
-/// σ² = 2·heating·h/(3(1 − 1/N)), so E Σ ½|Δv_i|² = N·heating·h and Σ Δv_i = 0 (to round-off).
+/// component Δv_i = g_i − ḡ with g_i uniform of variance σ² = 2·heating·h/(3(1 − 1/N)) (from
+/// (seed, step, particle, component)), so E Σ ½|Δv_i|² = N·heating·h and Σ Δv_i = 0 (to
+/// round-off). Uniform, not Gaussian, kicks: the same white noise once summed over steps, at a
+/// fraction of the cost (as LAMMPS' fix langevin).
 /// `scratch` holds the kicks (3·N). Returns the kinetic energy gained, Σ (v·Δv + ½|Δv|²).
 /// Chunks are fixed-size and reduced in order, so the numbers do not depend on the threads.
 pub(crate) fn heating_kick(
@@ -127,6 +130,9 @@ pub(crate) fn heating_kick(
     let n = vel[0].len();
     let nf = n as f64;
     let sigma = (2.0 * heating * h / (3.0 * (1.0 - 1.0 / nf))).sqrt();
+    // Uniform on [−√3σ, √3σ): variance σ².
+    let width = 2.0 * 3f64.sqrt() * sigma;
+    let key = Keyed::new(seed, Stream::Heating, step);
     let mut means = [0.0; 3];
     for (c, (g, mean)) in scratch.iter_mut().zip(means.iter_mut()).enumerate() {
         let sums: Vec<f64> = pool.install(|| {
@@ -137,7 +143,7 @@ pub(crate) fn heating_kick(
                     let mut sum = 0.0;
                     for (k, g) in g.iter_mut().enumerate() {
                         let i = (first + k) as u64;
-                        *g = sigma * normal(seed, Stream::Heating, step, 3 * i + c as u64);
+                        *g = width * (key.uniform(3 * i + c as u64) - 0.5);
                         sum += *g;
                     }
                     sum

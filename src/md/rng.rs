@@ -31,9 +31,27 @@ pub enum Stream {
 
 /// A 64-bit random word for (seed, stream, a, b).
 pub fn hash(seed: u64, stream: Stream, a: u64, b: u64) -> u64 {
-    let h = mix(seed ^ mix(stream as u64));
-    let h = mix(h ^ a);
-    mix(h ^ b.rotate_left(32))
+    Keyed::new(seed, stream, a).word(b)
+}
+
+/// The part of [`hash`] fixed by (seed, stream, a), for many draws with the same key (one mix
+/// per draw instead of four): `Keyed::new(s, st, a).word(b) == hash(s, st, a, b)`.
+#[derive(Clone, Copy, Debug)]
+pub struct Keyed(u64);
+
+impl Keyed {
+    pub fn new(seed: u64, stream: Stream, a: u64) -> Self {
+        Self(mix(mix(seed ^ mix(stream as u64)) ^ a))
+    }
+
+    pub fn word(&self, b: u64) -> u64 {
+        mix(self.0 ^ b.rotate_left(32))
+    }
+
+    /// Uniform in [0, 1) with 53 random bits, as [`uniform`].
+    pub fn uniform(&self, b: u64) -> f64 {
+        (self.word(b) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
 }
 
 /// Uniform in [0, 1) with 53 random bits.
@@ -108,6 +126,15 @@ mod tests {
             hash(7, Stream::Insertion, 1, 2),
             hash(7, Stream::Insertion, 2, 1)
         );
+    }
+
+    #[test]
+    fn keyed_draws_are_the_hash() {
+        let k = Keyed::new(9, Stream::Heating, 123);
+        for b in [0, 1, 77, u64::MAX] {
+            assert_eq!(k.word(b), hash(9, Stream::Heating, 123, b));
+            assert_eq!(k.uniform(b), uniform(9, Stream::Heating, 123, b));
+        }
     }
 
     #[test]
