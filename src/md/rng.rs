@@ -21,18 +21,50 @@ pub enum Stream {
     Velocity = 3,
     /// Sign of the charge exchange between equal charges.
     ChargeSign = 4,
+    /// Initial Gaussian charges (`MdParams::initial_charge_variance`).
+    Charge = 5,
+    /// White-noise heating kicks (docs/md-coupling-drive.md).
+    Heating = 6,
+    /// Positions and velocities of monomers inserted by the source.
+    Source = 7,
 }
 
 /// A 64-bit random word for (seed, stream, a, b).
 pub fn hash(seed: u64, stream: Stream, a: u64, b: u64) -> u64 {
-    let h = mix(seed ^ mix(stream as u64));
-    let h = mix(h ^ a);
-    mix(h ^ b.rotate_left(32))
+    Keyed::new(seed, stream, a).word(b)
+}
+
+/// The part of [`hash`] fixed by (seed, stream, a), for many draws with the same key (one mix
+/// per draw instead of four): `Keyed::new(s, st, a).word(b) == hash(s, st, a, b)`.
+#[derive(Clone, Copy, Debug)]
+pub struct Keyed(u64);
+
+impl Keyed {
+    pub fn new(seed: u64, stream: Stream, a: u64) -> Self {
+        Self(mix(mix(seed ^ mix(stream as u64)) ^ a))
+    }
+
+    pub fn word(&self, b: u64) -> u64 {
+        mix(self.0 ^ b.rotate_left(32))
+    }
+
+    /// Uniform in [0, 1) with 53 random bits, as [`uniform`].
+    pub fn uniform(&self, b: u64) -> f64 {
+        (self.word(b) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
 }
 
 /// Uniform in [0, 1) with 53 random bits.
 pub fn uniform(seed: u64, stream: Stream, a: u64, b: u64) -> f64 {
     (hash(seed, stream, a, b) >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// A standard normal number for (seed, stream, a, b) (Box–Muller from the uniforms at
+/// counters 2b and 2b + 1, one of the pair).
+pub fn normal(seed: u64, stream: Stream, a: u64, b: u64) -> f64 {
+    let u1 = 1.0 - uniform(seed, stream, a, 2 * b); // (0, 1]
+    let u2 = uniform(seed, stream, a, 2 * b + 1);
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 /// A sequential generator over one stream (used by the serial start-state builders).
@@ -94,6 +126,15 @@ mod tests {
             hash(7, Stream::Insertion, 1, 2),
             hash(7, Stream::Insertion, 2, 1)
         );
+    }
+
+    #[test]
+    fn keyed_draws_are_the_hash() {
+        let k = Keyed::new(9, Stream::Heating, 123);
+        for b in [0, 1, 77, u64::MAX] {
+            assert_eq!(k.word(b), hash(9, Stream::Heating, 123, b));
+            assert_eq!(k.uniform(b), uniform(9, Stream::Heating, 123, b));
+        }
     }
 
     #[test]
