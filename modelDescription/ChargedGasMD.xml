@@ -11,6 +11,11 @@
     <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
     <Unit name="C"><BaseUnit s="1" A="1"/></Unit>
     <Unit name="C2"><BaseUnit s="2" A="2"/></Unit>
+    <Unit name="W/kg"><BaseUnit m="2" s="-3"/></Unit>
+    <Unit name="1/s"><BaseUnit s="-1"/></Unit>
+    <Unit name="1/(m3.s)"><BaseUnit m="-3" s="-1"/></Unit>
+    <Unit name="kg/m3"><BaseUnit kg="1" m="-3"/></Unit>
+    <Unit name="W/m3"><BaseUnit kg="1" m="-1" s="-3"/></Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="VolumeFraction" description="Fraction of the volume filled by monomers"><Real quantity="VolumeFraction" unit="1"/></SimpleType>
@@ -38,6 +43,12 @@
     <SimpleType name="ReducedMass" description="Mass in units of the monomer mass m0"><Real quantity="ReducedMass" unit="1"/></SimpleType>
     <SimpleType name="MassRatio" description="A ratio of two cluster masses"><Real quantity="MassRatio" unit="1"/></SimpleType>
     <SimpleType name="CoefficientOfDetermination" description="Squared correlation coefficient of a fit, 0 to 1"><Real quantity="CoefficientOfDetermination" unit="1"/></SimpleType>
+    <SimpleType name="SpecificPower" description="Power per unit mass (SI)"><Real quantity="SpecificPower" unit="W/kg"/></SimpleType>
+    <SimpleType name="Rate" description="Rate per second (SI)"><Real quantity="Rate" unit="1/s"/></SimpleType>
+    <SimpleType name="VolumeStrainRate" description="Relative rate of change of the volume, (dV/dt)/V (SI)"><Real quantity="VolumeStrainRate" unit="1/s"/></SimpleType>
+    <SimpleType name="VolumetricRate" description="Events per volume and time (SI)"><Real quantity="VolumetricRate" unit="1/(m3.s)"/></SimpleType>
+    <SimpleType name="MassDensity" description="Mass per volume (SI)"><Real quantity="MassDensity" unit="kg/m3"/></SimpleType>
+    <SimpleType name="PowerDensity" description="Power per volume (SI)"><Real quantity="PowerDensity" unit="W/m3"/></SimpleType>
     <SimpleType name="CoulombSolver">
       <Enumeration>
         <Item name="mesh" value="1" description="Particle-mesh Ewald: B-spline mesh with the optimal influence function, O(N log N)"/>
@@ -220,33 +231,67 @@
     <ScalarVariable name="Ma_noise_floor" valueReference="50" description="Ma of a gas with no flow at all, sqrt(N_occupied_cells/N_agg): Ma measures flow only well above it" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="MachNumber" quantity="MachNumber" unit="1"/>
     </ScalarVariable>
+    <ScalarVariable name="heating" valueReference="51" description="Granular heating per monomer mass (stirring, vibration): white-noise forcing of every monomer; an aggregate&apos;s centre of mass gains heating*m0 per second whatever its size" causality="input" variability="continuous">
+      <Real declaredType="SpecificPower" quantity="SpecificPower" unit="W/kg" min="0" max="1000000000000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="charge_relaxation" valueReference="52" description="Rate at which charges leak to the surroundings: dq/dt = -rate q" causality="input" variability="continuous">
+      <Real declaredType="Rate" quantity="Rate" unit="1/s" min="0" max="1000000000000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="dilution" valueReference="53" description="Volume strain rate (dV/dt)/V: positive expands (n falls as exp(-rate t)), negative compresses" causality="input" variability="continuous">
+      <Real declaredType="VolumeStrainRate" quantity="VolumeStrainRate" unit="1/s" min="-1000000000000" max="1000000000000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="monomer_source" valueReference="54" description="Fresh neutral monomers inserted per volume and time, at temperature T_source_star" causality="input" variability="continuous">
+      <Real declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)" min="0" max="1e40" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="T_source_star" valueReference="55" description="Temperature of the monomers the source inserts, in m0 v_ref^2" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="ReducedTemperature" quantity="ReducedTemperature" unit="1" min="0" max="1000000" start="0.3333333333333333"/>
+    </ScalarVariable>
+    <ScalarVariable name="dq2_0_star" valueReference="56" description="Initial charge variance in q_ref^2 (0: neutral start)" causality="parameter" variability="fixed" initial="exact">
+      <Real declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1" min="0" max="1000000000000" start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="monomer_mass_density" valueReference="57" description="Mass of all monomers (free or in aggregates) per volume" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="MassDensity" quantity="MassDensity" unit="kg/m3"/>
+    </ScalarVariable>
+    <ScalarVariable name="aggregation_rate" valueReference="58" description="Aggregates lost to sticking collisions per volume and time (-dn/dt without dilution and source)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)"/>
+    </ScalarVariable>
+    <ScalarVariable name="collision_rate" valueReference="59" description="Pair collisions (bouncing and sticking) per volume and time" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)"/>
+    </ScalarVariable>
+    <ScalarVariable name="dissipation_rate" valueReference="60" description="Kinetic energy dissipated by collisions per volume and time" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="PowerDensity" quantity="PowerDensity" unit="W/m3"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="42"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+      <Unknown index="27" dependencies=""/>
+      <Unknown index="28" dependencies=""/>
+      <Unknown index="29" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies=""/>
+      <Unknown index="32" dependencies=""/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="19"/>
@@ -277,6 +322,10 @@
       <Unknown index="49"/>
       <Unknown index="50"/>
       <Unknown index="51"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

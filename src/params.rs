@@ -243,7 +243,10 @@ pub mod ranges {
     ];
 
     /// Engine ranges of the MD drive (reduced units m0, d0, v_ref; docs/md-coupling-drive.md).
-    /// The FMU converts its SI inputs to these. Heating per unit mass (v_ref³/d0): 1e6 puts
+    /// The SI ranges above are the contract (the XML's min/max in both FMUs); the MD FMU
+    /// converts its SI inputs to reduced units and also refuses a value outside these, naming
+    /// this range converted to SI at the instance's scales (docs/coupling.md, "MD FMU"). The
+    /// source temperature has one range for both, [`T_SOURCE_STAR`]. Heating per unit mass (v_ref³/d0): 1e6 puts
     /// 1e6 T0 per unit time into a gas at T0 = 1, beyond any thermal step.
     pub const MD_HEATING: Range = Range::closed("heating", 0.0, 1e6);
     /// Charge relaxation rate (v_ref/d0): the exact exponential takes any rate; 1e6 empties
@@ -255,8 +258,6 @@ pub mod ranges {
     /// Monomer source (monomers per d0³ and per v_ref/d0): 1e3 fills an empty box to phi = 0.3
     /// in 6e-4 time units; faster is no longer a gas being fed.
     pub const MD_MONOMER_SOURCE: Range = Range::closed("monomer_source", 0.0, 1e3);
-    /// Temperature of the inserted monomers (m0 v_ref²), the range of T0_star.
-    pub const MD_SOURCE_TEMPERATURE: Range = Range::closed("T_source", 1e-6, 1e6);
     /// Initial charge variance ⟨δq²⟩(0) in q_ref² (0: all charges zero, the paper's start);
     /// 1e4 keeps partial sums of N ≤ 1e5 charges below 2^21, where sums on the charge grid are
     /// exact (docs/md-charge-exchange.md).

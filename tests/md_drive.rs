@@ -429,10 +429,10 @@ fn bad_drives_are_refused_naming_the_input_and_the_state_is_kept() {
             },
         ),
         (
-            "T_source",
+            "T_source_star",
             Drive {
                 monomer_source: 1e-3,
-                source_temperature: 0.0,
+                source_temperature: -1e-9,
                 ..good
             },
         ),

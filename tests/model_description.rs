@@ -779,3 +779,34 @@ fn model_structure_lists_the_real_dependencies_on_inputs_and_states() {
             .all(|n| n.attribute("index") != Some(index.as_str())));
     }
 }
+
+#[test]
+fn md_outputs_depend_directly_on_no_input() {
+    // An MD output at a communication point is a function of the state there (or of the
+    // interval just finished); an input set there acts only over the next step, so every
+    // output declares dependencies="" (an absent attribute would claim all inputs).
+    let d = <md::MdFmu as chargedgas::fmi::Model>::description();
+    let xml = d.to_xml(GENERATION_TOOL);
+    let doc = roxmltree::Document::parse(&xml).expect("well-formed XML");
+    let outputs = doc
+        .descendants()
+        .find(|n| n.has_tag_name("Outputs"))
+        .expect("Outputs");
+    let mut count = 0;
+    for u in outputs.children().filter(|n| n.is_element()) {
+        assert_eq!(
+            u.attribute("dependencies"),
+            Some(""),
+            "output #{:?}",
+            u.attribute("index")
+        );
+        count += 1;
+    }
+    let inputs = d
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Input)
+        .count();
+    assert_eq!(inputs, 4);
+    assert!(count >= 28, "{count} outputs");
+}

@@ -336,6 +336,67 @@ pub const DISSIPATION_RATE_OUT: Variable = Variable::real_output(
     "Kinetic energy dissipated by collisions per volume and time",
 );
 
+/// The four coupling inputs, with their one SI → reduced conversion (both FMUs convert with
+/// it, so a script that swaps FMUs drives both alike).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CouplingInput {
+    Heating,
+    ChargeRelaxation,
+    Dilution,
+    MonomerSource,
+}
+
+impl CouplingInput {
+    pub const ALL: [CouplingInput; 4] = [
+        CouplingInput::Heating,
+        CouplingInput::ChargeRelaxation,
+        CouplingInput::Dilution,
+        CouplingInput::MonomerSource,
+    ];
+
+    /// The table row.
+    pub fn variable(self) -> &'static Variable {
+        match self {
+            CouplingInput::Heating => &HEATING_IN,
+            CouplingInput::ChargeRelaxation => &CHARGE_RELAXATION_IN,
+            CouplingInput::Dilution => &DILUTION_IN,
+            CouplingInput::MonomerSource => &MONOMER_SOURCE_IN,
+        }
+    }
+
+    /// The SI value `x` in reduced units (v_ref³/d0, 1/t_ref, 1/t_ref, 1/(d0³ t_ref)).
+    pub fn from_si(self, s: &ReferenceScales, x: f64) -> f64 {
+        match self {
+            CouplingInput::Heating => s.specific_power_from_si(x),
+            CouplingInput::ChargeRelaxation | CouplingInput::Dilution => s.rate_from_si(x),
+            CouplingInput::MonomerSource => s.volume_rate_from_si(x),
+        }
+    }
+
+    /// The reduced value `x` in SI (the inverse of [`CouplingInput::from_si`], for messages).
+    pub fn to_si(self, s: &ReferenceScales, x: f64) -> f64 {
+        x / self.from_si(s, 1.0)
+    }
+}
+
+/// Checks the coupling inputs and parameters against their contract ranges (`ranges::COUPLING`,
+/// the XML's min/max), each found by name in `description`.
+pub fn check_coupling(
+    p: &ParameterValues,
+    description: &ModelDescription,
+) -> Result<(), ModelError> {
+    for range in ranges::COUPLING {
+        let vr = description.value_reference(range.name).ok_or_else(|| {
+            ModelError(format!(
+                "internal: {} has no variable {}",
+                description.model_name, range.name
+            ))
+        })?;
+        range.check(p.real(vr))?;
+    }
+    Ok(())
+}
+
 /// The units of the coupling rows (an FMU with them appends these to [`UNITS`]).
 pub const COUPLING_UNITS: &[UnitDefinition] = &[
     unit("W/kg", 0, 2, -3, 0, &[]),
@@ -344,6 +405,22 @@ pub const COUPLING_UNITS: &[UnitDefinition] = &[
     unit("kg/m3", 1, -3, 0, 0, &[]),
     unit("W/m3", 1, -1, -3, 0, &[]),
 ];
+
+/// The common units and the coupling ones of an FMU with the coupling rows (1/s is also
+/// the unit of the kinetic FMU's state derivatives: reduced values per second).
+pub static UNITS_WITH_COUPLING: [UnitDefinition; UNITS.len() + COUPLING_UNITS.len()] = {
+    let mut units = [UNITS[0]; UNITS.len() + COUPLING_UNITS.len()];
+    let mut i = 0;
+    while i < UNITS.len() {
+        units[i] = UNITS[i];
+        i += 1;
+    }
+    while i < units.len() {
+        units[i] = COUPLING_UNITS[i - UNITS.len()];
+        i += 1;
+    }
+    units
+};
 
 /// Units used by the tables (name, kg, m, s, A exponents, display units): lengths may be given
 /// in mm or µm, times in ms (FMPy: `start_values={"d0": (4.78, "mm")}`).

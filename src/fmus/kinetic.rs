@@ -1,11 +1,11 @@
 //! ChargedGasKinetic: the reduced kinetic model (paper Eqs. 5–8) as an FMU. This file is its
 //! variable table and the glue between FMI values and [`crate::kinetic::KineticSim`].
 
-use super::common::{self, CommonOutputs, CommonVar};
+use super::common::{self, CommonOutputs, CommonVar, CouplingInput};
 use crate::fmi::model::take;
 use crate::fmi::{
     Bounds, DefaultExperiment, EnumType, Model, ModelDescription, ModelError, ParameterValues,
-    RealType, UnitDefinition, Variable,
+    RealType, Variable,
 };
 use crate::kinetic::rhs::N_SLACK_FOR_IMPORTERS;
 use crate::kinetic::{
@@ -88,22 +88,6 @@ static DQ2_STAR_RATE: RealType = RealType {
     quantity: "ReducedChargeVarianceRate",
     unit: "1/s",
     description: "Rate of change of dq2_star (q_ref^2) per second",
-};
-
-/// The common units and the coupling ones (with 1/s, also the unit of the state derivatives:
-/// reduced values per second).
-static UNITS: [UnitDefinition; common::UNITS.len() + common::COUPLING_UNITS.len()] = {
-    let mut units = [common::UNITS[0]; common::UNITS.len() + common::COUPLING_UNITS.len()];
-    let mut i = 0;
-    while i < common::UNITS.len() {
-        units[i] = common::UNITS[i];
-        i += 1;
-    }
-    while i < units.len() {
-        units[i] = common::COUPLING_UNITS[i - common::UNITS.len()];
-        i += 1;
-    }
-    units
 };
 
 /// The continuous states (value references) every rate may depend on.
@@ -289,7 +273,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         tolerance: None,
         step_size: DEFAULT_STEP,
     },
-    units: &UNITS,
+    units: &common::UNITS_WITH_COUPLING,
     enum_types: &[&VARIANT_TYPE, &RESTITUTION_TYPE, &ENSKOG_TYPE],
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,
@@ -376,27 +360,15 @@ fn gas(y: &[f64; 4]) -> [f64; 3] {
 
 /// The drive in reduced units from the inputs (SI) and T_source_star.
 fn drive_of(p: &ParameterValues, s: &ReferenceScales) -> Drive {
+    let x = |input: CouplingInput, vr: Var| input.from_si(s, p.real(vr));
     Drive {
-        heating: s.specific_power_from_si(p.real(Var::Heating)),
-        charge_relaxation: s.rate_from_si(p.real(Var::ChargeRelaxation)),
-        dilution: s.rate_from_si(p.real(Var::Dilution)),
-        monomer_source: s.volume_rate_from_si(p.real(Var::MonomerSource)),
+        heating: x(CouplingInput::Heating, Var::Heating),
+        charge_relaxation: x(CouplingInput::ChargeRelaxation, Var::ChargeRelaxation),
+        dilution: x(CouplingInput::Dilution, Var::Dilution),
+        monomer_source: x(CouplingInput::MonomerSource, Var::MonomerSource),
         source_temperature: p.real(Var::TSourceStar),
     }
 }
-
-/// The inputs and coupling parameters with their one valid range each.
-const COUPLING_ROWS: [(Var, crate::params::Range); 6] = {
-    use crate::params::ranges;
-    [
-        (Var::Heating, ranges::HEATING),
-        (Var::ChargeRelaxation, ranges::CHARGE_RELAXATION),
-        (Var::Dilution, ranges::DILUTION),
-        (Var::MonomerSource, ranges::MONOMER_SOURCE),
-        (Var::TSourceStar, ranges::T_SOURCE_STAR),
-        (Var::Dq20Star, ranges::DQ2_0_STAR),
-    ]
-};
 
 fn kinetic_params(p: &ParameterValues) -> KineticParams {
     KineticParams {
@@ -642,9 +614,7 @@ impl Model for KineticFmu {
     fn validate(p: &ParameterValues) -> Result<(), ModelError> {
         kinetic_params(p).validate()?;
         let s = scales(p)?;
-        for (var, range) in COUPLING_ROWS {
-            range.check(p.real(var))?;
-        }
+        common::check_coupling(p, &DESCRIPTION)?;
         drive_of(p, &s).validate()?;
         Ok(())
     }

@@ -7,7 +7,7 @@
 //! outputs read so far require (clusters for n, d, ⟨δq²⟩; the local flow for T, B, Ma; the
 //! unwrapped geometry and the fit for D_f).
 
-use super::common::{self, CommonOutputs, CommonVar};
+use super::common::{self, CommonOutputs, CommonVar, CouplingInput};
 use crate::analysis::{
     AggregateRule, AnalysisParams, Analyzer, FitMethod, Observables, Request, Snapshot,
     DEFAULT_MIN_FIT_MASS_RANGE,
@@ -18,9 +18,10 @@ use crate::fmi::{
     Variable,
 };
 use crate::md::params::DEFAULT_COULOMB_ACCURACY;
-use crate::md::{default_time_step, CoulombMethod, MdParams, MdState, Simulation};
-use crate::params::{num, ranges, ParamError};
+use crate::md::{default_time_step, CoulombMethod, Drive, MdError, MdParams, MdState, Simulation};
+use crate::params::{num, ranges, ParamError, Range};
 use crate::units::ReferenceScales;
+use serde::{Deserialize, Serialize};
 use std::time::{Duration, Instant};
 
 pub static COULOMB_SOLVER_TYPE: EnumType = EnumType {
@@ -180,45 +181,52 @@ crate::variable_table! {
         TRef => common::T_REF,
         BoxLength => Variable::calculated_real("L", &common::LENGTH, "Box edge L = d0 (N pi/(6 phi))^(1/3)"),
         TimeStepUsed => Variable::calculated_real("dt_used", &common::TIME, "MD time step in use"),
-        NOut => common::N_OUT,
-        T => common::T_OUT,
-        Dq2 => common::DQ2_OUT,
-        B => common::B_OUT,
-        Diameter => common::D_OUT,
-        TStar => common::T_STAR_OUT,
-        NStar => common::N_STAR_OUT,
-        TemperatureStar => common::T_STAR_TEMP_OUT,
-        Dq2Star => common::DQ2_STAR_OUT,
-        DStar => common::D_STAR_OUT,
-        NAgg => Variable::integer_output("N_agg", "Number of aggregates (monomers count)"),
+        NOut => common::N_OUT.depending_on(NO_INPUT),
+        T => common::T_OUT.depending_on(NO_INPUT),
+        Dq2 => common::DQ2_OUT.depending_on(NO_INPUT),
+        B => common::B_OUT.depending_on(NO_INPUT),
+        Diameter => common::D_OUT.depending_on(NO_INPUT),
+        TStar => common::T_STAR_OUT.depending_on(NO_INPUT),
+        NStar => common::N_STAR_OUT.depending_on(NO_INPUT),
+        TemperatureStar => common::T_STAR_TEMP_OUT.depending_on(NO_INPUT),
+        Dq2Star => common::DQ2_STAR_OUT.depending_on(NO_INPUT),
+        DStar => common::D_STAR_OUT.depending_on(NO_INPUT),
+        NAgg => Variable::integer_output("N_agg", "Number of aggregates (monomers count)")
+        .depending_on(NO_INPUT),
         LargestCluster => Variable::integer_output(
             "largest_cluster",
             "Monomers in the largest aggregate",
-        ),
+        )
+        .depending_on(NO_INPUT),
         FractalDimension => Variable::real_output(
             "D_f",
             &FRACTAL_DIMENSION,
             "Fractal dimension: slope of log m on log R_g over clusters >= min_fit_mass \
              (0 when fewer than 3 such clusters)",
-        ),
+        )
+        .depending_on(NO_INPUT),
         FractalDimensionError => Variable::real_output(
             "D_f_error",
             &FRACTAL_DIMENSION,
             "Standard error of D_f (0 when D_f is undefined)",
-        ),
+        )
+        .depending_on(NO_INPUT),
         FractalClusters => Variable::integer_output(
             "D_f_clusters",
             "Clusters used in the D_f fit (0: D_f undefined)",
-        ),
+        )
+        .depending_on(NO_INPUT),
         Mach => Variable::real_output(
             "Ma",
             &MACH_NUMBER,
             "Mach number of the local advective flow <V^2>^(1/2)/v_T",
-        ),
+        )
+        .depending_on(NO_INPUT),
         Collisions => Variable::integer_output(
             "collisions",
             "Contacts begun so far (each exchanges charge once); saturates at 2^31-1",
-        ),
+        )
+        .depending_on(NO_INPUT),
         // Added after the first release: appended, so earlier value references stay valid.
         CoulombSolver => Variable::enum_parameter(
             "coulomb_solver",
@@ -235,7 +243,7 @@ crate::variable_table! {
              0 = automatic k, 1 = off",
         ),
         // Added with the metadata of issue 10: the kinetic FMU's m_star, same definition.
-        MStar => common::M_STAR_OUT,
+        MStar => common::M_STAR_OUT.depending_on(NO_INPUT),
         // Issue 11: appended, so earlier value references stay valid.
         AggregateRuleParam => Variable::enum_parameter(
             "aggregate_rule",
@@ -263,34 +271,56 @@ crate::variable_table! {
             &COEFFICIENT_OF_DETERMINATION,
             "Squared correlation of log m and log R_g over the fitted clusters (0 when D_f is \
              undefined)",
-        ),
+        )
+        .depending_on(NO_INPUT),
         FractalMassMin => Variable::integer_output(
             "D_f_mass_min",
             "Smallest cluster mass in the D_f fit, or of the eligible clusters when their mass \
              range is too narrow (0 when fewer than 3 are eligible)",
-        ),
+        )
+        .depending_on(NO_INPUT),
         FractalMassMax => Variable::integer_output(
             "D_f_mass_max",
             "Largest cluster mass in the D_f fit, or of the eligible clusters when their mass \
              range is too narrow (0 when fewer than 3 are eligible)",
-        ),
+        )
+        .depending_on(NO_INPUT),
         FractalDefined => Variable::integer_output(
             "D_f_defined",
             "1 when D_f is defined (at least 3 clusters >= min_fit_mass spanning \
              min_fit_mass_range in mass), else 0 and D_f = 0",
-        ),
+        )
+        .depending_on(NO_INPUT),
         PercolatingClusters => Variable::integer_output(
             "percolating_clusters",
             "Aggregates that wrap around the periodic box (0: none percolates)",
-        ),
+        )
+        .depending_on(NO_INPUT),
         MachNoiseFloor => Variable::real_output(
             "Ma_noise_floor",
             &MACH_NUMBER,
             "Ma of a gas with no flow at all, sqrt(N_occupied_cells/N_agg): Ma measures flow only \
              well above it",
-        ),
+        )
+        .depending_on(NO_INPUT),
+        // Issue 9 (two-way coupling, docs/coupling.md): appended, the kinetic FMU's rows.
+        Heating => common::HEATING_IN,
+        ChargeRelaxation => common::CHARGE_RELAXATION_IN,
+        Dilution => common::DILUTION_IN,
+        MonomerSource => common::MONOMER_SOURCE_IN,
+        TSourceStar => common::T_SOURCE_STAR,
+        Dq20Star => common::DQ2_0_STAR,
+        MonomerMassDensity => common::MONOMER_MASS_DENSITY_OUT.depending_on(NO_INPUT),
+        AggregationRate => common::AGGREGATION_RATE_OUT.depending_on(NO_INPUT),
+        CollisionRate => common::COLLISION_RATE_OUT.depending_on(NO_INPUT),
+        DissipationRate => common::DISSIPATION_RATE_OUT.depending_on(NO_INPUT),
     }
 }
+
+/// The direct dependencies of every output: none. An output at a communication point is a
+/// function of the MD state there (or of the interval just finished); an input set at that
+/// point acts only over the next step (docs/coupling.md, "MD FMU").
+const NO_INPUT: &[u32] = &[];
 
 /// Most monomers one FMU instance accepts (memory: ~0.5 kB per monomer with its neighbour list
 /// and analysis buffers; an allocation failure would abort the host, so the bound is explicit).
@@ -369,7 +399,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         tolerance: None,
         step_size: DEFAULT_STEP,
     },
-    units: common::UNITS,
+    units: &common::UNITS_WITH_COUPLING,
     enum_types: &[
         &COULOMB_SOLVER_TYPE,
         &AGGREGATE_RULE_TYPE,
@@ -403,7 +433,19 @@ with r^2 and the mass range used); m_star = N/N_agg, the monomers per aggregate 
 m_star). Only the outputs that are read are computed. With dt_star = 0 the time step \
 adapts to the fastest possible contact and each communication point is reached exactly; with a \
 fixed dt_star the MD advances in whole steps and reaches each point to within half a step. \
-mts_interval sets how often the long-range Coulomb force is evaluated.</p>";
+mts_interval sets how often the long-range Coulomb force is evaluated.</p>\
+<h2>Coupling (docs/coupling.md)</h2>\
+<p>Inputs, start 0 = off, settable also in step mode and held over the next step, the kinetic \
+FMU's names and units: heating (W/kg, white-noise kicks on every monomer, momentum conserving), \
+charge_relaxation (1/s, q_i relaxes exactly as exp(-rate t) about the mean charge), dilution \
+(1/s, the box and the positions scale affinely, N fixed) and monomer_source (1/(m3 s), neutral \
+monomers at T_source_star inserted without overlap). Besides the contract ranges the MD engine \
+bounds each input in reduced units; a value outside is refused naming its SI range at these \
+scales. dq2_0_star starts the gas with Gaussian charges. Outputs: monomer_mass_density (kg/m3, \
+at the communication point) and, averaged over the last communication interval (0 before the \
+first step), aggregation_rate (net aggregates lost per volume and time, the source's monomers \
+counted as new aggregates), collision_rate (contacts begun per volume and time) and \
+dissipation_rate (W/m3, the energy the contact damping dissipated).</p>";
 
 /// The MD model behind the FMU: the simulation, the analysis engine, and the analysis of the
 /// current step once it has been asked for.
@@ -414,6 +456,141 @@ pub struct MdFmu {
     /// Reduced time of the FMU's start time (the MD clock counts from 0 there).
     t0_star: f64,
     cache: Option<Analysed>,
+    /// The coupling rates over the last communication interval (0 before the first step).
+    interval: IntervalRates,
+    /// The inputs in force, SI (for messages).
+    inputs_si: [f64; 4],
+}
+
+/// The coupling rates averaged over the last communication interval [t1, t2], reduced (per
+/// d0³ and t_ref; energy in m0 v_ref²), each a difference of two readings of the engine's
+/// cumulative totals over ∫V dt (docs/coupling.md, "MD FMU"). All 0 before the first step, and
+/// after a step that took no MD step (no interval to average over).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+struct IntervalRates {
+    /// Net aggregates lost per volume and time: (N_agg(t1) + inserted − N_agg(t2))/∫V dt.
+    aggregation: f64,
+    /// Contacts begun per volume and time: Δcollisions/∫V dt.
+    collisions: f64,
+    /// Energy dissipated by the contact damping per volume and time.
+    dissipation: f64,
+}
+
+/// The readings at the start of an interval.
+struct IntervalStart {
+    time: f64,
+    volume: f64,
+    aggregates: usize,
+    collisions: u64,
+    inserted: u64,
+    dissipated: f64,
+}
+
+/// ∫V dt over an interval of length `dt` from volume `v1` to `v2`, the box changing
+/// exponentially in between (a constant dilution over the step: V = v1·e^{r t}), computed from
+/// the two volumes so that a tiny rate loses no digits: dt·v1·(e^x − 1)/x, x = ln(v2/v1).
+fn volume_time(v1: f64, v2: f64, dt: f64) -> f64 {
+    let x = (v2 / v1).ln();
+    if x == 0.0 {
+        v1 * dt
+    } else {
+        v1 * dt * x.exp_m1() / x
+    }
+}
+
+/// The inputs with the engine's range of each (reduced units, `ranges::MD_*`).
+const ENGINE_INPUTS: [(CouplingInput, Var, Range); 4] = [
+    (CouplingInput::Heating, Var::Heating, ranges::MD_HEATING),
+    (
+        CouplingInput::ChargeRelaxation,
+        Var::ChargeRelaxation,
+        ranges::MD_CHARGE_RELAXATION,
+    ),
+    (CouplingInput::Dilution, Var::Dilution, ranges::MD_DILUTION),
+    (
+        CouplingInput::MonomerSource,
+        Var::MonomerSource,
+        ranges::MD_MONOMER_SOURCE,
+    ),
+];
+
+/// The MD drive in reduced units from the inputs (SI) and T_source_star.
+fn drive_of(p: &ParameterValues, s: &ReferenceScales) -> Drive {
+    let x = |i: usize| ENGINE_INPUTS[i].0.from_si(s, p.real(ENGINE_INPUTS[i].1));
+    Drive {
+        heating: x(0),
+        charge_relaxation: x(1),
+        dilution: x(2),
+        monomer_source: x(3),
+        source_temperature: p.real(Var::TSourceStar),
+    }
+}
+
+/// Refuses an input (in the contract's SI range) that the MD engine does not take at these
+/// scales, naming the input, its SI value and the engine's range converted to SI.
+fn check_engine_inputs(p: &ParameterValues, s: &ReferenceScales) -> Result<(), ModelError> {
+    for (input, var, range) in ENGINE_INPUTS {
+        let si = p.real(var);
+        if !range.contains(input.from_si(s, si)) {
+            let v = input.variable();
+            let unit = v.unit().unwrap_or("");
+            return Err(ModelError(format!(
+                "input {} = {} {unit} is invalid for ChargedGasMD at these scales; valid: {} <= \
+                 {} <= {} {unit} (the MD engine's {} in reduced units, 1 = {} {unit})",
+                v.name,
+                num(si),
+                num(six_digits(input.to_si(s, range.lo), Round::Up)),
+                v.name,
+                num(six_digits(input.to_si(s, range.hi), Round::Down)),
+                range.describe(),
+                num(six_digits(input.to_si(s, 1.0), Round::Nearest)),
+            )));
+        }
+    }
+    Ok(())
+}
+
+enum Round {
+    Up,
+    Down,
+    Nearest,
+}
+
+/// `x` to six significant digits for a message, rounded as asked (a range's ends inwards, so
+/// that the printed ends are accepted).
+fn six_digits(x: f64, round: Round) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let e = x.abs().log10().floor() as i32 - 5;
+    let m = x / 10f64.powi(e);
+    let m = match round {
+        Round::Up => m.ceil(),
+        Round::Down => m.floor(),
+        Round::Nearest => m.round(),
+    };
+    format!("{m}e{e}").parse().unwrap_or(x)
+}
+
+/// A refusal of the engine's drive check (`set_drive`, `check_drive_to`) with the input named
+/// and its SI value (the engine names the reduced field and value).
+fn input_refused(e: MdError, si: &[f64; 4]) -> ModelError {
+    match e {
+        MdError::Param(e) => match ENGINE_INPUTS
+            .iter()
+            .position(|r| r.0.variable().name == e.name)
+        {
+            Some(i) => ModelError(format!(
+                "input {} = {} {} is refused: valid: {}",
+                e.name,
+                num(si[i]),
+                ENGINE_INPUTS[i].0.variable().unit().unwrap_or(""),
+                e.valid
+            )),
+            None => ModelError(e.to_string()),
+        },
+        other => ModelError(other.to_string()),
+    }
 }
 
 /// The analysis of one MD step and how much of it was computed.
@@ -434,8 +611,7 @@ fn md_params(p: &ParameterValues) -> MdParams {
         charge_exchange: p.real(Var::CDq),
         charge_exchange_exponent: p.real(Var::Eta),
         initial_temperature: p.real(Var::T0Star),
-        // Part C of issue 9 wires the dq2_0_star parameter.
-        initial_charge_variance: 0.0,
+        initial_charge_variance: p.real(Var::Dq20Star),
         seed: p.integer(Var::Seed).max(0) as u64,
         time_step: (dt != 0.0).then_some(dt),
         adaptive_time_step: dt == 0.0,
@@ -591,7 +767,12 @@ impl MdFmu {
         Ok((target, steps))
     }
 
-    fn assemble(sim: Simulation, p: &ParameterValues, t0_star: f64) -> Result<Self, ModelError> {
+    fn assemble(
+        sim: Simulation,
+        p: &ParameterValues,
+        t0_star: f64,
+        interval: IntervalRates,
+    ) -> Result<Self, ModelError> {
         let analyzer = Analyzer::new(analysis_params(p))?;
         Ok(Self {
             sim,
@@ -599,7 +780,53 @@ impl MdFmu {
             scales: scales(p)?,
             t0_star,
             cache: None,
+            interval,
+            inputs_si: ENGINE_INPUTS.map(|r| p.real(r.1)),
         })
+    }
+
+    /// The readings the interval rates start from (the cluster count of the current step is
+    /// the one the outputs read, computed here if no output asked for it).
+    fn interval_start(&mut self) -> Result<IntervalStart, ModelError> {
+        let aggregates = self.analysed(Request::POPULATION)?.aggregates;
+        let totals = self.sim.drive_totals();
+        Ok(IntervalStart {
+            time: self.sim.time(),
+            volume: self.sim.box_length().powi(3),
+            aggregates,
+            collisions: self.sim.collisions(),
+            inserted: totals.inserted,
+            dissipated: totals.dissipated_energy,
+        })
+    }
+
+    /// The rates over the interval from `start` to now.
+    fn interval_rates(&mut self, start: &IntervalStart) -> Result<IntervalRates, ModelError> {
+        let dt = self.sim.time() - start.time;
+        if dt <= 0.0 {
+            return Ok(IntervalRates::default());
+        }
+        let aggregates = self.analysed(Request::POPULATION)?.aggregates;
+        let totals = *self.sim.drive_totals();
+        let vt = volume_time(start.volume, self.sim.box_length().powi(3), dt);
+        let lost =
+            start.aggregates as f64 + (totals.inserted - start.inserted) as f64 - aggregates as f64;
+        let rates = IntervalRates {
+            aggregation: lost / vt,
+            collisions: (self.sim.collisions() - start.collisions) as f64 / vt,
+            dissipation: (totals.dissipated_energy - start.dissipated) / vt,
+        };
+        let finite = [rates.aggregation, rates.collisions, rates.dissipation]
+            .iter()
+            .all(|x| x.is_finite());
+        if !finite {
+            return Err(ModelError(format!(
+                "the interval rates are not finite ({rates:?} over t* = {} with V = {} d0^3)",
+                num(dt),
+                num(start.volume)
+            )));
+        }
+        Ok(rates)
     }
 
     fn t_star(&self) -> f64 {
@@ -660,12 +887,14 @@ fn fmu_names(mut e: ParamError) -> ParamError {
     e.name = match e.name {
         "cutoff" => "cluster_cutoff",
         "dt" => "dt_star",
+        "dq2_0" => "dq2_0_star",
         other => other,
     };
     e.valid = e
         .valid
         .replace(" cutoff ", " cluster_cutoff ")
-        .replace(" dt ", " dt_star ");
+        .replace(" dt ", " dt_star ")
+        .replace(" dq2_0 ", " dq2_0_star ");
     e
 }
 
@@ -712,21 +941,46 @@ impl Model for MdFmu {
         analysis_params(p)
             .validate_for_box(md.box_length(), true)
             .map_err(fmu_names)?;
-        scales(p)?;
+        let s = scales(p)?;
+        common::check_coupling(p, &DESCRIPTION)?;
+        check_engine_inputs(p, &s)?;
+        drive_of(p, &s).validate()?;
         Ok(())
     }
 
     fn new(p: &ParameterValues, start_time: f64) -> Result<Self, ModelError> {
-        let sim = Simulation::new(&md_params(p))?;
-        Self::assemble(sim, p, scales(p)?.time_from_si(start_time))
+        let s = scales(p)?;
+        let mut sim = Simulation::new(&md_params(p))?;
+        let si = ENGINE_INPUTS.map(|r| p.real(r.1));
+        sim.set_drive(drive_of(p, &s))
+            .map_err(|e| input_refused(e, &si))?;
+        Self::assemble(sim, p, s.time_from_si(start_time), IntervalRates::default())
     }
 
+    /// The inputs in reduced units replace the drive from the current time on; a refusal
+    /// (the engine's: a compression or source while phi > 0.3) keeps the drive in force.
+    fn set_inputs(&mut self, p: &ParameterValues) -> Result<(), ModelError> {
+        let si = ENGINE_INPUTS.map(|r| p.real(r.1));
+        self.sim
+            .set_drive(drive_of(p, &self.scales))
+            .map_err(|e| input_refused(e, &si))?;
+        self.inputs_si = si;
+        Ok(())
+    }
+
+    /// Also refuses, before any work, a step over which the drive in force would overfill the
+    /// box or take it out of its size range (the engine's own check of `advance_to`).
     fn check_step(&self, t_end: f64) -> Result<(), ModelError> {
-        self.steps_to(t_end).map(|_| ())
+        self.steps_to(t_end)?;
+        let md_time = self.scales.time_from_si(t_end) - self.t0_star;
+        self.sim
+            .check_drive_to(md_time)
+            .map_err(|e| input_refused(e, &self.inputs_si))
     }
 
     fn advance_to(&mut self, t_end: f64, progress: &mut dyn FnMut(&str)) -> Result<(), ModelError> {
         let (_, steps) = self.steps_to(t_end)?;
+        let start = self.interval_start()?;
         let md_time = self.scales.time_from_si(t_end) - self.t0_star;
         let (t_from, step_from) = (self.sim.time(), self.sim.steps_taken());
         let cap = max_steps_per_do_step(self.sim.n_particles());
@@ -786,10 +1040,12 @@ impl Model for MdFmu {
             .map_err(|e| ModelError(e.to_string()))?;
         self.cache = None;
         match failure {
-            Some(e) => Err(e),
-            None if finished => check_finite(&self.sim),
-            None => Err(ModelError("the MD run stopped early".into())),
+            Some(e) => return Err(e),
+            None if finished => check_finite(&self.sim)?,
+            None => return Err(ModelError("the MD run stopped early".into())),
         }
+        self.interval = self.interval_rates(&start)?;
+        Ok(())
     }
 
     fn check_times(&self, start: f64, time: f64) -> Result<(), ModelError> {
@@ -840,6 +1096,11 @@ impl Model for MdFmu {
                 })
             }
             Var::TStar => Ok(self.t_star()),
+            Var::MonomerMassDensity => Ok(scales
+                .mass_density_to_si(self.sim.n_particles() as f64 / self.sim.box_length().powi(3))),
+            Var::AggregationRate => Ok(scales.volume_rate_to_si(self.interval.aggregation)),
+            Var::CollisionRate => Ok(scales.volume_rate_to_si(self.interval.collisions)),
+            Var::DissipationRate => Ok(scales.power_density_to_si(self.interval.dissipation)),
             Var::QRef => Ok(scales.charge()),
             Var::TRef => Ok(scales.time()),
             _ => {
@@ -887,12 +1148,12 @@ impl Model for MdFmu {
     fn save(&self) -> Result<Vec<u8>, ModelError> {
         // A state that left the finite numbers (after a failed step) could never be restored.
         check_finite(&self.sim).map_err(|e| ModelError(format!("nothing to save: {}", e.0)))?;
-        bincode::serialize(&(self.t0_star, self.sim.state()))
+        bincode::serialize(&(self.t0_star, self.sim.state(), self.interval))
             .map_err(|e| ModelError(format!("the MD state could not be serialized: {e}")))
     }
 
     fn restore(p: &ParameterValues, bytes: &[u8]) -> Result<Self, ModelError> {
-        let (t0_star, state): (f64, MdState) = bincode::deserialize(bytes)
+        let (t0_star, state, interval): (f64, MdState, IntervalRates) = bincode::deserialize(bytes)
             .map_err(|e| ModelError(format!("saved MD state unreadable: {e}")))?;
         let params = md_params(p);
         if *state.params() != params {
@@ -903,6 +1164,24 @@ impl Model for MdFmu {
         if !t0_star.is_finite() {
             return Err(ModelError(format!(
                 "the saved MD start time t* = {t0_star} is not finite"
+            )));
+        }
+        let scales = scales(p)?;
+        if *state.drive() != drive_of(p, &scales) {
+            return Err(ModelError(format!(
+                "the MD state's drive {:?} disagrees with the FMU state's inputs {:?}",
+                state.drive(),
+                drive_of(p, &scales)
+            )));
+        }
+        let rates = [
+            interval.aggregation,
+            interval.collisions,
+            interval.dissipation,
+        ];
+        if !rates.iter().all(|x| x.is_finite()) {
+            return Err(ModelError(format!(
+                "the saved interval rates {interval:?} are not finite"
             )));
         }
         let sim = Simulation::from_state(state)?;
@@ -925,6 +1204,6 @@ impl Model for MdFmu {
                 num(dt)
             )));
         }
-        Self::assemble(sim, p, t0_star)
+        Self::assemble(sim, p, t0_star, interval)
     }
 }

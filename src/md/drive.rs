@@ -26,7 +26,7 @@ pub struct Drive {
     pub dilution: f64,
     /// Monomers inserted per volume and time ([`ranges::MD_MONOMER_SOURCE`]).
     pub monomer_source: f64,
-    /// Temperature of the inserted monomers ([`ranges::MD_SOURCE_TEMPERATURE`]).
+    /// Temperature of the inserted monomers ([`ranges::T_SOURCE_STAR`]: 0 inserts them at rest).
     pub source_temperature: f64,
 }
 
@@ -51,7 +51,7 @@ impl Drive {
         ranges::MD_CHARGE_RELAXATION.check(self.charge_relaxation)?;
         ranges::MD_DILUTION.check(self.dilution)?;
         ranges::MD_MONOMER_SOURCE.check(self.monomer_source)?;
-        ranges::MD_SOURCE_TEMPERATURE.check(self.source_temperature)?;
+        ranges::T_SOURCE_STAR.check(self.source_temperature)?;
         Ok(())
     }
 

@@ -248,6 +248,11 @@ impl MdState {
         &self.params
     }
 
+    /// The drive in force ([`Simulation::set_drive`]).
+    pub fn drive(&self) -> &Drive {
+        &self.drive
+    }
+
     /// The same state run on `threads` threads (results do not depend on the count; the
     /// count is checked when the state is restored).
     pub fn with_threads(mut self, threads: usize) -> Self {
@@ -1248,10 +1253,8 @@ impl Simulation {
         t: f64,
         observe: &mut dyn FnMut(&Simulation) -> bool,
     ) -> Result<bool, MdError> {
-        if t.is_finite() {
-            // The fixed step may land up to half a step beyond t.
-            self.check_filling(t - self.time() + self.state.time_step)?;
-        }
+        // The fixed step may land up to half a step beyond t.
+        self.check_drive_to(t)?;
         if self.state.params.adaptive_time_step {
             return self.advance_adaptive(t, observe);
         }
@@ -1461,6 +1464,16 @@ impl Simulation {
             }));
         }
         self.state.drive = drive;
+        Ok(())
+    }
+
+    /// Whether [`Simulation::advance_to`]`(t)` would refuse the drive in force (the check it
+    /// makes before any step), without running: for a caller that must refuse a step with the
+    /// state untouched (the FMU's `check_step`).
+    pub fn check_drive_to(&self, t: f64) -> Result<(), MdError> {
+        if t.is_finite() {
+            self.check_filling(t - self.time() + self.state.time_step)?;
+        }
         Ok(())
     }
 
