@@ -165,6 +165,18 @@ fn real_value(rng: &mut Rng, fmu: Fmu, var: &chargedgas::fmi::Variable) -> f64 {
     if fmu == Fmu::Md && ["d0", "v_ref", "T0_star", "m0"].contains(&var.name) {
         return rng.pick(&[start, start * 0.5, start * 2.0, 0.0, -1.0, f64::NAN, 1e300]);
     }
+    // MD inputs (docs/coupling.md, "MD FMU"): mostly values the engine takes at the default
+    // scales (t_ref = 4.78 ms), so that driven steps run; the bounds and hostile values below
+    // in the rest (the engine's range at these scales is narrower than the XML's: refused in
+    // step mode naming the input).
+    if fmu == Fmu::Md && var.causality == Causality::Input && rng.chance(60) {
+        return match var.name {
+            "heating" => rng.pick(&[0.0, 1.0, 100.0, 1e4, 1e9]),
+            "charge_relaxation" => rng.pick(&[0.0, 1.0, 50.0, 1e3, 1e5]),
+            "dilution" => rng.pick(&[0.0, -200.0, -20.0, 20.0, 200.0, 5e3]),
+            _ => rng.pick(&[0.0, 1e6, 1e9, 1e11, 1e15]),
+        };
+    }
     match rng.below(10) {
         0..=2 => start * rng.pick(&[0.5, 1.0, 2.0, 10.0, 0.1]),
         3 => bounds.min.unwrap_or(-1.0),
@@ -517,10 +529,18 @@ fn step(
             if !phase_ok || !per_value_ok {
                 expect_refused(s, "an out-of-phase or out-of-range fmi2SetReal")?;
             } else if sh.phase == StepMode && s != ok {
-                return Err(format!(
-                    "a valid input set in step mode was refused: {}",
-                    f.last_message()
-                ));
+                // The MD engine bounds its inputs more narrowly than the XML at the instance's
+                // scales (and refuses a compression or source above phi = 0.3): a refusal must
+                // then name the input and what is valid.
+                let m = f.last_message();
+                let named = set.iter().any(|&(vr, _)| {
+                    d.variables
+                        .get(vr as usize)
+                        .is_some_and(|v| m.contains(&format!("input {} =", v.name)))
+                });
+                if !(fmu == Fmu::Md && named && m.contains("valid")) {
+                    return Err(format!("a valid input set in step mode was refused: {m}"));
+                }
             }
         }
         Op::SetInteger(vr, x) => {
