@@ -1,5 +1,6 @@
 """Two-way coupling demo (issue 9, docs/coupling.md): a Python master with a fixed communication
-step couples ChargedGasKinetic.fmu to a small well-mixed chamber model written here.
+step couples ChargedGasKinetic.fmu (or ChargedGasMD.fmu: the same inputs and outputs) to a small
+well-mixed chamber model written here.
 
 The chamber (volume V) is ventilated: a carrier flow Q brings fresh neutral monomers at the
 concentration C_IN and the exhaust takes the same flow out. A humidity history RH(t) makes the
@@ -22,9 +23,13 @@ at each communication point: a coupling that needs the FMU's output to form its 
 
     .venv/bin/python examples/coupled_chamber.py [--fmu fmu/ChargedGasKinetic.fmu]
         [--stop 60] [--step 0.1] [--out examples/out]
+    .venv/bin/python examples/coupled_chamber.py --fmu fmu/ChargedGasMD.fmu --n 300 --stop 2
 
 Writes coupled_chamber.csv and coupled_chamber.png (n, T, <dq^2>, B, the inputs and the
-exchanged rates against time) to --out.
+exchanged rates against time) to --out; with the MD FMU coupled_chamber_md.csv and .png. The MD
+(N monomers, --n) resolves every collision: a second of chamber time is 209 t_ref at the default
+scales, so at small N it covers the start of the chamber's history (charging, the first
+aggregates) in about a minute; its rate outputs are averages over each communication step.
 """
 
 import argparse
@@ -59,15 +64,17 @@ def mixer(t):
     return 5e-3 if 10.0 <= t < 40.0 else 0.0
 
 
-OUTPUTS = ["n", "T", "dq2", "B", "d", "n_star", "T_star", "dq2_star", "monomer_density_star",
+# The outputs both FMUs have (the chamber reads the monomer mass density, not the kinetic FMU's
+# own state monomer_density_star).
+OUTPUTS = ["n", "T", "dq2", "B", "d", "n_star", "T_star", "dq2_star",
            "monomer_mass_density", "aggregation_rate", "collision_rate", "dissipation_rate"]
 INPUTS = ["heating", "charge_relaxation", "dilution", "monomer_source"]
 
 
-def run(path, stop, step):
-    """Couples the FMU to the chamber from t = 0 to `stop` with the communication step `step`;
-    returns a dict of arrays (the FMU outputs, the inputs in force over the step that ended at
-    each time, the humidity and the chamber's balances)."""
+def run(path, stop, step, n_monomers=None):
+    """Couples the FMU to the chamber from t = 0 to `stop` with the communication step `step`
+    (`n_monomers`: N of the MD FMU); returns a dict of arrays (the FMU outputs, the inputs in
+    force over the step that ended at each time, the humidity and the chamber's balances)."""
     md = read_model_description(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     start = {v.name: float(v.start) for v in md.modelVariables if v.start is not None
@@ -79,6 +86,8 @@ def run(path, stop, step):
     rows = []
     try:
         fmu.instantiate()
+        if n_monomers is not None:
+            fmu.setInteger([vr["N"]], [n_monomers])
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
@@ -113,7 +122,7 @@ def run(path, stop, step):
     return {k: np.array([r[k] for r in rows]) for k in rows[0]}
 
 
-def plot(res, png):
+def plot(res, png, title):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -122,7 +131,7 @@ def plot(res, png):
     t = res["time"]
     fig, ax = plt.subplots(2, 3, figsize=(14, 7.5))
     ax[0, 0].plot(t, res["n"], label="n (aggregates)")
-    ax[0, 0].plot(t, res["monomer_density_star"] / res["monomer_density_star"][0] * res["n"][0],
+    ax[0, 0].plot(t, res["monomer_mass_density"] / res["monomer_mass_density"][0] * res["n"][0],
                   "--", label="monomers (scaled to n(0))")
     ax[0, 0].set_ylabel("1/m3")
     ax[0, 0].set_yscale("log")
@@ -149,7 +158,7 @@ def plot(res, png):
     ax[1, 2].set_title("exchanged rates")
     for a in ax.flat:
         a.set_xlabel("t (s)")
-    fig.suptitle("ChargedGasKinetic coupled to a ventilated, stirred, humidified chamber")
+    fig.suptitle(f"{title} coupled to a ventilated, stirred, humidified chamber")
     fig.tight_layout()
     fig.savefig(png, dpi=110)
     plt.close(fig)
@@ -160,15 +169,19 @@ def main(argv=None):
     p.add_argument("--fmu", default=str(ROOT / "fmu" / "ChargedGasKinetic.fmu"))
     p.add_argument("--stop", type=float, default=60.0)
     p.add_argument("--step", type=float, default=0.1)
+    p.add_argument("--n", type=int, default=300, help="monomers of the MD FMU")
     p.add_argument("--out", default=str(ROOT / "examples" / "out"))
     args = p.parse_args(argv)
-    res = run(args.fmu, args.stop, args.step)
+    name = read_model_description(args.fmu).modelName
+    is_md = name == "ChargedGasMD"
+    res = run(args.fmu, args.stop, args.step, args.n if is_md else None)
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    stem = "coupled_chamber_md" if is_md else "coupled_chamber"
     keys = list(res)
-    np.savetxt(out / "coupled_chamber.csv", np.column_stack([res[k] for k in keys]),
+    np.savetxt(out / f"{stem}.csv", np.column_stack([res[k] for k in keys]),
                delimiter=",", header=",".join(keys), comments="")
-    plot(res, out / "coupled_chamber.png")
+    plot(res, out / f"{stem}.png", f"{name} (N = {args.n})" if is_md else name)
     last = {k: res[k][-1] for k in ("n", "T", "dq2", "B", "exhausted_mass",
                                     "dissipated_energy", "aggregations")}
     print(f"t = {res['time'][-1]:g} s: " + ", ".join(f"{k} = {v:.4g}" for k, v in last.items()))

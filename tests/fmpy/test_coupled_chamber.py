@@ -43,3 +43,31 @@ def test_coupled_chamber_runs_and_exchanges_consistently(tmp_path):
     assert res["T"][i15] > 1.5 * res["T"][i10]
     assert res["exhausted_mass"][-1] > 0 and res["aggregations"][-1] > 0
     assert res["heating"][i15] >= ex.mixer(14.0) and math.isclose(res["dilution"][-1], r)
+
+
+def test_coupled_chamber_runs_with_the_md_fmu_at_small_n(tmp_path):
+    """The same master drives ChargedGasMD.fmu (N = 100, 0.2 s = 42 t_ref): finite outputs, the
+    monomer mass density within one monomer per box volume of the inflow/washout closed form
+    (the source inserts whole monomers), rates read 0 before the first step and collisions
+    after it."""
+    ex = load()
+    res = ex.main(["--fmu", fmu_path("ChargedGasMD"), "--n", "100", "--stop", "0.2",
+                   "--step", "0.1", "--out", str(tmp_path)])
+    assert (tmp_path / "coupled_chamber_md.csv").stat().st_size > 0
+    assert (tmp_path / "coupled_chamber_md.png").stat().st_size > 0
+    for k, v in res.items():
+        assert np.all(np.isfinite(v)), k
+    t = res["time"]
+    assert len(t) == 3
+    start = {v.name: float(v.start) for v in
+             read_model_description(fmu_path("ChargedGasMD")).modelVariables
+             if v.name in ("m0", "d0", "phi")}
+    m0, d0, phi = start["m0"], start["d0"], start["phi"]
+    r, s = ex.Q / ex.V, ex.Q * ex.C_IN / ex.V
+    rho0 = res["monomer_mass_density"][0]
+    assert math.isclose(rho0, phi * m0 / (math.pi * d0 ** 3 / 6), rel_tol=1e-12)
+    exact = rho0 * np.exp(-r * t) + m0 * s / r * (1 - np.exp(-r * t))
+    box = 100 * math.pi / 6 / phi * d0 ** 3 * np.exp(r * t)  # m3
+    assert np.all(np.abs(res["monomer_mass_density"] - exact) <= m0 / box * (1 + 1e-9))
+    assert res["collision_rate"][0] == 0 and np.all(res["collision_rate"][1:] > 0)
+    assert np.all(res["dissipation_rate"][1:] > 0)
