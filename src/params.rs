@@ -263,6 +263,16 @@ pub mod ranges {
     /// exact (docs/md-charge-exchange.md).
     pub const MD_DQ2_0: Range = Range::closed("dq2_0", 0.0, 1e4);
 
+    /// The MD engine's drive ranges (docs/coupling.md, "MD FMU", lists them; a test keeps the
+    /// two in step).
+    pub const MD_DRIVE: [Range; 5] = [
+        MD_HEATING,
+        MD_CHARGE_RELAXATION,
+        MD_DILUTION,
+        MD_MONOMER_SOURCE,
+        MD_DQ2_0,
+    ];
+
     /// Every shared range (docs/fmi.md lists them; a test keeps the two in step).
     pub const ALL: [Range; 10] = [PHI, K, E, D, C_DQ, ETA, T0_STAR, D0, M0, V_REF];
     /// The MD FMU's own ranges kept here (docs/fmi.md lists them too).

@@ -350,3 +350,16 @@ fn interval_rates_are_the_engine_totals_over_the_volume_time() {
     // Paper contacts dissipate.
     assert!(r[2] > 0.0 && r[2].is_finite(), "{r:?}");
 }
+
+#[test]
+fn docs_list_the_md_engine_ranges_as_the_code_has_them() {
+    let docs = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/coupling.md"))
+        .expect("docs/coupling.md");
+    for r in chargedgas::params::ranges::MD_DRIVE {
+        let cell = format!("| `{}` |", r.describe());
+        assert!(
+            docs.lines().any(|l| l.contains(&cell)),
+            "docs/coupling.md lacks the MD engine range {cell}"
+        );
+    }
+}
