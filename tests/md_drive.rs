@@ -601,3 +601,31 @@ fn a_compressed_box_misses_no_contact() {
     );
     assert!(sim.neighbour_list_builds() > builds);
 }
+
+#[test]
+fn a_source_at_zero_temperature_inserts_monomers_at_rest() {
+    // T_source_star = 0 is in the contract's range (ranges::T_SOURCE_STAR, one range for both
+    // FMUs): the engine accepts it and inserts the monomers at rest (the momentum correction
+    // of the others is then zero too).
+    let p = gas(300, 0.01);
+    let mut sim = Simulation::new(&p).expect("sim");
+    sim.set_drive(Drive {
+        monomer_source: 2e-3,
+        source_temperature: 0.0,
+        ..Drive::default()
+    })
+    .expect("T_source = 0 is accepted");
+    let momentum = momentum_norm(&sim);
+    let mut inserted = 0;
+    while inserted == 0 {
+        let before = sim.n_particles();
+        sim.run_steps(1);
+        let [vx, vy, vz] = sim.velocities();
+        for i in before..sim.n_particles() {
+            assert_eq!([vx[i], vy[i], vz[i]], [0.0; 3], "inserted monomer {i}");
+            inserted += 1;
+        }
+        assert!(sim.time() < 5.0, "nothing inserted");
+    }
+    assert!((momentum_norm(&sim) - momentum).abs() < 1e-10);
+}
