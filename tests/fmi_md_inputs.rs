@@ -363,3 +363,32 @@ fn docs_list_the_md_engine_ranges_as_the_code_has_them() {
         );
     }
 }
+
+#[test]
+fn a_state_whose_inputs_disagree_with_its_md_drive_is_refused() {
+    // The inputs live in the FMI part of the state and, converted, in the MD blob's drive:
+    // change only the former (resealed) and the restore refuses, naming both.
+    let f = md_fmu(&[]);
+    let dilution = 5.0 / t_ref() * 0.01; // r* = 0.05, a value no other field holds
+    assert_eq!(f.set_real(&[Var::Dilution as u32], &[dilution]), OK);
+    assert_eq!(f.do_step(0.0, t_ref()), OK);
+    let (_, state) = f.get_state();
+    let (_, mut bytes) = f.serialize(&state);
+    let at = bytes
+        .windows(8)
+        .position(|w| w == dilution.to_le_bytes())
+        .expect("the input in the parameter block");
+    bytes[at..at + 8].copy_from_slice(&(2.0 * dilution).to_le_bytes());
+    let n = bytes.len() - 8;
+    let sum = chargedgas::fmi::instance::checksum(&bytes[..n]);
+    bytes[n..].copy_from_slice(&sum.to_le_bytes());
+    let g = Importer::new(&FMU_TYPES, md::DESCRIPTION.guid).unwrap();
+    let (s, _) = g.deserialize(&bytes);
+    assert_eq!(
+        s, ERROR,
+        "a state whose inputs disagree with its drive was accepted"
+    );
+    let m = g.last_message();
+    assert!(m.contains("drive") && m.contains("inputs"), "{m}");
+    f.free_state(state);
+}
