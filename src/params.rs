@@ -211,6 +211,68 @@ pub mod ranges {
         Range::closed("coulomb_accuracy", lo, ABSOLUTE.1)
     };
 
+    /// Inputs of two-way coupling (docs/coupling.md), SI, start 0 = off. Their upper ends bound
+    /// the drive far beyond any process (and keep every reduced rate finite); a drive that
+    /// would take the gas out of the model's domain within a step (a compression or a source
+    /// that fills more than phi = 0.5, a dilution below phi = 1e-12) is refused per step.
+    ///
+    /// Granular heating per monomer mass (W/kg): 1e12 W/kg heats a grain to 1e6 m/s in 1 s.
+    pub const HEATING: Range = Range::closed("heating", 0.0, 1e12);
+    /// Charge relaxation rate (1/s): up to 1e12 1/s (a picosecond: faster than any dielectric
+    /// or ionic relaxation).
+    pub const CHARGE_RELAXATION: Range = Range::closed("charge_relaxation", 0.0, 1e12);
+    /// Volume strain rate (1/s), + expansion, − compression: |rate| ≤ 1e12 1/s.
+    pub const DILUTION: Range = Range::closed("dilution", -1e12, 1e12);
+    /// Fresh monomers per volume and time (1/(m3 s)): 1e40 fills the closest packing of the
+    /// smallest monomers (d0 = 1 nm, 1.2e27 per m3) in a picosecond.
+    pub const MONOMER_SOURCE: Range = Range::closed("monomer_source", 0.0, 1e40);
+    /// Temperature of the inserted monomers in m0 v_ref² (0: inserted at rest); the upper end
+    /// is T0_star's.
+    pub const T_SOURCE_STAR: Range = Range::closed("T_source_star", 0.0, 1e6);
+    /// Initial charge variance in q_ref² (0: neutral start). Only K·dq2 enters (the rescaling
+    /// of K), so 1e12 with K ≤ 1e6 reaches B0 = K dq2/T0 far past every regime.
+    pub const DQ2_0_STAR: Range = Range::closed("dq2_0_star", 0.0, 1e12);
+    /// The coupling ranges (docs/coupling.md lists them; a test keeps the two in step).
+    pub const COUPLING: [Range; 6] = [
+        HEATING,
+        CHARGE_RELAXATION,
+        DILUTION,
+        MONOMER_SOURCE,
+        T_SOURCE_STAR,
+        DQ2_0_STAR,
+    ];
+
+    /// Engine ranges of the MD drive (reduced units m0, d0, v_ref; docs/md-coupling-drive.md).
+    /// The SI ranges above are the contract (the XML's min/max in both FMUs); the MD FMU
+    /// converts its SI inputs to reduced units and also refuses a value outside these, naming
+    /// this range converted to SI at the instance's scales (docs/coupling.md, "MD FMU"). The
+    /// source temperature has one range for both, [`T_SOURCE_STAR`]. Heating per unit mass (v_ref³/d0): 1e6 puts
+    /// 1e6 T0 per unit time into a gas at T0 = 1, beyond any thermal step.
+    pub const MD_HEATING: Range = Range::closed("heating", 0.0, 1e6);
+    /// Charge relaxation rate (v_ref/d0): the exact exponential takes any rate; 1e6 empties
+    /// the charges within one step of any gas.
+    pub const MD_CHARGE_RELAXATION: Range = Range::closed("charge_relaxation", 0.0, 1e6);
+    /// Volume strain rate (v_ref/d0), + expansion: |rate| ≤ 10, i.e. the volume changes by at
+    /// most e^{±10·h} per step, 5 % at the default step h = 0.005.
+    pub const MD_DILUTION: Range = Range::closed("dilution", -10.0, 10.0);
+    /// Monomer source (monomers per d0³ and per v_ref/d0): 1e3 fills an empty box to phi = 0.3
+    /// in 6e-4 time units; faster is no longer a gas being fed.
+    pub const MD_MONOMER_SOURCE: Range = Range::closed("monomer_source", 0.0, 1e3);
+    /// Initial charge variance ⟨δq²⟩(0) in q_ref² (0: all charges zero, the paper's start);
+    /// 1e4 keeps partial sums of N ≤ 1e5 charges below 2^21, where sums on the charge grid are
+    /// exact (docs/md-charge-exchange.md).
+    pub const MD_DQ2_0: Range = Range::closed("dq2_0", 0.0, 1e4);
+
+    /// The MD engine's drive ranges (docs/coupling.md, "MD FMU", lists them; a test keeps the
+    /// two in step).
+    pub const MD_DRIVE: [Range; 5] = [
+        MD_HEATING,
+        MD_CHARGE_RELAXATION,
+        MD_DILUTION,
+        MD_MONOMER_SOURCE,
+        MD_DQ2_0,
+    ];
+
     /// Every shared range (docs/fmi.md lists them; a test keeps the two in step).
     pub const ALL: [Range; 10] = [PHI, K, E, D, C_DQ, ETA, T0_STAR, D0, M0, V_REF];
     /// The MD FMU's own ranges kept here (docs/fmi.md lists them too).
