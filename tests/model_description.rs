@@ -810,3 +810,165 @@ fn md_outputs_depend_directly_on_no_input() {
     assert_eq!(inputs, 4);
     assert!(count >= 28, "{count} outputs");
 }
+
+/// FMI 3.0 (docs/fmi.md "FMI 3.0"): the checked-in `<id>3.xml` equals what the table generates.
+#[test]
+fn checked_in_fmi3_xml_matches_the_tables() {
+    for d in descriptions() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("modelDescription")
+            .join(format!("{}3.xml", d.model_identifier));
+        let checked_in =
+            std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(
+            checked_in == d.to_xml3(GENERATION_TOOL),
+            "{} drifted from the table: run `cargo run --release --bin package_fmus -- --write-xml`",
+            path.display()
+        );
+    }
+}
+
+/// The 3.0 description comes from the same table as the 2.0 one: every row appears with the
+/// same value reference, name, causality, variability, unit, bounds and start, under its 3.0
+/// type name; `time` is the one independent variable, outside the table's value references;
+/// the ModelStructure lists exactly the outputs (dependencies: the row's inputs, as value
+/// references) and the initial unknowns; the capability flags are those implemented.
+#[test]
+fn fmi3_xml_agrees_with_the_table_and_with_the_fmi2_xml() {
+    use chargedgas::fmi::description::TIME_VALUE_REFERENCE;
+    for d in descriptions() {
+        let xml3 = d.to_xml3(GENERATION_TOOL);
+        let doc3 = roxmltree::Document::parse(&xml3).expect("well-formed XML");
+        let xml2 = d.to_xml(GENERATION_TOOL);
+        let doc2 = roxmltree::Document::parse(&xml2).expect("well-formed XML");
+        let root = doc3.root_element();
+        assert_eq!(root.attribute("fmiVersion"), Some("3.0"));
+        assert_eq!(root.attribute("instantiationToken"), Some(d.guid));
+        assert!(!root.children().any(|n| n.has_tag_name("ModelExchange")));
+        let cs = root
+            .children()
+            .find(|n| n.has_tag_name("CoSimulation"))
+            .expect("CoSimulation element");
+        assert_eq!(cs.attribute("modelIdentifier"), Some(d.model_identifier));
+        let flag = |name: &str| cs.attribute(name).map(|s| s == "true");
+        assert_eq!(
+            flag("canGetAndSetFMUState"),
+            Some(d.can_get_and_set_fmu_state)
+        );
+        assert_eq!(
+            flag("canSerializeFMUState"),
+            Some(d.can_serialize_fmu_state)
+        );
+        for off in [
+            "providesIntermediateUpdate",
+            "mightReturnEarlyFromDoStep",
+            "canReturnEarlyAfterIntermediateUpdate",
+            "hasEventMode",
+            "providesDirectionalDerivatives",
+        ] {
+            assert_eq!(flag(off), Some(false), "{off}");
+        }
+        let vars_node = root
+            .children()
+            .find(|n| n.has_tag_name("ModelVariables"))
+            .expect("ModelVariables");
+        let vars3: Vec<_> = vars_node.children().filter(|n| n.is_element()).collect();
+        let independent: Vec<_> = vars3
+            .iter()
+            .filter(|n| n.attribute("causality") == Some("independent"))
+            .collect();
+        assert_eq!(independent.len(), 1);
+        assert_eq!(independent[0].attribute("name"), Some("time"));
+        assert_eq!(
+            independent[0].attribute("valueReference"),
+            Some(TIME_VALUE_REFERENCE.to_string().as_str())
+        );
+        assert!(TIME_VALUE_REFERENCE as usize >= d.variables.len());
+        let rows3: Vec<_> = vars3
+            .iter()
+            .filter(|n| n.attribute("causality") != Some("independent"))
+            .collect();
+        let rows2: Vec<_> = doc2
+            .descendants()
+            .filter(|n| n.has_tag_name("ScalarVariable"))
+            .collect();
+        assert_eq!(rows3.len(), d.variables.len());
+        for (vr, ((n3, n2), var)) in rows3.iter().zip(&rows2).zip(d.variables).enumerate() {
+            let t2 = n2.first_element_child().expect("type element");
+            let type3 = match var.kind {
+                Kind::Real { .. } => "Float64",
+                Kind::Integer { .. } => "Int32",
+                Kind::Boolean { .. } => "Boolean",
+                Kind::Enumeration { .. } => "Enumeration",
+            };
+            assert_eq!(n3.tag_name().name(), type3, "{}", var.name);
+            assert_eq!(n3.attribute("name"), Some(var.name));
+            assert_eq!(
+                n3.attribute("valueReference"),
+                Some(vr.to_string().as_str())
+            );
+            for a in [
+                "name",
+                "valueReference",
+                "causality",
+                "variability",
+                "initial",
+            ] {
+                assert_eq!(n3.attribute(a), n2.attribute(a), "{} {a}", var.name);
+            }
+            for a in ["declaredType", "quantity", "unit", "min", "max", "start"] {
+                assert_eq!(n3.attribute(a), t2.attribute(a), "{} {a}", var.name);
+            }
+            assert_eq!(n3.attribute("derivative"), None, "{}", var.name);
+        }
+        let structure = root
+            .children()
+            .find(|n| n.has_tag_name("ModelStructure"))
+            .expect("ModelStructure");
+        let listed = |tag: &str| -> Vec<u32> {
+            structure
+                .children()
+                .filter(|n| n.has_tag_name(tag))
+                .map(|n| n.attribute("valueReference").unwrap().parse().unwrap())
+                .collect()
+        };
+        let outputs: Vec<u32> = (0..d.variables.len() as u32)
+            .filter(|&vr| d.variables[vr as usize].causality == Causality::Output)
+            .collect();
+        assert!(!outputs.is_empty());
+        assert_eq!(listed("Output"), outputs, "{}", d.model_name);
+        let initial: Vec<u32> = (0..d.variables.len() as u32)
+            .filter(|&vr| {
+                matches!(
+                    d.variables[vr as usize].causality,
+                    Causality::Output | Causality::CalculatedParameter
+                )
+            })
+            .collect();
+        assert_eq!(listed("InitialUnknown"), initial, "{}", d.model_name);
+        for n in structure.children().filter(|n| n.has_tag_name("Output")) {
+            let vr: usize = n.attribute("valueReference").unwrap().parse().unwrap();
+            let var = &d.variables[vr];
+            let want: Option<Vec<u32>> = var.dependencies.map(|deps| {
+                deps.iter()
+                    .copied()
+                    .filter(|&k| d.variables[k as usize].is_input())
+                    .collect()
+            });
+            let got: Option<Vec<u32>> = n
+                .attribute("dependencies")
+                .map(|s| s.split_whitespace().map(|x| x.parse().unwrap()).collect());
+            assert_eq!(got, want, "{} dependencies of {}", d.model_name, var.name);
+        }
+        // The inputs of issue 9 are there, as 3.0 inputs with a start and no `initial`.
+        let inputs: Vec<_> = rows3
+            .iter()
+            .filter(|n| n.attribute("causality") == Some("input"))
+            .collect();
+        assert!(!inputs.is_empty(), "{}", d.model_name);
+        for n in inputs {
+            assert_eq!(n.attribute("initial"), None);
+            assert_eq!(n.attribute("start"), Some("0"));
+        }
+    }
+}

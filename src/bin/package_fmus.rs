@@ -1,12 +1,14 @@
 //! The packager: writes each FMU's modelDescription.xml (from its variable table) and zips
-//! `fmu/<modelIdentifier>.fmu` around the built shared library.
+//! `fmu/<modelIdentifier>.fmu` (FMI 2.0) and `fmu/<modelIdentifier>3.fmu` (FMI 3.0
+//! co-simulation, docs/fmi.md "FMI 3.0") around the same built shared library, which exports
+//! both APIs.
 //!
 //! ```text
 //! cargo build --release && cargo run --release --bin package_fmus
 //! package_fmus [--lib PATH] [--out DIR] [--write-xml] [--check-xml]
 //! ```
-//! `--write-xml` refreshes the checked-in `modelDescription/<id>.xml`; `--check-xml` fails when
-//! it differs from what the table generates.
+//! `--write-xml` refreshes the checked-in `modelDescription/<id>.xml` and `<id>3.xml`;
+//! `--check-xml` fails when they differ from what the table generates.
 
 use chargedgas::fmus::{FMU_TYPES, GENERATION_TOOL};
 use std::fs;
@@ -14,14 +16,43 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// FMI 2.0 platform folder and library file extension of this build target.
-fn platform() -> Result<(&'static str, &'static str), String> {
-    match (std::env::consts::OS, std::env::consts::ARCH) {
+/// The FMI version of a package: its platform folder names and its file name suffix.
+#[derive(Clone, Copy)]
+enum Version {
+    Fmi2,
+    Fmi3,
+}
+
+impl Version {
+    /// `<id><suffix>.fmu` and `modelDescription/<id><suffix>.xml`.
+    fn suffix(self) -> &'static str {
+        match self {
+            Version::Fmi2 => "",
+            Version::Fmi3 => "3",
+        }
+    }
+}
+
+/// The platform folder of `version` and the library file extension of this build target.
+fn platform(version: Version) -> Result<(&'static str, &'static str), String> {
+    match (version, std::env::consts::OS, std::env::consts::ARCH) {
         // FMI 2.0 names only x86 platforms: linux64/darwin64/win64 mean x86_64.
-        ("linux", "x86_64") => Ok(("linux64", "so")),
-        ("macos", "x86_64") => Ok(("darwin64", "dylib")),
-        ("windows", "x86_64") => Ok(("win64", "dll")),
-        (os, arch) => Err(format!("no FMI 2.0 platform name for {os}/{arch}")),
+        (Version::Fmi2, "linux", "x86_64") => Ok(("linux64", "so")),
+        (Version::Fmi2, "macos", "x86_64") => Ok(("darwin64", "dylib")),
+        (Version::Fmi2, "windows", "x86_64") => Ok(("win64", "dll")),
+        // FMI 3.0 platform tuples: <arch>-<os>.
+        (Version::Fmi3, "linux", "x86_64") => Ok(("x86_64-linux", "so")),
+        (Version::Fmi3, "linux", "aarch64") => Ok(("aarch64-linux", "so")),
+        (Version::Fmi3, "macos", "x86_64") => Ok(("x86_64-darwin", "dylib")),
+        (Version::Fmi3, "macos", "aarch64") => Ok(("aarch64-darwin", "dylib")),
+        (Version::Fmi3, "windows", "x86_64") => Ok(("x86_64-windows", "dll")),
+        (v, os, arch) => Err(format!(
+            "no FMI {} platform name for {os}/{arch}",
+            match v {
+                Version::Fmi2 => "2.0",
+                Version::Fmi3 => "3.0",
+            }
+        )),
     }
 }
 
@@ -69,13 +100,14 @@ fn default_library(ext: &str) -> PathBuf {
 }
 
 fn package(
+    version: Version,
     xml: &str,
     html: &str,
     identifier: &str,
     lib: &Path,
     out: &Path,
 ) -> Result<PathBuf, String> {
-    let (platform, ext) = platform()?;
+    let (platform, ext) = platform(version)?;
     let binary = fs::read(lib).map_err(|e| {
         format!(
             "cannot read the FMU library {}: {e} (run `cargo build --release` first)",
@@ -83,7 +115,7 @@ fn package(
         )
     })?;
     fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let path = out.join(format!("{identifier}.fmu"));
+    let path = out.join(format!("{identifier}{}.fmu", version.suffix()));
     let file =
         fs::File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
@@ -108,27 +140,43 @@ fn package(
 
 fn run() -> Result<(), String> {
     let o = parse_args()?;
-    let (_, ext) = platform()?;
+    let (_, ext) = platform(Version::Fmi2)?;
     let lib = o.lib.clone().unwrap_or_else(|| default_library(ext));
     let mut drift = Vec::new();
     for ty in &FMU_TYPES {
         let d = (ty.description)();
-        let xml = d.to_xml(GENERATION_TOOL);
-        let checked_in = Path::new("modelDescription").join(format!("{}.xml", d.model_identifier));
-        if o.write_xml {
-            fs::create_dir_all("modelDescription").map_err(|e| e.to_string())?;
-            fs::write(&checked_in, &xml).map_err(|e| e.to_string())?;
-            println!("wrote {}", checked_in.display());
-        }
-        if o.check_xml {
-            let current = fs::read_to_string(&checked_in).unwrap_or_default();
-            if current != xml {
-                drift.push(checked_in.display().to_string());
+        for version in [Version::Fmi2, Version::Fmi3] {
+            let xml = match version {
+                Version::Fmi2 => d.to_xml(GENERATION_TOOL),
+                Version::Fmi3 => d.to_xml3(GENERATION_TOOL),
+            };
+            let checked_in = Path::new("modelDescription").join(format!(
+                "{}{}.xml",
+                d.model_identifier,
+                version.suffix()
+            ));
+            if o.write_xml {
+                fs::create_dir_all("modelDescription").map_err(|e| e.to_string())?;
+                fs::write(&checked_in, &xml).map_err(|e| e.to_string())?;
+                println!("wrote {}", checked_in.display());
             }
-            continue;
+            if o.check_xml {
+                let current = fs::read_to_string(&checked_in).unwrap_or_default();
+                if current != xml {
+                    drift.push(checked_in.display().to_string());
+                }
+                continue;
+            }
+            let path = package(
+                version,
+                &xml,
+                &d.to_html(),
+                d.model_identifier,
+                &lib,
+                &o.out,
+            )?;
+            println!("packaged {}", path.display());
         }
-        let path = package(&xml, &d.to_html(), d.model_identifier, &lib, &o.out)?;
-        println!("packaged {}", path.display());
     }
     if !drift.is_empty() {
         return Err(format!(

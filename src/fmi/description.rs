@@ -493,30 +493,7 @@ impl ModelDescription {
             self.can_get_and_set_fmu_state,
             self.can_serialize_fmu_state
         );
-        x.push_str("  <UnitDefinitions>\n");
-        for u in self.units {
-            let mut base = String::new();
-            for (label, exp) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a)] {
-                if exp != 0 {
-                    let _ = write!(base, r#" {label}="{exp}""#);
-                }
-            }
-            let mut display = String::new();
-            for du in u.display_units {
-                let _ = write!(
-                    display,
-                    r#"<DisplayUnit name="{}" factor="{}"/>"#,
-                    e(du.name),
-                    fmt_real(du.factor)
-                );
-            }
-            let _ = writeln!(
-                x,
-                r#"    <Unit name="{}"><BaseUnit{base}/>{display}</Unit>"#,
-                e(u.name)
-            );
-        }
-        x.push_str("  </UnitDefinitions>\n");
+        self.write_units(&mut x);
         let real_types = self.real_types();
         if !real_types.is_empty() || !self.enum_types.is_empty() {
             x.push_str("  <TypeDefinitions>\n");
@@ -546,44 +523,10 @@ impl ModelDescription {
             }
             x.push_str("  </TypeDefinitions>\n");
         }
-        x.push_str(r#"  <LogCategories>"#);
-        x.push('\n');
-        for (name, desc) in super::instance::LOG_CATEGORIES {
-            let _ = writeln!(
-                x,
-                r#"    <Category name="{}" description="{}"/>"#,
-                e(name),
-                e(desc)
-            );
-        }
-        x.push_str("  </LogCategories>\n");
-        let d = &self.default_experiment;
-        let tolerance = d
-            .tolerance
-            .map(|t| format!(r#" tolerance="{}""#, fmt_real(t)))
-            .unwrap_or_default();
-        let _ = writeln!(
-            x,
-            r#"  <DefaultExperiment startTime="{}" stopTime="{}"{tolerance} stepSize="{}"/>"#,
-            fmt_real(d.start_time),
-            fmt_real(d.stop_time),
-            fmt_real(d.step_size)
-        );
+        self.write_log_categories_and_experiment(&mut x);
         x.push_str("  <ModelVariables>\n");
         for (vr, v) in self.variables.iter().enumerate() {
-            let causality = match v.causality {
-                Causality::Parameter => "parameter",
-                Causality::CalculatedParameter => "calculatedParameter",
-                Causality::Input => "input",
-                Causality::Output => "output",
-                Causality::Local => "local",
-            };
-            let variability = match v.variability {
-                Variability::Fixed => "fixed",
-                Variability::Tunable => "tunable",
-                Variability::Continuous => "continuous",
-                Variability::Discrete => "discrete",
-            };
+            let (causality, variability) = causality_variability(v);
             // FMI 2.0 allows no `initial` on an input (its start is required instead).
             let initial = match v.causality {
                 Causality::Parameter => r#" initial="exact""#,
@@ -614,13 +557,7 @@ impl ModelDescription {
                     format!("<Real{a}/>")
                 }
                 Kind::Integer { start, bounds } => {
-                    let mut a = String::new();
-                    if let Some(min) = bounds.min {
-                        let _ = write!(a, r#" min="{}""#, min as i64);
-                    }
-                    if let Some(max) = bounds.max {
-                        let _ = write!(a, r#" max="{}""#, max as i64);
-                    }
+                    let mut a = integer_bounds(bounds);
                     if let Some(s) = start {
                         let _ = write!(a, r#" start="{s}""#);
                     }
@@ -670,6 +607,211 @@ impl ModelDescription {
         }
         x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
         x
+    }
+
+    /// modelDescription.xml of the FMI 3.0 co-simulation FMU, generated from the same table as
+    /// [`ModelDescription::to_xml`]: the same value references, names, units, bounds and start
+    /// values; Real → Float64, Integer → Int32, the instantiation token is the GUID. The 3.0
+    /// FMU is co-simulation only (no event mode, no intermediate update, no early return), so
+    /// the derivative rows are plain local variables there (no `derivative` attribute, no
+    /// continuous states) and the ModelStructure lists the outputs (with their dependencies on
+    /// inputs, as value references) and the initial unknowns (outputs and calculated
+    /// parameters).
+    pub fn to_xml3(&self, generation_tool: &str) -> String {
+        let mut x = String::new();
+        let e = xml_escape;
+        let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+        let _ = writeln!(
+            x,
+            r#"<fmiModelDescription fmiVersion="3.0" modelName="{}" instantiationToken="{}" description="{}" author="{}" version="{}" copyright="{}" license="{}" generationTool="{}" variableNamingConvention="flat">"#,
+            e(self.model_name),
+            e(self.guid),
+            e(self.description),
+            e(self.author),
+            e(self.version),
+            e(self.copyright),
+            e(self.license),
+            e(generation_tool)
+        );
+        let _ = writeln!(
+            x,
+            r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="{}" canSerializeFMUState="{}" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>"#,
+            e(self.model_identifier),
+            self.can_get_and_set_fmu_state,
+            self.can_serialize_fmu_state
+        );
+        self.write_units(&mut x);
+        let mut real_types = self.real_types();
+        if !real_types.iter().any(|t| t.name == TIME_TYPE.name) {
+            real_types.push(&TIME_TYPE);
+        }
+        x.push_str("  <TypeDefinitions>\n");
+        for t in &real_types {
+            let _ = writeln!(
+                x,
+                r#"    <Float64Type name="{}" description="{}" quantity="{}" unit="{}"/>"#,
+                e(t.name),
+                e(t.description),
+                e(t.quantity),
+                e(t.unit)
+            );
+        }
+        for t in self.enum_types {
+            let _ = writeln!(x, r#"    <EnumerationType name="{}">"#, e(t.name));
+            for (i, (name, desc)) in t.items.iter().enumerate() {
+                let _ = writeln!(
+                    x,
+                    r#"      <Item name="{}" value="{}" description="{}"/>"#,
+                    e(name),
+                    i + 1,
+                    e(desc)
+                );
+            }
+            x.push_str("    </EnumerationType>\n");
+        }
+        x.push_str("  </TypeDefinitions>\n");
+        self.write_log_categories_and_experiment(&mut x);
+        x.push_str("  <ModelVariables>\n");
+        let _ = writeln!(
+            x,
+            r#"    <Float64 name="time" valueReference="{TIME_VALUE_REFERENCE}" description="Simulation time" causality="independent" variability="continuous" declaredType="{}" quantity="{}" unit="{}"/>"#,
+            e(TIME_TYPE.name),
+            e(TIME_TYPE.quantity),
+            e(TIME_TYPE.unit)
+        );
+        for (vr, v) in self.variables.iter().enumerate() {
+            let (causality, variability) = causality_variability(v);
+            // FMI 3.0: a parameter is exact; an input has no `initial` (its start is required);
+            // the rest are calculated.
+            let initial = match v.causality {
+                Causality::Parameter => r#" initial="exact""#,
+                Causality::Input => "",
+                _ => r#" initial="calculated""#,
+            };
+            let head = format!(
+                r#"name="{}" valueReference="{vr}" description="{}" causality="{causality}" variability="{variability}"{initial}"#,
+                e(v.name),
+                e(v.description)
+            );
+            let element = match v.kind {
+                Kind::Real { start, ty, bounds } => {
+                    let mut a = format!(
+                        r#" declaredType="{}" quantity="{}" unit="{}""#,
+                        e(ty.name),
+                        e(ty.quantity),
+                        e(ty.unit)
+                    );
+                    push_bounds(&mut a, bounds);
+                    if let Some(s) = start {
+                        let _ = write!(a, r#" start="{}""#, fmt_real(s));
+                    }
+                    format!("<Float64 {head}{a}/>")
+                }
+                Kind::Integer { start, bounds } => {
+                    let mut a = integer_bounds(bounds);
+                    if let Some(s) = start {
+                        let _ = write!(a, r#" start="{s}""#);
+                    }
+                    format!("<Int32 {head}{a}/>")
+                }
+                Kind::Boolean { start } => match start {
+                    Some(s) => format!(r#"<Boolean {head} start="{s}"/>"#),
+                    None => format!("<Boolean {head}/>"),
+                },
+                Kind::Enumeration { start, ty } => match start {
+                    Some(s) => format!(
+                        r#"<Enumeration {head} declaredType="{}" start="{s}"/>"#,
+                        e(ty.name)
+                    ),
+                    None => format!(r#"<Enumeration {head} declaredType="{}"/>"#, e(ty.name)),
+                },
+            };
+            let _ = writeln!(x, "    {element}");
+        }
+        x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+        for (vr, v) in self.outputs() {
+            let deps = match v.dependencies {
+                None => String::new(),
+                Some(vrs) => {
+                    // 3.0 names the knowns by value reference; continuous states are no knowns
+                    // of a co-simulation FMU without states, so only the inputs remain.
+                    let list: Vec<String> = vrs
+                        .iter()
+                        .filter(|&&k| self.variable(k).is_some_and(Variable::is_input))
+                        .map(|k| k.to_string())
+                        .collect();
+                    format!(r#" dependencies="{}""#, list.join(" "))
+                }
+            };
+            let _ = writeln!(x, r#"    <Output valueReference="{vr}"{deps}/>"#);
+        }
+        for (vr, v) in self.variables.iter().enumerate() {
+            if matches!(
+                v.causality,
+                Causality::Output | Causality::CalculatedParameter
+            ) {
+                let _ = writeln!(x, r#"    <InitialUnknown valueReference="{vr}"/>"#);
+            }
+        }
+        x.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+        x
+    }
+
+    /// UnitDefinitions (the same element in FMI 2.0 and 3.0).
+    fn write_units(&self, x: &mut String) {
+        let e = xml_escape;
+        x.push_str("  <UnitDefinitions>\n");
+        for u in self.units {
+            let mut base = String::new();
+            for (label, exp) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("A", u.a)] {
+                if exp != 0 {
+                    let _ = write!(base, r#" {label}="{exp}""#);
+                }
+            }
+            let mut display = String::new();
+            for du in u.display_units {
+                let _ = write!(
+                    display,
+                    r#"<DisplayUnit name="{}" factor="{}"/>"#,
+                    e(du.name),
+                    fmt_real(du.factor)
+                );
+            }
+            let _ = writeln!(
+                x,
+                r#"    <Unit name="{}"><BaseUnit{base}/>{display}</Unit>"#,
+                e(u.name)
+            );
+        }
+        x.push_str("  </UnitDefinitions>\n");
+    }
+
+    /// LogCategories and DefaultExperiment (the same elements in FMI 2.0 and 3.0).
+    fn write_log_categories_and_experiment(&self, x: &mut String) {
+        let e = xml_escape;
+        x.push_str(r#"  <LogCategories>"#);
+        x.push('\n');
+        for (name, desc) in super::instance::LOG_CATEGORIES {
+            let _ = writeln!(
+                x,
+                r#"    <Category name="{}" description="{}"/>"#,
+                e(name),
+                e(desc)
+            );
+        }
+        x.push_str("  </LogCategories>\n");
+        let d = &self.default_experiment;
+        let tolerance = d
+            .tolerance
+            .map(|t| format!(r#" tolerance="{}""#, fmt_real(t)))
+            .unwrap_or_default();
+        let _ = writeln!(
+            x,
+            r#"  <DefaultExperiment startTime="{}" stopTime="{}"{tolerance} stepSize="{}"/>"#,
+            fmt_real(d.start_time),
+            fmt_real(d.stop_time),
+            fmt_real(d.step_size)
+        );
     }
 
     /// documentation/index.html, generated from the same table as the XML: the model's own
@@ -898,6 +1040,36 @@ fn dependencies_attribute(v: &Variable) -> String {
     }
 }
 
+/// The XML causality and variability of a row (the same words in FMI 2.0 and 3.0).
+fn causality_variability(v: &Variable) -> (&'static str, &'static str) {
+    let causality = match v.causality {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+    };
+    let variability = match v.variability {
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Continuous => "continuous",
+        Variability::Discrete => "discrete",
+    };
+    (causality, variability)
+}
+
+/// ` min="…" max="…"` of an integer variable.
+fn integer_bounds(b: Bounds) -> String {
+    let mut a = String::new();
+    if let Some(min) = b.min {
+        let _ = write!(a, r#" min="{}""#, min as i64);
+    }
+    if let Some(max) = b.max {
+        let _ = write!(a, r#" max="{}""#, max as i64);
+    }
+    a
+}
+
 fn push_bounds(a: &mut String, b: Bounds) {
     if let Some(min) = b.min {
         let _ = write!(a, r#" min="{}""#, fmt_real(min));
@@ -914,6 +1086,19 @@ fn range_text(b: Bounds, name: &str, integer: bool) -> String {
     }
     b.describe(name, integer).replace("<=", "\u{2264}")
 }
+
+/// The value reference of FMI 3.0's independent variable `time` (3.0 requires one; 2.0 has
+/// none). Outside every table (the tables' value references are their row indices), so adding
+/// rows never moves it; fmi3GetFloat64 reads the instance time through it.
+pub const TIME_VALUE_REFERENCE: u32 = 1_000_000;
+
+/// The declared type of `time` (the tables' SI time type where they have one of that name).
+pub static TIME_TYPE: RealType = RealType {
+    name: "Time",
+    quantity: "Time",
+    unit: "s",
+    description: "Time (SI)",
+};
 
 /// Shortest round-trip representation of a real (Rust's `{:?}` for f64 is round-trip exact).
 pub fn fmt_real(x: f64) -> String {

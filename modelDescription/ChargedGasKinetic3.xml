@@ -1,0 +1,159 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="ChargedGasKinetic" instantiationToken="{f448af27-ac08-409d-a281-16d1a5085e31}" description="Reduced kinetic model of a charged, aggregating granular gas (Singh &amp; Mazza, Eqs. 5-8): n, T, &lt;dq^2&gt;, B, d" author="the chargedgas developers" version="0.1.0" copyright="Copyright 2026 the chargedgas developers" license="MIT OR Apache-2.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat">
+  <CoSimulation modelIdentifier="ChargedGasKinetic" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
+  <UnitDefinitions>
+    <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/><DisplayUnit name="µm" factor="1000000"/></Unit>
+    <Unit name="kg"><BaseUnit kg="1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/><DisplayUnit name="ms" factor="1000"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="1/m3"><BaseUnit m="-3"/></Unit>
+    <Unit name="J"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+    <Unit name="C"><BaseUnit s="1" A="1"/></Unit>
+    <Unit name="C2"><BaseUnit s="2" A="2"/></Unit>
+    <Unit name="W/kg"><BaseUnit m="2" s="-3"/></Unit>
+    <Unit name="1/s"><BaseUnit s="-1"/></Unit>
+    <Unit name="1/(m3.s)"><BaseUnit m="-3" s="-1"/></Unit>
+    <Unit name="kg/m3"><BaseUnit kg="1" m="-3"/></Unit>
+    <Unit name="W/m3"><BaseUnit kg="1" m="-1" s="-3"/></Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="VolumeFraction" description="Fraction of the volume filled by monomers" quantity="VolumeFraction" unit="1"/>
+    <Float64Type name="CoulombStrength" description="Dimensionless Coulomb strength k_e q_ref^2/(m0 v_ref^2 d0)" quantity="CoulombStrength" unit="1"/>
+    <Float64Type name="ContactStrength" description="Dimensionless strength of the Hertz contact (elastic or dissipative)" quantity="ContactStrength" unit="1"/>
+    <Float64Type name="ChargeExchangeCoefficient" description="Charge exchanged per collision in q_ref per v_ref^eta" quantity="ChargeExchangeCoefficient" unit="1"/>
+    <Float64Type name="Exponent" description="A power-law exponent" quantity="Exponent" unit="1"/>
+    <Float64Type name="ReducedTemperature" description="Granular temperature in units of m0 v_ref^2" quantity="ReducedTemperature" unit="1"/>
+    <Float64Type name="Length" description="Length (SI)" quantity="Length" unit="m"/>
+    <Float64Type name="Mass" description="Mass (SI)" quantity="Mass" unit="kg"/>
+    <Float64Type name="Velocity" description="Velocity (SI)" quantity="Velocity" unit="m/s"/>
+    <Float64Type name="RelativeTolerance" description="Relative error tolerance of an integrator" quantity="RelativeTolerance" unit="1"/>
+    <Float64Type name="RestitutionCoefficient" description="Coefficient of the series restitution law e = 1 - C_eps g^(1/5)" quantity="RestitutionCoefficient" unit="1"/>
+    <Float64Type name="ElectricCharge" description="Charge (SI)" quantity="ElectricCharge" unit="C"/>
+    <Float64Type name="Time" description="Time (SI)" quantity="Time" unit="s"/>
+    <Float64Type name="NumberDensity" description="Number per volume (SI)" quantity="NumberDensity" unit="1/m3"/>
+    <Float64Type name="Energy" description="Energy (SI); the granular temperature is an energy" quantity="Energy" unit="J"/>
+    <Float64Type name="ElectricChargeVariance" description="Variance of a charge (SI)" quantity="ElectricChargeVariance" unit="C2"/>
+    <Float64Type name="BjerrumNumber" description="Ratio of the Coulomb energy of two aggregates at contact to their thermal energy" quantity="BjerrumNumber" unit="1"/>
+    <Float64Type name="ReducedTime" description="Time in units of t_ref = d0/v_ref" quantity="ReducedTime" unit="1"/>
+    <Float64Type name="ReducedNumberDensity" description="Number density in units of 1/d0^3" quantity="ReducedNumberDensity" unit="1"/>
+    <Float64Type name="ReducedChargeVariance" description="Charge variance in units of q_ref^2" quantity="ReducedChargeVariance" unit="1"/>
+    <Float64Type name="ReducedLength" description="Length in units of the monomer diameter d0" quantity="ReducedLength" unit="1"/>
+    <Float64Type name="ReducedMass" description="Mass in units of the monomer mass m0" quantity="ReducedMass" unit="1"/>
+    <Float64Type name="ReducedNumberDensityRate" description="Rate of change of n_star (1/d0^3) per second" quantity="ReducedNumberDensityRate" unit="1/s"/>
+    <Float64Type name="ReducedTemperatureRate" description="Rate of change of T_star (m0 v_ref^2) per second" quantity="ReducedTemperatureRate" unit="1/s"/>
+    <Float64Type name="ReducedChargeVarianceRate" description="Rate of change of dq2_star (q_ref^2) per second" quantity="ReducedChargeVarianceRate" unit="1/s"/>
+    <Float64Type name="SpecificPower" description="Power per unit mass (SI)" quantity="SpecificPower" unit="W/kg"/>
+    <Float64Type name="Rate" description="Rate per second (SI)" quantity="Rate" unit="1/s"/>
+    <Float64Type name="VolumeStrainRate" description="Relative rate of change of the volume, (dV/dt)/V (SI)" quantity="VolumeStrainRate" unit="1/s"/>
+    <Float64Type name="VolumetricRate" description="Events per volume and time (SI)" quantity="VolumetricRate" unit="1/(m3.s)"/>
+    <Float64Type name="MassDensity" description="Mass per volume (SI)" quantity="MassDensity" unit="kg/m3"/>
+    <Float64Type name="PowerDensity" description="Power per volume (SI)" quantity="PowerDensity" unit="W/m3"/>
+    <EnumerationType name="Variant">
+      <Item name="integrals" value="1" description="Rates re-derived from the paper&apos;s appendix with its defects corrected (default)"/>
+      <Item name="table" value="2" description="Table I as printed, g4 sign reversed; has the g5 pole at B = 1"/>
+    </EnumerationType>
+    <EnumerationType name="Restitution">
+      <Item name="auto" value="1" description="exact for integrals, series for table"/>
+      <Item name="exact" value="2" description="Exact viscoelastic e(g) of the Hertz pair equation for E, D"/>
+      <Item name="series" value="3" description="Leading series term e = 1 - C_eps g^(1/5), C_eps from E, D"/>
+    </EnumerationType>
+    <EnumerationType name="Enskog">
+      <Item name="auto" value="1" description="on for integrals, off for table"/>
+      <Item name="on" value="2" description="Carnahan-Starling contact value chi(phi) on every collision rate"/>
+      <Item name="off" value="3" description="dilute Boltzmann rates (chi = 1)"/>
+    </EnumerationType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
+    <Category name="logStatusWarning" description="Warnings"/>
+    <Category name="logStatusError" description="Errors: the rejected call, the variable, its value and what is valid"/>
+    <Category name="logStatusPending" description="Progress of long fmi2DoStep calls (a line every few seconds; on unless disabled)"/>
+    <Category name="logAll" description="Everything"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="47.8" stepSize="0.0478"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="1000000" description="Simulation time" causality="independent" variability="continuous" declaredType="Time" quantity="Time" unit="s"/>
+    <Float64 name="phi" valueReference="0" description="Monomer filling fraction" causality="parameter" variability="fixed" initial="exact" declaredType="VolumeFraction" quantity="VolumeFraction" unit="1" min="1e-12" max="0.5" start="0.076"/>
+    <Float64 name="K" valueReference="1" description="Coulomb strength K = k_e q_ref^2/(m0 v_ref^2 d0); 0 switches Coulomb off" causality="parameter" variability="fixed" initial="exact" declaredType="CoulombStrength" quantity="CoulombStrength" unit="1" min="0" max="1000000" start="1"/>
+    <Float64 name="E" valueReference="2" description="Elastic strength of the Hertz contact (reduced)" causality="parameter" variability="fixed" initial="exact" declaredType="ContactStrength" quantity="ContactStrength" unit="1" min="1e-6" max="1000000000000" start="278"/>
+    <Float64 name="D" valueReference="3" description="Dissipative strength of the contact (reduced); 0 is elastic" causality="parameter" variability="fixed" initial="exact" declaredType="ContactStrength" quantity="ContactStrength" unit="1" min="0" max="1000000000000" start="27.8"/>
+    <Float64 name="C_dq" valueReference="4" description="Charge-exchange coefficient (q_ref per v_ref^eta)" causality="parameter" variability="fixed" initial="exact" declaredType="ChargeExchangeCoefficient" quantity="ChargeExchangeCoefficient" unit="1" min="0" max="1000000" start="0.01"/>
+    <Float64 name="eta" valueReference="5" description="Charge-exchange exponent: dq = C_dq |v.n|^eta" causality="parameter" variability="fixed" initial="exact" declaredType="Exponent" quantity="Exponent" unit="1" min="0" max="10" start="0.8"/>
+    <Float64 name="T0_star" valueReference="6" description="Initial temperature in m0 v_ref^2 (1/3 means &lt;v^2&gt; = v_ref^2)" causality="parameter" variability="fixed" initial="exact" declaredType="ReducedTemperature" quantity="ReducedTemperature" unit="1" min="1e-6" max="1000000" start="0.3333333333333333"/>
+    <Float64 name="d0" valueReference="7" description="Monomer diameter (length scale)" causality="parameter" variability="fixed" initial="exact" declaredType="Length" quantity="Length" unit="m" min="1e-9" max="1000" start="0.00478"/>
+    <Float64 name="m0" valueReference="8" description="Monomer mass (mass scale)" causality="parameter" variability="fixed" initial="exact" declaredType="Mass" quantity="Mass" unit="kg" min="1e-27" max="1000000000" start="0.000152"/>
+    <Float64 name="v_ref" valueReference="9" description="Reference velocity (velocity scale)" causality="parameter" variability="fixed" initial="exact" declaredType="Velocity" quantity="Velocity" unit="m/s" min="1e-9" max="100000000" start="1"/>
+    <Enumeration name="variant" valueReference="10" description="Rate functions: integrals (default) or table (the paper&apos;s Table I)" causality="parameter" variability="fixed" initial="exact" declaredType="Variant" start="1"/>
+    <Boolean name="aggregation" valueReference="11" description="false: restitution only (n and d stay fixed)" causality="parameter" variability="fixed" initial="exact" start="true"/>
+    <Enumeration name="restitution" valueReference="12" description="Restitution law; exact is not available with variant = table" causality="parameter" variability="fixed" initial="exact" declaredType="Restitution" start="1"/>
+    <Float64 name="rtol" valueReference="13" description="Relative tolerance of the stiff integrator" causality="parameter" variability="fixed" initial="exact" declaredType="RelativeTolerance" quantity="RelativeTolerance" unit="1" min="1e-14" max="0.1" start="1e-8"/>
+    <Float64 name="C_eps" valueReference="14" description="Series restitution coefficient C_eps computed from E and D (never stale)" causality="calculatedParameter" variability="fixed" initial="calculated" declaredType="RestitutionCoefficient" quantity="RestitutionCoefficient" unit="1"/>
+    <Float64 name="q_ref" valueReference="15" description="Charge scale q_ref = sqrt(K m0 v_ref^2 d0 / k_e) (0 when K = 0)" causality="calculatedParameter" variability="fixed" initial="calculated" declaredType="ElectricCharge" quantity="ElectricCharge" unit="C"/>
+    <Float64 name="t_ref" valueReference="16" description="Time scale d0/v_ref" causality="calculatedParameter" variability="fixed" initial="calculated" declaredType="Time" quantity="Time" unit="s"/>
+    <Float64 name="n" valueReference="17" description="Number density of aggregates" causality="output" variability="continuous" initial="calculated" declaredType="NumberDensity" quantity="NumberDensity" unit="1/m3"/>
+    <Float64 name="T" valueReference="18" description="Granular temperature of aggregates" causality="output" variability="continuous" initial="calculated" declaredType="Energy" quantity="Energy" unit="J"/>
+    <Float64 name="dq2" valueReference="19" description="Charge variance of aggregates &lt;dq^2&gt;" causality="output" variability="continuous" initial="calculated" declaredType="ElectricChargeVariance" quantity="ElectricChargeVariance" unit="C2"/>
+    <Float64 name="B" valueReference="20" description="Bjerrum number k_e &lt;dq^2&gt;/(T d)" causality="output" variability="continuous" initial="calculated" declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
+    <Float64 name="d" valueReference="21" description="Aggregate size from mass conservation (Eq. 8)" causality="output" variability="continuous" initial="calculated" declaredType="Length" quantity="Length" unit="m"/>
+    <Float64 name="t_star" valueReference="22" description="Reduced time t v_ref/d0" causality="output" variability="continuous" initial="calculated" declaredType="ReducedTime" quantity="ReducedTime" unit="1"/>
+    <Float64 name="n_star" valueReference="23" description="Number density in 1/d0^3" causality="output" variability="continuous" initial="calculated" declaredType="ReducedNumberDensity" quantity="ReducedNumberDensity" unit="1"/>
+    <Float64 name="T_star" valueReference="24" description="Temperature in m0 v_ref^2" causality="output" variability="continuous" initial="calculated" declaredType="ReducedTemperature" quantity="ReducedTemperature" unit="1"/>
+    <Float64 name="dq2_star" valueReference="25" description="Charge variance in q_ref^2" causality="output" variability="continuous" initial="calculated" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
+    <Float64 name="d_star" valueReference="26" description="Aggregate size in d0" causality="output" variability="continuous" initial="calculated" declaredType="ReducedLength" quantity="ReducedLength" unit="1"/>
+    <Float64 name="m_star" valueReference="27" description="Aggregate mass in monomer masses m0 (mean number of monomers per aggregate)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedMass" quantity="ReducedMass" unit="1"/>
+    <Float64 name="der(n_star)" valueReference="28" description="Time derivative of the continuous state n_star (Eq. 5), per second" causality="local" variability="continuous" initial="calculated" declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s"/>
+    <Float64 name="der(T_star)" valueReference="29" description="Time derivative of the continuous state T_star (Eq. 6), per second" causality="local" variability="continuous" initial="calculated" declaredType="ReducedTemperatureRate" quantity="ReducedTemperatureRate" unit="1/s"/>
+    <Float64 name="der(dq2_star)" valueReference="30" description="Time derivative of the continuous state dq2_star (Eq. 7), per second" causality="local" variability="continuous" initial="calculated" declaredType="ReducedChargeVarianceRate" quantity="ReducedChargeVarianceRate" unit="1/s"/>
+    <Enumeration name="enskog" valueReference="31" description="Enskog contact value chi(phi) on the collision rates; on is not available with variant = table" causality="parameter" variability="fixed" initial="exact" declaredType="Enskog" start="1"/>
+    <Float64 name="heating" valueReference="32" description="Granular heating per monomer mass (stirring, vibration): white-noise forcing of every monomer; an aggregate&apos;s centre of mass gains heating*m0 per second whatever its size" causality="input" variability="continuous" declaredType="SpecificPower" quantity="SpecificPower" unit="W/kg" min="0" max="1000000000000" start="0"/>
+    <Float64 name="charge_relaxation" valueReference="33" description="Rate at which charges leak to the surroundings: dq/dt = -rate q" causality="input" variability="continuous" declaredType="Rate" quantity="Rate" unit="1/s" min="0" max="1000000000000" start="0"/>
+    <Float64 name="dilution" valueReference="34" description="Volume strain rate (dV/dt)/V: positive expands (n falls as exp(-rate t)), negative compresses" causality="input" variability="continuous" declaredType="VolumeStrainRate" quantity="VolumeStrainRate" unit="1/s" min="-1000000000000" max="1000000000000" start="0"/>
+    <Float64 name="monomer_source" valueReference="35" description="Fresh neutral monomers inserted per volume and time, at temperature T_source_star" causality="input" variability="continuous" declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)" min="0" max="1e40" start="0"/>
+    <Float64 name="T_source_star" valueReference="36" description="Temperature of the monomers the source inserts, in m0 v_ref^2" causality="parameter" variability="fixed" initial="exact" declaredType="ReducedTemperature" quantity="ReducedTemperature" unit="1" min="0" max="1000000" start="0.3333333333333333"/>
+    <Float64 name="dq2_0_star" valueReference="37" description="Initial charge variance in q_ref^2 (0: neutral start)" causality="parameter" variability="fixed" initial="exact" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1" min="0" max="1000000000000" start="0"/>
+    <Float64 name="monomer_mass_density" valueReference="38" description="Mass of all monomers (free or in aggregates) per volume" causality="output" variability="continuous" initial="calculated" declaredType="MassDensity" quantity="MassDensity" unit="kg/m3"/>
+    <Float64 name="aggregation_rate" valueReference="39" description="Aggregates lost to sticking collisions per volume and time (-dn/dt without dilution and source)" causality="output" variability="continuous" initial="calculated" declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)"/>
+    <Float64 name="collision_rate" valueReference="40" description="Pair collisions (bouncing and sticking) per volume and time" causality="output" variability="continuous" initial="calculated" declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)"/>
+    <Float64 name="dissipation_rate" valueReference="41" description="Kinetic energy dissipated by collisions per volume and time" causality="output" variability="continuous" initial="calculated" declaredType="PowerDensity" quantity="PowerDensity" unit="W/m3"/>
+    <Float64 name="monomer_density_star" valueReference="42" description="Total monomer number density (free or in aggregates) in 1/d0^3; n0* = 6 phi/pi without source and dilution" causality="output" variability="continuous" initial="calculated" declaredType="ReducedNumberDensity" quantity="ReducedNumberDensity" unit="1"/>
+    <Float64 name="der(monomer_density_star)" valueReference="43" description="Time derivative of the total monomer density: monomer_source - dilution times it (reduced, per second)" causality="local" variability="continuous" initial="calculated" declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="17" dependencies=""/>
+    <Output valueReference="18" dependencies=""/>
+    <Output valueReference="19" dependencies=""/>
+    <Output valueReference="20" dependencies=""/>
+    <Output valueReference="21" dependencies=""/>
+    <Output valueReference="22"/>
+    <Output valueReference="23" dependencies=""/>
+    <Output valueReference="24" dependencies=""/>
+    <Output valueReference="25" dependencies=""/>
+    <Output valueReference="26" dependencies=""/>
+    <Output valueReference="27" dependencies=""/>
+    <Output valueReference="38" dependencies=""/>
+    <Output valueReference="39" dependencies=""/>
+    <Output valueReference="40" dependencies=""/>
+    <Output valueReference="41" dependencies=""/>
+    <Output valueReference="42" dependencies=""/>
+    <InitialUnknown valueReference="14"/>
+    <InitialUnknown valueReference="15"/>
+    <InitialUnknown valueReference="16"/>
+    <InitialUnknown valueReference="17"/>
+    <InitialUnknown valueReference="18"/>
+    <InitialUnknown valueReference="19"/>
+    <InitialUnknown valueReference="20"/>
+    <InitialUnknown valueReference="21"/>
+    <InitialUnknown valueReference="22"/>
+    <InitialUnknown valueReference="23"/>
+    <InitialUnknown valueReference="24"/>
+    <InitialUnknown valueReference="25"/>
+    <InitialUnknown valueReference="26"/>
+    <InitialUnknown valueReference="27"/>
+    <InitialUnknown valueReference="38"/>
+    <InitialUnknown valueReference="39"/>
+    <InitialUnknown valueReference="40"/>
+    <InitialUnknown valueReference="41"/>
+    <InitialUnknown valueReference="42"/>
+  </ModelStructure>
+</fmiModelDescription>
