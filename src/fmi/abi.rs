@@ -34,7 +34,7 @@ impl FmuType {
     }
 }
 
-type Component = Box<dyn FmuInstance>;
+pub(super) type Component = Box<dyn FmuInstance>;
 type State = Box<dyn Any + Send>;
 
 /// fmi2Instantiate for the FMUs in `types`.
@@ -79,18 +79,9 @@ pub unsafe fn instantiate(
         let Some(guid) = str_arg(guid) else {
             return fail("fmuGUID is null".into());
         };
-        let Some(ty) = types.iter().find(|t| (t.description)().guid == guid) else {
-            let known: Vec<String> = types
-                .iter()
-                .map(|t| {
-                    let d = (t.description)();
-                    format!("{} {}", d.model_name, d.guid)
-                })
-                .collect();
-            return fail(format!(
-                "fmuGUID {guid} does not match this binary; it serves: {}",
-                known.join(", ")
-            ));
+        let ty = match find_type(types, &guid) {
+            Ok(ty) => ty,
+            Err(msg) => return fail(format!("fmuGUID {msg}")),
         };
         let d = (ty.description)();
         if interface == Interface::ModelExchange && !d.model_exchange {
@@ -106,8 +97,29 @@ pub unsafe fn instantiate(
     result.unwrap_or(std::ptr::null_mut())
 }
 
+/// The FMU of `types` whose GUID (FMI 3.0: instantiation token) is `guid`; the refusal names
+/// the FMUs this binary serves.
+pub(super) fn find_type<'a>(types: &'a [FmuType], guid: &str) -> Result<&'a FmuType, String> {
+    types
+        .iter()
+        .find(|t| (t.description)().guid == guid)
+        .ok_or_else(|| {
+            let known: Vec<String> = types
+                .iter()
+                .map(|t| {
+                    let d = (t.description)();
+                    format!("{} {}", d.model_name, d.guid)
+                })
+                .collect();
+            format!(
+                "{guid} does not match this binary; it serves: {}",
+                known.join(", ")
+            )
+        })
+}
+
 /// Runs `f` on the instance behind `c`: null check, panic barrier, failure logging.
-unsafe fn with_instance(
+pub(super) unsafe fn with_instance(
     c: fmi2Component,
     function: &str,
     f: impl FnOnce(&mut dyn FmuInstance) -> Outcome,
@@ -142,7 +154,7 @@ unsafe fn with_instance(
 }
 
 /// A C array argument as a slice (`n` may be 0 with a null pointer).
-unsafe fn slice_arg<'a, T>(p: *const T, n: usize, name: &str) -> Outcome<&'a [T]> {
+pub(super) unsafe fn slice_arg<'a, T>(p: *const T, n: usize, name: &str) -> Outcome<&'a [T]> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
@@ -154,7 +166,7 @@ unsafe fn slice_arg<'a, T>(p: *const T, n: usize, name: &str) -> Outcome<&'a [T]
     }
 }
 
-unsafe fn slice_arg_mut<'a, T>(p: *mut T, n: usize, name: &str) -> Outcome<&'a mut [T]> {
+pub(super) unsafe fn slice_arg_mut<'a, T>(p: *mut T, n: usize, name: &str) -> Outcome<&'a mut [T]> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
@@ -171,7 +183,7 @@ unsafe fn slice_arg_mut<'a, T>(p: *mut T, n: usize, name: &str) -> Outcome<&'a m
 ///
 /// # Safety
 /// `state` must be non-null; `*state` null or a state this library made.
-unsafe fn store_state(state: *mut fmi2FMUstate, snapshot: State) {
+pub(super) unsafe fn store_state(state: *mut fmi2FMUstate, snapshot: State) {
     if (*state).is_null() {
         *state = Box::into_raw(Box::new(snapshot)) as fmi2FMUstate;
     } else {
@@ -179,10 +191,119 @@ unsafe fn store_state(state: *mut fmi2FMUstate, snapshot: State) {
     }
 }
 
-fn unsupported(what: &str) -> Outcome {
+pub(super) fn unsupported(what: &str) -> Outcome {
     Err(Failure::error(format!(
         "{what} is not supported by this FMU"
     )))
+}
+
+/// The body of fmi2GetFMUstate and its FMI 3.0 twin (`function` names the entry for the log).
+pub(super) unsafe fn get_fmu_state(
+    function: &str,
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with_instance(c, function, |i| {
+        if state.is_null() {
+            return Err(Failure::error("argument FMUstate is null"));
+        }
+        store_state(state, i.get_state()?);
+        Ok(())
+    })
+}
+
+/// The body of fmi2SetFMUstate and its FMI 3.0 twin (`function` names the entry for the log).
+pub(super) unsafe fn set_fmu_state(
+    function: &str,
+    c: fmi2Component,
+    state: fmi2FMUstate,
+) -> fmi2Status {
+    with_instance(c, function, |i| {
+        if state.is_null() {
+            return Err(Failure::error("argument FMUstate is null"));
+        }
+        i.set_state(&**(state as *const State))
+    })
+}
+
+/// The body of fmi2FreeFMUstate and its FMI 3.0 twin (`function` names the entry for the log).
+pub(super) unsafe fn free_fmu_state(
+    function: &str,
+
+    c: fmi2Component,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with_instance(c, function, |_| {
+        if state.is_null() || (*state).is_null() {
+            return Ok(());
+        }
+        drop(Box::from_raw((*state) as *mut State));
+        *state = std::ptr::null_mut();
+        Ok(())
+    })
+}
+
+/// The body of fmi2SerializedFMUstateSize and its FMI 3.0 twin (`function` names the entry for the log).
+pub(super) unsafe fn serialized_fmu_state_size(
+    function: &str,
+
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    with_instance(c, function, |i| {
+        if state.is_null() || size.is_null() {
+            return Err(Failure::error("argument FMUstate or size is null"));
+        }
+        *size = i.serialize_state(&**(state as *const State))?.len();
+        Ok(())
+    })
+}
+
+/// The body of fmi2SerializeFMUstate and its FMI 3.0 twin (`function` names the entry for the log).
+pub(super) unsafe fn serialize_fmu_state(
+    function: &str,
+
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    with_instance(c, function, |i| {
+        if state.is_null() {
+            return Err(Failure::error("argument FMUstate is null"));
+        }
+        let blob = i.serialize_state(&**(state as *const State))?;
+        if blob.len() != size {
+            return Err(Failure::error(format!(
+                "size = {size} does not match the serialized size {} \
+                 (ask the serialized size first)",
+                blob.len()
+            )));
+        }
+        let out = slice_arg_mut(bytes as *mut u8, size, "serializedState")?;
+        out.copy_from_slice(&blob);
+        Ok(())
+    })
+}
+
+/// The body of fmi2DeSerializeFMUstate and its FMI 3.0 twin (`function` names the entry for the log).
+pub(super) unsafe fn deserialize_fmu_state(
+    function: &str,
+
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    with_instance(c, function, |i| {
+        if state.is_null() {
+            return Err(Failure::error("argument FMUstate is null"));
+        }
+        let blob = slice_arg(bytes as *const u8, size, "serializedState")?;
+        store_state(state, i.deserialize_state(blob)?);
+        Ok(())
+    })
 }
 
 #[no_mangle]
@@ -382,23 +503,12 @@ pub unsafe extern "C" fn fmi2SetString(
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    with_instance(c, "fmi2GetFMUstate", |i| {
-        if state.is_null() {
-            return Err(Failure::error("argument FMUstate is null"));
-        }
-        store_state(state, i.get_state()?);
-        Ok(())
-    })
+    get_fmu_state("fmi2GetFMUstate", c, state)
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    with_instance(c, "fmi2SetFMUstate", |i| {
-        if state.is_null() {
-            return Err(Failure::error("argument FMUstate is null"));
-        }
-        i.set_state(&**(state as *const State))
-    })
+    set_fmu_state("fmi2SetFMUstate", c, state)
 }
 
 #[no_mangle]
@@ -406,14 +516,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, "fmi2FreeFMUstate", |_| {
-        if state.is_null() || (*state).is_null() {
-            return Ok(());
-        }
-        drop(Box::from_raw((*state) as *mut State));
-        *state = std::ptr::null_mut();
-        Ok(())
-    })
+    free_fmu_state("fmi2FreeFMUstate", c, state)
 }
 
 #[no_mangle]
@@ -422,13 +525,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     state: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SerializedFMUstateSize", |i| {
-        if state.is_null() || size.is_null() {
-            return Err(Failure::error("argument FMUstate or size is null"));
-        }
-        *size = i.serialize_state(&**(state as *const State))?.len();
-        Ok(())
-    })
+    serialized_fmu_state_size("fmi2SerializedFMUstateSize", c, state, size)
 }
 
 #[no_mangle]
@@ -438,22 +535,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     bytes: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SerializeFMUstate", |i| {
-        if state.is_null() {
-            return Err(Failure::error("argument FMUstate is null"));
-        }
-        let blob = i.serialize_state(&**(state as *const State))?;
-        if blob.len() != size {
-            return Err(Failure::error(format!(
-                "size = {size} does not match the serialized size {} \
-                 (ask fmi2SerializedFMUstateSize)",
-                blob.len()
-            )));
-        }
-        let out = slice_arg_mut(bytes as *mut u8, size, "serializedState")?;
-        out.copy_from_slice(&blob);
-        Ok(())
-    })
+    serialize_fmu_state("fmi2SerializeFMUstate", c, state, bytes, size)
 }
 
 #[no_mangle]
@@ -463,14 +545,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, "fmi2DeSerializeFMUstate", |i| {
-        if state.is_null() {
-            return Err(Failure::error("argument FMUstate is null"));
-        }
-        let blob = slice_arg(bytes as *const u8, size, "serializedState")?;
-        store_state(state, i.deserialize_state(blob)?);
-        Ok(())
-    })
+    deserialize_fmu_state("fmi2DeSerializeFMUstate", c, bytes, size, state)
 }
 
 #[no_mangle]

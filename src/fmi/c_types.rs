@@ -80,3 +80,67 @@ pub struct fmi2CallbackFunctions {
     pub step_finished: fmi2StepFinished,
     pub component_environment: fmi2ComponentEnvironment,
 }
+
+// ---- FMI 3.0 (fmi3PlatformTypes.h, fmi3FunctionTypes.h).
+
+pub type fmi3Instance = *mut c_void;
+pub type fmi3InstanceEnvironment = *mut c_void;
+pub type fmi3FMUState = *mut c_void;
+pub type fmi3ValueReference = u32;
+pub type fmi3Float64 = f64;
+pub type fmi3Int32 = i32;
+pub type fmi3Int64 = i64;
+/// C99 `bool` (one byte). Read as a byte so that a value other than 0 or 1 from the importer is
+/// no undefined behaviour; anything non-zero is true.
+pub type fmi3Boolean = u8;
+pub type fmi3Char = c_char;
+pub type fmi3String = *const fmi3Char;
+pub type fmi3Byte = u8;
+
+pub const FMI3_TRUE: fmi3Boolean = 1;
+pub const FMI3_FALSE: fmi3Boolean = 0;
+
+/// fmi3Status (the values of fmi2Status without Pending).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum fmi3Status {
+    OK = 0,
+    Warning = 1,
+    Discard = 2,
+    Error = 3,
+    Fatal = 4,
+}
+
+impl From<fmi2Status> for fmi3Status {
+    fn from(s: fmi2Status) -> Self {
+        match s {
+            fmi2Status::OK => fmi3Status::OK,
+            fmi2Status::Warning => fmi3Status::Warning,
+            fmi2Status::Discard => fmi3Status::Discard,
+            fmi2Status::Error => fmi3Status::Error,
+            fmi2Status::Fatal => fmi3Status::Fatal,
+            // No call of this crate fails with Pending (steps are synchronous); 3.0 has no such
+            // status, so it would be an error.
+            fmi2Status::Pending => fmi3Status::Error,
+        }
+    }
+}
+
+/// The importer's logger (not variadic in 3.0: the message is final text).
+pub type fmi3LogMessageCallback =
+    Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
+
+/// fmi3IntermediateUpdateCallback (accepted at instantiation; this FMU does not provide
+/// intermediate updates, so it is never called).
+pub type fmi3IntermediateUpdateCallback = Option<
+    unsafe extern "C" fn(
+        fmi3InstanceEnvironment,
+        fmi3Float64,
+        fmi3Boolean,
+        fmi3Boolean,
+        fmi3Boolean,
+        fmi3Boolean,
+        *mut fmi3Boolean,
+        *mut fmi3Float64,
+    ),
+>;

@@ -117,42 +117,109 @@ impl From<ModelError> for Failure {
 
 pub type Outcome<T = ()> = Result<T, Failure>;
 
+/// Where log messages go: the FMI 2.0 callbacks (variadic logger) or the FMI 3.0 logMessage
+/// callback with its instance environment.
+#[derive(Clone, Copy)]
+enum Sink {
+    Fmi2(fmi2CallbackFunctions),
+    Fmi3 {
+        environment: fmi3InstanceEnvironment,
+        log_message: fmi3LogMessageCallback,
+    },
+}
+
 /// The importer's logger and the instance's debug-logging settings.
 pub struct Logger {
-    callbacks: fmi2CallbackFunctions,
+    sink: Sink,
     instance_name: CString,
     debug: bool,
     categories: [bool; LOG_CATEGORIES.len()],
 }
 
+/// The FMI 3.0 names of the FMI 2.0 functions the generic instance names in its messages (a
+/// 3.0 importer reads the function it called); the rest only change their prefix.
+const FMI3_NAMES: &[(&str, &str)] = &[
+    ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),
+    ("fmi2GetReal", "fmi3GetFloat64"),
+    ("fmi2SetReal", "fmi3SetFloat64"),
+    ("fmi2GetInteger", "fmi3GetInt32"),
+    ("fmi2SetInteger", "fmi3SetInt32"),
+    ("FMUstate", "FMUState"),
+    ("fmi2", "fmi3"),
+];
+
 impl Logger {
     pub fn new(callbacks: fmi2CallbackFunctions, instance_name: &str, debug: bool) -> Self {
+        Self::with_sink(Sink::Fmi2(callbacks), instance_name, debug)
+    }
+
+    /// The logger of an FMI 3.0 instance.
+    pub fn new_fmi3(
+        environment: fmi3InstanceEnvironment,
+        log_message: fmi3LogMessageCallback,
+        instance_name: &str,
+        debug: bool,
+    ) -> Self {
+        Self::with_sink(
+            Sink::Fmi3 {
+                environment,
+                log_message,
+            },
+            instance_name,
+            debug,
+        )
+    }
+
+    fn with_sink(sink: Sink, instance_name: &str, debug: bool) -> Self {
         Self {
-            callbacks,
+            sink,
             instance_name: c_string(instance_name),
             debug,
             categories: [true; LOG_CATEGORIES.len()],
         }
     }
 
-    /// Sends one message to the importer (as `"%s"` plus the text, never as a format string).
+    /// Sends one message to the importer (2.0: as `"%s"` plus the text, never as a format
+    /// string; 3.0: the text, with the instance name in front and the 2.0 function names the
+    /// generic instance uses translated to 3.0).
     pub fn log(&self, status: fmi2Status, category: &str, message: &str) {
-        let Some(logger) = self.callbacks.logger else {
-            return;
-        };
         let category = c_string(category);
-        let message = c_string(message);
-        // SAFETY: the importer supplied this callback for this instance's lifetime; every
-        // pointer passed is a valid NUL-terminated string that outlives the call.
-        unsafe {
-            logger(
-                self.callbacks.component_environment,
-                self.instance_name.as_ptr(),
-                status,
-                category.as_ptr(),
-                c"%s".as_ptr(),
-                message.as_ptr(),
-            );
+        match self.sink {
+            Sink::Fmi2(callbacks) => {
+                let Some(logger) = callbacks.logger else {
+                    return;
+                };
+                let message = c_string(message);
+                // SAFETY: the importer supplied this callback for this instance's lifetime;
+                // every pointer passed is a valid NUL-terminated string that outlives the call.
+                unsafe {
+                    logger(
+                        callbacks.component_environment,
+                        self.instance_name.as_ptr(),
+                        status,
+                        category.as_ptr(),
+                        c"%s".as_ptr(),
+                        message.as_ptr(),
+                    );
+                }
+            }
+            Sink::Fmi3 {
+                environment,
+                log_message,
+            } => {
+                let Some(log_message) = log_message else {
+                    return;
+                };
+                let mut text = message.to_string();
+                for (from, to) in FMI3_NAMES {
+                    text = text.replace(from, to);
+                }
+                let text = c_string(&format!("{}: {text}", self.instance_name.to_string_lossy()));
+                // SAFETY: as above, for the 3.0 callback.
+                unsafe {
+                    log_message(environment, status.into(), category.as_ptr(), text.as_ptr());
+                }
+            }
         }
     }
 
@@ -227,6 +294,8 @@ fn c_string(s: &str) -> CString {
 /// The object-safe face of an instance, used by the C entry points.
 pub trait FmuInstance: Send {
     fn logger(&self) -> &Logger;
+    /// The variable table of the instance's FMU.
+    fn description(&self) -> &'static super::description::ModelDescription;
     /// Puts the instance into the error phase (after a caught panic).
     fn poison(&mut self);
     fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Outcome;
@@ -710,6 +779,10 @@ impl<M: Model> Instance<M> {
 impl<M: Model> FmuInstance for Instance<M> {
     fn logger(&self) -> &Logger {
         &self.logger
+    }
+
+    fn description(&self) -> &'static super::description::ModelDescription {
+        M::description()
     }
 
     fn poison(&mut self) {

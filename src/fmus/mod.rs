@@ -1,6 +1,6 @@
 //! The FMUs this library serves: one adapter per FMU (its variable table and its
-//! [`Model`](crate::fmi::Model) implementation), and the exported `fmi2Instantiate` that picks
-//! one by GUID.
+//! [`Model`](crate::fmi::Model) implementation), and the exported `fmi2Instantiate` and
+//! `fmi3InstantiateCoSimulation` that pick one by GUID (= FMI 3.0 instantiation token).
 
 pub mod common;
 pub mod kinetic;
@@ -18,6 +18,7 @@ pub static FMU_TYPES: [FmuType; 2] = [
 ];
 
 crate::export_fmi2_instantiate!(&FMU_TYPES);
+crate::export_fmi3_instantiate!(&FMU_TYPES);
 
 /// Defines a value-reference enum and the matching variable table in one go, so that the
 /// enum's discriminant is the row index (= value reference) by construction.
