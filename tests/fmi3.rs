@@ -1,0 +1,479 @@
+//! FMI 3.0 co-simulation through the exported `fmi3*` C entry points (docs/fmi.md, "FMI 3.0"):
+//! the 3.0 FMUs give the 2.0 FMUs' numbers bit for bit (kinetic; MD at small N), their FMU
+//! state survives get/set and serialization, `fmi3DoStep` sets its out-arguments honestly, and
+//! bad calls are refused with fmi3Error and a message.
+
+use chargedgas::fmi::abi3::*;
+use chargedgas::fmi::c_types::*;
+use chargedgas::fmi::description::{Causality, TIME_VALUE_REFERENCE};
+use chargedgas::fmi::importer::Importer;
+use chargedgas::fmi::ModelDescription;
+use chargedgas::fmus::{fmi3InstantiateCoSimulation, kinetic, md, FMU_TYPES};
+use std::ffi::{c_void, CStr, CString};
+use std::os::raw::c_char;
+
+type Log = Vec<(fmi3Status, String)>;
+
+unsafe extern "C" fn record(
+    env: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    _category: fmi3String,
+    message: fmi3String,
+) {
+    if env.is_null() || message.is_null() {
+        return;
+    }
+    let log = &mut *(env as *mut Log);
+    log.push((
+        status,
+        CStr::from_ptr(message).to_string_lossy().into_owned(),
+    ));
+}
+
+/// One FMI 3.0 co-simulation instance and the messages it logged.
+struct Fmu3 {
+    c: fmi3Instance,
+    log: Box<Log>,
+}
+
+/// The out-arguments of fmi3DoStep.
+#[derive(Debug, PartialEq)]
+struct StepOut {
+    event_handling_needed: bool,
+    terminate: bool,
+    early_return: bool,
+    last_successful_time: f64,
+}
+
+impl Fmu3 {
+    fn try_new(token: &str, event_mode_used: bool, required: &[u32]) -> (Option<Fmu3>, Log) {
+        let mut log = Box::<Log>::default();
+        let name = CString::new("test3").unwrap();
+        let token = CString::new(token).unwrap();
+        let c = unsafe {
+            fmi3InstantiateCoSimulation(
+                name.as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                FMI3_FALSE,
+                FMI3_FALSE,
+                u8::from(event_mode_used),
+                FMI3_FALSE,
+                required.as_ptr(),
+                required.len(),
+                &mut *log as *mut Log as *mut c_void,
+                Some(record),
+                None,
+            )
+        };
+        if c.is_null() {
+            (None, *log)
+        } else {
+            (Some(Fmu3 { c, log }), Vec::new())
+        }
+    }
+
+    fn new(d: &ModelDescription) -> Fmu3 {
+        let (f, log) = Self::try_new(d.guid, false, &[]);
+        f.unwrap_or_else(|| panic!("instantiate: {log:?}"))
+    }
+
+    fn last_message(&self) -> String {
+        self.log.last().map(|m| m.1.clone()).unwrap_or_default()
+    }
+
+    fn initialize(&self) -> fmi3Status {
+        let s =
+            unsafe { fmi3EnterInitializationMode(self.c, FMI3_FALSE, 0.0, 0.0, FMI3_FALSE, 0.0) };
+        if s != fmi3Status::OK {
+            return s;
+        }
+        unsafe { fmi3ExitInitializationMode(self.c) }
+    }
+
+    fn do_step(&self, t: f64, h: f64) -> (fmi3Status, StepOut) {
+        let (mut e, mut term, mut early, mut last) = (7u8, 7u8, 7u8, f64::NAN);
+        let s = unsafe {
+            fmi3DoStep(
+                self.c, t, h, FMI3_FALSE, &mut e, &mut term, &mut early, &mut last,
+            )
+        };
+        (
+            s,
+            StepOut {
+                event_handling_needed: e != 0,
+                terminate: term != 0,
+                early_return: early != 0,
+                last_successful_time: last,
+            },
+        )
+    }
+
+    fn get_f64(&self, vrs: &[u32]) -> (fmi3Status, Vec<f64>) {
+        let mut v = vec![f64::NAN; vrs.len()];
+        let s = unsafe { fmi3GetFloat64(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), v.len()) };
+        (s, v)
+    }
+
+    fn set_f64(&self, vrs: &[u32], values: &[f64]) -> fmi3Status {
+        unsafe {
+            fmi3SetFloat64(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        }
+    }
+
+    fn set_i32(&self, vrs: &[u32], values: &[i32]) -> fmi3Status {
+        unsafe {
+            fmi3SetInt32(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        }
+    }
+
+    fn get_state(&self) -> fmi3FMUState {
+        let mut state: fmi3FMUState = std::ptr::null_mut();
+        assert_eq!(
+            unsafe { fmi3GetFMUState(self.c, &mut state) },
+            fmi3Status::OK
+        );
+        assert!(!state.is_null());
+        state
+    }
+
+    fn serialize(&self, state: fmi3FMUState) -> Vec<u8> {
+        let mut size = 0usize;
+        assert_eq!(
+            unsafe { fmi3SerializedFMUStateSize(self.c, state, &mut size) },
+            fmi3Status::OK
+        );
+        let mut bytes = vec![0u8; size];
+        assert_eq!(
+            unsafe { fmi3SerializeFMUState(self.c, state, bytes.as_mut_ptr(), size) },
+            fmi3Status::OK
+        );
+        bytes
+    }
+}
+
+impl Drop for Fmu3 {
+    fn drop(&mut self) {
+        unsafe { fmi3FreeInstance(self.c) }
+    }
+}
+
+/// Every Real output and calculated parameter of a table.
+fn real_readouts(d: &ModelDescription) -> Vec<u32> {
+    (0..d.variables.len() as u32)
+        .filter(|&vr| {
+            let v = &d.variables[vr as usize];
+            v.type_name() == "Real"
+                && matches!(
+                    v.causality,
+                    Causality::Output | Causality::CalculatedParameter
+                )
+        })
+        .collect()
+}
+
+/// Runs the 2.0 and the 3.0 instance side by side over `steps` steps of `h` after `setup` (on
+/// both, through its own API) and asserts every Real readout bit-identical after each step, and
+/// the 3.0 step outputs honest.
+fn same_as_fmi2(
+    d: &ModelDescription,
+    h: f64,
+    steps: usize,
+    setup2: impl Fn(&Importer),
+    setup3: impl Fn(&Fmu3),
+) {
+    let f2 = Importer::new(&FMU_TYPES, d.guid).expect("instantiate 2.0");
+    let f3 = Fmu3::new(d);
+    setup2(&f2);
+    setup3(&f3);
+    assert_eq!(f2.initialize(None), fmi2Status::OK, "{}", f2.last_message());
+    assert_eq!(f3.initialize(), fmi3Status::OK, "{}", f3.last_message());
+    let vrs = real_readouts(d);
+    assert!(vrs.len() > 5);
+    let mut t = 0.0;
+    for _ in 0..steps {
+        assert_eq!(f2.do_step(t, h), fmi2Status::OK, "{}", f2.last_message());
+        let (s, out) = f3.do_step(t, h);
+        assert_eq!(s, fmi3Status::OK, "{}", f3.last_message());
+        t += h;
+        assert_eq!(
+            out,
+            StepOut {
+                event_handling_needed: false,
+                terminate: false,
+                early_return: false,
+                last_successful_time: t,
+            }
+        );
+        let (s2, v2) = f2.get_real(&vrs);
+        let (s3, v3) = f3.get_f64(&vrs);
+        assert_eq!((s2, s3), (fmi2Status::OK, fmi3Status::OK));
+        for ((a, b), vr) in v2.iter().zip(&v3).zip(&vrs) {
+            assert_eq!(
+                a.to_bits(),
+                b.to_bits(),
+                "{} {} at t = {t}: 2.0 {a}, 3.0 {b}",
+                d.model_name,
+                d.variables[*vr as usize].name
+            );
+        }
+        assert_eq!(f3.get_f64(&[TIME_VALUE_REFERENCE]).1, vec![t]);
+    }
+}
+
+#[test]
+fn kinetic_fmi3_equals_fmi2_bit_for_bit() {
+    let d = &kinetic::DESCRIPTION;
+    let h = d.default_experiment.step_size;
+    same_as_fmi2(d, h, 50, |_| {}, |_| {});
+}
+
+#[test]
+fn kinetic_fmi3_with_an_input_and_enum_and_boolean_parameters_equals_fmi2() {
+    use kinetic::Var;
+    let d = &kinetic::DESCRIPTION;
+    let variant = d.value_reference("variant").unwrap();
+    let aggregation = d.value_reference("aggregation").unwrap();
+    same_as_fmi2(
+        d,
+        0.2,
+        10,
+        |f| {
+            assert_eq!(f.set_integer(&[variant], &[2]), fmi2Status::OK);
+            assert_eq!(f.set_boolean(&[aggregation], &[false]), fmi2Status::OK);
+            assert_eq!(f.set_real(&[Var::Heating as u32], &[0.5]), fmi2Status::OK);
+        },
+        |f| {
+            let mut s = unsafe { fmi3SetInt64(f.c, &variant, 1, &2i64, 1) };
+            assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+            s = unsafe { fmi3SetBoolean(f.c, &aggregation, 1, &FMI3_FALSE, 1) };
+            assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+            assert_eq!(f.set_f64(&[Var::Heating as u32], &[0.5]), fmi3Status::OK);
+        },
+    );
+}
+
+#[test]
+fn md_fmi3_equals_fmi2_bit_for_bit_at_small_n() {
+    let d = &md::DESCRIPTION;
+    let n = md::Var::N as u32;
+    let h = d.default_experiment.step_size;
+    same_as_fmi2(
+        d,
+        h,
+        2,
+        |f| assert_eq!(f.set_integer(&[n], &[200]), fmi2Status::OK),
+        |f| {
+            assert_eq!(
+                f.set_i32(&[n], &[200]),
+                fmi3Status::OK,
+                "{}",
+                f.last_message()
+            )
+        },
+    );
+}
+
+/// Get/set and serialize → deserialize into a fresh instance: the continuation is bit-identical
+/// to the uninterrupted run.
+#[test]
+fn fmi3_state_get_set_and_serialize_continue_bit_identically() {
+    for (d, h) in [
+        (&kinetic::DESCRIPTION, 0.5),
+        (
+            &md::DESCRIPTION,
+            md::DESCRIPTION.default_experiment.step_size,
+        ),
+    ] {
+        let vrs = real_readouts(d);
+        let small_n = |f: &Fmu3| {
+            if d.guid == md::DESCRIPTION.guid {
+                assert_eq!(f.set_i32(&[md::Var::N as u32], &[200]), fmi3Status::OK);
+            }
+        };
+        let f = Fmu3::new(d);
+        small_n(&f);
+        assert_eq!(f.initialize(), fmi3Status::OK, "{}", f.last_message());
+        assert_eq!(f.do_step(0.0, h).0, fmi3Status::OK);
+        let state = f.get_state();
+        let bytes = f.serialize(state);
+        assert_eq!(f.do_step(h, h).0, fmi3Status::OK);
+        let (_, straight) = f.get_f64(&vrs);
+        // Set back in the same instance.
+        assert_eq!(unsafe { fmi3SetFMUState(f.c, state) }, fmi3Status::OK);
+        assert_eq!(f.get_f64(&[TIME_VALUE_REFERENCE]).1, vec![h]);
+        assert_eq!(f.do_step(h, h).0, fmi3Status::OK);
+        let (_, again) = f.get_f64(&vrs);
+        // Deserialized into a fresh instance.
+        let g = Fmu3::new(d);
+        let mut restored: fmi3FMUState = std::ptr::null_mut();
+        let s = unsafe { fmi3DeserializeFMUState(g.c, bytes.as_ptr(), bytes.len(), &mut restored) };
+        assert_eq!(s, fmi3Status::OK, "{}", g.last_message());
+        assert_eq!(unsafe { fmi3SetFMUState(g.c, restored) }, fmi3Status::OK);
+        assert_eq!(g.do_step(h, h).0, fmi3Status::OK, "{}", g.last_message());
+        let (_, resumed) = g.get_f64(&vrs);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&again), bits(&straight), "{}", d.model_name);
+        assert_eq!(bits(&resumed), bits(&straight), "{}", d.model_name);
+        // A corrupted blob is refused.
+        let mut bad = bytes.clone();
+        bad[bytes.len() / 2] ^= 0x40;
+        let mut junk: fmi3FMUState = std::ptr::null_mut();
+        let s = unsafe { fmi3DeserializeFMUState(g.c, bad.as_ptr(), bad.len(), &mut junk) };
+        assert_eq!(s, fmi3Status::Error);
+        assert!(junk.is_null());
+        let mut st = state;
+        let mut rs = restored;
+        unsafe {
+            assert_eq!(fmi3FreeFMUState(f.c, &mut st), fmi3Status::OK);
+            assert_eq!(fmi3FreeFMUState(g.c, &mut rs), fmi3Status::OK);
+        }
+        assert!(st.is_null() && rs.is_null());
+    }
+}
+
+#[test]
+fn bad_input_is_refused_with_fmi3_error_and_a_message() {
+    use kinetic::Var;
+    let d = &kinetic::DESCRIPTION;
+    let f = Fmu3::new(d);
+    let phi = d.value_reference("phi").unwrap();
+    // Out of range, named in the message; the old value stays.
+    assert_eq!(f.set_f64(&[phi], &[2.0]), fmi3Status::Error);
+    assert!(f.last_message().contains("phi"), "{}", f.last_message());
+    assert!(
+        f.last_message().contains("fmi3SetFloat64"),
+        "{}",
+        f.last_message()
+    );
+    // nValues must equal nValueReferences (no arrays).
+    let s = unsafe { fmi3SetFloat64(f.c, &phi, 1, [0.1, 0.2].as_ptr(), 2) };
+    assert_eq!(s, fmi3Status::Error);
+    assert!(f.last_message().contains("nValues"), "{}", f.last_message());
+    // An enumeration is Int64 in 3.0, not Int32; time cannot be set.
+    let variant = d.value_reference("variant").unwrap();
+    assert_eq!(f.set_i32(&[variant], &[1]), fmi3Status::Error);
+    assert!(f.last_message().contains("Int64"), "{}", f.last_message());
+    assert_eq!(
+        f.set_f64(&[TIME_VALUE_REFERENCE], &[1.0]),
+        fmi3Status::Error
+    );
+    // Types this FMU has none of.
+    let mut x = 0.0f32;
+    assert_eq!(
+        unsafe { fmi3GetFloat32(f.c, &phi, 1, &mut x, 1) },
+        fmi3Status::Error
+    );
+    assert_eq!(
+        unsafe { fmi3GetFloat32(f.c, &phi, 0, &mut x, 0) },
+        fmi3Status::OK
+    );
+    // A step before initialization, then a step at the wrong time: refused, lastSuccessfulTime
+    // is the instance time.
+    assert_eq!(f.do_step(0.0, 0.1).0, fmi3Status::Error);
+    assert_eq!(f.initialize(), fmi3Status::OK, "{}", f.last_message());
+    // Enumerations read as Int64, Booleans as one-byte bools (the defaults: 1, true).
+    let aggregation = d.value_reference("aggregation").unwrap();
+    let (mut e, mut b) = (0i64, 7u8);
+    unsafe {
+        assert_eq!(fmi3GetInt64(f.c, &variant, 1, &mut e, 1), fmi3Status::OK);
+        assert_eq!(
+            fmi3GetBoolean(f.c, &aggregation, 1, &mut b, 1),
+            fmi3Status::OK
+        );
+    }
+    assert_eq!((e, b), (1, FMI3_TRUE));
+    let (s, out) = f.do_step(0.0, 0.1);
+    assert_eq!(s, fmi3Status::OK);
+    assert_eq!(out.last_successful_time, 0.1);
+    let (s, out) = f.do_step(5.0, 0.1);
+    assert_eq!(s, fmi3Status::Error);
+    assert_eq!(out.last_successful_time, 0.1);
+    assert!(!out.early_return && !out.terminate);
+    assert!(
+        f.last_message().contains("currentCommunicationPoint"),
+        "{}",
+        f.last_message()
+    );
+    // An input out of its range in step mode.
+    assert_eq!(
+        f.set_f64(&[Var::Dilution as u32], &[f64::NAN]),
+        fmi3Status::Error
+    );
+    // Functions of undeclared features: fmi3Error with a message naming the flag.
+    assert_eq!(unsafe { fmi3EnterEventMode(f.c) }, fmi3Status::Error);
+    assert!(
+        f.last_message().contains("hasEventMode"),
+        "{}",
+        f.last_message()
+    );
+    let mut n = 0usize;
+    assert_eq!(
+        unsafe { fmi3GetNumberOfContinuousStates(f.c, &mut n) },
+        fmi3Status::Error
+    );
+    // Null instance: an error, no crash.
+    assert_eq!(
+        unsafe { fmi3Terminate(std::ptr::null_mut()) },
+        fmi3Status::Error
+    );
+    assert_eq!(unsafe { fmi3Terminate(f.c) }, fmi3Status::OK);
+    assert_eq!(unsafe { fmi3Reset(f.c) }, fmi3Status::OK);
+    assert_eq!(f.initialize(), fmi3Status::OK, "{}", f.last_message());
+    assert_eq!(f.get_f64(&[TIME_VALUE_REFERENCE]).1, vec![0.0]);
+}
+
+#[test]
+fn instantiation_refuses_what_this_fmu_does_not_offer_with_a_message() {
+    let d = &kinetic::DESCRIPTION;
+    let (f, log) = Fmu3::try_new("{not-a-token}", false, &[]);
+    assert!(f.is_none());
+    assert!(log.iter().any(|(s, m)| *s == fmi3Status::Error
+        && m.contains("instantiationToken")
+        && m.contains(kinetic::DESCRIPTION.guid)));
+    let (f, log) = Fmu3::try_new(d.guid, true, &[]);
+    assert!(f.is_none());
+    assert!(
+        log.iter().any(|(_, m)| m.contains("eventModeUsed")),
+        "{log:?}"
+    );
+    let (f, log) = Fmu3::try_new(d.guid, false, &[3]);
+    assert!(f.is_none());
+    assert!(
+        log.iter().any(|(_, m)| m.contains("intermediate")),
+        "{log:?}"
+    );
+    let mut me_log = Log::new();
+    let name = CString::new("me").unwrap();
+    let token = CString::new(d.guid).unwrap();
+    let c = unsafe {
+        fmi3InstantiateModelExchange(
+            name.as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            FMI3_FALSE,
+            FMI3_FALSE,
+            &mut me_log as *mut Log as *mut c_void,
+            Some(record),
+        )
+    };
+    assert!(c.is_null());
+    assert!(
+        me_log.iter().any(|(_, m)| m.contains("Model Exchange")),
+        "{me_log:?}"
+    );
+    let version = unsafe { CStr::from_ptr(fmi3GetVersion() as *const c_char) };
+    assert_eq!(version.to_str(), Ok("3.0"));
+}
