@@ -1,0 +1,100 @@
+"""The FMI 3.0 co-simulation FMUs (ChargedGasKinetic3.fmu, ChargedGasMD3.fmu; docs/fmi.md "FMI
+3.0") through FMPy: validation clean, the same variables as the 2.0 FMUs, simulate_fmu equal to
+the 2.0 result bit for bit (kinetic with and without an input signal; MD at small N), and an FMU
+state serialized by one instance continues bit-identically in another."""
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi3 import FMU3Slave
+from fmpy.validation import validate_fmu
+
+from conftest import fmu_path
+
+PAIRS = [("ChargedGasKinetic", "ChargedGasKinetic3"), ("ChargedGasMD", "ChargedGasMD3")]
+T_REF = 4.78e-3
+
+
+def assert_bit_identical(r2, r3):
+    assert r2.dtype.names == r3.dtype.names
+    assert len(r2) == len(r3) > 2
+    for name in r2.dtype.names:
+        a, b = np.ascontiguousarray(r2[name]), np.ascontiguousarray(r3[name])
+        assert np.array_equal(a.view(np.uint8), b.view(np.uint8)), name
+
+
+@pytest.mark.parametrize("name2,name3", PAIRS)
+def test_fmi3_fmu_validates_and_declares_the_fmi2_variables(name2, name3):
+    assert validate_fmu(fmu_path(name3)) == []
+    md2 = read_model_description(fmu_path(name2))
+    md3 = read_model_description(fmu_path(name3))
+    assert md3.fmiVersion == "3.0"
+    assert md3.instantiationToken == md2.guid
+    assert md3.coSimulation.modelIdentifier == md2.coSimulation.modelIdentifier
+    assert md3.modelExchange is None
+    assert md3.coSimulation.canGetAndSetFMUstate and md3.coSimulation.canSerializeFMUstate
+    rows3 = [v for v in md3.modelVariables if v.causality != "independent"]
+    assert [v.name for v in md3.modelVariables if v.causality == "independent"] == ["time"]
+    assert len(rows3) == len(md2.modelVariables)
+    types = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean",
+             "Enumeration": "Enumeration"}
+    for v2, v3 in zip(md2.modelVariables, rows3):
+        assert (v3.name, v3.valueReference, v3.causality, v3.variability, v3.start) == (
+            v2.name, v2.valueReference, v2.causality, v2.variability, v2.start), v2.name
+        assert v3.type == types[v2.type], v2.name
+        assert (v3.unit, v3.min, v3.max) == (v2.unit, v2.min, v2.max), v2.name
+    assert [o.variable.name for o in md3.outputs] == [o.variable.name for o in md2.outputs]
+
+
+def test_kinetic_fmi3_simulate_fmu_equals_fmi2_bit_for_bit():
+    r2 = simulate_fmu(fmu_path("ChargedGasKinetic"))
+    r3 = simulate_fmu(fmu_path("ChargedGasKinetic3"))
+    assert_bit_identical(r2, r3)
+
+
+def test_kinetic_fmi3_with_an_input_signal_equals_fmi2_bit_for_bit():
+    rows = [(0.0, 1e-3, 0.0), (0.51, 1e-3, 0.0), (0.51, 1e-3, 5.0), (1.0, 1e-3, 5.0)]
+    signal = np.array(rows, dtype=[("time", float), ("heating", float),
+                                   ("charge_relaxation", float)])
+    kw = dict(stop_time=1.0, output_interval=0.02, input=signal,
+              start_values={"dq2_0_star": 0.2, "variant": 2})
+    r2 = simulate_fmu(fmu_path("ChargedGasKinetic"), **kw)
+    r3 = simulate_fmu(fmu_path("ChargedGasKinetic3"), **kw)
+    assert_bit_identical(r2, r3)
+
+
+def test_md_fmi3_simulate_fmu_equals_fmi2_bit_for_bit_at_small_n():
+    kw = dict(stop_time=3 * T_REF, output_interval=T_REF, start_values={"N": 300, "C_dq": 0.1})
+    r2 = simulate_fmu(fmu_path("ChargedGasMD"), **kw)
+    r3 = simulate_fmu(fmu_path("ChargedGasMD3"), **kw)
+    assert_bit_identical(r2, r3)
+
+
+def test_fmi3_serialized_state_continues_bit_identically_in_a_new_instance(tmp_path):
+    path = fmu_path("ChargedGasKinetic3")
+    md = read_model_description(path)
+    unzipdir = extract(path, unzipdir=str(tmp_path / "unz"))
+    vrs = [v.valueReference for v in md.modelVariables if v.causality == "output"
+           and v.type == "Float64"]
+
+    def slave(name):
+        s = FMU3Slave(guid=md.instantiationToken, unzipDirectory=unzipdir,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        s.instantiate()
+        s.enterInitializationMode(startTime=0.0)
+        s.exitInitializationMode()
+        return s
+
+    a = slave("a")
+    a.doStep(0.0, 0.5)
+    blob = a.serializeFMUState(a.getFMUState())
+    a.doStep(0.5, 0.5)
+    straight = a.getFloat64(vrs)
+    b = slave("b")
+    b.setFMUState(b.deserializeFMUState(blob))
+    b.doStep(0.5, 0.5)
+    resumed = b.getFloat64(vrs)
+    assert np.array_equal(np.array(straight).view(np.uint64), np.array(resumed).view(np.uint64))
+    for s in (a, b):
+        s.terminate()
+        s.freeInstance()
