@@ -1,5 +1,6 @@
 """The packaged shared library is portable and small: it needs no glibc symbol version above
-GLIBC_2.17, exports exactly the FMI 2.0 API, links only glibc's own libraries, carries no symbol
+GLIBC_2.17, exports exactly the FMI 2.0 and FMI 3.0 APIs (one library serves both; docs/fmi.md
+"FMI 3.0"), links only glibc's own libraries, carries no symbol
 table or debug info, and is at most 3 MB (docs/fmi.md, "Portable binary"). The ELF is read here
 with the standard library only (no readelf needed)."""
 
@@ -31,6 +32,36 @@ FMI2_API = set(
     """.split()
 )
 assert len(FMI2_API) == 44
+
+# The 75 functions of the FMI 3.0 standard (fmi3FunctionTypes.h: common, Model Exchange,
+# Co-Simulation, Scheduled Execution).
+FMI3_API = set(
+    """
+    fmi3GetVersion fmi3SetDebugLogging fmi3InstantiateModelExchange fmi3InstantiateCoSimulation
+    fmi3InstantiateScheduledExecution fmi3FreeInstance fmi3EnterInitializationMode
+    fmi3ExitInitializationMode fmi3EnterEventMode fmi3Terminate fmi3Reset
+    fmi3GetFloat32 fmi3GetFloat64 fmi3GetInt8 fmi3GetUInt8 fmi3GetInt16 fmi3GetUInt16
+    fmi3GetInt32 fmi3GetUInt32 fmi3GetInt64 fmi3GetUInt64 fmi3GetBoolean fmi3GetString
+    fmi3GetBinary fmi3GetClock fmi3SetFloat32 fmi3SetFloat64 fmi3SetInt8 fmi3SetUInt8
+    fmi3SetInt16 fmi3SetUInt16 fmi3SetInt32 fmi3SetUInt32 fmi3SetInt64 fmi3SetUInt64
+    fmi3SetBoolean fmi3SetString fmi3SetBinary fmi3SetClock
+    fmi3GetNumberOfVariableDependencies fmi3GetVariableDependencies
+    fmi3GetFMUState fmi3SetFMUState fmi3FreeFMUState fmi3SerializedFMUStateSize
+    fmi3SerializeFMUState fmi3DeserializeFMUState
+    fmi3GetDirectionalDerivative fmi3GetAdjointDerivative
+    fmi3EnterConfigurationMode fmi3ExitConfigurationMode
+    fmi3GetIntervalDecimal fmi3GetIntervalFraction fmi3GetShiftDecimal fmi3GetShiftFraction
+    fmi3SetIntervalDecimal fmi3SetIntervalFraction fmi3SetShiftDecimal fmi3SetShiftFraction
+    fmi3EvaluateDiscreteStates fmi3UpdateDiscreteStates
+    fmi3EnterContinuousTimeMode fmi3CompletedIntegratorStep fmi3SetTime fmi3SetContinuousStates
+    fmi3GetContinuousStateDerivatives fmi3GetEventIndicators fmi3GetContinuousStates
+    fmi3GetNominalsOfContinuousStates fmi3GetNumberOfEventIndicators
+    fmi3GetNumberOfContinuousStates
+    fmi3EnterStepMode fmi3GetOutputDerivatives fmi3DoStep
+    fmi3ActivateModelPartition
+    """.split()
+)
+assert len(FMI3_API) == 75
 
 # What a glibc system provides (glibc 2.17 still had libpthread, libdl and librt apart).
 GLIBC_LIBRARIES = {
@@ -119,11 +150,14 @@ def glibc_version(name):
     return tuple(int(x) for x in name[len("GLIBC_"):].split("."))
 
 
-@pytest.fixture(params=["ChargedGasKinetic", "ChargedGasMD"])
+@pytest.fixture(params=[("ChargedGasKinetic", "linux64"), ("ChargedGasMD", "linux64"),
+                        ("ChargedGasKinetic3", "x86_64-linux"), ("ChargedGasMD3", "x86_64-linux")])
 def library(request):
-    with zipfile.ZipFile(fmu_path(request.param)) as z:
-        data = z.read(f"binaries/linux64/{request.param}.so")
-    return request.param, data
+    fmu, platform = request.param
+    identifier = fmu.removesuffix("3")
+    with zipfile.ZipFile(fmu_path(fmu)) as z:
+        data = z.read(f"binaries/{platform}/{identifier}.so")
+    return fmu, data
 
 
 def test_no_glibc_symbol_version_above_2_17(library):
@@ -138,12 +172,13 @@ def test_no_glibc_symbol_version_above_2_17(library):
     assert all(lib in GLIBC_LIBRARIES for lib, _ in versions), versions
 
 
-def test_exports_exactly_the_fmi2_api(library):
+def test_exports_exactly_the_fmi2_and_fmi3_apis(library):
     name, data = library
     exported = set(Elf(data).exported())
     assert "fmi2Instantiate" in exported, f"{name}: the reader found no fmi2 symbol"
-    assert exported - FMI2_API == set(), f"{name} exports more than FMI 2.0"
+    assert exported - FMI2_API - FMI3_API == set(), f"{name} exports more than FMI 2.0 and 3.0"
     assert FMI2_API - exported == set(), f"{name} lacks FMI 2.0 functions"
+    assert FMI3_API - exported == set(), f"{name} lacks FMI 3.0 functions"
 
 
 def test_links_only_glibc_and_is_stripped_and_small(library):
