@@ -1,12 +1,11 @@
 """The FMI 3.0 co-simulation FMUs (ChargedGasKinetic3.fmu, ChargedGasMD3.fmu; docs/fmi.md "FMI
 3.0") through FMPy: validation clean, the same variables as the 2.0 FMUs, simulate_fmu equal to
 the 2.0 result bit for bit (kinetic with and without an input signal; MD at small N), and an FMU
-state serialized by one instance continues bit-identically in another."""
+state serialized by one process continues bit-identically in another."""
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description, simulate_fmu
-from fmpy.fmi3 import FMU3Slave
+from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
 from conftest import fmu_path
@@ -70,31 +69,55 @@ def test_md_fmi3_simulate_fmu_equals_fmi2_bit_for_bit_at_small_n():
     assert_bit_identical(r2, r3)
 
 
-def test_fmi3_serialized_state_continues_bit_identically_in_a_new_instance(tmp_path):
-    path = fmu_path("ChargedGasKinetic3")
-    md = read_model_description(path)
-    unzipdir = extract(path, unzipdir=str(tmp_path / "unz"))
-    vrs = [v.valueReference for v in md.modelVariables if v.causality == "output"
-           and v.type == "Float64"]
+# Run in this process and, for the resumed half, in a fresh Python process: extract the FMU,
+# start an FMU3Slave at t = 0 (or from a serialized state) and step; prints the outputs' bits.
+SLAVE = """
+import json, sys
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi3 import FMU3Slave
 
-    def slave(name):
-        s = FMU3Slave(guid=md.instantiationToken, unzipDirectory=unzipdir,
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        s.instantiate()
+def run(path, unzipdir, blob_in=None, blob_out=None):
+    md = read_model_description(path)
+    vrs = [v.valueReference for v in md.modelVariables
+           if v.causality == "output" and v.type == "Float64"]
+    s = FMU3Slave(guid=md.instantiationToken, unzipDirectory=extract(path, unzipdir=unzipdir),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="s")
+    s.instantiate()
+    if blob_in is None:
         s.enterInitializationMode(startTime=0.0)
         s.exitInitializationMode()
-        return s
+        s.doStep(0.0, 0.5)
+        if blob_out is not None:
+            open(blob_out, "wb").write(bytes(s.serializeFMUState(s.getFMUState())))
+    else:
+        s.setFMUState(s.deserializeFMUState(open(blob_in, "rb").read()))
+    s.doStep(0.5, 0.5)
+    out = np.array(s.getFloat64(vrs)).view(np.uint64).tolist()
+    s.terminate()
+    s.freeInstance()
+    return out
 
-    a = slave("a")
-    a.doStep(0.0, 0.5)
-    blob = a.serializeFMUState(a.getFMUState())
-    a.doStep(0.5, 0.5)
-    straight = a.getFloat64(vrs)
-    b = slave("b")
-    b.setFMUState(b.deserializeFMUState(blob))
-    b.doStep(0.5, 0.5)
-    resumed = b.getFloat64(vrs)
-    assert np.array_equal(np.array(straight).view(np.uint64), np.array(resumed).view(np.uint64))
-    for s in (a, b):
-        s.terminate()
-        s.freeInstance()
+if __name__ == "__main__":
+    print(json.dumps(run(sys.argv[1], sys.argv[2], blob_in=sys.argv[3])))
+"""
+
+
+def test_fmi3_serialized_state_continues_bit_identically_in_a_new_process(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    script = tmp_path / "slave.py"
+    script.write_text(SLAVE)
+    namespace = {}
+    exec(compile(SLAVE, str(script), "exec"), namespace)
+    path = fmu_path("ChargedGasKinetic3")
+    blob = tmp_path / "state.bin"
+    straight = namespace["run"](path, str(tmp_path / "a"), blob_out=str(blob))
+    assert blob.stat().st_size > 100
+    done = subprocess.run([sys.executable, str(script), path, str(tmp_path / "b"), str(blob)],
+                          capture_output=True, text=True, check=True)
+    resumed = json.loads(done.stdout.strip().splitlines()[-1])
+    assert len(straight) > 5
+    assert resumed == straight
