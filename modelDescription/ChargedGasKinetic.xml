@@ -212,6 +212,12 @@
     <ScalarVariable name="der(monomer_density_star)" valueReference="43" description="Time derivative of the total monomer density: monomer_source - dilution times it (reduced, per second)" causality="local" variability="continuous" initial="calculated">
       <Real declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s" derivative="43"/>
     </ScalarVariable>
+    <ScalarVariable name="B_finite" valueReference="44" description="Bjerrum number over the aggregates that do not span the box (MD; kinetic: B)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="dq2_finite_star" valueReference="45" description="Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: dq2_star)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -231,6 +237,8 @@
       <Unknown index="41" dependencies="24 25 26 43"/>
       <Unknown index="42" dependencies="24 25 26 43"/>
       <Unknown index="43" dependencies="43"/>
+      <Unknown index="45" dependencies="24 25 26 43"/>
+      <Unknown index="46" dependencies="24 25 26 43"/>
     </Outputs>
     <Derivatives>
       <Unknown index="29" dependencies="24 25 26 43 35 36"/>
@@ -262,6 +270,8 @@
       <Unknown index="42"/>
       <Unknown index="43"/>
       <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -261,6 +261,12 @@
     <ScalarVariable name="dissipation_rate" valueReference="60" description="Kinetic energy dissipated by collisions per volume and time" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="PowerDensity" quantity="PowerDensity" unit="W/m3"/>
     </ScalarVariable>
+    <ScalarVariable name="B_finite" valueReference="61" description="Bjerrum number over the aggregates that do not span the box (MD; kinetic: B)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="dq2_finite_star" valueReference="62" description="Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: dq2_star)" causality="output" variability="continuous" initial="calculated">
+      <Real declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -292,6 +298,8 @@
       <Unknown index="59" dependencies=""/>
       <Unknown index="60" dependencies=""/>
       <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="19"/>
@@ -326,6 +334,8 @@
       <Unknown index="59"/>
       <Unknown index="60"/>
       <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -335,6 +335,20 @@ pub const DISSIPATION_RATE_OUT: Variable = Variable::real_output(
     &POWER_DENSITY,
     "Kinetic energy dissipated by collisions per volume and time",
 );
+/// B and ⟨δq²⟩* over the aggregates that do not percolate (docs/analysis-percolation.md): a
+/// box-spanning cluster is no particle of the gas, and its net charge dominates B once it
+/// exists. The kinetic model has no percolation: there they equal B and dq2_star.
+pub const B_FINITE_OUT: Variable = Variable::real_output(
+    "B_finite",
+    &BJERRUM_NUMBER,
+    "Bjerrum number over the aggregates that do not span the box (MD; kinetic: B)",
+);
+pub const DQ2_FINITE_STAR_OUT: Variable = Variable::real_output(
+    "dq2_finite_star",
+    &REDUCED_CHARGE_VARIANCE,
+    "Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: \
+     dq2_star)",
+);
 
 /// The four coupling inputs, with their one SI → reduced conversion (both FMUs convert with
 /// it, so a script that swaps FMUs drives both alike).
@@ -534,6 +548,9 @@ pub struct CommonOutputs {
     pub bjerrum: f64,
     /// Mean aggregate mass in m0 (monomers per aggregate).
     pub m_star: f64,
+    /// B and ⟨δq²⟩* over the aggregates that do not percolate ([`B_FINITE_OUT`]).
+    pub bjerrum_finite: f64,
+    pub dq2_finite_star: f64,
 }
 
 /// The outputs and calculated parameters of the common contract; each adapter maps its own
@@ -553,6 +570,8 @@ pub enum CommonVar {
     MStar,
     QRef,
     TRef,
+    BFinite,
+    Dq2FiniteStar,
 }
 
 impl CommonVar {
@@ -572,6 +591,8 @@ impl CommonVar {
             CommonVar::MStar => &M_STAR_OUT,
             CommonVar::QRef => &Q_REF,
             CommonVar::TRef => &T_REF,
+            CommonVar::BFinite => &B_FINITE_OUT,
+            CommonVar::Dq2FiniteStar => &DQ2_FINITE_STAR_OUT,
         }
     }
 }
@@ -593,6 +614,8 @@ impl CommonOutputs {
             CommonVar::MStar => self.m_star,
             CommonVar::QRef => s.charge(),
             CommonVar::TRef => s.time(),
+            CommonVar::BFinite => self.bjerrum_finite,
+            CommonVar::Dq2FiniteStar => self.dq2_finite_star,
         }
     }
 

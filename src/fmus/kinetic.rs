@@ -240,6 +240,9 @@ crate::variable_table! {
             Var::Dilution as u32,
             Var::MonomerSource as u32,
         ]),
+        // Appended: B and <dq^2>* without percolating aggregates (equal to B, dq2_star here).
+        BFinite => common::B_FINITE_OUT.depending_on(ALL_STATES),
+        Dq2FiniteStar => common::DQ2_FINITE_STAR_OUT.depending_on(ALL_STATES),
     }
 }
 
@@ -419,6 +422,8 @@ fn common_var(var: Var) -> Option<CommonVar> {
         Var::Dq2Star => CommonVar::Dq2Star,
         Var::DStar => CommonVar::DStar,
         Var::MStar => CommonVar::MStar,
+        Var::BFinite => CommonVar::BFinite,
+        Var::Dq2FiniteStar => CommonVar::Dq2FiniteStar,
         _ => return None,
     })
 }
@@ -443,14 +448,18 @@ impl KineticFmu {
         let MeState { t, y } = self.current();
         let rhs = self.sim.rhs();
         let rho = y[3];
+        let bjerrum = rhs.bjerrum_at(&gas(&y), rho);
         CommonOutputs {
             t_star: t,
             n_star: y[0],
             temperature_star: y[1],
             dq2_star: y[2],
             d_star: rhs.diameter_at(y[0], rho),
-            bjerrum: rhs.bjerrum_at(&gas(&y), rho),
+            bjerrum,
             m_star: rhs.aggregate_mass_at(y[0], rho),
+            // A homogeneous gas of aggregates: nothing percolates.
+            bjerrum_finite: bjerrum,
+            dq2_finite_star: y[2],
         }
     }
 

@@ -314,6 +314,9 @@ crate::variable_table! {
         AggregationRate => common::AGGREGATION_RATE_OUT.depending_on(NO_INPUT),
         CollisionRate => common::COLLISION_RATE_OUT.depending_on(NO_INPUT),
         DissipationRate => common::DISSIPATION_RATE_OUT.depending_on(NO_INPUT),
+        // Appended: B and <dq^2>* without percolating aggregates (docs/analysis-percolation.md).
+        BFinite => common::B_FINITE_OUT.depending_on(NO_INPUT),
+        Dq2FiniteStar => common::DQ2_FINITE_STAR_OUT.depending_on(NO_INPUT),
     }
 }
 
@@ -686,7 +689,8 @@ fn needed(var: Var) -> Option<Request> {
         | Var::FractalMassMin
         | Var::FractalMassMax
         | Var::FractalDefined => Some(FRACTAL),
-        Var::PercolatingClusters => Some(GEOMETRY),
+        Var::PercolatingClusters | Var::Dq2FiniteStar => Some(GEOMETRY),
+        Var::BFinite => Some(union(&FLOW, &GEOMETRY)),
         _ => None,
     }
 }
@@ -728,6 +732,8 @@ fn common_var(var: Var) -> Option<CommonVar> {
         Var::Dq2Star => CommonVar::Dq2Star,
         Var::DStar => CommonVar::DStar,
         Var::MStar => CommonVar::MStar,
+        Var::BFinite => CommonVar::BFinite,
+        Var::Dq2FiniteStar => CommonVar::Dq2FiniteStar,
         _ => return None,
     })
 }
@@ -878,6 +884,9 @@ impl MdFmu {
             d_star: o.size,
             bjerrum: o.bjerrum.unwrap_or(0.0),
             m_star: o.mean_mass,
+            // Requested with geometry (`needed`); without it the full population's values.
+            bjerrum_finite: o.finite.map_or(o.bjerrum, |f| f.bjerrum).unwrap_or(0.0),
+            dq2_finite_star: o.finite.map_or(o.charge_variance, |f| f.charge_variance),
         })
     }
 }

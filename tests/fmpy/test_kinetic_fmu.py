@@ -342,3 +342,13 @@ def test_enskog_switch_through_the_fmu(kinetic):
     s.setInteger([vr["variant"]], [VARIANTS["table"]])
     expect_error(kinetic, lambda: s.setInteger([vr["enskog"]], [ENSKOG["on"]]), "enskog")
     expect_error(kinetic, lambda: s.setInteger([vr["enskog"]], [4]), "not an item of Enskog")
+
+
+def test_finite_aggregate_outputs_equal_the_full_ones():
+    # The kinetic model's gas never percolates: B_finite and dq2_finite_star (the MD's outputs
+    # without a spanning cluster, docs/analysis-percolation.md) are B and dq2_star.
+    res = simulate_fmu(fmu_path("ChargedGasKinetic"), stop_time=1.0, output_interval=0.05,
+                       output=["B", "B_finite", "dq2_star", "dq2_finite_star"])
+    assert np.array_equal(res["B"], res["B_finite"])
+    assert np.array_equal(res["dq2_star"], res["dq2_finite_star"])
+    assert res["B"][-1] > 0.0

@@ -192,3 +192,25 @@ def test_a_dense_gas_with_a_long_cutoff_percolates_under_the_distance_rule():
     }
     assert res[2]["percolating_clusters"][0] >= 1 and res[2]["largest_cluster"][0] > 1000
     assert res[1]["percolating_clusters"][0] == 0 and res[1]["N_agg"][0] == 2000
+
+
+def test_finite_aggregate_outputs_leave_the_percolating_cluster_out():
+    # docs/analysis-percolation.md: B_finite and dq2_finite_star over the aggregates that do not
+    # span the box. A dense charged gas (phi = 0.5, cluster_cutoff 1.05 d0) percolates under the
+    # distance rule (one cluster of ~1800 beside ~100 small ones): the spanning cluster's net
+    # charge is left out; under the bound rule (K = 0: nothing bound) nothing percolates and the
+    # finite outputs are the full ones, bit for bit.
+    res = {
+        rule: simulate_fmu(
+            fmu_path(NAME), stop_time=T_REF, output_interval=T_REF,
+            start_values={"N": 2000, "phi": 0.5, "K": 0.0, "cluster_cutoff": 1.05,
+                          "aggregate_rule": rule, "dq2_0_star": 1.0},
+            output=["dq2_star", "dq2_finite_star", "B", "B_finite", "percolating_clusters"],
+        )
+        for rule in (1, 2)
+    }
+    bound, distance = res[1][0], res[2][0]
+    assert bound["percolating_clusters"] == 0
+    assert bound["dq2_finite_star"] == bound["dq2_star"] and bound["B_finite"] == bound["B"]
+    assert distance["percolating_clusters"] >= 1
+    assert 0.0 < distance["dq2_finite_star"] != distance["dq2_star"]
