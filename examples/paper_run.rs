@@ -206,11 +206,11 @@ pub struct Summary {
     pub wall_s: f64,
 }
 
-/// The MD FMU's outputs at the current step, as one CSV row.
-fn output_row(sim: &Simulation, analyzer: &mut Analyzer, wall_s: f64) -> Result<String, String> {
+/// The simulation's current particles as the analysis sees them.
+pub fn snapshot(sim: &Simulation) -> Snapshot<'_> {
     let [x, y, z] = sim.positions();
     let [vx, vy, vz] = sim.velocities();
-    let snapshot = Snapshot {
+    Snapshot {
         x,
         y,
         z,
@@ -219,7 +219,12 @@ fn output_row(sim: &Simulation, analyzer: &mut Analyzer, wall_s: f64) -> Result<
         vz,
         q: sim.charges(),
         box_len: sim.box_length(),
-    };
+    }
+}
+
+/// The MD FMU's outputs at the current step, as one CSV row.
+fn output_row(sim: &Simulation, analyzer: &mut Analyzer, wall_s: f64) -> Result<String, String> {
+    let snapshot = snapshot(sim);
     // The FMU's deepest analysis (local flow for T, B, Ma; geometry and fit for D_f).
     let request = Request {
         size_distribution: false,

@@ -9,7 +9,7 @@
 #[path = "paper_run.rs"]
 mod paper_run;
 
-use chargedgas::analysis::{AnalysisParams, Analyzer, Request, Snapshot};
+use chargedgas::analysis::{AnalysisParams, Analyzer, Request};
 use chargedgas::md::Simulation;
 
 fn variance(values: impl Iterator<Item = f64> + Clone) -> f64 {
@@ -41,18 +41,7 @@ fn run() -> Result<(), String> {
         if t > sim.time() {
             sim.advance_to(t).map_err(|e| e.to_string())?;
         }
-        let [x, y, z] = sim.positions();
-        let [vx, vy, vz] = sim.velocities();
-        let snapshot = Snapshot {
-            x,
-            y,
-            z,
-            vx,
-            vy,
-            vz,
-            q: sim.charges(),
-            box_len: sim.box_length(),
-        };
+        let snapshot = paper_run::snapshot(&sim);
         let request = Request {
             size_distribution: false,
             ..Request::ALL
