@@ -118,6 +118,8 @@
     <Float64 name="dissipation_rate" valueReference="41" description="Kinetic energy dissipated by collisions per volume and time" causality="output" variability="continuous" initial="calculated" declaredType="PowerDensity" quantity="PowerDensity" unit="W/m3"/>
     <Float64 name="monomer_density_star" valueReference="42" description="Total monomer number density (free or in aggregates) in 1/d0^3; n0* = 6 phi/pi without source and dilution" causality="output" variability="continuous" initial="calculated" declaredType="ReducedNumberDensity" quantity="ReducedNumberDensity" unit="1"/>
     <Float64 name="der(monomer_density_star)" valueReference="43" description="Time derivative of the total monomer density: monomer_source - dilution times it (reduced, per second)" causality="local" variability="continuous" initial="calculated" declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s"/>
+    <Float64 name="B_finite" valueReference="44" description="Bjerrum number over the aggregates that do not span the box (MD; kinetic: B)" causality="output" variability="continuous" initial="calculated" declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
+    <Float64 name="dq2_finite_star" valueReference="45" description="Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: dq2_star)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="17" dependencies=""/>
@@ -136,6 +138,8 @@
     <Output valueReference="40" dependencies=""/>
     <Output valueReference="41" dependencies=""/>
     <Output valueReference="42" dependencies=""/>
+    <Output valueReference="44" dependencies=""/>
+    <Output valueReference="45" dependencies=""/>
     <InitialUnknown valueReference="14"/>
     <InitialUnknown valueReference="15"/>
     <InitialUnknown valueReference="16"/>
@@ -155,5 +159,7 @@
     <InitialUnknown valueReference="40"/>
     <InitialUnknown valueReference="41"/>
     <InitialUnknown valueReference="42"/>
+    <InitialUnknown valueReference="44"/>
+    <InitialUnknown valueReference="45"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -134,6 +134,8 @@
     <Float64 name="aggregation_rate" valueReference="58" description="Aggregates lost to sticking collisions per volume and time (-dn/dt without dilution and source)" causality="output" variability="continuous" initial="calculated" declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)"/>
     <Float64 name="collision_rate" valueReference="59" description="Pair collisions (bouncing and sticking) per volume and time" causality="output" variability="continuous" initial="calculated" declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)"/>
     <Float64 name="dissipation_rate" valueReference="60" description="Kinetic energy dissipated by collisions per volume and time" causality="output" variability="continuous" initial="calculated" declaredType="PowerDensity" quantity="PowerDensity" unit="W/m3"/>
+    <Float64 name="B_finite" valueReference="61" description="Bjerrum number over the aggregates that do not span the box (MD; kinetic: B)" causality="output" variability="continuous" initial="calculated" declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
+    <Float64 name="dq2_finite_star" valueReference="62" description="Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: dq2_star)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="22" dependencies=""/>
@@ -164,6 +166,8 @@
     <Output valueReference="58" dependencies=""/>
     <Output valueReference="59" dependencies=""/>
     <Output valueReference="60" dependencies=""/>
+    <Output valueReference="61" dependencies=""/>
+    <Output valueReference="62" dependencies=""/>
     <InitialUnknown valueReference="18"/>
     <InitialUnknown valueReference="19"/>
     <InitialUnknown valueReference="20"/>
@@ -196,5 +200,7 @@
     <InitialUnknown valueReference="58"/>
     <InitialUnknown valueReference="59"/>
     <InitialUnknown valueReference="60"/>
+    <InitialUnknown valueReference="61"/>
+    <InitialUnknown valueReference="62"/>
   </ModelStructure>
 </fmiModelDescription>
