@@ -20,7 +20,9 @@
 //!   B ≥ 1 ([`TableShapes::printed`] returns `None`).
 
 use super::complex::C64;
+use super::tables::LogTable;
 use std::f64::consts::PI;
+use std::sync::LazyLock;
 
 /// Taylor coefficients kept per function.
 const TAYLOR_TERMS: usize = 40;
@@ -153,108 +155,268 @@ fn circle_mean(k: usize, b0: f64, r: f64) -> f64 {
     s / CIRCLE_POINTS as f64
 }
 
-/// Below B = 1 the pole factor of g5 is split off: h(s) = s⁵·g5 with s = l₁ = √(1−B²) is
-/// analytic in |s| < 1 (B = √(1−s²)), and the direct form loses ~eps/(1−B) to cancellation, so
-/// for l₁ < [`G5_POLE_WINDOW`] g5 = (circle mean of h around s)/l₁⁵.
-const G5_POLE_WINDOW: f64 = 0.15;
-const G5_POLE_RADIUS: f64 = 0.35;
+/// g5 near its pole. Derivation (docs/kinetic-table-evaluation.md): the printed g5 depends on
+/// l₁ = √(1−B²) through l₁ itself, not only through l₁², and its denominators q3, q7 contain
+/// l₁·P = l₁⁵·l⁴. So g5 = (E₁(B) + l₁·E₂(B))/l₁⁵ with E₁, E₂ analytic at B = 1: the singular
+/// part is (1−B)^{−5/2}·analytic **plus** (1−B)^{−2}·analytic, and (1−B)^{5/2}·g5 is not
+/// analytic in B at 1. What is analytic is h(s) = s⁵·g5 as a function of s = l₁, with
+/// B = √(1−s²): in |s| < 1 (B = 0 is at s = ±1). h is evaluated from its Taylor series in s,
+/// whose coefficients come once from the far form on the circle |s| = [`H_RADIUS`]; on that
+/// circle the far form is far from its 0/0 at s = 0, so the coefficients carry no cancellation
+/// (the direct form loses ~eps/(1 − B) next to the pole).
+const H_TERMS: usize = 96;
+const H_POINTS: usize = 192;
+const H_RADIUS: f64 = 0.75;
+/// The reference evaluation uses the series of h for s < this (B > 0.8).
+const H_REFERENCE_MAX_S: f64 = 0.6;
 
-fn g5_near_pole(b: f64) -> f64 {
-    let s0 = ((1.0 - b) * (1.0 + b)).sqrt();
-    let mut acc = 0.0;
-    for j in 0..CIRCLE_POINTS {
-        let th = 2.0 * PI * (j as f64 + 0.5) / CIRCLE_POINTS as f64;
-        let s = C64::new(s0 + G5_POLE_RADIUS * th.cos(), G5_POLE_RADIUS * th.sin());
-        let bz = (1.0 - s * s).sqrt();
-        acc += (printed_complex_with_l1(bz, s, true)[4] * s.powi(5)).re;
-    }
-    acc / CIRCLE_POINTS as f64 / s0.powi(5)
+/// h(s) = s⁵·g5(√(1−s²)) at complex s (far form, l₁ = s).
+fn g5_times_l1_pow5(s: C64) -> C64 {
+    let bz = (1.0 - s * s).sqrt();
+    printed_complex_with_l1(bz, s, true)[TableFn::G5.index()] * s.powi(5)
 }
 
-/// Table I functions g1 … g5 (prefactors excluded, g4 with its printed sign), with the Taylor
-/// coefficients at B = 0 precomputed. Cheap to clone.
-#[derive(Clone, Debug)]
-pub struct TableShapes {
+fn h_series_coefficients() -> [f64; H_TERMS] {
+    let values: Vec<C64> = (0..H_POINTS)
+        .map(|j| {
+            let th = 2.0 * PI * (j as f64 + 0.5) / H_POINTS as f64;
+            g5_times_l1_pow5(C64::new(H_RADIUS * th.cos(), H_RADIUS * th.sin()))
+        })
+        .collect();
+    let mut c = [0.0; H_TERMS];
+    for (order, coeff) in c.iter_mut().enumerate() {
+        let mut sum = 0.0;
+        for (j, v) in values.iter().enumerate() {
+            let ang = -(order as f64) * 2.0 * PI * (j as f64 + 0.5) / H_POINTS as f64;
+            sum += v.re * ang.cos() - v.im * ang.sin();
+        }
+        *coeff = sum / (H_POINTS as f64 * H_RADIUS.powi(order as i32));
+    }
+    c
+}
+
+/// Horner sum of the first `terms` coefficients at x.
+fn horner(c: &[f64], x: f64) -> f64 {
+    c.iter().rev().fold(0.0, |acc, c| acc * x + c)
+}
+
+/// s = l₁ = √(1−B²) for 0 ≤ B < 1, computed without cancellation: 1 − B is exact for B ≥ ½.
+fn l1_of(b: f64) -> f64 {
+    ((1.0 - b) * (1.0 + b)).sqrt()
+}
+
+/// The fast tables (`docs/kinetic-table-evaluation.md`, "Tables"). Universal (no parameters),
+/// built once per process from the reference evaluation, never changed.
+///
+/// - B < [`TAYLOR_MAX_B`]: the Taylor series at B = 0 (all five);
+/// - g1 … g4 on [`TAYLOR_MAX_B`, [`MID_MAX_B`]]: Chebyshev panels in ln B (`LogTable`, a factor 4
+///   per panel: [¼, 1], [1, 4], [4, 16]); they are analytic in B off B = 0 (the points B = 1, 2
+///   are removable), so the panels converge to round-off; beyond: the far form directly;
+/// - g5 for w = 1 − B ∈ [[`G5_W_LO`], ¾]: (1−B)^{5/2}·g5 on Chebyshev panels in ln w (a factor 2
+///   each; its nearest singularities are w = 0 and w = 2, B = −1); closer to the pole
+///   (s < 0.3045): the series of h.
+struct Tables {
+    series: Series,
+    mid: [LogTable; 4],
+    g5_w: LogTable,
+}
+
+/// The series the reference evaluation uses: at B = 0 (all five), h(s) (g5 near its pole), and
+/// g1 at its removable point B = 1.
+struct Series {
     taylor: [[f64; TAYLOR_TERMS]; 5],
+    h: [f64; H_TERMS],
+    g1_at_1: [f64; G1_TERMS],
 }
 
-impl Default for TableShapes {
-    fn default() -> Self {
-        Self::new()
+/// g1 around B = 1: Taylor series in B − 1 from the far form on the circle |B − 1| = 0.6
+/// (128 points; the circle keeps 0.4 from B = 0, g1's singularity, and from the removable
+/// B = 2), used for |B − 1| < 0.35. The circle mean of the far form at |B − 1| = 0.3 it replaces
+/// left the far form itself in use from |B − 1| = 0.1 on, where it loses ~eps/|B − 1|³.
+const G1_TERMS: usize = 64;
+const G1_POINTS: usize = 128;
+const G1_RADIUS: f64 = 0.6;
+const G1_SERIES_WINDOW: f64 = 0.35;
+
+fn g1_series_at_1() -> [f64; G1_TERMS] {
+    let values: Vec<C64> = (0..G1_POINTS)
+        .map(|j| {
+            let th = 2.0 * PI * (j as f64 + 0.5) / G1_POINTS as f64;
+            printed_complex(
+                C64::new(1.0 + G1_RADIUS * th.cos(), G1_RADIUS * th.sin()),
+                true,
+            )[TableFn::G1.index()]
+        })
+        .collect();
+    let mut c = [0.0; G1_TERMS];
+    for (order, coeff) in c.iter_mut().enumerate() {
+        let mut sum = 0.0;
+        for (j, v) in values.iter().enumerate() {
+            let ang = -(order as f64) * 2.0 * PI * (j as f64 + 0.5) / G1_POINTS as f64;
+            sum += v.re * ang.cos() - v.im * ang.sin();
+        }
+        *coeff = sum / (G1_POINTS as f64 * G1_RADIUS.powi(order as i32));
+    }
+    c
+}
+
+/// Upper end of the ln-B panels of g1 … g4 (three panels from ¼; a little less than 16 so that
+/// rounding cannot ask for a fourth).
+const MID_MAX_B: f64 = 15.99;
+/// Lower end of g5's panels in ln w: 0.76/16, four panels of a factor 2 up to w = 0.76 (B = 0.24;
+/// built with the upper end ¾ so that rounding cannot ask for a fifth, whose nodes would reach
+/// B < 0). Below it (B > 0.9525, s < 0.3045) the series of h is used, whose first
+/// [`H_FAST_TERMS`] terms are exact to round-off there (0.3045^48 ≈ 1e-25).
+const G5_W_LO: f64 = 0.76 / 16.0;
+const H_FAST_TERMS: usize = 48;
+
+static TABLES: LazyLock<Tables> = LazyLock::new(Tables::build);
+
+fn taylor_coefficients() -> [[f64; TAYLOR_TERMS]; 5] {
+    let mut taylor = [[0.0; TAYLOR_TERMS]; 5];
+    let values: Vec<[C64; 5]> = (0..TAYLOR_POINTS)
+        .map(|j| {
+            let th = 2.0 * PI * (j as f64 + 0.5) / TAYLOR_POINTS as f64;
+            printed_complex(
+                C64::new(TAYLOR_RADIUS * th.cos(), TAYLOR_RADIUS * th.sin()),
+                false,
+            )
+        })
+        .collect();
+    for f in TableFn::ALL {
+        let k = f.index();
+        for (order, coeff) in taylor[k].iter_mut().enumerate() {
+            if order < f.vanishing_orders() {
+                continue;
+            }
+            let mut s = 0.0;
+            for (j, v) in values.iter().enumerate() {
+                let th = 2.0 * PI * (j as f64 + 0.5) / TAYLOR_POINTS as f64;
+                let ang = -(order as f64) * th;
+                // Re(v e^{iang}); the functions are real on the real axis.
+                s += v[k].re * ang.cos() - v[k].im * ang.sin();
+            }
+            *coeff = s / (TAYLOR_POINTS as f64 * TAYLOR_RADIUS.powi(order as i32));
+        }
+    }
+    taylor
+}
+
+impl Tables {
+    fn build() -> Self {
+        let series = Series {
+            taylor: taylor_coefficients(),
+            h: h_series_coefficients(),
+            g1_at_1: g1_series_at_1(),
+        };
+        let reference = |f: TableFn, b: f64| reference_value(&series, f, b);
+        let mid = [TableFn::G1, TableFn::G2, TableFn::G3, TableFn::G4]
+            .map(|f| LogTable::build(TAYLOR_MAX_B, MID_MAX_B, |b| reference(f, b)));
+        // Panels in x = w² (ln x = 2 ln w): a factor 2 in w per panel, four panels.
+        let g5_w = LogTable::build(G5_W_LO * G5_W_LO, 0.75 * 0.75, |x| {
+            let w = x.sqrt();
+            w * w * w.sqrt() * reference(TableFn::G5, 1.0 - w)
+        });
+        Self { series, mid, g5_w }
+    }
+
+    /// g5 for TAYLOR_MAX_B ≤ B < 1 from the tables.
+    #[inline]
+    fn g5(&self, b: f64) -> f64 {
+        let w = 1.0 - b;
+        if w >= G5_W_LO {
+            // w ≤ ¾: always inside the panels.
+            self.g5_w.eval_ln(2.0 * w.ln()).unwrap_or(f64::NAN) / (w * w * w.sqrt())
+        } else {
+            let s = l1_of(b);
+            horner(&self.series.h[..H_FAST_TERMS], s) / s.powi(5)
+        }
     }
 }
+
+/// The reference evaluation (the robust closed form, slow): Taylor series at B = 0, circle means
+/// at the removable points, the series of h near the g5 pole, the far form elsewhere. NaN where
+/// undefined.
+fn reference_value(series: &Series, f: TableFn, b: f64) -> f64 {
+    let Series { taylor, h, g1_at_1 } = series;
+    let k = f.index();
+    if b < TAYLOR_MAX_B {
+        horner(&taylor[k], b)
+    } else if f == TableFn::G1 && (b - 1.0).abs() < G1_SERIES_WINDOW {
+        horner(g1_at_1, b - 1.0)
+    } else if f == TableFn::G5 {
+        if b >= 1.0 {
+            return f64::NAN;
+        }
+        let s = l1_of(b);
+        if s < H_REFERENCE_MAX_S {
+            horner(h, s) / s.powi(5)
+        } else {
+            printed_complex(C64::real(b), true)[k].re
+        }
+    } else if f == TableFn::G1 && (b - 1.0).abs() < WINDOW_1 {
+        circle_mean(k, b, RADIUS_1)
+    } else if (b - 2.0).abs() < WINDOW_2 {
+        circle_mean(k, b, RADIUS_2)
+    } else {
+        printed_complex(C64::real(b), true)[k].re
+    }
+}
+
+/// Table I functions g1 … g5 (prefactors excluded, g4 with its printed sign). A handle on the
+/// process-wide tables (built on first use); free to clone.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TableShapes;
 
 impl TableShapes {
     pub fn new() -> Self {
-        let mut taylor = [[0.0; TAYLOR_TERMS]; 5];
-        let values: Vec<[C64; 5]> = (0..TAYLOR_POINTS)
-            .map(|j| {
-                let th = 2.0 * PI * (j as f64 + 0.5) / TAYLOR_POINTS as f64;
-                printed_complex(
-                    C64::new(TAYLOR_RADIUS * th.cos(), TAYLOR_RADIUS * th.sin()),
-                    false,
-                )
-            })
-            .collect();
-        for f in TableFn::ALL {
-            let k = f.index();
-            for (order, coeff) in taylor[k].iter_mut().enumerate() {
-                if order < f.vanishing_orders() {
-                    continue;
-                }
-                let mut s = 0.0;
-                for (j, v) in values.iter().enumerate() {
-                    let th = 2.0 * PI * (j as f64 + 0.5) / TAYLOR_POINTS as f64;
-                    let ang = -(order as f64) * th;
-                    // Re(v e^{iang}); the functions are real on the real axis.
-                    s += v[k].re * ang.cos() - v[k].im * ang.sin();
-                }
-                *coeff = s / (TAYLOR_POINTS as f64 * TAYLOR_RADIUS.powi(order as i32));
-            }
-        }
-        Self { taylor }
+        Self
     }
 
-    /// All five printed functions at B (as [`Self::printed`], sharing one evaluation of the
-    /// closed form where no special treatment is needed).
+    /// All five printed functions at B from the tables (`None` where undefined, as
+    /// [`Self::printed`]).
     pub fn printed_all(&self, b: f64) -> [Option<f64>; 5] {
-        // WINDOW_1 around B = 1 also covers g5's pole window (l₁ < 0.15 ⇔ B > 0.9887).
-        let special = b < TAYLOR_MAX_B || (b - 1.0).abs() < WINDOW_1 || (b - 2.0).abs() < WINDOW_2;
-        if special || !b.is_finite() {
-            return TableFn::ALL.map(|f| self.printed(f, b));
+        if !b.is_finite() || b < 0.0 {
+            return [None; 5];
         }
-        let v = printed_complex(C64::real(b), true);
-        TableFn::ALL.map(|f| {
-            if f == TableFn::G5 && b >= 1.0 {
-                None
-            } else {
-                let x = v[f.index()].re;
-                x.is_finite().then_some(x)
+        let t = &*TABLES;
+        let mut v = [f64::NAN; 5];
+        if b < TAYLOR_MAX_B {
+            for (v, c) in v.iter_mut().zip(&t.series.taylor) {
+                *v = horner(c, b);
             }
-        })
+        } else {
+            let ln_b = b.ln();
+            let mid = t.mid.each_ref().map(|table| table.eval_ln(ln_b));
+            if let [Some(g1), Some(g2), Some(g3), Some(g4)] = mid {
+                v[..4].copy_from_slice(&[g1, g2, g3, g4]);
+            } else {
+                // Beyond the panels (B > 16): no special point, the far form directly.
+                let direct = printed_complex(C64::real(b), true);
+                for (v, d) in v.iter_mut().zip(&direct).take(4) {
+                    *v = d.re;
+                }
+            }
+            v[4] = if b < 1.0 { t.g5(b) } else { f64::NAN };
+        }
+        v.map(|x| x.is_finite().then_some(x))
     }
 
-    /// The printed function `f` at B ≥ 0 (g4 with the printed, wrong, sign). `None` where the
-    /// printed form is undefined: g5 for B ≥ 1, and B < 0 or non-finite B for all.
+    /// The printed function `f` at B ≥ 0 from the tables (g4 with the printed, wrong, sign).
+    /// `None` where the printed form is undefined: g5 for B ≥ 1, and B < 0 or non-finite B for
+    /// all.
     pub fn printed(&self, f: TableFn, b: f64) -> Option<f64> {
+        self.printed_all(b)[f.index()]
+    }
+
+    /// The same function from the reference evaluation the tables are built from (circle
+    /// means, series; tens of µs per call near B = 1 and 2). For tests and measurements.
+    pub fn reference(&self, f: TableFn, b: f64) -> Option<f64> {
         if !b.is_finite() || b < 0.0 {
             return None;
         }
-        let k = f.index();
-        if f == TableFn::G5 && b >= 1.0 {
-            return None;
-        }
-        let v = if b < TAYLOR_MAX_B {
-            self.taylor[k].iter().rev().fold(0.0, |acc, c| acc * b + c)
-        } else if f == TableFn::G5 && (1.0 - b) * (1.0 + b) < G5_POLE_WINDOW * G5_POLE_WINDOW {
-            g5_near_pole(b)
-        } else if f == TableFn::G1 && (b - 1.0).abs() < WINDOW_1 {
-            circle_mean(k, b, RADIUS_1)
-        } else if f != TableFn::G5 && (b - 2.0).abs() < WINDOW_2 {
-            circle_mean(k, b, RADIUS_2)
-        } else {
-            printed_complex(C64::real(b), true)[k].re
-        };
+        let t = &*TABLES;
+        let v = reference_value(&t.series, f, b);
         v.is_finite().then_some(v)
     }
 }
