@@ -1,23 +1,26 @@
 //! The `table` variant's rate functions: Table I of the paper exactly as printed (g1 … g5 without
-//! their prefactors C, which live in [`crate::kinetic::rhs`]), evaluated robustly for every B ≥ 0
-//! where the printed form is defined. The only change to the physics (the sign of g4) is applied by
-//! the right-hand side, not here: [`TableShapes::printed`] returns the literal table.
+//! their prefactors C, which live in [`crate::kinetic::rhs`]), for every B ≥ 0 where the printed
+//! form is defined. The only change to the physics (the sign of g4) is applied by the right-hand
+//! side, not here: [`TableShapes::printed`] returns the literal table.
 //!
-//! How the closed forms are made robust (`docs/kinetic-table-evaluation.md`):
-//! - The printed arctangents tan⁻¹(B/l), tan⁻¹(B/l₁), cot⁻¹(B/l) are rewritten as
-//!   π/2 − tan⁻¹(l/B), π/2 − tan⁻¹(l₁/B), tan⁻¹(l/B) ("far" form). In that form g1 … g4 are even
-//!   in l = √(4−B²) and g1 is even in l₁ = √(1−B²), so the form is the analytic continuation past
-//!   B = 1 and B = 2 (tan⁻¹(x/l)/l with imaginary l is an artanh form) and real there. It is
-//!   evaluated in complex arithmetic, so no branch needs choosing by hand.
-//! - Removable 0/0 points (g1 at B = 1, g1 … g4 at B = 2) are evaluated as the mean of the far
-//!   form over a circle around B in the complex plane (mean-value property of analytic functions;
-//!   the trapezoidal rule on the circle converges geometrically).
-//! - Near B = 0 the functions are evaluated from their Taylor series, whose coefficients are
-//!   computed once from the "near" form (the printed arctangents, analytic at B = 0) on a circle;
-//!   coefficients that vanish identically (g1: B⁰, B¹; g3: B⁰ … B²; g5: B⁰) are set to zero so the
-//!   small values keep full relative accuracy.
-//! - g5 has a genuine pole (1 − B)^{−5/2} at B = 1 and is complex past it: it is undefined for
-//!   B ≥ 1 ([`TableShapes::printed`] returns `None`).
+//! Two evaluations (`docs/kinetic-table-evaluation.md`):
+//! - the **reference** ([`TableShapes::reference`]): the closed form made robust. The printed
+//!   arctangents tan⁻¹(B/l), tan⁻¹(B/l₁), cot⁻¹(B/l) are rewritten as π/2 − tan⁻¹(l/B),
+//!   π/2 − tan⁻¹(l₁/B), tan⁻¹(l/B) ("far" form). In that form g1 … g4 are even in l = √(4−B²)
+//!   and g1 is even in l₁ = √(1−B²), so the form is the analytic continuation past B = 1 and
+//!   B = 2 (tan⁻¹(x/l)/l with imaginary l is an artanh form) and real there; it is evaluated in
+//!   complex arithmetic, so no branch needs choosing by hand. Near the removable 0/0 points and
+//!   near B = 0 it uses series or circle means of the far/near form computed in the complex plane
+//!   (mean-value property; the trapezoidal rule on a circle converges geometrically): the Taylor
+//!   series at B = 0 (identically vanishing leading coefficients set to zero: g1 B⁰, B¹; g3
+//!   B⁰ … B²; g5 B⁰), the series of g1 at B = 1, circle means at B = 2, and the series of
+//!   h(s) = s⁵·g5 in s = l₁ next to g5's pole;
+//! - the **tables** ([`TableShapes::printed`], [`TableShapes::printed_all`], what the RHS uses):
+//!   Chebyshev panels built once per process from the reference (see [`Tables`]), ≈ 0.1 µs for all
+//!   five, smooth to round-off.
+//!
+//! g5 has a genuine pole (1 − B)^{−5/2} at B = 1 and is complex past it: it is undefined for
+//! B ≥ 1 (`None`).
 
 use super::complex::C64;
 use super::tables::LogTable;
@@ -155,15 +158,47 @@ fn circle_mean(k: usize, b0: f64, r: f64) -> f64 {
     s / CIRCLE_POINTS as f64
 }
 
-/// g5 near its pole. Derivation (docs/kinetic-table-evaluation.md): the printed g5 depends on
-/// l₁ = √(1−B²) through l₁ itself, not only through l₁², and its denominators q3, q7 contain
-/// l₁·P = l₁⁵·l⁴. So g5 = (E₁(B) + l₁·E₂(B))/l₁⁵ with E₁, E₂ analytic at B = 1: the singular
-/// part is (1−B)^{−5/2}·analytic **plus** (1−B)^{−2}·analytic, and (1−B)^{5/2}·g5 is not
-/// analytic in B at 1. What is analytic is h(s) = s⁵·g5 as a function of s = l₁, with
-/// B = √(1−s²): in |s| < 1 (B = 0 is at s = ±1). h is evaluated from its Taylor series in s,
-/// whose coefficients come once from the far form on the circle |s| = [`H_RADIUS`]; on that
-/// circle the far form is far from its 0/0 at s = 0, so the coefficients carry no cancellation
-/// (the direct form loses ~eps/(1 − B) next to the pole).
+/// The first N Taylor coefficients at `centre` of a function analytic in a disc wider than
+/// `radius` and real on the real axis, from its values at `points` points of the circle of that
+/// radius (trapezoidal rule: geometric convergence; the error of c_k is ~eps·max|f|/radius^k).
+fn series_coefficients<const N: usize>(
+    centre: f64,
+    radius: f64,
+    points: usize,
+    f: impl Fn(C64) -> C64,
+) -> [f64; N] {
+    let angle = |j: usize| 2.0 * PI * (j as f64 + 0.5) / points as f64;
+    let values: Vec<C64> = (0..points)
+        .map(|j| {
+            f(C64::new(
+                centre + radius * angle(j).cos(),
+                radius * angle(j).sin(),
+            ))
+        })
+        .collect();
+    let mut c = [0.0; N];
+    for (order, coeff) in c.iter_mut().enumerate() {
+        let mut sum = 0.0;
+        for (j, v) in values.iter().enumerate() {
+            // Re(v e^{−i·order·θ})
+            let ang = -(order as f64) * angle(j);
+            sum += v.re * ang.cos() - v.im * ang.sin();
+        }
+        *coeff = sum / (points as f64 * radius.powi(order as i32));
+    }
+    c
+}
+
+/// g5 near its pole. The printed g5 depends on l₁ = √(1−B²) through l₁ itself, not only
+/// through l₁², and its denominators q3, q7 contain l₁·P = l₁⁵·l⁴, so g5 = h(s)/s⁵ with s = l₁
+/// and h analytic in |s| < 1 (B = √(1−s²); B = 0 is at s = ±1). The Taylor series of h,
+/// h = π/4 − 0.98175 s² + 0.26180 s⁴ − 0.02413 s⁵ + …, has no s¹, s³ terms (computed: 3e-16,
+/// 2e-16, round-off of the 0.785), so g5 = A(B)·(1−B²)^{−5/2} + R(B) with A = h_even (A(1) = π/4)
+/// and R = h_odd/s⁵ analytic at B = 1: the pole is (1−B)^{−5/2} as docs/kinetic-g5-pole.md says,
+/// but (1−B)^{5/2}·g5 = A/(1+B)^{5/2} + (1−B)^{5/2}·R still has a branch point at B = 1, so it is
+/// tabulated in s (near the pole) or in ln(1−B) (farther), never in B. The series' coefficients
+/// come once from the far form on the circle |s| = [`H_RADIUS`], where the far form is far from its
+/// 0/0 at s = 0 (next to the pole the direct form loses ~eps/(1 − B)).
 const H_TERMS: usize = 96;
 const H_POINTS: usize = 192;
 const H_RADIUS: f64 = 0.75;
@@ -177,22 +212,7 @@ fn g5_times_l1_pow5(s: C64) -> C64 {
 }
 
 fn h_series_coefficients() -> [f64; H_TERMS] {
-    let values: Vec<C64> = (0..H_POINTS)
-        .map(|j| {
-            let th = 2.0 * PI * (j as f64 + 0.5) / H_POINTS as f64;
-            g5_times_l1_pow5(C64::new(H_RADIUS * th.cos(), H_RADIUS * th.sin()))
-        })
-        .collect();
-    let mut c = [0.0; H_TERMS];
-    for (order, coeff) in c.iter_mut().enumerate() {
-        let mut sum = 0.0;
-        for (j, v) in values.iter().enumerate() {
-            let ang = -(order as f64) * 2.0 * PI * (j as f64 + 0.5) / H_POINTS as f64;
-            sum += v.re * ang.cos() - v.im * ang.sin();
-        }
-        *coeff = sum / (H_POINTS as f64 * H_RADIUS.powi(order as i32));
-    }
-    c
+    series_coefficients(0.0, H_RADIUS, H_POINTS, g5_times_l1_pow5)
 }
 
 /// Horner sum of the first `terms` coefficients at x.
@@ -205,7 +225,7 @@ fn l1_of(b: f64) -> f64 {
     ((1.0 - b) * (1.0 + b)).sqrt()
 }
 
-/// The fast tables (`docs/kinetic-table-evaluation.md`, "Tables"). Universal (no parameters),
+/// The tables (`docs/kinetic-table-evaluation.md`). Universal (no parameters),
 /// built once per process from the reference evaluation, never changed.
 ///
 /// - B < [`TAYLOR_MAX_B`]: the Taylor series at B = 0 (all five);
@@ -239,25 +259,9 @@ const G1_RADIUS: f64 = 0.6;
 const G1_SERIES_WINDOW: f64 = 0.35;
 
 fn g1_series_at_1() -> [f64; G1_TERMS] {
-    let values: Vec<C64> = (0..G1_POINTS)
-        .map(|j| {
-            let th = 2.0 * PI * (j as f64 + 0.5) / G1_POINTS as f64;
-            printed_complex(
-                C64::new(1.0 + G1_RADIUS * th.cos(), G1_RADIUS * th.sin()),
-                true,
-            )[TableFn::G1.index()]
-        })
-        .collect();
-    let mut c = [0.0; G1_TERMS];
-    for (order, coeff) in c.iter_mut().enumerate() {
-        let mut sum = 0.0;
-        for (j, v) in values.iter().enumerate() {
-            let ang = -(order as f64) * 2.0 * PI * (j as f64 + 0.5) / G1_POINTS as f64;
-            sum += v.re * ang.cos() - v.im * ang.sin();
-        }
-        *coeff = sum / (G1_POINTS as f64 * G1_RADIUS.powi(order as i32));
-    }
-    c
+    series_coefficients(1.0, G1_RADIUS, G1_POINTS, |b| {
+        printed_complex(b, true)[TableFn::G1.index()]
+    })
 }
 
 /// Upper end of the ln-B panels of g1 … g4 (three panels from ¼; a little less than 16 so that
@@ -272,34 +276,17 @@ const H_FAST_TERMS: usize = 48;
 
 static TABLES: LazyLock<Tables> = LazyLock::new(Tables::build);
 
+/// Taylor coefficients at B = 0 from the near form (analytic for |B| < 1); those that vanish
+/// identically are set to 0 exactly.
 fn taylor_coefficients() -> [[f64; TAYLOR_TERMS]; 5] {
-    let mut taylor = [[0.0; TAYLOR_TERMS]; 5];
-    let values: Vec<[C64; 5]> = (0..TAYLOR_POINTS)
-        .map(|j| {
-            let th = 2.0 * PI * (j as f64 + 0.5) / TAYLOR_POINTS as f64;
-            printed_complex(
-                C64::new(TAYLOR_RADIUS * th.cos(), TAYLOR_RADIUS * th.sin()),
-                false,
-            )
-        })
-        .collect();
-    for f in TableFn::ALL {
-        let k = f.index();
-        for (order, coeff) in taylor[k].iter_mut().enumerate() {
-            if order < f.vanishing_orders() {
-                continue;
-            }
-            let mut s = 0.0;
-            for (j, v) in values.iter().enumerate() {
-                let th = 2.0 * PI * (j as f64 + 0.5) / TAYLOR_POINTS as f64;
-                let ang = -(order as f64) * th;
-                // Re(v e^{iang}); the functions are real on the real axis.
-                s += v[k].re * ang.cos() - v[k].im * ang.sin();
-            }
-            *coeff = s / (TAYLOR_POINTS as f64 * TAYLOR_RADIUS.powi(order as i32));
-        }
-    }
-    taylor
+    TableFn::ALL.map(|f| {
+        let mut c: [f64; TAYLOR_TERMS] =
+            series_coefficients(0.0, TAYLOR_RADIUS, TAYLOR_POINTS, |b| {
+                printed_complex(b, false)[f.index()]
+            });
+        c[..f.vanishing_orders()].fill(0.0);
+        c
+    })
 }
 
 impl Tables {
