@@ -231,8 +231,9 @@ pub enum MdError {
     Coulomb(String),
     /// The simulation's thread pool could not be created.
     ThreadPool(String),
-    /// A contact went deeper than [`crate::md::contact::MAX_OVERLAP`]: the contact model no
-    /// longer holds (docs/md-overlap-limit.md). The advance stopped after that outer step.
+    /// A contact collapsed ([`crate::md::contact::collapsing`]) or went deeper than
+    /// [`crate::md::contact::MAX_OVERLAP`]: the contact model no longer holds
+    /// (docs/md-overlap-limit.md). The advance stopped after that outer step.
     Overlap {
         xi: f64,
         monomers: (usize, usize),
