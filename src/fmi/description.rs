@@ -149,6 +149,20 @@ pub enum Kind {
     },
 }
 
+impl Kind {
+    /// The element a variable of this kind is written as in FMI 2.0 (`version` 2) or 3.0.
+    fn element_name(&self, version: u8) -> &'static str {
+        match (self, version) {
+            (Kind::Real { .. }, 2) => "Real",
+            (Kind::Real { .. }, _) => "Float64",
+            (Kind::Integer { .. }, 2) => "Integer",
+            (Kind::Integer { .. }, _) => "Int32",
+            (Kind::Boolean { .. }, _) => "Boolean",
+            (Kind::Enumeration { .. }, _) => "Enumeration",
+        }
+    }
+}
+
 /// One row of the variable table.
 #[derive(Clone, Copy, Debug)]
 pub struct Variable {
@@ -527,54 +541,14 @@ impl ModelDescription {
         x.push_str("  <ModelVariables>\n");
         for (vr, v) in self.variables.iter().enumerate() {
             let (causality, variability) = causality_variability(v);
-            // FMI 2.0 allows no `initial` on an input (its start is required instead).
-            let initial = match v.causality {
-                Causality::Parameter => r#" initial="exact""#,
-                Causality::Input => "",
-                _ => r#" initial="calculated""#,
-            };
+            let initial = initial_attribute(v);
             let _ = writeln!(
                 x,
                 r#"    <ScalarVariable name="{}" valueReference="{vr}" description="{}" causality="{causality}" variability="{variability}"{initial}>"#,
                 e(v.name),
                 e(v.description)
             );
-            let body = match v.kind {
-                Kind::Real { start, ty, bounds } => {
-                    let mut a = format!(
-                        r#" declaredType="{}" quantity="{}" unit="{}""#,
-                        e(ty.name),
-                        e(ty.quantity),
-                        e(ty.unit)
-                    );
-                    push_bounds(&mut a, bounds);
-                    if let Some(state) = v.derivative_of {
-                        let _ = write!(a, r#" derivative="{}""#, state + 1);
-                    }
-                    if let Some(s) = start {
-                        let _ = write!(a, r#" start="{}""#, fmt_real(s));
-                    }
-                    format!("<Real{a}/>")
-                }
-                Kind::Integer { start, bounds } => {
-                    let mut a = integer_bounds(bounds);
-                    if let Some(s) = start {
-                        let _ = write!(a, r#" start="{s}""#);
-                    }
-                    format!("<Integer{a}/>")
-                }
-                Kind::Boolean { start } => match start {
-                    Some(s) => format!(r#"<Boolean start="{s}"/>"#),
-                    None => "<Boolean/>".to_string(),
-                },
-                Kind::Enumeration { start, ty } => match start {
-                    Some(s) => format!(
-                        r#"<Enumeration declaredType="{}" start="{s}"/>"#,
-                        e(ty.name)
-                    ),
-                    None => format!(r#"<Enumeration declaredType="{}"/>"#, e(ty.name)),
-                },
-            };
+            let body = format!("<{}{}/>", v.kind.element_name(2), type_attributes(v, true));
             let _ = writeln!(x, "      {body}\n    </ScalarVariable>");
         }
         x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
@@ -681,51 +655,17 @@ impl ModelDescription {
         );
         for (vr, v) in self.variables.iter().enumerate() {
             let (causality, variability) = causality_variability(v);
-            // FMI 3.0: a parameter is exact; an input has no `initial` (its start is required);
-            // the rest are calculated.
-            let initial = match v.causality {
-                Causality::Parameter => r#" initial="exact""#,
-                Causality::Input => "",
-                _ => r#" initial="calculated""#,
-            };
+            let initial = initial_attribute(v);
             let head = format!(
                 r#"name="{}" valueReference="{vr}" description="{}" causality="{causality}" variability="{variability}"{initial}"#,
                 e(v.name),
                 e(v.description)
             );
-            let element = match v.kind {
-                Kind::Real { start, ty, bounds } => {
-                    let mut a = format!(
-                        r#" declaredType="{}" quantity="{}" unit="{}""#,
-                        e(ty.name),
-                        e(ty.quantity),
-                        e(ty.unit)
-                    );
-                    push_bounds(&mut a, bounds);
-                    if let Some(s) = start {
-                        let _ = write!(a, r#" start="{}""#, fmt_real(s));
-                    }
-                    format!("<Float64 {head}{a}/>")
-                }
-                Kind::Integer { start, bounds } => {
-                    let mut a = integer_bounds(bounds);
-                    if let Some(s) = start {
-                        let _ = write!(a, r#" start="{s}""#);
-                    }
-                    format!("<Int32 {head}{a}/>")
-                }
-                Kind::Boolean { start } => match start {
-                    Some(s) => format!(r#"<Boolean {head} start="{s}"/>"#),
-                    None => format!("<Boolean {head}/>"),
-                },
-                Kind::Enumeration { start, ty } => match start {
-                    Some(s) => format!(
-                        r#"<Enumeration {head} declaredType="{}" start="{s}"/>"#,
-                        e(ty.name)
-                    ),
-                    None => format!(r#"<Enumeration {head} declaredType="{}"/>"#, e(ty.name)),
-                },
-            };
+            let element = format!(
+                "<{} {head}{}/>",
+                v.kind.element_name(3),
+                type_attributes(v, false)
+            );
             let _ = writeln!(x, "    {element}");
         }
         x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
@@ -1036,6 +976,56 @@ fn dependencies_attribute(v: &Variable) -> String {
         Some(vrs) => {
             let list: Vec<String> = vrs.iter().map(|vr| (vr + 1).to_string()).collect();
             format!(r#" dependencies="{}""#, list.join(" "))
+        }
+    }
+}
+
+/// The `initial` attribute, the same in FMI 2.0 and 3.0: a parameter is exact, an input has
+/// none (its start is required instead), the rest are calculated.
+fn initial_attribute(v: &Variable) -> &'static str {
+    match v.causality {
+        Causality::Parameter => r#" initial="exact""#,
+        Causality::Input => "",
+        _ => r#" initial="calculated""#,
+    }
+}
+
+/// The type-specific attributes of a variable's element, each with a leading space: declared
+/// type, quantity and unit, bounds, start (and, for FMI 2.0 only, `derivative`, which 3.0 leaves
+/// out until it has Model Exchange).
+fn type_attributes(v: &Variable, with_derivative: bool) -> String {
+    let e = xml_escape;
+    match v.kind {
+        Kind::Real { start, ty, bounds } => {
+            let mut a = format!(
+                r#" declaredType="{}" quantity="{}" unit="{}""#,
+                e(ty.name),
+                e(ty.quantity),
+                e(ty.unit)
+            );
+            push_bounds(&mut a, bounds);
+            if let (true, Some(state)) = (with_derivative, v.derivative_of) {
+                let _ = write!(a, r#" derivative="{}""#, state + 1);
+            }
+            if let Some(s) = start {
+                let _ = write!(a, r#" start="{}""#, fmt_real(s));
+            }
+            a
+        }
+        Kind::Integer { start, bounds } => {
+            let mut a = integer_bounds(bounds);
+            if let Some(s) = start {
+                let _ = write!(a, r#" start="{s}""#);
+            }
+            a
+        }
+        Kind::Boolean { start } => start.map_or(String::new(), |s| format!(r#" start="{s}""#)),
+        Kind::Enumeration { start, ty } => {
+            let mut a = format!(r#" declaredType="{}""#, e(ty.name));
+            if let Some(s) = start {
+                let _ = write!(a, r#" start="{s}""#);
+            }
+            a
         }
     }
 }
