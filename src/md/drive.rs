@@ -217,33 +217,83 @@ pub fn gaussian_charges(n: usize, variance: f64, seed: u64) -> Vec<f64> {
     q
 }
 
-/// A random place at least one diameter from every particle of `pos` in the box of edge `l`,
-/// for the `index`-th inserted monomer at step `step` (uniform tries from (seed, index, step,
-/// try)), or `None` after [`MAX_INSERTION_TRIES`] tries.
-pub(crate) fn free_position(
-    pos: [&[f64]; 3],
+/// The particles' positions binned into cubic cells at least one diameter wide, so that an
+/// insertion try looks at the 27 cells around it instead of every particle (the test is the
+/// same distance test, so the answers are those of an all-pairs check). Boxes under three cells
+/// a side keep one cell: every particle is then a candidate.
+pub(crate) struct InsertionGrid {
     l: f64,
+    n_side: usize,
+    cells: Vec<Vec<[f64; 3]>>,
+}
+
+impl InsertionGrid {
+    pub(crate) fn new(pos: [&[f64]; 3], l: f64) -> Self {
+        // Cells a hair over one diameter, so rounding never puts two points closer than one
+        // diameter two cells apart.
+        let n_side = ((l / (1.0 + 1e-9)).floor() as usize).max(1);
+        let n_side = if n_side < 3 { 1 } else { n_side };
+        let mut grid = Self {
+            l,
+            n_side,
+            cells: vec![Vec::new(); n_side * n_side * n_side],
+        };
+        let [x, y, z] = pos;
+        for ((&x, &y), &z) in x.iter().zip(y).zip(z) {
+            grid.add([x, y, z]);
+        }
+        grid
+    }
+
+    fn coord(&self, x: f64) -> usize {
+        crate::geometry::cell_coord(wrap(x, self.l), self.n_side as f64 / self.l, self.n_side)
+    }
+
+    pub(crate) fn add(&mut self, p: [f64; 3]) {
+        let [cx, cy, cz] = p.map(|x| self.coord(x));
+        let n = self.n_side;
+        self.cells[(cx * n + cy) * n + cz].push(p);
+    }
+
+    /// Whether `p` is at least one diameter (minimum image) from every particle.
+    fn is_free(&self, p: [f64; 3]) -> bool {
+        let (l, inv_l, n) = (self.l, 1.0 / self.l, self.n_side);
+        let far = |q: &[f64; 3]| {
+            let d = [0, 1, 2].map(|c| min_image(p[c] - q[c], l, inv_l));
+            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= 1.0
+        };
+        if n == 1 {
+            return self.cells[0].iter().all(far);
+        }
+        let [cx, cy, cz] = p.map(|x| self.coord(x));
+        let near = |c: usize| [c + n - 1, c, c + 1].map(|k| k % n);
+        near(cx).iter().all(|&x| {
+            near(cy).iter().all(|&y| {
+                near(cz)
+                    .iter()
+                    .all(|&z| self.cells[(x * n + y) * n + z].iter().all(far))
+            })
+        })
+    }
+}
+
+/// A random place at least one diameter from every particle of `grid`, for the `index`-th
+/// inserted monomer at step `step` (uniform tries from (seed, index, step, try)), or `None`
+/// after [`MAX_INSERTION_TRIES`] tries.
+pub(crate) fn free_position(
+    grid: &InsertionGrid,
     seed: u64,
     index: u64,
     step: u64,
 ) -> Option<[f64; 3]> {
-    let inv_l = 1.0 / l;
-    let [x, y, z] = pos;
+    let l = grid.l;
     let first = step.wrapping_mul(4 * MAX_INSERTION_TRIES);
     (0..MAX_INSERTION_TRIES).find_map(|t| {
         let p = [0u64, 1, 2].map(|c| {
             let b = first.wrapping_add(4 * t + c);
             wrap(l * uniform(seed, Stream::Source, index, b), l)
         });
-        let free = x.iter().zip(y).zip(z).all(|((&x, &y), &z)| {
-            let d = [
-                min_image(p[0] - x, l, inv_l),
-                min_image(p[1] - y, l, inv_l),
-                min_image(p[2] - z, l, inv_l),
-            ];
-            d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= 1.0
-        });
-        free.then_some(p)
+        grid.is_free(p).then_some(p)
     })
 }
 
@@ -251,4 +301,40 @@ pub(crate) fn free_position(
 pub(crate) fn source_velocity(t: f64, seed: u64, index: u64) -> [f64; 3] {
     let a = index | (1 << 63);
     [0u64, 1, 2].map(|c| t.sqrt() * normal(seed, Stream::Source, a, c))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The cell grid answers exactly what an all-pairs test answers, near and across the
+    /// periodic boundary, for boxes with one cell (L < 3) and with many.
+    #[test]
+    fn insertion_grid_agrees_with_the_all_pairs_test() {
+        for (l, n) in [(2.5, 6), (7.0, 120), (10.3, 300)] {
+            let r = |a: u64, b: u64| l * uniform(9, Stream::Source, a, b);
+            let pos: [Vec<f64>; 3] = [0, 1, 2].map(|c| (0..n).map(|i| r(i, c)).collect());
+            let view = [&pos[0][..], &pos[1][..], &pos[2][..]];
+            let grid = InsertionGrid::new(view, l);
+            let inv_l = 1.0 / l;
+            let (mut free, mut taken) = (0, 0);
+            for t in 0..4000u64 {
+                let p = [0, 1, 2].map(|c| r(1_000_000 + t, c));
+                let all_pairs = (0..n as usize).all(|i| {
+                    let d = [0, 1, 2].map(|c| min_image(p[c] - pos[c][i], l, inv_l));
+                    d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= 1.0
+                });
+                assert_eq!(grid.is_free(p), all_pairs, "L = {l}, p = {p:?}");
+                if all_pairs {
+                    free += 1;
+                } else {
+                    taken += 1;
+                }
+            }
+            assert!(
+                free > 0 && taken > 0,
+                "L = {l}: both answers occur ({free}, {taken})"
+            );
+        }
+    }
 }

@@ -1032,6 +1032,7 @@ impl Simulation {
         let (seed, t_source) = (s.params.seed, s.drive.source_temperature);
         let mut momentum = [0.0; 3];
         let mut added = 0u64;
+        let mut grid = None;
         while s.source_pending >= 1.0 {
             let n = s.pos[0].len();
             if n >= super::params::MAX_PARTICLES
@@ -1042,10 +1043,12 @@ impl Simulation {
             }
             let index = s.totals.inserted;
             let pos = [&s.pos[0][..], &s.pos[1][..], &s.pos[2][..]];
-            let Some(x) = drive::free_position(pos, l, seed, index, s.step) else {
+            let grid = grid.get_or_insert_with(|| drive::InsertionGrid::new(pos, l));
+            let Some(x) = drive::free_position(grid, seed, index, s.step) else {
                 s.totals.deferred_insertions += 1;
                 break;
             };
+            grid.add(x);
             let v = drive::source_velocity(t_source, seed, index);
             for c in 0..3 {
                 s.pos[c].push(x[c]);
