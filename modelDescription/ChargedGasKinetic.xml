@@ -218,6 +218,9 @@
     <ScalarVariable name="dq2_finite_star" valueReference="45" description="Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: dq2_star)" causality="output" variability="continuous" initial="calculated">
       <Real declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
     </ScalarVariable>
+    <ScalarVariable name="n_above_monomer_density" valueReference="46" description="True while n_star exceeds the monomer density (m_star &lt; 1: aggregates lighter than a monomer), which Table I&apos;s printed g1 &lt; 0 below B = 0.978 causes in the table variant; not aggregation. Never true in integrals" causality="output" variability="discrete" initial="calculated">
+      <Boolean/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -239,6 +242,7 @@
       <Unknown index="43" dependencies="43"/>
       <Unknown index="45" dependencies="24 25 26 43"/>
       <Unknown index="46" dependencies="24 25 26 43"/>
+      <Unknown index="47" dependencies="24 43"/>
     </Outputs>
     <Derivatives>
       <Unknown index="29" dependencies="24 25 26 43 35 36"/>
@@ -272,6 +276,7 @@
       <Unknown index="44"/>
       <Unknown index="45"/>
       <Unknown index="46"/>
+      <Unknown index="47"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

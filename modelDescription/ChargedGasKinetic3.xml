@@ -120,6 +120,7 @@
     <Float64 name="der(monomer_density_star)" valueReference="43" description="Time derivative of the total monomer density: monomer_source - dilution times it (reduced, per second)" causality="local" variability="continuous" initial="calculated" declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s"/>
     <Float64 name="B_finite" valueReference="44" description="Bjerrum number over the aggregates that do not span the box (MD; kinetic: B)" causality="output" variability="continuous" initial="calculated" declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
     <Float64 name="dq2_finite_star" valueReference="45" description="Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: dq2_star)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
+    <Boolean name="n_above_monomer_density" valueReference="46" description="True while n_star exceeds the monomer density (m_star &lt; 1: aggregates lighter than a monomer), which Table I&apos;s printed g1 &lt; 0 below B = 0.978 causes in the table variant; not aggregation. Never true in integrals" causality="output" variability="discrete" initial="calculated"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="17" dependencies=""/>
@@ -140,6 +141,7 @@
     <Output valueReference="42" dependencies=""/>
     <Output valueReference="44" dependencies=""/>
     <Output valueReference="45" dependencies=""/>
+    <Output valueReference="46" dependencies=""/>
     <InitialUnknown valueReference="14"/>
     <InitialUnknown valueReference="15"/>
     <InitialUnknown valueReference="16"/>
@@ -161,5 +163,6 @@
     <InitialUnknown valueReference="42"/>
     <InitialUnknown valueReference="44"/>
     <InitialUnknown valueReference="45"/>
+    <InitialUnknown valueReference="46"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -294,6 +294,17 @@ impl Variable {
             },
         }
     }
+    pub const fn boolean_output(name: &'static str, description: &'static str) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::Output,
+            derivative_of: None,
+            dependencies: None,
+            variability: Variability::Discrete,
+            kind: Kind::Boolean { start: None },
+        }
+    }
     pub const fn integer_output(name: &'static str, description: &'static str) -> Self {
         Self {
             name,

@@ -697,8 +697,9 @@ impl<M: Model> Instance<M> {
             (Causality::Parameter, Kind::Boolean { .. }) => {
                 Ok(fmi2Boolean::from(self.s.params.boolean(vr)))
             }
+            (_, Kind::Boolean { .. }) => Ok(fmi2Boolean::from(self.model()?.get_boolean(vr)?)),
             _ => Err(Failure::error(format!(
-                "variable {} (vr {vr}) is of type {}, not a Boolean parameter",
+                "variable {} (vr {vr}) is of type {}, not Boolean",
                 var.name,
                 var.type_name()
             ))),
@@ -884,8 +885,8 @@ impl<M: Model> FmuInstance for Instance<M> {
         self.get_values(
             vrs,
             out,
-            "a Boolean parameter",
-            |k, c| matches!(k, Kind::Boolean { .. }) && c == Causality::Parameter,
+            "Boolean",
+            |k, _| matches!(k, Kind::Boolean { .. }),
             Self::read_boolean,
         )
     }
@@ -965,6 +966,9 @@ impl<M: Model> FmuInstance for Instance<M> {
         match model.advance_to(t_end, &mut |line| logger.progress(line)) {
             Ok(()) => {
                 s.time = t_end;
+                if let Some(warning) = model.take_warning() {
+                    logger.log(fmi2Status::Warning, "logStatusWarning", &warning);
+                }
                 Ok(())
             }
             Err(e) => {

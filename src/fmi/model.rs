@@ -203,6 +203,19 @@ pub trait Model: Sized + Send + 'static {
         )))
     }
 
+    /// Value of a Boolean output (none by default).
+    fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelError> {
+        Err(ModelError(format!(
+            "no Boolean output with value reference {vr}"
+        )))
+    }
+
+    /// A warning the last successful [`Model::advance_to`] raised, taken once: the instance
+    /// logs it (status warning, category logStatusWarning) and the step still returns OK.
+    fn take_warning(&mut self) -> Option<String> {
+        None
+    }
+
     // ---- Model Exchange (FMI 2.0). The continuous states are the variables the table's
     // derivative rows point at, in table order ([`ModelDescription::states`]); the generic
     // layer checks the call order and the array lengths, the model the values. A model without

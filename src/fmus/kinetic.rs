@@ -243,6 +243,14 @@ crate::variable_table! {
         // Appended: B and <dq^2>* without percolating aggregates (equal to B, dq2_star here).
         BFinite => common::B_FINITE_OUT.depending_on(ALL_STATES),
         Dq2FiniteStar => common::DQ2_FINITE_STAR_OUT.depending_on(ALL_STATES),
+        // Appended: the `table` variant lets n rise above the monomer density (docs/kinetic-g1-g3-sign.md).
+        NAboveMonomerDensity => Variable::boolean_output(
+            "n_above_monomer_density",
+            "True while n_star exceeds the monomer density (m_star < 1: aggregates lighter than \
+             a monomer), which Table I's printed g1 < 0 below B = 0.978 causes in the table \
+             variant; not aggregation. Never true in integrals",
+        )
+        .depending_on(&[Var::NStar as u32, Var::MonomerDensityStar as u32]),
     }
 }
 
@@ -345,6 +353,11 @@ pub struct KineticFmu {
     /// Model Exchange: the states and time the importer set (created from the simulation's
     /// start state at the first Model Exchange call; `None` in co-simulation).
     me: Option<MeState>,
+    /// Whether the warning that n rose above the monomer density was logged (once per
+    /// instance; not part of the FMU state, so a restored state may warn again).
+    growth_warned: bool,
+    /// That warning, until the instance takes it ([`Model::take_warning`]).
+    pending_warning: Option<String>,
 }
 
 /// The state of a Model Exchange run: reduced time t* and y = (n*, T*, ⟨δq²⟩*, ρ*), exactly
@@ -461,6 +474,13 @@ impl KineticFmu {
             bjerrum_finite: bjerrum,
             dq2_finite_star: y[2],
         }
+    }
+
+    /// Whether n* exceeds the monomer density ρ* by more than the slack an importer's state
+    /// may have (the `table` variant's printed g1 < 0 makes n grow; integrals never does).
+    fn n_above_monomer_density(&self) -> bool {
+        let y = self.current().y;
+        y[0] > y[3] * (1.0 + self.n_slack(y[3]))
     }
 
     /// The slack on n* ≤ ρ* for an importer's state (difference quotients; once driven, the
@@ -640,6 +660,8 @@ impl Model for KineticFmu {
             sim,
             scales,
             me: None,
+            growth_warned: false,
+            pending_warning: None,
         })
     }
 
@@ -671,7 +693,35 @@ impl Model for KineticFmu {
         t_end: f64,
         _progress: &mut dyn FnMut(&str),
     ) -> Result<(), ModelError> {
-        Ok(self.sim.advance_to(self.scales.time_from_si(t_end))?)
+        self.sim.advance_to(self.scales.time_from_si(t_end))?;
+        if !self.growth_warned && self.n_above_monomer_density() {
+            self.growth_warned = true;
+            let y = self.current().y;
+            self.pending_warning = Some(format!(
+                "n_star = {} exceeds the monomer density {} at t* = {} (m_star = {}): the \
+                 table variant's printed g1 < 0 below B = 0.978 splits aggregates; this is not \
+                 aggregation (output n_above_monomer_density is true while it lasts; variant = \
+                 integrals has no such growth)",
+                num(y[0]),
+                num(y[3]),
+                num(self.current().t),
+                num(y[3] / y[0])
+            ));
+        }
+        Ok(())
+    }
+
+    fn take_warning(&mut self) -> Option<String> {
+        self.pending_warning.take()
+    }
+
+    fn get_boolean(&mut self, vr: u32) -> Result<bool, ModelError> {
+        match Var::from_vr(vr) {
+            Some(Var::NAboveMonomerDensity) => Ok(self.n_above_monomer_density()),
+            _ => Err(ModelError(format!(
+                "no Boolean output with value reference {vr}"
+            ))),
+        }
     }
 
     fn check_times(&self, start: f64, time: f64) -> Result<(), ModelError> {
@@ -803,7 +853,13 @@ impl Model for KineticFmu {
                 drive_of(p, &scales)
             )));
         }
-        let fmu = Self { sim, scales, me };
+        let fmu = Self {
+            sim,
+            scales,
+            me,
+            growth_warned: false,
+            pending_warning: None,
+        };
         if let Some(me) = me {
             fmu.check_time(fmu.scales.time_to_si(me.t))?;
             if me.t.is_nan() || me.t < fmu.sim.start_time() {
