@@ -12,7 +12,7 @@ import pytest
 from conftest import fmu_path
 
 MAX_GLIBC = (2, 17)
-MAX_BYTES = 3 * 1024 * 1024
+MAX_BYTES = 3_000_000  # 3 MB as the issue writes it (decimal; 3 MiB would allow 3 145 728)
 
 # The 44 functions of the FMI 2.0 standard (common, Model Exchange, Co-Simulation).
 FMI2_API = set(
