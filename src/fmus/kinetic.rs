@@ -644,7 +644,7 @@ impl Model for KineticFmu {
         kinetic_params(p).validate()?;
         let s = scales(p)?;
         common::check_coupling(p, &DESCRIPTION)?;
-        drive_of(p, &s).validate()?;
+        drive_of(p, &s).validate_kinetic()?;
         Ok(())
     }
 

@@ -953,7 +953,7 @@ impl Model for MdFmu {
         let s = scales(p)?;
         common::check_coupling(p, &DESCRIPTION)?;
         check_engine_inputs(p, &s)?;
-        drive_of(p, &s).validate()?;
+        drive_of(p, &s).validate_md()?;
         Ok(())
     }
 

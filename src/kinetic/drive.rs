@@ -16,27 +16,13 @@
 //! temperature of the inserted (neutral) monomers.
 
 use super::params::ParamError;
-use serde::{Deserialize, Serialize};
+pub use crate::drive::Drive;
 
-/// The drive rates in reduced units (per t_ref; h in m0 v_ref² per t_ref per m0).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Drive {
-    /// Granular heating h* per monomer mass (≥ 0): dT/dt += (2/3) h*.
-    pub heating: f64,
-    /// Charge relaxation rate k* (≥ 0): d⟨δq²⟩/dt += −2 k* ⟨δq²⟩.
-    pub charge_relaxation: f64,
-    /// Volume strain rate r* (finite; + expansion): dn/dt += −r* n, dT/dt += −(2/3) r* T.
-    pub dilution: f64,
-    /// Fresh neutral monomers per d0³ and t_ref (≥ 0).
-    pub monomer_source: f64,
-    /// Temperature T_s* of the inserted monomers (≥ 0).
-    pub source_temperature: f64,
-}
-
+/// The kinetic model's use of the shared [`Drive`].
 impl Drive {
     /// Refuses a non-finite rate, or a negative heating, relaxation, source or source
     /// temperature, naming it (the FMU's SI ranges are checked before these).
-    pub fn validate(&self) -> Result<(), ParamError> {
+    pub fn validate_kinetic(&self) -> Result<(), ParamError> {
         let fields = [
             ("heating", self.heating, true),
             ("charge_relaxation", self.charge_relaxation, true),

@@ -289,7 +289,7 @@ impl KineticRhs {
 
     /// Replaces the external drive (validated; the rates hold until the next call).
     pub fn set_drive(&mut self, drive: Drive) -> Result<(), ParamError> {
-        drive.validate()?;
+        drive.validate_kinetic()?;
         self.drive = drive;
         Ok(())
     }

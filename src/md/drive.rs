@@ -13,40 +13,12 @@ use crate::params::ParamError;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-/// The drive's rates, held constant between two calls of the setter. All zero: no drive (the
-/// engine then runs exactly as without this module).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Drive {
-    /// Energy per unit mass and time fed to every monomer by a white-noise force
-    /// ([`ranges::MD_HEATING`]).
-    pub heating: f64,
-    /// Rate r of dq_i/dt = −r (q_i − q̄) ([`ranges::MD_CHARGE_RELAXATION`]).
-    pub charge_relaxation: f64,
-    /// Volume strain rate r = d ln V/dt, + expansion ([`ranges::MD_DILUTION`]).
-    pub dilution: f64,
-    /// Monomers inserted per volume and time ([`ranges::MD_MONOMER_SOURCE`]).
-    pub monomer_source: f64,
-    /// Temperature of the inserted monomers ([`ranges::T_SOURCE_STAR`]: 0 inserts them at rest).
-    pub source_temperature: f64,
-}
+pub use crate::drive::Drive;
 
-impl Default for Drive {
-    /// No drive; the source temperature is the default start temperature 1/3 (unused while
-    /// the source is 0, but valid).
-    fn default() -> Self {
-        Self {
-            heating: 0.0,
-            charge_relaxation: 0.0,
-            dilution: 0.0,
-            monomer_source: 0.0,
-            source_temperature: 1.0 / 3.0,
-        }
-    }
-}
-
+/// The MD engine's use of the shared [`Drive`].
 impl Drive {
-    /// Checks every rate against its range (the first violation is returned).
-    pub fn validate(&self) -> Result<(), ParamError> {
+    /// Checks every rate against the engine's range (the first violation is returned).
+    pub fn validate_md(&self) -> Result<(), ParamError> {
         ranges::MD_HEATING.check(self.heating)?;
         ranges::MD_CHARGE_RELAXATION.check(self.charge_relaxation)?;
         ranges::MD_DILUTION.check(self.dilution)?;

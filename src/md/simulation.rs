@@ -530,7 +530,7 @@ impl Simulation {
         factory: CoulombFactory,
     ) -> Result<Self, MdError> {
         state.params.validate()?;
-        state.drive.validate()?;
+        state.drive.validate_md()?;
         let n = state.pos[0].len();
         if !(2..=super::params::MAX_PARTICLES).contains(&n) {
             return Err(bad_state(format!("N = {n} particles")));
@@ -1453,7 +1453,7 @@ impl Simulation {
     /// with the state kept: a rate outside its range (`MdError::Param` naming it), or a
     /// compression or source while phi already exceeds [`DRIVE_PHI_MAX`].
     pub fn set_drive(&mut self, drive: Drive) -> Result<(), MdError> {
-        drive.validate()?;
+        drive.validate_md()?;
         let phi = self.filling_fraction();
         if drive.fills() && phi > DRIVE_PHI_MAX {
             let (name, value) = if drive.dilution < 0.0 {
