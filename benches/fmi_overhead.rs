@@ -10,7 +10,7 @@ use chargedgas::fmi::abi::{
 use chargedgas::fmi::c_types::{fmi2CallbackFunctions, fmi2Status, FMI2_CO_SIMULATION};
 use chargedgas::fmi::{
     Bounds, DefaultExperiment, Model, ModelDescription, ModelError, ParameterValues, RealType,
-    Variable,
+    StepControl, Variable,
 };
 use std::hint::black_box;
 use std::time::Instant;
@@ -59,6 +59,7 @@ static DESCRIPTION: ModelDescription = ModelDescription {
     can_get_and_set_fmu_state: false,
     can_serialize_fmu_state: false,
     model_exchange: false,
+    intermediate_update: false,
     documentation: "",
 };
 
@@ -72,9 +73,9 @@ impl Model for Idle {
     fn new(_: &ParameterValues, t0: f64) -> Result<Self, ModelError> {
         Ok(Idle { t: t0 })
     }
-    fn advance_to(&mut self, t_end: f64, _: &mut dyn FnMut(&str)) -> Result<(), ModelError> {
+    fn advance_to(&mut self, t_end: f64, _: &mut dyn StepControl) -> Result<f64, ModelError> {
         self.t = black_box(t_end);
-        Ok(())
+        Ok(t_end)
     }
     fn check_times(&self, _: f64, _: f64) -> Result<(), ModelError> {
         Ok(())

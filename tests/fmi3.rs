@@ -14,6 +14,28 @@ use std::os::raw::c_char;
 
 type Log = Vec<(fmi3Status, String)>;
 
+/// An instance's environment: what it logged and the intermediate updates it sent. `repr(C)`
+/// with the log first, so that the environment pointer is also a pointer to its log (`record`
+/// reads it as one).
+#[derive(Default)]
+#[repr(C)]
+struct Env {
+    log: Log,
+    updates: Vec<Update>,
+    /// The earlyReturnTime the next intermediate update requests (once).
+    request: Option<f64>,
+}
+
+/// The arguments of one intermediateUpdate call.
+#[derive(Clone, Copy, Debug)]
+struct Update {
+    time: f64,
+    set_requested: bool,
+    get_allowed: bool,
+    step_finished: bool,
+    can_return_early: bool,
+}
+
 unsafe extern "C" fn record(
     env: fmi3InstanceEnvironment,
     status: fmi3Status,
@@ -30,10 +52,37 @@ unsafe extern "C" fn record(
     ));
 }
 
-/// One FMI 3.0 co-simulation instance and the messages it logged.
+/// The importer's intermediateUpdate: records the call and requests the early return of
+/// `Env::request`, if any.
+#[allow(clippy::too_many_arguments)]
+unsafe extern "C" fn intermediate_update(
+    env: fmi3InstanceEnvironment,
+    time: fmi3Float64,
+    set_requested: fmi3Boolean,
+    get_allowed: fmi3Boolean,
+    step_finished: fmi3Boolean,
+    can_return_early: fmi3Boolean,
+    early_return_requested: *mut fmi3Boolean,
+    early_return_time: *mut fmi3Float64,
+) {
+    let env = &mut *(env as *mut Env);
+    env.updates.push(Update {
+        time,
+        set_requested: set_requested != 0,
+        get_allowed: get_allowed != 0,
+        step_finished: step_finished != 0,
+        can_return_early: can_return_early != 0,
+    });
+    if let Some(t) = env.request.take() {
+        *early_return_requested = FMI3_TRUE;
+        *early_return_time = t;
+    }
+}
+
+/// One FMI 3.0 co-simulation instance and what it logged and sent.
 struct Fmu3 {
     c: fmi3Instance,
-    log: Box<Log>,
+    env: Box<Env>,
 }
 
 /// The out-arguments of fmi3DoStep.
@@ -47,7 +96,17 @@ struct StepOut {
 
 impl Fmu3 {
     fn try_new(token: &str, event_mode_used: bool, required: &[u32]) -> (Option<Fmu3>, Log) {
-        let mut log = Box::<Log>::default();
+        Self::instantiate(token, event_mode_used, required, false, None)
+    }
+
+    fn instantiate(
+        token: &str,
+        event_mode_used: bool,
+        required: &[u32],
+        early_return_allowed: bool,
+        callback: fmi3IntermediateUpdateCallback,
+    ) -> (Option<Fmu3>, Log) {
+        let mut env = Box::<Env>::default();
         let name = CString::new("test3").unwrap();
         let token = CString::new(token).unwrap();
         let c = unsafe {
@@ -58,19 +117,31 @@ impl Fmu3 {
                 FMI3_FALSE,
                 FMI3_FALSE,
                 u8::from(event_mode_used),
-                FMI3_FALSE,
+                u8::from(early_return_allowed),
                 required.as_ptr(),
                 required.len(),
-                &mut *log as *mut Log as *mut c_void,
+                &mut *env as *mut Env as *mut c_void,
                 Some(record),
-                None,
+                callback,
             )
         };
         if c.is_null() {
-            (None, *log)
+            (None, env.log)
         } else {
-            (Some(Fmu3 { c, log }), Vec::new())
+            (Some(Fmu3 { c, env }), Vec::new())
         }
+    }
+
+    /// An instance whose importer takes intermediate updates (and allows early return or not).
+    fn with_intermediate_update(d: &ModelDescription, early_return_allowed: bool) -> Fmu3 {
+        let (f, log) = Self::instantiate(
+            d.guid,
+            false,
+            &[],
+            early_return_allowed,
+            Some(intermediate_update),
+        );
+        f.unwrap_or_else(|| panic!("instantiate: {log:?}"))
     }
 
     fn new(d: &ModelDescription) -> Fmu3 {
@@ -79,7 +150,7 @@ impl Fmu3 {
     }
 
     fn last_message(&self) -> String {
-        self.log.last().map(|m| m.1.clone()).unwrap_or_default()
+        self.env.log.last().map(|m| m.1.clone()).unwrap_or_default()
     }
 
     fn initialize(&self) -> fmi3Status {
@@ -476,4 +547,188 @@ fn instantiation_refuses_what_this_fmu_does_not_offer_with_a_message() {
     );
     let version = unsafe { CStr::from_ptr(fmi3GetVersion() as *const c_char) };
     assert_eq!(version.to_str(), Ok("3.0"));
+}
+
+// ---- Intermediate update and early return (docs/fmi.md, "FMI 3.0", "Intermediate update and
+// early return"). The MD FMU calls the importer after the first chunk of MD steps of every
+// step (one outer step: the engine's first batch) and then at most every 0.1 s, so each step
+// here sees at least one update, at a time that does not depend on the machine.
+
+/// An MD instance at small N (`dt_star` 0: adaptive, else fixed), initialized.
+fn small_md(f: &Fmu3, dt_star: f64) {
+    assert_eq!(f.set_i32(&[md::Var::N as u32], &[200]), fmi3Status::OK);
+    assert_eq!(
+        f.set_f64(&[md::Var::TimeStep as u32], &[dt_star]),
+        fmi3Status::OK,
+        "{}",
+        f.last_message()
+    );
+    assert_eq!(f.initialize(), fmi3Status::OK, "{}", f.last_message());
+}
+
+/// Every Real readout of the MD FMU, as bits.
+fn md_bits(f: &Fmu3) -> Vec<u64> {
+    let (s, v) = f.get_f64(&real_readouts(&md::DESCRIPTION));
+    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Asserts the updates since `from` all finished, with nothing to set or get, `canReturnEarly`
+/// as given, times increasing inside (t, t + h].
+fn check_updates(f: &Fmu3, from: usize, t: f64, h: f64, can_return_early: bool) {
+    let updates = &f.env.updates[from..];
+    assert!(
+        !updates.is_empty(),
+        "no intermediate update in ({t}, {}]",
+        t + h
+    );
+    let mut last = t;
+    for u in updates {
+        assert!(
+            u.step_finished && !u.set_requested && !u.get_allowed,
+            "{u:?}"
+        );
+        assert_eq!(u.can_return_early, can_return_early, "{u:?}");
+        assert!(
+            u.time > last && u.time <= t + h,
+            "{u:?} after {last}, step ({t}, {})",
+            t + h
+        );
+        last = u.time;
+    }
+}
+
+/// An early return requested for a time ahead of the first update: the MD runs on to it, and
+/// the instance is then exactly one that was asked to step there (rates included), continues
+/// identically and serializes.
+#[test]
+fn md_early_return_ahead_ends_the_step_there_as_a_shorter_step_would() {
+    let d = &md::DESCRIPTION;
+    let h = 4.0 * d.default_experiment.step_size;
+    let mut f = Fmu3::with_intermediate_update(d, true);
+    let g = Fmu3::new(d);
+    small_md(&f, 0.0);
+    small_md(&g, 0.0);
+    let t_e = 0.375 * h;
+    f.env.request = Some(t_e);
+    let (s, out) = f.do_step(0.0, h);
+    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+    assert!(f.env.request.is_none(), "the callback was never called");
+    assert!(
+        f.env.updates[0].time < t_e,
+        "the first update {:?} is not ahead of t_e = {t_e}",
+        f.env.updates[0]
+    );
+    assert_eq!(
+        out,
+        StepOut {
+            event_handling_needed: false,
+            terminate: false,
+            early_return: true,
+            last_successful_time: t_e,
+        }
+    );
+    check_updates(&f, 0, 0.0, t_e, true);
+    assert_eq!(f.get_f64(&[TIME_VALUE_REFERENCE]).1, vec![t_e]);
+    // The same as a step asked for up to t_e (0 + t_e is t_e exactly).
+    assert_eq!(g.do_step(0.0, t_e).0, fmi3Status::OK);
+    assert_eq!(md_bits(&f), md_bits(&g));
+    // The next step starts at lastSuccessfulTime; the callback without a request changes
+    // nothing; the state serializes and continues identically in a fresh instance.
+    let state = f.get_state();
+    let bytes = f.serialize(state);
+    let seen = f.env.updates.len();
+    let (s, out) = f.do_step(t_e, h);
+    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+    assert!(!out.early_return);
+    assert_eq!(out.last_successful_time, t_e + h);
+    check_updates(&f, seen, t_e, h, true);
+    assert_eq!(g.do_step(t_e, h).0, fmi3Status::OK);
+    assert_eq!(md_bits(&f), md_bits(&g));
+    let r = Fmu3::new(d);
+    let mut restored: fmi3FMUState = std::ptr::null_mut();
+    let s = unsafe { fmi3DeserializeFMUState(r.c, bytes.as_ptr(), bytes.len(), &mut restored) };
+    assert_eq!(s, fmi3Status::OK, "{}", r.last_message());
+    assert_eq!(unsafe { fmi3SetFMUState(r.c, restored) }, fmi3Status::OK);
+    assert_eq!(r.do_step(t_e, h).0, fmi3Status::OK, "{}", r.last_message());
+    assert_eq!(md_bits(&r), md_bits(&g));
+    let (mut st, mut rs) = (state, restored);
+    unsafe {
+        assert_eq!(fmi3FreeFMUState(f.c, &mut st), fmi3Status::OK);
+        assert_eq!(fmi3FreeFMUState(r.c, &mut rs), fmi3Status::OK);
+    }
+}
+
+/// An early return requested for a time the MD has passed (here the step's start): the step
+/// ends at the update's time. With a fixed MD step that is bit for bit a step asked for up to
+/// there; a request outside the step is taken as "here", with a warning.
+#[test]
+fn md_early_return_behind_ends_the_step_at_the_update() {
+    let d = &md::DESCRIPTION;
+    let h = d.default_experiment.step_size;
+    let mut f = Fmu3::with_intermediate_update(d, true);
+    let g = Fmu3::new(d);
+    small_md(&f, 0.02);
+    small_md(&g, 0.02);
+    f.env.request = Some(0.0);
+    let (s, out) = f.do_step(0.0, h);
+    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+    let t_u = f.env.updates[0].time;
+    assert!(t_u > 0.0 && t_u < h, "{t_u}");
+    assert!(out.early_return);
+    assert_eq!(out.last_successful_time, t_u);
+    assert_eq!(f.env.updates.len(), 1);
+    assert_eq!(g.do_step(0.0, t_u).0, fmi3Status::OK);
+    assert_eq!(md_bits(&f), md_bits(&g));
+    // Outside [t, t + h]: returned at the update, with a warning naming earlyReturnTime.
+    for bad in [f64::NAN, 3.0 * h] {
+        let t = f.get_f64(&[TIME_VALUE_REFERENCE]).1[0];
+        let seen = f.env.updates.len();
+        f.env.request = Some(bad);
+        let (s, out) = f.do_step(t, h);
+        assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+        let t_u = f.env.updates[seen].time;
+        assert!(out.early_return);
+        assert_eq!(out.last_successful_time, t_u);
+        assert!(
+            f.env
+                .log
+                .iter()
+                .any(|(s, m)| *s == fmi3Status::Warning && m.contains("earlyReturnTime")),
+            "{:?}",
+            f.env.log
+        );
+        assert_eq!(g.do_step(t, t_u - t).0, fmi3Status::OK);
+        assert_eq!(md_bits(&f), md_bits(&g));
+    }
+}
+
+/// With earlyReturnAllowed = false the callback is told canReturnEarly = false, its request is
+/// ignored and the step completes, bit for bit as without a callback; the kinetic FMU never
+/// calls it (providesIntermediateUpdate = false).
+#[test]
+fn early_return_not_allowed_is_ignored_and_the_kinetic_fmu_sends_no_updates() {
+    let d = &md::DESCRIPTION;
+    let h = d.default_experiment.step_size;
+    let mut f = Fmu3::with_intermediate_update(d, false);
+    let g = Fmu3::new(d);
+    small_md(&f, 0.0);
+    small_md(&g, 0.0);
+    f.env.request = Some(0.5 * h);
+    let (s, out) = f.do_step(0.0, h);
+    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+    assert!(!out.early_return);
+    assert_eq!(out.last_successful_time, h);
+    check_updates(&f, 0, 0.0, h, false);
+    assert_eq!(g.do_step(0.0, h).0, fmi3Status::OK);
+    assert_eq!(md_bits(&f), md_bits(&g));
+
+    let k = &kinetic::DESCRIPTION;
+    let mut f = Fmu3::with_intermediate_update(k, true);
+    f.env.request = Some(0.0);
+    assert_eq!(f.initialize(), fmi3Status::OK);
+    let (s, out) = f.do_step(0.0, 10.0 * k.default_experiment.step_size);
+    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+    assert!(!out.early_return);
+    assert!(f.env.updates.is_empty());
 }

@@ -859,13 +859,15 @@ fn fmi3_xml_agrees_with_the_table_and_with_the_fmi2_xml() {
             flag("canSerializeFMUState"),
             Some(d.can_serialize_fmu_state)
         );
-        for off in [
+        // Intermediate update and early return on request come together (the MD FMU).
+        for early in [
             "providesIntermediateUpdate",
             "mightReturnEarlyFromDoStep",
             "canReturnEarlyAfterIntermediateUpdate",
-            "hasEventMode",
-            "providesDirectionalDerivatives",
         ] {
+            assert_eq!(flag(early), Some(d.intermediate_update), "{early}");
+        }
+        for off in ["hasEventMode", "providesDirectionalDerivatives"] {
             assert_eq!(flag(off), Some(false), "{off}");
         }
         let vars_node = root

@@ -17,6 +17,7 @@ use super::abi::{
 use super::c_types::*;
 use super::description::{Kind, TIME_VALUE_REFERENCE};
 use super::instance::{str_arg, Failure, FmuInstance, Interface, Logger, Outcome};
+use super::intermediate::IntermediateUpdate;
 use std::os::raw::{c_char, c_int};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -87,12 +88,12 @@ pub unsafe fn instantiate_co_simulation(
     _visible: fmi3Boolean,
     logging_on: fmi3Boolean,
     event_mode_used: fmi3Boolean,
-    _early_return_allowed: fmi3Boolean,
+    early_return_allowed: fmi3Boolean,
     _required_intermediate_variables: *const fmi3ValueReference,
     n_required_intermediate_variables: usize,
     instance_environment: fmi3InstanceEnvironment,
     log_message: fmi3LogMessageCallback,
-    _intermediate_update: fmi3IntermediateUpdateCallback,
+    intermediate_update: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
     let result = catch_unwind(AssertUnwindSafe(|| {
         let logger =
@@ -120,13 +121,19 @@ pub unsafe fn instantiate_co_simulation(
         }
         if n_required_intermediate_variables != 0 {
             return fail(format!(
-                "nRequiredIntermediateVariables = {n_required_intermediate_variables}, but this \
-                 FMU provides no intermediate update (providesIntermediateUpdate = false)"
+                "nRequiredIntermediateVariables = {n_required_intermediate_variables}, but no \
+                 variable of this FMU can be set or read during an intermediate update (none \
+                 has intermediateUpdate = true); valid: 0"
             ));
         }
-        // earlyReturnAllowed needs nothing: this FMU never returns early
-        // (mightReturnEarlyFromDoStep = false).
-        let instance: Component = (ty.create)(logger, Interface::CoSimulation);
+        let mut instance: Component = (ty.create)(logger, Interface::CoSimulation);
+        if let Some(callback) = IntermediateUpdate::new(
+            instance_environment,
+            intermediate_update,
+            early_return_allowed != 0,
+        ) {
+            instance.set_intermediate_update(callback);
+        }
         Box::into_raw(Box::new(instance)) as fmi3Instance
     }));
     result.unwrap_or(std::ptr::null_mut())
@@ -282,12 +289,18 @@ pub unsafe extern "C" fn fmi3DoStep(
         }
         let result = i.do_step(current_communication_point, communication_step_size);
         // Honest outputs whatever happened: no events (no event mode), the FMU never asks to
-        // stop on its own (a failed step is fmi3Error), never returns early, and the last
-        // successful time is the instance time (the step's end after success, its start after
-        // a refusal or a failure).
+        // stop on its own (a failed step is fmi3Error), and the last successful time is the
+        // instance time: the step's end after success, the time an early-return request asked
+        // for (then earlyReturn: only possible with earlyReturnAllowed), its start after a
+        // refusal or a failure.
+        let end = current_communication_point + communication_step_size;
         *event_handling_needed = FMI3_FALSE;
         *terminate_simulation = FMI3_FALSE;
-        *early_return = FMI3_FALSE;
+        *early_return = if result.is_ok() && i.time() < end {
+            FMI3_TRUE
+        } else {
+            FMI3_FALSE
+        };
         *last_successful_time = i.time();
         result
     })

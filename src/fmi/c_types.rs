@@ -130,8 +130,10 @@ impl From<fmi2Status> for fmi3Status {
 pub type fmi3LogMessageCallback =
     Option<unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String)>;
 
-/// fmi3IntermediateUpdateCallback (accepted at instantiation; this FMU does not provide
-/// intermediate updates, so it is never called).
+/// fmi3IntermediateUpdateCallback: (environment, intermediateUpdateTime,
+/// intermediateVariableSetRequested, intermediateVariableGetAllowed, intermediateStepFinished,
+/// canReturnEarly, earlyReturnRequested, earlyReturnTime); called during long steps of an FMU
+/// that declares providesIntermediateUpdate (`fmi::intermediate`).
 pub type fmi3IntermediateUpdateCallback = Option<
     unsafe extern "C" fn(
         fmi3InstanceEnvironment,

@@ -444,6 +444,10 @@ pub struct ModelDescription {
     /// Whether the FMU also offers FMI 2.0 Model Exchange (its continuous states are the
     /// variables the table's derivative rows point at; see [`ModelDescription::states`]).
     pub model_exchange: bool,
+    /// FMI 3.0: the model reports intermediate updates during a step and ends it early when the
+    /// importer asks (providesIntermediateUpdate, mightReturnEarlyFromDoStep and
+    /// canReturnEarlyAfterIntermediateUpdate; docs/fmi.md, "FMI 3.0").
+    pub intermediate_update: bool,
     /// An HTML fragment for documentation/index.html (what the model is, its variants and
     /// their limits); the variable table is appended to it.
     pub documentation: &'static str,
@@ -609,10 +613,11 @@ impl ModelDescription {
         );
         let _ = writeln!(
             x,
-            r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="{}" canSerializeFMUState="{}" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>"#,
+            r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="{}" canSerializeFMUState="{}" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="{iu}" mightReturnEarlyFromDoStep="{iu}" canReturnEarlyAfterIntermediateUpdate="{iu}" hasEventMode="false" providesEvaluateDiscreteStates="false"/>"#,
             e(self.model_identifier),
             self.can_get_and_set_fmu_state,
-            self.can_serialize_fmu_state
+            self.can_serialize_fmu_state,
+            iu = self.intermediate_update
         );
         self.write_units(&mut x);
         let mut real_types = self.real_types();

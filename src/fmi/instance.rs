@@ -4,6 +4,7 @@
 
 use super::c_types::*;
 use super::description::{Causality, Kind, Variable};
+use super::intermediate::{IntermediateUpdate, StepReporter};
 use super::model::{take, Model, ModelError, ParameterValues, Value};
 use crate::params::num;
 use std::any::Any;
@@ -307,6 +308,9 @@ pub trait FmuInstance: Send {
     ) -> Outcome;
     fn enter_initialization_mode(&mut self) -> Outcome;
     fn exit_initialization_mode(&mut self) -> Outcome;
+    /// FMI 3.0: the importer's intermediateUpdate callback (kept across fmi3Reset), called
+    /// during steps of a model whose description declares `intermediate_update`.
+    fn set_intermediate_update(&mut self, callback: IntermediateUpdate);
     fn terminate(&mut self) -> Outcome;
     fn reset(&mut self) -> Outcome;
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome;
@@ -363,6 +367,7 @@ pub struct Instance<M: Model> {
     logger: Logger,
     s: Core,
     model: Option<M>,
+    intermediate: Option<IntermediateUpdate>,
 }
 
 /// Magic bytes and layout version of serialized FMU states. Bump the version whenever the
@@ -405,6 +410,7 @@ impl<M: Model> Instance<M> {
             logger,
             s: Self::fresh(interface),
             model: None,
+            intermediate: None,
         }
     }
 
@@ -840,6 +846,10 @@ impl<M: Model> FmuInstance for Instance<M> {
         Ok(())
     }
 
+    fn set_intermediate_update(&mut self, callback: IntermediateUpdate) {
+        self.intermediate = Some(callback);
+    }
+
     fn terminate(&mut self) -> Outcome {
         self.require(
             "fmi2Terminate",
@@ -950,7 +960,12 @@ impl<M: Model> FmuInstance for Instance<M> {
         self.logger
             .trace(|| format!("fmi2DoStep from t = {} by h = {}", num(current), num(h)));
         self.model()?;
-        let Self { logger, model, s } = self;
+        let Self {
+            logger,
+            model,
+            s,
+            intermediate,
+        } = self;
         let Some(model) = model.as_mut() else {
             return Err(Failure::error("internal: model missing"));
         };
@@ -962,10 +977,23 @@ impl<M: Model> FmuInstance for Instance<M> {
                 e.0
             ))
         })?;
-        match model.advance_to(t_end, &mut |line| logger.progress(line)) {
-            Ok(()) => {
-                s.time = t_end;
+        let intermediate = intermediate.filter(|_| M::description().intermediate_update);
+        let mut control = StepReporter::new(logger, intermediate, current, t_end);
+        let result = model.advance_to(t_end, &mut control);
+        match result {
+            // The end, or the time an early-return request asked for (docs/fmi.md, "FMI 3.0").
+            Ok(reached) if reached == control.stop().unwrap_or(t_end) => {
+                s.time = reached;
                 Ok(())
+            }
+            Ok(reached) => {
+                s.phase = Phase::Error;
+                Err(Failure::error(format!(
+                    "internal: the step from t = {} to {} ended at {}, not where it was asked                      to; the instance is now in the error phase",
+                    num(current),
+                    num(t_end),
+                    num(reached)
+                )))
             }
             Err(e) => {
                 s.phase = Phase::Error;

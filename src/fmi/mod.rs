@@ -10,6 +10,7 @@ pub mod c_types;
 pub mod description;
 pub mod importer;
 pub mod instance;
+pub mod intermediate;
 pub mod model;
 
 pub use abi::FmuType;
@@ -17,6 +18,6 @@ pub use description::{
     Bounds, DefaultExperiment, DisplayUnit, EnumType, ModelDescription, RealType, UnitDefinition,
     Variable,
 };
-pub use model::{Model, ModelError, ParameterValues, Value};
+pub use model::{Model, ModelError, ParameterValues, StepControl, Value};
 #[cfg(test)]
 mod tests;

@@ -153,6 +153,20 @@ impl<E: std::fmt::Display> From<E> for ModelError {
     }
 }
 
+/// What a running [`Model::advance_to`] tells the instance, and what it hears back: progress
+/// lines for the log, and (FMI 3.0) intermediate updates that may end the step early
+/// (docs/fmi.md, "FMI 3.0", "Intermediate update and early return"). Times are FMU times (s).
+pub trait StepControl {
+    /// One progress line of a long step (the instance logs it in `logStatusPending`).
+    fn progress(&mut self, line: &str);
+
+    /// The model is consistent at FMU time `t` (every internal step up to `t` is complete and
+    /// final; `t` inside (start, end] of the step and not below an earlier call's). Returns
+    /// `None` to go on, or `Some(t_stop)`, `t` ≤ `t_stop` ≤ the step's end: end the step at
+    /// `t_stop` (at `t` itself when `t_stop == t`), as if it had been asked for up to there.
+    fn intermediate_update(&mut self, t: f64) -> Option<f64>;
+}
+
 /// A physics model seen through the FMU: built from parameter values, stepped in SI time,
 /// read through value references. Knows its own variable table.
 pub trait Model: Sized + Send + 'static {
@@ -185,9 +199,11 @@ pub trait Model: Sized + Send + 'static {
     }
 
     /// Advances the model to FMU time `t_end` (s), `t_end` > the current time, after
-    /// [`Model::check_step`] accepted it. A long advance reports its progress through
-    /// `progress` every few seconds (one line each; the instance logs it).
-    fn advance_to(&mut self, t_end: f64, progress: &mut dyn FnMut(&str)) -> Result<(), ModelError>;
+    /// [`Model::check_step`] accepted it, and returns the FMU time reached: `t_end`, or the
+    /// earlier time at which [`StepControl::intermediate_update`] asked it to stop (only a
+    /// model whose description declares `intermediate_update` calls that). A long advance
+    /// reports its progress through [`StepControl::progress`] every few seconds.
+    fn advance_to(&mut self, t_end: f64, control: &mut dyn StepControl) -> Result<f64, ModelError>;
 
     /// Checks that the model's own clock agrees with the FMI part of a restored state: start
     /// time and current time (FMU time, s). Called on every state restore before it is used.

@@ -76,6 +76,7 @@ static DESCRIPTION: ModelDescription = ModelDescription {
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
     model_exchange: false,
+    intermediate_update: false,
     documentation: "<p>toy</p>",
 };
 
@@ -100,17 +101,13 @@ impl Model for Decay {
             t: t0,
         })
     }
-    fn advance_to(
-        &mut self,
-        t_end: f64,
-        _progress: &mut dyn FnMut(&str),
-    ) -> Result<(), ModelError> {
+    fn advance_to(&mut self, t_end: f64, _: &mut dyn StepControl) -> Result<f64, ModelError> {
         if self.k == 13.0 {
             panic!("unlucky k");
         }
         self.y *= (-self.k * (t_end - self.t)).exp();
         self.t = t_end;
-        Ok(())
+        Ok(t_end)
     }
     fn check_times(&self, _start: f64, time: f64) -> Result<(), ModelError> {
         if self.t == time {

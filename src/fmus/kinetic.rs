@@ -5,7 +5,7 @@ use super::common::{self, CommonOutputs, CommonVar, CouplingInput};
 use crate::fmi::model::take;
 use crate::fmi::{
     Bounds, DefaultExperiment, EnumType, Model, ModelDescription, ModelError, ParameterValues,
-    RealType, Variable,
+    RealType, StepControl, Variable,
 };
 use crate::kinetic::rhs::N_SLACK_FOR_IMPORTERS;
 use crate::kinetic::{
@@ -282,6 +282,8 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
     model_exchange: true,
+    // One step is one bounded integrator call, not cut into chunks: no intermediate updates.
+    intermediate_update: false,
     documentation: DOCUMENTATION,
 };
 
@@ -666,12 +668,11 @@ impl Model for KineticFmu {
         })
     }
 
-    fn advance_to(
-        &mut self,
-        t_end: f64,
-        _progress: &mut dyn FnMut(&str),
-    ) -> Result<(), ModelError> {
-        Ok(self.sim.advance_to(self.scales.time_from_si(t_end))?)
+    /// One integrator call of bounded work (`MAX_STEPS_PER_CALL`): no progress lines, no
+    /// intermediate updates (the description does not declare them).
+    fn advance_to(&mut self, t_end: f64, _: &mut dyn StepControl) -> Result<f64, ModelError> {
+        self.sim.advance_to(self.scales.time_from_si(t_end))?;
+        Ok(t_end)
     }
 
     fn check_times(&self, start: f64, time: f64) -> Result<(), ModelError> {

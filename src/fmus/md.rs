@@ -15,7 +15,7 @@ use crate::analysis::{
 use crate::fmi::EnumType;
 use crate::fmi::{
     Bounds, DefaultExperiment, Model, ModelDescription, ModelError, ParameterValues, RealType,
-    Variable,
+    StepControl, Variable,
 };
 use crate::md::params::DEFAULT_COULOMB_ACCURACY;
 use crate::md::{default_time_step, CoulombMethod, Drive, MdError, MdParams, MdState, Simulation};
@@ -380,6 +380,10 @@ const MIN_ADAPTIVE_STEP_FRACTION: f64 = 1e-3;
 /// Seconds between two progress lines of a long `fmi2DoStep`.
 const PROGRESS_INTERVAL: Duration = Duration::from_secs(5);
 
+/// Least wall time between two FMI 3.0 intermediate updates of one step after its first chunk
+/// (the chunks themselves are 0.05 to 0.1 s; docs/fmi.md, "FMI 3.0").
+const INTERMEDIATE_UPDATE_INTERVAL: Duration = Duration::from_millis(100);
+
 /// The default experiment: to t* = 100 with the default scales (100 · d0/v_ref), 100 steps of
 /// t* = 1, written as decimals (0.478/100 would print as 0.0047799999999999995).
 const DEFAULT_STOP: f64 = 0.478;
@@ -412,6 +416,8 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
     model_exchange: false,
+    // Long steps: intermediate updates after each chunk of MD steps, early return on request.
+    intermediate_update: true,
     documentation: DOCUMENTATION,
 };
 
@@ -987,74 +993,121 @@ impl Model for MdFmu {
             .map_err(|e| input_refused(e, &self.inputs_si))
     }
 
-    fn advance_to(&mut self, t_end: f64, progress: &mut dyn FnMut(&str)) -> Result<(), ModelError> {
+    /// Runs the step in chunks of whole outer steps (the engine's observation batches, about
+    /// 0.05 to 0.1 s of wall time each; they do not change the trajectory). After each the state
+    /// is checked, a progress line logged every 5 s, and the importer is told (FMI 3.0
+    /// intermediate update) after the first chunk and then at most every 0.1 s. An early-return
+    /// request ends the step at the time it names if that lies ahead (the MD runs on to it:
+    /// to the grid point nearest it with a fixed step, exactly with the adaptive one), else right
+    /// where the MD stands; either way the step ends as one asked for up to there would, rates
+    /// included (docs/fmi.md, "FMI 3.0").
+    fn advance_to(&mut self, t_end: f64, control: &mut dyn StepControl) -> Result<f64, ModelError> {
         let (_, steps) = self.steps_to(t_end)?;
         let start = self.interval_start()?;
-        let md_time = self.scales.time_from_si(t_end) - self.t0_star;
+        let (scales, t0_star) = (self.scales, self.t0_star);
         let (t_from, step_from) = (self.sim.time(), self.sim.steps_taken());
         let cap = max_steps_per_do_step(self.sim.n_particles());
         let min_adaptive_step = MIN_ADAPTIVE_STEP_FRACTION * default_time_step(self.sim.params());
-        // The engine reports back between batches of whole outer steps (about every 0.05 s;
-        // this does not change the trajectory): a state that left the finite numbers is caught
-        // while the step runs, and a long step logs its progress.
         let begun = Instant::now();
         let mut reported = begun;
-        let mut failure = None;
-        let finished = self
-            .sim
-            .advance_to_observed(md_time, &mut |sim| {
-                if let Err(e) = check_finite(sim) {
-                    failure = Some(e);
-                    return false;
+        let mut updated: Option<Instant> = None;
+        // The FMU time the step ends at: t_end, or the time an early-return request named.
+        let mut end = t_end;
+        loop {
+            let md_end = scales.time_from_si(end) - t0_star;
+            let (end_step, _) = self.steps_to(end)?;
+            // The FMU time of the engine's state: `end` once it stands where a run to `end`
+            // lands, else its own clock (before `end`).
+            let fmu_time = |sim: &Simulation| {
+                let arrived = if sim.params().adaptive_time_step {
+                    sim.time() >= md_end
+                } else {
+                    sim.steps_taken() >= end_step
+                };
+                if arrived {
+                    end
+                } else {
+                    scales.time_to_si(t0_star + sim.time()).min(end)
                 }
-                // The adaptive step can shrink during the call (strong Coulomb infall): a step
-                // a thousand times below the start's contact resolution is a model failure, and
-                // the cap on the work of one call holds for the steps actually taken.
-                if sim.params().adaptive_time_step && sim.time_step() < min_adaptive_step {
-                    failure = Some(ModelError(format!(
-                        "the adaptive time step shrank to dt_star = {} (below {} = 1/{} of the \
-                         start's step): the forces are too strong for these parameters",
-                        num(sim.time_step()),
-                        num(min_adaptive_step),
-                        MIN_ADAPTIVE_STEP_FRACTION.recip()
-                    )));
-                    return false;
+            };
+            let mut failure = None;
+            // (time granted, intermediate time it was granted at)
+            let mut early = None;
+            // The engine reports back between batches of whole outer steps: a state that left
+            // the finite numbers is caught while the step runs, a long step logs its progress,
+            // and the importer hears of it.
+            let finished = self
+                .sim
+                .advance_to_observed(md_end, &mut |sim| {
+                    if let Err(e) = check_finite(sim) {
+                        failure = Some(e);
+                        return false;
+                    }
+                    // The adaptive step can shrink during the call (strong Coulomb infall): a
+                    // step a thousand times below the start's contact resolution is a model
+                    // failure, and the cap on the work of one call holds for the steps taken.
+                    if sim.params().adaptive_time_step && sim.time_step() < min_adaptive_step {
+                        failure = Some(ModelError(format!(
+                            "the adaptive time step shrank to dt_star = {} (below {} = 1/{} of \
+                             the start's step): the forces are too strong for these parameters",
+                            num(sim.time_step()),
+                            num(min_adaptive_step),
+                            MIN_ADAPTIVE_STEP_FRACTION.recip()
+                        )));
+                        return false;
+                    }
+                    let taken = sim.steps_taken() - step_from;
+                    if taken > cap {
+                        failure = Some(ModelError(format!(
+                            "the adaptive time step shrank to dt_star = {} during this step: it \
+                             took {taken} MD steps, more than the {cap} one fmi2DoStep may take \
+                             (N = {}); the forces are too strong for these parameters",
+                            num(sim.time_step()),
+                            sim.n_particles()
+                        )));
+                        return false;
+                    }
+                    if reported.elapsed() >= PROGRESS_INTERVAL {
+                        reported = Instant::now();
+                        let done = (sim.time() - t_from) / (md_end - t_from).max(f64::MIN_POSITIVE);
+                        let secs = begun.elapsed().as_secs_f64();
+                        control.progress(&format!(
+                            "fmi2DoStep: MD step {} of about {steps} ({:.1} %), t* = {}, {secs:.0} \
+                             s so far, about {:.0} s left",
+                            sim.steps_taken() - step_from,
+                            100.0 * done,
+                            num(sim.time()),
+                            secs * (1.0 - done) / done.max(1e-9)
+                        ));
+                    }
+                    if updated.map_or(true, |u| u.elapsed() >= INTERMEDIATE_UPDATE_INTERVAL) {
+                        updated = Some(Instant::now());
+                        let t = fmu_time(sim);
+                        if let Some(stop) = control.intermediate_update(t) {
+                            early = Some((stop, t));
+                            return false;
+                        }
+                    }
+                    true
+                })
+                .map_err(|e| ModelError(e.to_string()))?;
+            self.cache = None;
+            match (failure, early) {
+                (Some(e), _) => return Err(e),
+                // Ahead: run on to it (the loop again, as a run to there from here).
+                (None, Some((stop, t))) if stop > t => end = stop,
+                // Here: the engine stands at the time reported.
+                (None, Some((stop, _))) => {
+                    end = stop;
+                    break;
                 }
-                let taken = sim.steps_taken() - step_from;
-                if taken > cap {
-                    failure = Some(ModelError(format!(
-                        "the adaptive time step shrank to dt_star = {} during this step: it took \
-                         {taken} MD steps, more than the {cap} one fmi2DoStep may take (N = {}); \
-                         the forces are too strong for these parameters",
-                        num(sim.time_step()),
-                        sim.n_particles()
-                    )));
-                    return false;
-                }
-                if reported.elapsed() >= PROGRESS_INTERVAL {
-                    reported = Instant::now();
-                    let done = (sim.time() - t_from) / (md_time - t_from).max(f64::MIN_POSITIVE);
-                    let secs = begun.elapsed().as_secs_f64();
-                    progress(&format!(
-                        "fmi2DoStep: MD step {} of about {steps} ({:.1} %), t* = {}, {secs:.0} s \
-                         so far, about {:.0} s left",
-                        sim.steps_taken() - step_from,
-                        100.0 * done,
-                        num(sim.time()),
-                        secs * (1.0 - done) / done.max(1e-9)
-                    ));
-                }
-                true
-            })
-            .map_err(|e| ModelError(e.to_string()))?;
-        self.cache = None;
-        match failure {
-            Some(e) => return Err(e),
-            None if finished => check_finite(&self.sim)?,
-            None => return Err(ModelError("the MD run stopped early".into())),
+                (None, None) if finished => break,
+                (None, None) => return Err(ModelError("the MD run stopped early".into())),
+            }
         }
+        check_finite(&self.sim)?;
         self.interval = self.interval_rates(&start)?;
-        Ok(())
+        Ok(end)
     }
 
     fn check_times(&self, start: f64, time: f64) -> Result<(), ModelError> {
