@@ -661,45 +661,63 @@ fn md_early_return_ahead_ends_the_step_there_as_a_shorter_step_would() {
 
 /// An early return requested for a time the MD has passed (here the step's start): the step
 /// ends at the update's time. With a fixed MD step that is bit for bit a step asked for up to
-/// there; a request outside the step is taken as "here", with a warning.
+/// there, and the two continue identically; with the adaptive one it agrees only to rounding
+/// (the SI round trip of the time moves the other run's landing by ulps; docs/fmi.md), and the
+/// runs then part like any two MD runs that differ by rounding. A request outside the step is
+/// taken as "here", with a warning.
 #[test]
 fn md_early_return_behind_ends_the_step_at_the_update() {
     let d = &md::DESCRIPTION;
     let h = d.default_experiment.step_size;
-    let mut f = Fmu3::with_intermediate_update(d, true);
-    let g = Fmu3::new(d);
-    small_md(&f, 0.02);
-    small_md(&g, 0.02);
-    f.env.request = Some(0.0);
-    let (s, out) = f.do_step(0.0, h);
-    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
-    let t_u = f.env.updates[0].time;
-    assert!(t_u > 0.0 && t_u < h, "{t_u}");
-    assert!(out.early_return);
-    assert_eq!(out.last_successful_time, t_u);
-    assert_eq!(f.env.updates.len(), 1);
-    assert_eq!(g.do_step(0.0, t_u).0, fmi3Status::OK);
-    assert_eq!(md_bits(&f), md_bits(&g));
-    // Outside [t, t + h]: returned at the update, with a warning naming earlyReturnTime.
-    for bad in [f64::NAN, 3.0 * h] {
-        let t = f.get_f64(&[TIME_VALUE_REFERENCE]).1[0];
-        let seen = f.env.updates.len();
-        f.env.request = Some(bad);
-        let (s, out) = f.do_step(t, h);
+    for dt_star in [0.02, 0.0] {
+        let mut f = Fmu3::with_intermediate_update(d, true);
+        let g = Fmu3::new(d);
+        small_md(&f, dt_star);
+        small_md(&g, dt_star);
+        f.env.request = Some(0.0);
+        let (s, out) = f.do_step(0.0, h);
         assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
-        let t_u = f.env.updates[seen].time;
+        let t_u = f.env.updates[0].time;
+        assert!(t_u > 0.0 && t_u < h, "{t_u}");
         assert!(out.early_return);
         assert_eq!(out.last_successful_time, t_u);
-        assert!(
-            f.env
-                .log
-                .iter()
-                .any(|(s, m)| *s == fmi3Status::Warning && m.contains("earlyReturnTime")),
-            "{:?}",
-            f.env.log
-        );
-        assert_eq!(g.do_step(t, t_u - t).0, fmi3Status::OK);
-        assert_eq!(md_bits(&f), md_bits(&g));
+        assert_eq!(f.env.updates.len(), 1);
+        assert_eq!(g.do_step(0.0, t_u).0, fmi3Status::OK);
+        let (a, b) = (md_bits(&f), md_bits(&g));
+        if dt_star > 0.0 {
+            assert_eq!(a, b);
+        }
+        for (vr, (a, b)) in real_readouts(d).iter().zip(a.iter().zip(&b)) {
+            let (a, b) = (f64::from_bits(*a), f64::from_bits(*b));
+            let name = d.variables[*vr as usize].name;
+            assert!(
+                (a - b).abs() <= 1e-9 * a.abs().max(b.abs()),
+                "{name}: {a} vs {b}"
+            );
+        }
+        // Outside [t, t + h]: returned at the update, with a warning naming earlyReturnTime.
+        for bad in [f64::NAN, 3.0 * h] {
+            let t = f.get_f64(&[TIME_VALUE_REFERENCE]).1[0];
+            let seen = f.env.updates.len();
+            f.env.request = Some(bad);
+            let (s, out) = f.do_step(t, h);
+            assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+            let t_u = f.env.updates[seen].time;
+            assert!(out.early_return);
+            assert_eq!(out.last_successful_time, t_u);
+            assert!(
+                f.env
+                    .log
+                    .iter()
+                    .any(|(s, m)| *s == fmi3Status::Warning && m.contains("earlyReturnTime")),
+                "{:?}",
+                f.env.log
+            );
+            assert_eq!(g.do_step(t, t_u - t).0, fmi3Status::OK);
+            if dt_star > 0.0 {
+                assert_eq!(md_bits(&f), md_bits(&g));
+            }
+        }
     }
 }
 

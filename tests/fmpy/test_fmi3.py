@@ -121,3 +121,56 @@ def test_fmi3_serialized_state_continues_bit_identically_in_a_new_process(tmp_pa
     resumed = json.loads(done.stdout.strip().splitlines()[-1])
     assert len(straight) > 5
     assert resumed == straight
+
+
+def test_md_fmi3_intermediate_updates_and_early_return_through_fmpy(tmp_path):
+    """FMPy's FMU3Slave.instantiate takes an intermediateUpdate callback: a long MD doStep sends
+    updates (finished steps, nothing to set or get, canReturnEarly) with increasing times and
+    returns early on request; the instance then equals one that stepped to lastSuccessfulTime
+    directly, bit for bit, and continues identically."""
+    from fmpy import extract
+    from fmpy.fmi3 import FMU3Slave
+
+    path = fmu_path("ChargedGasMD3")
+    md = read_model_description(path)
+    vrs = [v.valueReference for v in md.modelVariables
+           if v.causality == "output" and v.type == "Float64"]
+    n_vr = next(v.valueReference for v in md.modelVariables if v.name == "N")
+    unzipdir = extract(path, unzipdir=str(tmp_path / "md3"))
+    h, t_e = 4 * T_REF, 1.5 * T_REF
+    updates, request = [], [t_e]
+
+    def intermediate_update(env, time, set_requested, get_allowed, step_finished,
+                            can_return_early, early_return_requested, early_return_time):
+        updates.append((time, set_requested, get_allowed, step_finished, can_return_early))
+        if request:
+            early_return_requested[0] = True
+            early_return_time[0] = request.pop()
+
+    def slave(name, callback):
+        s = FMU3Slave(guid=md.instantiationToken, unzipDirectory=unzipdir,
+                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        s.instantiate(earlyReturnAllowed=callback is not None, intermediateUpdate=callback)
+        s.setInt32([n_vr], [300])
+        s.enterInitializationMode(startTime=0.0)
+        s.exitInitializationMode()
+        return s
+
+    def bits(s):
+        return np.array(s.getFloat64(vrs)).view(np.uint64).tolist()
+
+    early, direct = slave("early", intermediate_update), slave("direct", None)
+    event, terminate, early_return, last = early.doStep(0.0, h)
+    assert (event, terminate, early_return, last) == (False, False, True, t_e)
+    assert not request and updates
+    times = [u[0] for u in updates]
+    assert times == sorted(set(times)) and 0.0 < times[0] < t_e and times[-1] <= t_e
+    assert all(u[1:] == (False, False, True, True) for u in updates)
+    direct.doStep(0.0, t_e)
+    assert bits(early) == bits(direct)
+    assert early.doStep(t_e, h)[2:] == (False, t_e + h)
+    direct.doStep(t_e, h)
+    assert bits(early) == bits(direct)
+    for s in (early, direct):
+        s.terminate()
+        s.freeInstance()
