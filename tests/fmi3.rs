@@ -600,62 +600,64 @@ fn check_updates(f: &Fmu3, from: usize, t: f64, h: f64, can_return_early: bool) 
 
 /// An early return requested for a time ahead of the first update: the MD runs on to it, and
 /// the instance is then exactly one that was asked to step there (rates included), continues
-/// identically and serializes.
+/// identically and serializes; with the adaptive and with a fixed MD step.
 #[test]
 fn md_early_return_ahead_ends_the_step_there_as_a_shorter_step_would() {
     let d = &md::DESCRIPTION;
     let h = 4.0 * d.default_experiment.step_size;
-    let mut f = Fmu3::with_intermediate_update(d, true);
-    let g = Fmu3::new(d);
-    small_md(&f, 0.0);
-    small_md(&g, 0.0);
-    let t_e = 0.375 * h;
-    f.env.request = Some(t_e);
-    let (s, out) = f.do_step(0.0, h);
-    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
-    assert!(f.env.request.is_none(), "the callback was never called");
-    assert!(
-        f.env.updates[0].time < t_e,
-        "the first update {:?} is not ahead of t_e = {t_e}",
-        f.env.updates[0]
-    );
-    assert_eq!(
-        out,
-        StepOut {
-            event_handling_needed: false,
-            terminate: false,
-            early_return: true,
-            last_successful_time: t_e,
+    for dt_star in [0.0, 0.02] {
+        let mut f = Fmu3::with_intermediate_update(d, true);
+        let g = Fmu3::new(d);
+        small_md(&f, dt_star);
+        small_md(&g, dt_star);
+        let t_e = 0.375 * h;
+        f.env.request = Some(t_e);
+        let (s, out) = f.do_step(0.0, h);
+        assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+        assert!(f.env.request.is_none(), "the callback was never called");
+        assert!(
+            f.env.updates[0].time < t_e,
+            "the first update {:?} is not ahead of t_e = {t_e}",
+            f.env.updates[0]
+        );
+        assert_eq!(
+            out,
+            StepOut {
+                event_handling_needed: false,
+                terminate: false,
+                early_return: true,
+                last_successful_time: t_e,
+            }
+        );
+        check_updates(&f, 0, 0.0, t_e, true);
+        assert_eq!(f.get_f64(&[TIME_VALUE_REFERENCE]).1, vec![t_e]);
+        // The same as a step asked for up to t_e (0 + t_e is t_e exactly).
+        assert_eq!(g.do_step(0.0, t_e).0, fmi3Status::OK);
+        assert_eq!(md_bits(&f), md_bits(&g));
+        // The next step starts at lastSuccessfulTime; the callback without a request changes
+        // nothing; the state serializes and continues identically in a fresh instance.
+        let state = f.get_state();
+        let bytes = f.serialize(state);
+        let seen = f.env.updates.len();
+        let (s, out) = f.do_step(t_e, h);
+        assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+        assert!(!out.early_return);
+        assert_eq!(out.last_successful_time, t_e + h);
+        check_updates(&f, seen, t_e, h, true);
+        assert_eq!(g.do_step(t_e, h).0, fmi3Status::OK);
+        assert_eq!(md_bits(&f), md_bits(&g));
+        let r = Fmu3::new(d);
+        let mut restored: fmi3FMUState = std::ptr::null_mut();
+        let s = unsafe { fmi3DeserializeFMUState(r.c, bytes.as_ptr(), bytes.len(), &mut restored) };
+        assert_eq!(s, fmi3Status::OK, "{}", r.last_message());
+        assert_eq!(unsafe { fmi3SetFMUState(r.c, restored) }, fmi3Status::OK);
+        assert_eq!(r.do_step(t_e, h).0, fmi3Status::OK, "{}", r.last_message());
+        assert_eq!(md_bits(&r), md_bits(&g));
+        let (mut st, mut rs) = (state, restored);
+        unsafe {
+            assert_eq!(fmi3FreeFMUState(f.c, &mut st), fmi3Status::OK);
+            assert_eq!(fmi3FreeFMUState(r.c, &mut rs), fmi3Status::OK);
         }
-    );
-    check_updates(&f, 0, 0.0, t_e, true);
-    assert_eq!(f.get_f64(&[TIME_VALUE_REFERENCE]).1, vec![t_e]);
-    // The same as a step asked for up to t_e (0 + t_e is t_e exactly).
-    assert_eq!(g.do_step(0.0, t_e).0, fmi3Status::OK);
-    assert_eq!(md_bits(&f), md_bits(&g));
-    // The next step starts at lastSuccessfulTime; the callback without a request changes
-    // nothing; the state serializes and continues identically in a fresh instance.
-    let state = f.get_state();
-    let bytes = f.serialize(state);
-    let seen = f.env.updates.len();
-    let (s, out) = f.do_step(t_e, h);
-    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
-    assert!(!out.early_return);
-    assert_eq!(out.last_successful_time, t_e + h);
-    check_updates(&f, seen, t_e, h, true);
-    assert_eq!(g.do_step(t_e, h).0, fmi3Status::OK);
-    assert_eq!(md_bits(&f), md_bits(&g));
-    let r = Fmu3::new(d);
-    let mut restored: fmi3FMUState = std::ptr::null_mut();
-    let s = unsafe { fmi3DeserializeFMUState(r.c, bytes.as_ptr(), bytes.len(), &mut restored) };
-    assert_eq!(s, fmi3Status::OK, "{}", r.last_message());
-    assert_eq!(unsafe { fmi3SetFMUState(r.c, restored) }, fmi3Status::OK);
-    assert_eq!(r.do_step(t_e, h).0, fmi3Status::OK, "{}", r.last_message());
-    assert_eq!(md_bits(&r), md_bits(&g));
-    let (mut st, mut rs) = (state, restored);
-    unsafe {
-        assert_eq!(fmi3FreeFMUState(f.c, &mut st), fmi3Status::OK);
-        assert_eq!(fmi3FreeFMUState(r.c, &mut rs), fmi3Status::OK);
     }
 }
 
