@@ -989,7 +989,8 @@ impl<M: Model> FmuInstance for Instance<M> {
             Ok(reached) => {
                 s.phase = Phase::Error;
                 Err(Failure::error(format!(
-                    "internal: the step from t = {} to {} ended at {}, not where it was asked                      to; the instance is now in the error phase",
+                    "internal: the step from t = {} to {} ended at {}, not where it was asked \
+                     to; the instance is now in the error phase",
                     num(current),
                     num(t_end),
                     num(reached)
