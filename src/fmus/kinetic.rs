@@ -5,7 +5,7 @@ use super::common::{self, CommonOutputs, CommonVar, CouplingInput};
 use crate::fmi::model::take;
 use crate::fmi::{
     Bounds, DefaultExperiment, EnumType, Model, ModelDescription, ModelError, ParameterValues,
-    RealType, Variable,
+    RealType, StepControl, Variable,
 };
 use crate::kinetic::rhs::N_SLACK_FOR_IMPORTERS;
 use crate::kinetic::{
@@ -290,6 +290,8 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
     model_exchange: true,
+    // One step is one bounded integrator call, not cut into chunks: no intermediate updates.
+    intermediate_update: false,
     documentation: DOCUMENTATION,
 };
 
@@ -688,11 +690,9 @@ impl Model for KineticFmu {
         })
     }
 
-    fn advance_to(
-        &mut self,
-        t_end: f64,
-        _progress: &mut dyn FnMut(&str),
-    ) -> Result<(), ModelError> {
+    /// One integrator call of bounded work (`MAX_STEPS_PER_CALL`): no progress lines, no
+    /// intermediate updates (the description does not declare them).
+    fn advance_to(&mut self, t_end: f64, _: &mut dyn StepControl) -> Result<f64, ModelError> {
         self.sim.advance_to(self.scales.time_from_si(t_end))?;
         if !self.growth_warned && self.n_above_monomer_density() {
             self.growth_warned = true;
@@ -708,7 +708,7 @@ impl Model for KineticFmu {
                 num(y[3] / y[0])
             ));
         }
-        Ok(())
+        Ok(t_end)
     }
 
     fn take_warning(&mut self) -> Option<String> {
