@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="ChargedGasKinetic" instantiationToken="{f448af27-ac08-409d-a281-16d1a5085e31}" description="Reduced kinetic model of a charged, aggregating granular gas (Singh &amp; Mazza, Eqs. 5-8): n, T, &lt;dq^2&gt;, B, d" author="the chargedgas developers" version="0.1.0" copyright="Copyright 2026 the chargedgas developers" license="MIT OR Apache-2.0" generationTool="chargedgas 0.1.0" variableNamingConvention="flat">
+  <ModelExchange modelIdentifier="ChargedGasKinetic" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="ChargedGasKinetic" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit/></Unit>
@@ -102,9 +103,9 @@
     <Float64 name="dq2_star" valueReference="25" description="Charge variance in q_ref^2" causality="output" variability="continuous" initial="calculated" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
     <Float64 name="d_star" valueReference="26" description="Aggregate size in d0" causality="output" variability="continuous" initial="calculated" declaredType="ReducedLength" quantity="ReducedLength" unit="1"/>
     <Float64 name="m_star" valueReference="27" description="Aggregate mass in monomer masses m0 (mean number of monomers per aggregate)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedMass" quantity="ReducedMass" unit="1"/>
-    <Float64 name="der(n_star)" valueReference="28" description="Time derivative of the continuous state n_star (Eq. 5), per second" causality="local" variability="continuous" initial="calculated" declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s"/>
-    <Float64 name="der(T_star)" valueReference="29" description="Time derivative of the continuous state T_star (Eq. 6), per second" causality="local" variability="continuous" initial="calculated" declaredType="ReducedTemperatureRate" quantity="ReducedTemperatureRate" unit="1/s"/>
-    <Float64 name="der(dq2_star)" valueReference="30" description="Time derivative of the continuous state dq2_star (Eq. 7), per second" causality="local" variability="continuous" initial="calculated" declaredType="ReducedChargeVarianceRate" quantity="ReducedChargeVarianceRate" unit="1/s"/>
+    <Float64 name="der(n_star)" valueReference="28" description="Time derivative of the continuous state n_star (Eq. 5), per second" causality="local" variability="continuous" initial="calculated" declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s" derivative="23"/>
+    <Float64 name="der(T_star)" valueReference="29" description="Time derivative of the continuous state T_star (Eq. 6), per second" causality="local" variability="continuous" initial="calculated" declaredType="ReducedTemperatureRate" quantity="ReducedTemperatureRate" unit="1/s" derivative="24"/>
+    <Float64 name="der(dq2_star)" valueReference="30" description="Time derivative of the continuous state dq2_star (Eq. 7), per second" causality="local" variability="continuous" initial="calculated" declaredType="ReducedChargeVarianceRate" quantity="ReducedChargeVarianceRate" unit="1/s" derivative="25"/>
     <Enumeration name="enskog" valueReference="31" description="Enskog contact value chi(phi) on the collision rates; on is not available with variant = table" causality="parameter" variability="fixed" initial="exact" declaredType="Enskog" start="1"/>
     <Float64 name="heating" valueReference="32" description="Granular heating per monomer mass (stirring, vibration): white-noise forcing of every monomer; an aggregate&apos;s centre of mass gains heating*m0 per second whatever its size" causality="input" variability="continuous" declaredType="SpecificPower" quantity="SpecificPower" unit="W/kg" min="0" max="1000000000000" start="0"/>
     <Float64 name="charge_relaxation" valueReference="33" description="Rate at which charges leak to the surroundings: dq/dt = -rate q" causality="input" variability="continuous" declaredType="Rate" quantity="Rate" unit="1/s" min="0" max="1000000000000" start="0"/>
@@ -117,29 +118,33 @@
     <Float64 name="collision_rate" valueReference="40" description="Pair collisions (bouncing and sticking) per volume and time" causality="output" variability="continuous" initial="calculated" declaredType="VolumetricRate" quantity="VolumetricRate" unit="1/(m3.s)"/>
     <Float64 name="dissipation_rate" valueReference="41" description="Kinetic energy dissipated by collisions per volume and time" causality="output" variability="continuous" initial="calculated" declaredType="PowerDensity" quantity="PowerDensity" unit="W/m3"/>
     <Float64 name="monomer_density_star" valueReference="42" description="Total monomer number density (free or in aggregates) in 1/d0^3; n0* = 6 phi/pi without source and dilution" causality="output" variability="continuous" initial="calculated" declaredType="ReducedNumberDensity" quantity="ReducedNumberDensity" unit="1"/>
-    <Float64 name="der(monomer_density_star)" valueReference="43" description="Time derivative of the total monomer density: monomer_source - dilution times it (reduced, per second)" causality="local" variability="continuous" initial="calculated" declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s"/>
+    <Float64 name="der(monomer_density_star)" valueReference="43" description="Time derivative of the total monomer density: monomer_source - dilution times it (reduced, per second)" causality="local" variability="continuous" initial="calculated" declaredType="ReducedNumberDensityRate" quantity="ReducedNumberDensityRate" unit="1/s" derivative="42"/>
     <Float64 name="B_finite" valueReference="44" description="Bjerrum number over the aggregates that do not span the box (MD; kinetic: B)" causality="output" variability="continuous" initial="calculated" declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
     <Float64 name="dq2_finite_star" valueReference="45" description="Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: dq2_star)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="17" dependencies=""/>
-    <Output valueReference="18" dependencies=""/>
-    <Output valueReference="19" dependencies=""/>
-    <Output valueReference="20" dependencies=""/>
-    <Output valueReference="21" dependencies=""/>
+    <Output valueReference="17" dependencies="23"/>
+    <Output valueReference="18" dependencies="24"/>
+    <Output valueReference="19" dependencies="25"/>
+    <Output valueReference="20" dependencies="23 24 25 42"/>
+    <Output valueReference="21" dependencies="23 42"/>
     <Output valueReference="22"/>
-    <Output valueReference="23" dependencies=""/>
-    <Output valueReference="24" dependencies=""/>
-    <Output valueReference="25" dependencies=""/>
-    <Output valueReference="26" dependencies=""/>
-    <Output valueReference="27" dependencies=""/>
-    <Output valueReference="38" dependencies=""/>
-    <Output valueReference="39" dependencies=""/>
-    <Output valueReference="40" dependencies=""/>
-    <Output valueReference="41" dependencies=""/>
-    <Output valueReference="42" dependencies=""/>
-    <Output valueReference="44" dependencies=""/>
-    <Output valueReference="45" dependencies=""/>
+    <Output valueReference="23" dependencies="23"/>
+    <Output valueReference="24" dependencies="24"/>
+    <Output valueReference="25" dependencies="25"/>
+    <Output valueReference="26" dependencies="23 42"/>
+    <Output valueReference="27" dependencies="23 42"/>
+    <Output valueReference="38" dependencies="42"/>
+    <Output valueReference="39" dependencies="23 24 25 42"/>
+    <Output valueReference="40" dependencies="23 24 25 42"/>
+    <Output valueReference="41" dependencies="23 24 25 42"/>
+    <Output valueReference="42" dependencies="42"/>
+    <Output valueReference="44" dependencies="23 24 25 42"/>
+    <Output valueReference="45" dependencies="23 24 25 42"/>
+    <ContinuousStateDerivative valueReference="28" dependencies="23 24 25 42 34 35"/>
+    <ContinuousStateDerivative valueReference="29" dependencies="23 24 25 42 32 34 35"/>
+    <ContinuousStateDerivative valueReference="30" dependencies="23 24 25 42 33 35"/>
+    <ContinuousStateDerivative valueReference="43" dependencies="42 34 35"/>
     <InitialUnknown valueReference="14"/>
     <InitialUnknown valueReference="15"/>
     <InitialUnknown valueReference="16"/>
@@ -154,11 +159,15 @@
     <InitialUnknown valueReference="25"/>
     <InitialUnknown valueReference="26"/>
     <InitialUnknown valueReference="27"/>
+    <InitialUnknown valueReference="28"/>
+    <InitialUnknown valueReference="29"/>
+    <InitialUnknown valueReference="30"/>
     <InitialUnknown valueReference="38"/>
     <InitialUnknown valueReference="39"/>
     <InitialUnknown valueReference="40"/>
     <InitialUnknown valueReference="41"/>
     <InitialUnknown valueReference="42"/>
+    <InitialUnknown valueReference="43"/>
     <InitialUnknown valueReference="44"/>
     <InitialUnknown valueReference="45"/>
   </ModelStructure>

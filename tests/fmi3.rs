@@ -4,11 +4,14 @@
 //! bad calls are refused with fmi3Error and a message.
 
 use chargedgas::fmi::abi3::*;
+use chargedgas::fmi::abi3_me::{fmi3EnterEventMode, fmi3GetNumberOfContinuousStates};
 use chargedgas::fmi::c_types::*;
 use chargedgas::fmi::description::{Causality, TIME_VALUE_REFERENCE};
 use chargedgas::fmi::importer::Importer;
 use chargedgas::fmi::ModelDescription;
-use chargedgas::fmus::{fmi3InstantiateCoSimulation, kinetic, md, FMU_TYPES};
+use chargedgas::fmus::{
+    fmi3InstantiateCoSimulation, fmi3InstantiateModelExchange, kinetic, md, FMU_TYPES,
+};
 use std::ffi::{c_void, CStr, CString};
 use std::os::raw::c_char;
 
@@ -455,9 +458,10 @@ fn instantiation_refuses_what_this_fmu_does_not_offer_with_a_message() {
         log.iter().any(|(_, m)| m.contains("intermediate")),
         "{log:?}"
     );
+    // The MD FMU has no Model Exchange (the kinetic one's: tests/fmi3_me.rs).
     let mut me_log = Log::new();
     let name = CString::new("me").unwrap();
-    let token = CString::new(d.guid).unwrap();
+    let token = CString::new(md::DESCRIPTION.guid).unwrap();
     let c = unsafe {
         fmi3InstantiateModelExchange(
             name.as_ptr(),

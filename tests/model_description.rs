@@ -830,9 +830,11 @@ fn checked_in_fmi3_xml_matches_the_tables() {
 
 /// The 3.0 description comes from the same table as the 2.0 one: every row appears with the
 /// same value reference, name, causality, variability, unit, bounds and start, under its 3.0
-/// type name; `time` is the one independent variable, outside the table's value references;
-/// the ModelStructure lists exactly the outputs (dependencies: the row's inputs, as value
-/// references) and the initial unknowns; the capability flags are those implemented.
+/// type name, a derivative row with `derivative` = its state's value reference; `time` is the
+/// one independent variable, outside the table's value references; the ModelStructure lists
+/// exactly the outputs and the state derivatives (dependencies: the row's inputs and states, as
+/// value references) and the initial unknowns (outputs, derivatives, calculated parameters);
+/// the capability flags are those implemented, Model Exchange where the 2.0 FMU has it.
 #[test]
 fn fmi3_xml_agrees_with_the_table_and_with_the_fmi2_xml() {
     use chargedgas::fmi::description::TIME_VALUE_REFERENCE;
@@ -844,7 +846,30 @@ fn fmi3_xml_agrees_with_the_table_and_with_the_fmi2_xml() {
         let root = doc3.root_element();
         assert_eq!(root.attribute("fmiVersion"), Some("3.0"));
         assert_eq!(root.attribute("instantiationToken"), Some(d.guid));
-        assert!(!root.children().any(|n| n.has_tag_name("ModelExchange")));
+        let me = root.children().find(|n| n.has_tag_name("ModelExchange"));
+        assert_eq!(me.is_some(), d.model_exchange, "{}", d.model_name);
+        if let Some(me) = me {
+            // The schema's order: ModelExchange before CoSimulation, one model identifier.
+            assert_eq!(
+                me.next_sibling_element().map(|n| n.tag_name().name()),
+                Some("CoSimulation")
+            );
+            assert_eq!(me.attribute("modelIdentifier"), Some(d.model_identifier));
+            let flag = |name: &str| me.attribute(name).map(|s| s == "true");
+            assert_eq!(flag("canGetAndSetFMUState"), Some(true));
+            assert_eq!(flag("canSerializeFMUState"), Some(true));
+            for off in [
+                "needsExecutionTool",
+                "canBeInstantiatedOnlyOncePerProcess",
+                "needsCompletedIntegratorStep",
+                "providesDirectionalDerivatives",
+                "providesAdjointDerivatives",
+                "providesPerElementDependencies",
+                "providesEvaluateDiscreteStates",
+            ] {
+                assert_eq!(flag(off), Some(false), "{off}");
+            }
+        }
         let cs = root
             .children()
             .find(|n| n.has_tag_name("CoSimulation"))
@@ -919,7 +944,13 @@ fn fmi3_xml_agrees_with_the_table_and_with_the_fmi2_xml() {
             for a in ["declaredType", "quantity", "unit", "min", "max", "start"] {
                 assert_eq!(n3.attribute(a), t2.attribute(a), "{} {a}", var.name);
             }
-            assert_eq!(n3.attribute("derivative"), None, "{}", var.name);
+            let derivative = var.derivative_of.map(|x| x.to_string());
+            assert_eq!(
+                n3.attribute("derivative"),
+                derivative.as_deref(),
+                "{}",
+                var.name
+            );
         }
         let structure = root
             .children()
@@ -937,24 +968,44 @@ fn fmi3_xml_agrees_with_the_table_and_with_the_fmi2_xml() {
             .collect();
         assert!(!outputs.is_empty());
         assert_eq!(listed("Output"), outputs, "{}", d.model_name);
+        let states = d.states();
+        assert_eq!(
+            listed("ContinuousStateDerivative"),
+            states.iter().map(|s| s.1).collect::<Vec<_>>(),
+            "{}",
+            d.model_name
+        );
+        assert_eq!(states.is_empty(), !d.model_exchange, "{}", d.model_name);
         let initial: Vec<u32> = (0..d.variables.len() as u32)
             .filter(|&vr| {
+                let v = &d.variables[vr as usize];
                 matches!(
-                    d.variables[vr as usize].causality,
+                    v.causality,
                     Causality::Output | Causality::CalculatedParameter
-                )
+                ) || v.derivative_of.is_some()
             })
             .collect();
         assert_eq!(listed("InitialUnknown"), initial, "{}", d.model_name);
-        for n in structure.children().filter(|n| n.has_tag_name("Output")) {
+        // FMI 3.0 requires the states and their derivatives among the initial unknowns.
+        for &(x, der) in &states {
+            assert!(initial.contains(&x) && initial.contains(&der));
+        }
+        for n in structure
+            .children()
+            .filter(|n| n.has_tag_name("Output") || n.has_tag_name("ContinuousStateDerivative"))
+        {
             let vr: usize = n.attribute("valueReference").unwrap().parse().unwrap();
             let var = &d.variables[vr];
-            let want: Option<Vec<u32>> = var.dependencies.map(|deps| {
-                deps.iter()
-                    .copied()
-                    .filter(|&k| d.variables[k as usize].is_input())
-                    .collect()
-            });
+            // Every dependency is a known of 3.0: an input or a continuous state.
+            let want: Option<Vec<u32>> = var.dependencies.map(|deps| deps.to_vec());
+            for k in want.iter().flatten() {
+                assert!(
+                    d.variables[*k as usize].is_input() || states.iter().any(|s| s.0 == *k),
+                    "{}: {} depends on vr {k}",
+                    d.model_name,
+                    var.name
+                );
+            }
             let got: Option<Vec<u32>> = n
                 .attribute("dependencies")
                 .map(|s| s.split_whitespace().map(|x| x.parse().unwrap()).collect());

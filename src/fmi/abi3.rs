@@ -1,11 +1,12 @@
-//! The FMI 3.0 C entry points, co-simulation only (docs/fmi.md, "FMI 3.0"). They drive the same
-//! generic instance ([`FmuInstance`]) as the FMI 2.0 entry points of [`super::abi`], with the
-//! same checks, panic barrier and logging; every other function of the 3.0 API is exported and
-//! returns fmi3Error with a logged message (Model Exchange and Scheduled Execution instantiation
-//! return null, after a message). No physics here.
+//! The FMI 3.0 C entry points: co-simulation here, Model Exchange in [`super::abi3_me`]
+//! (docs/fmi.md, "FMI 3.0"). They drive the same generic instance ([`FmuInstance`]) as the FMI
+//! 2.0 entry points of [`super::abi`], with the same checks, panic barrier and logging; every
+//! other function of the 3.0 API is exported and returns fmi3Error with a logged message
+//! (Scheduled Execution instantiation returns null, after a message). No physics here.
 //!
-//! `fmi3InstantiateCoSimulation` needs the list of FMUs this library serves, so it is generated
-//! in the adapter layer by [`export_fmi3_instantiate!`](crate::export_fmi3_instantiate).
+//! `fmi3InstantiateCoSimulation` and `fmi3InstantiateModelExchange` need the list of FMUs this
+//! library serves, so they are generated in the adapter layer by
+//! [`export_fmi3_instantiate!`](crate::export_fmi3_instantiate).
 
 #![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
 
@@ -21,7 +22,7 @@ use std::os::raw::{c_char, c_int};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Runs `f` on the instance (see [`with_instance`]) and returns the 3.0 status.
-unsafe fn with3(
+pub(super) unsafe fn with3(
     c: fmi3Instance,
     function: &str,
     f: impl FnOnce(&mut dyn FmuInstance) -> Outcome,
@@ -65,7 +66,7 @@ fn check_kinds(inst: &dyn FmuInstance, vrs: &[u32], type3: &str) -> Outcome {
 }
 
 /// The logger of an instance-to-be, for refusals at instantiation.
-unsafe fn instantiation_logger(
+pub(super) unsafe fn instantiation_logger(
     instance_name: fmi3String,
     environment: fmi3InstanceEnvironment,
     log_message: fmi3LogMessageCallback,
@@ -73,6 +74,23 @@ unsafe fn instantiation_logger(
 ) -> Logger {
     let name = str_arg(instance_name).unwrap_or_default();
     Logger::new_fmi3(environment, log_message, &name, logging_on != 0)
+}
+
+/// The FMU of `types` that an instantiation asks for by its token, after checking the
+/// instance name; the refusal's message otherwise.
+///
+/// # Safety
+/// Both pointers must be null or NUL-terminated strings.
+pub(super) unsafe fn instantiated_type(
+    types: &[FmuType],
+    instance_name: fmi3String,
+    instantiation_token: fmi3String,
+) -> Result<&FmuType, String> {
+    if str_arg(instance_name).unwrap_or_default().is_empty() {
+        return Err("instanceName is null or empty".into());
+    }
+    let token = str_arg(instantiation_token).ok_or("instantiationToken is null")?;
+    find_type(types, &token).map_err(|msg| format!("instantiationToken {msg}"))
 }
 
 /// fmi3InstantiateCoSimulation for the FMUs in `types`.
@@ -101,16 +119,9 @@ pub unsafe fn instantiate_co_simulation(
             logger.log_failure("fmi3InstantiateCoSimulation", &Failure::error(msg));
             std::ptr::null_mut()
         };
-        let name = str_arg(instance_name).unwrap_or_default();
-        if name.is_empty() {
-            return fail("instanceName is null or empty".into());
-        }
-        let Some(token) = str_arg(instantiation_token) else {
-            return fail("instantiationToken is null".into());
-        };
-        let ty = match find_type(types, &token) {
+        let ty = match instantiated_type(types, instance_name, instantiation_token) {
             Ok(ty) => ty,
-            Err(msg) => return fail(format!("instantiationToken {msg}")),
+            Err(msg) => return fail(msg),
         };
         if event_mode_used != 0 {
             return fail(
@@ -145,31 +156,12 @@ unsafe fn refuse_instantiation(
         logger.log_failure(
             function,
             &Failure::error(format!(
-                "{what} is not supported in FMI 3.0 by this library (FMI 3.0: co-simulation \
-                 only; FMI 2.0 Model Exchange: ChargedGasKinetic.fmu)"
+                "{what} is not supported in FMI 3.0 by this library (FMI 3.0: co-simulation, \
+                 and Model Exchange for ChargedGasKinetic3.fmu)"
             )),
         );
     }));
     std::ptr::null_mut()
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-    instance_name: fmi3String,
-    _instantiation_token: fmi3String,
-    _resource_path: fmi3String,
-    _visible: fmi3Boolean,
-    _logging_on: fmi3Boolean,
-    instance_environment: fmi3InstanceEnvironment,
-    log_message: fmi3LogMessageCallback,
-) -> fmi3Instance {
-    refuse_instantiation(
-        "fmi3InstantiateModelExchange",
-        instance_name,
-        instance_environment,
-        log_message,
-        "Model Exchange",
-    )
 }
 
 #[no_mangle]
@@ -630,13 +622,8 @@ macro_rules! not_supported {
 }
 
 not_supported! {
-    fmi3EnterEventMode() => "hasEventMode = false";
     fmi3EnterStepMode() => "hasEventMode = false: step mode follows initialization";
     fmi3EvaluateDiscreteStates() => "providesEvaluateDiscreteStates = false";
-    fmi3UpdateDiscreteStates(
-        *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean,
-        *mut fmi3Boolean, *mut fmi3Float64
-    ) => "hasEventMode = false";
     fmi3GetNumberOfVariableDependencies(fmi3ValueReference, *mut usize)
         => "the dependencies are in the ModelStructure of modelDescription.xml";
     fmi3GetVariableDependencies(
@@ -673,23 +660,11 @@ not_supported! {
     ) => "maxOutputDerivativeOrder = 0";
     fmi3ActivateModelPartition(fmi3ValueReference, fmi3Float64)
         => "no Scheduled Execution in FMI 3.0";
-    fmi3EnterContinuousTimeMode() => "no Model Exchange in FMI 3.0";
-    fmi3CompletedIntegratorStep(fmi3Boolean, *mut fmi3Boolean, *mut fmi3Boolean)
-        => "no Model Exchange in FMI 3.0";
-    fmi3SetTime(fmi3Float64) => "no Model Exchange in FMI 3.0";
-    fmi3SetContinuousStates(*const fmi3Float64, usize) => "no Model Exchange in FMI 3.0";
-    fmi3GetContinuousStateDerivatives(*mut fmi3Float64, usize)
-        => "no Model Exchange in FMI 3.0";
-    fmi3GetEventIndicators(*mut fmi3Float64, usize) => "no Model Exchange in FMI 3.0";
-    fmi3GetContinuousStates(*mut fmi3Float64, usize) => "no Model Exchange in FMI 3.0";
-    fmi3GetNominalsOfContinuousStates(*mut fmi3Float64, usize)
-        => "no Model Exchange in FMI 3.0";
-    fmi3GetNumberOfEventIndicators(*mut usize) => "no Model Exchange in FMI 3.0";
-    fmi3GetNumberOfContinuousStates(*mut usize) => "no Model Exchange in FMI 3.0";
 }
 
-/// Defines the exported `fmi3InstantiateCoSimulation` for the FMUs listed (an expression of
-/// type `&[FmuType]`). Invoke exactly once, in the adapter layer.
+/// Defines the exported `fmi3InstantiateCoSimulation` and `fmi3InstantiateModelExchange` for
+/// the FMUs listed (an expression of type `&[FmuType]`). Invoke exactly once, in the adapter
+/// layer.
 #[macro_export]
 macro_rules! export_fmi3_instantiate {
     ($types:expr) => {
@@ -727,6 +702,33 @@ macro_rules! export_fmi3_instantiate {
                 instance_environment,
                 log_message,
                 intermediate_update,
+            )
+        }
+
+        /// fmi3InstantiateModelExchange: selects the FMU by instantiation token; an FMU
+        /// without Model Exchange refuses (null, with a message).
+        ///
+        /// # Safety
+        /// Called by FMI importers with arguments as the FMI 3.0 standard defines.
+        #[no_mangle]
+        pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+            instance_name: $crate::fmi::c_types::fmi3String,
+            instantiation_token: $crate::fmi::c_types::fmi3String,
+            resource_path: $crate::fmi::c_types::fmi3String,
+            visible: $crate::fmi::c_types::fmi3Boolean,
+            logging_on: $crate::fmi::c_types::fmi3Boolean,
+            instance_environment: $crate::fmi::c_types::fmi3InstanceEnvironment,
+            log_message: $crate::fmi::c_types::fmi3LogMessageCallback,
+        ) -> $crate::fmi::c_types::fmi3Instance {
+            $crate::fmi::abi3_me::instantiate_model_exchange(
+                $types,
+                instance_name,
+                instantiation_token,
+                resource_path,
+                visible,
+                logging_on,
+                instance_environment,
+                log_message,
             )
         }
     };

@@ -548,7 +548,7 @@ impl ModelDescription {
                 e(v.name),
                 e(v.description)
             );
-            let body = format!("<{}{}/>", v.kind.element_name(2), type_attributes(v, true));
+            let body = format!("<{}{}/>", v.kind.element_name(2), type_attributes(v, 2));
             let _ = writeln!(x, "      {body}\n    </ScalarVariable>");
         }
         x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
@@ -583,14 +583,15 @@ impl ModelDescription {
         x
     }
 
-    /// modelDescription.xml of the FMI 3.0 co-simulation FMU, generated from the same table as
+    /// modelDescription.xml of the FMI 3.0 FMU, generated from the same table as
     /// [`ModelDescription::to_xml`]: the same value references, names, units, bounds and start
-    /// values; Real → Float64, Integer → Int32, the instantiation token is the GUID. The 3.0
-    /// FMU is co-simulation only (no event mode, no intermediate update, no early return), so
-    /// the derivative rows are plain local variables there (no `derivative` attribute, no
-    /// continuous states) and the ModelStructure lists the outputs (with their dependencies on
-    /// inputs, as value references) and the initial unknowns (outputs and calculated
-    /// parameters).
+    /// values; Real → Float64, Integer → Int32, the instantiation token is the GUID.
+    /// Co-simulation (no event mode, no intermediate update, no early return) and, where the
+    /// table declares states, Model Exchange beside it: the derivative rows carry `derivative`
+    /// (the state's value reference) and are listed as `<ContinuousStateDerivative>`. The
+    /// ModelStructure lists the outputs and derivatives with their dependencies (value
+    /// references of inputs and continuous states) and the initial unknowns (outputs,
+    /// derivatives and calculated parameters).
     pub fn to_xml3(&self, generation_tool: &str) -> String {
         let mut x = String::new();
         let e = xml_escape;
@@ -607,6 +608,15 @@ impl ModelDescription {
             e(self.license),
             e(generation_tool)
         );
+        if self.model_exchange {
+            let _ = writeln!(
+                x,
+                r#"  <ModelExchange modelIdentifier="{}" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="{}" canSerializeFMUState="{}" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>"#,
+                e(self.model_identifier),
+                self.can_get_and_set_fmu_state,
+                self.can_serialize_fmu_state
+            );
+        }
         let _ = writeln!(
             x,
             r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="{}" canSerializeFMUState="{}" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>"#,
@@ -664,32 +674,36 @@ impl ModelDescription {
             let element = format!(
                 "<{} {head}{}/>",
                 v.kind.element_name(3),
-                type_attributes(v, false)
+                type_attributes(v, 3)
             );
             let _ = writeln!(x, "    {element}");
         }
         x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+        // 3.0 names the knowns by value reference: the inputs and the continuous states (the
+        // table's dependencies are on nothing else).
+        let deps = |v: &Variable| match v.dependencies {
+            None => String::new(),
+            Some(vrs) => {
+                let list: Vec<String> = vrs.iter().map(|k| k.to_string()).collect();
+                format!(r#" dependencies="{}""#, list.join(" "))
+            }
+        };
         for (vr, v) in self.outputs() {
-            let deps = match v.dependencies {
-                None => String::new(),
-                Some(vrs) => {
-                    // 3.0 names the knowns by value reference; continuous states are no knowns
-                    // of a co-simulation FMU without states, so only the inputs remain.
-                    let list: Vec<String> = vrs
-                        .iter()
-                        .filter(|&&k| self.variable(k).is_some_and(Variable::is_input))
-                        .map(|k| k.to_string())
-                        .collect();
-                    format!(r#" dependencies="{}""#, list.join(" "))
-                }
-            };
-            let _ = writeln!(x, r#"    <Output valueReference="{vr}"{deps}/>"#);
+            let _ = writeln!(x, r#"    <Output valueReference="{vr}"{}/>"#, deps(v));
+        }
+        for (_, der) in self.states() {
+            let d = self.variable(der).map(deps).unwrap_or_default();
+            let _ = writeln!(
+                x,
+                r#"    <ContinuousStateDerivative valueReference="{der}"{d}/>"#
+            );
         }
         for (vr, v) in self.variables.iter().enumerate() {
             if matches!(
                 v.causality,
                 Causality::Output | Causality::CalculatedParameter
-            ) {
+            ) || v.derivative_of.is_some()
+            {
                 let _ = writeln!(x, r#"    <InitialUnknown valueReference="{vr}"/>"#);
             }
         }
@@ -991,9 +1005,9 @@ fn initial_attribute(v: &Variable) -> &'static str {
 }
 
 /// The type-specific attributes of a variable's element, each with a leading space: declared
-/// type, quantity and unit, bounds, start (and, for FMI 2.0 only, `derivative`, which 3.0 leaves
-/// out until it has Model Exchange).
-fn type_attributes(v: &Variable, with_derivative: bool) -> String {
+/// type, quantity and unit, bounds, `derivative` (FMI 2.0: the state's 1-based index, 3.0: its
+/// value reference; `version` says which), start.
+fn type_attributes(v: &Variable, version: u8) -> String {
     let e = xml_escape;
     match v.kind {
         Kind::Real { start, ty, bounds } => {
@@ -1004,8 +1018,9 @@ fn type_attributes(v: &Variable, with_derivative: bool) -> String {
                 e(ty.unit)
             );
             push_bounds(&mut a, bounds);
-            if let (true, Some(state)) = (with_derivative, v.derivative_of) {
-                let _ = write!(a, r#" derivative="{}""#, state + 1);
+            if let Some(state) = v.derivative_of {
+                let reference = if version == 2 { state + 1 } else { state };
+                let _ = write!(a, r#" derivative="{reference}""#);
             }
             if let Some(s) = start {
                 let _ = write!(a, r#" start="{}""#, fmt_real(s));

@@ -144,6 +144,10 @@ const FMI3_NAMES: &[(&str, &str)] = &[
     ("fmi2SetReal", "fmi3SetFloat64"),
     ("fmi2GetInteger", "fmi3GetInt32"),
     ("fmi2SetInteger", "fmi3SetInt32"),
+    ("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives"),
+    ("fmi2NewDiscreteStates", "fmi3UpdateDiscreteStates"),
+    (": nx = ", ": nContinuousStates = "),
+    (": ni = ", ": nEventIndicators = "),
     ("FMUstate", "FMUState"),
     ("fmi2", "fmi3"),
 ];
@@ -294,6 +298,8 @@ fn c_string(s: &str) -> CString {
 /// The object-safe face of an instance, used by the C entry points.
 pub trait FmuInstance: Send {
     fn logger(&self) -> &Logger;
+    /// The interface the instance was instantiated for.
+    fn instantiated_for(&self) -> Interface;
     /// The variable table of the instance's FMU.
     fn description(&self) -> &'static super::description::ModelDescription;
     /// Puts the instance into the error phase (after a caught panic).
@@ -779,6 +785,10 @@ impl<M: Model> Instance<M> {
 impl<M: Model> FmuInstance for Instance<M> {
     fn logger(&self) -> &Logger {
         &self.logger
+    }
+
+    fn instantiated_for(&self) -> Interface {
+        self.s.interface
     }
 
     fn description(&self) -> &'static super::description::ModelDescription {
