@@ -41,7 +41,7 @@ def test_both_interfaces_are_declared_with_four_states_and_no_event_indicators()
     assert read_model_description(fmu_path("ChargedGasMD")).modelExchange is None
 
 
-def simulate(fmi_type, start_values, rtol):
+def simulate(fmi_type, start_values, rtol, name=NAME):
     kwargs = dict(
         stop_time=STOP,
         output_interval=INTERVAL,
@@ -49,9 +49,9 @@ def simulate(fmi_type, start_values, rtol):
         fmi_type=fmi_type,
     )
     if fmi_type == "ModelExchange":
-        return simulate_fmu(fmu_path(NAME), start_values=start_values, relative_tolerance=rtol,
+        return simulate_fmu(fmu_path(name), start_values=start_values, relative_tolerance=rtol,
                             solver="CVode", **kwargs)
-    return simulate_fmu(fmu_path(NAME), start_values=dict(start_values, rtol=rtol), **kwargs)
+    return simulate_fmu(fmu_path(name), start_values=dict(start_values, rtol=rtol), **kwargs)
 
 
 def deviation(a, b):
