@@ -30,7 +30,8 @@ def test_fmi3_fmu_validates_and_declares_the_fmi2_variables(name2, name3):
     assert md3.fmiVersion == "3.0"
     assert md3.instantiationToken == md2.guid
     assert md3.coSimulation.modelIdentifier == md2.coSimulation.modelIdentifier
-    assert md3.modelExchange is None
+    # Model Exchange where the 2.0 FMU has it (the kinetic one; tests/fmpy/test_fmi3_me.py).
+    assert (md3.modelExchange is None) == (md2.modelExchange is None)
     assert md3.coSimulation.canGetAndSetFMUstate and md3.coSimulation.canSerializeFMUstate
     rows3 = [v for v in md3.modelVariables if v.causality != "independent"]
     assert [v.name for v in md3.modelVariables if v.causality == "independent"] == ["time"]

@@ -6,6 +6,8 @@ Exchange calls and FMU state work through FMU3Model, and the MD 3.0 FMU refuses 
 Exchange."""
 
 import ctypes
+import xml.etree.ElementTree as ET
+import zipfile
 
 import numpy as np
 import pytest
@@ -27,7 +29,17 @@ def test_the_fmi3_description_validates_and_declares_model_exchange_with_four_st
     assert md.modelExchange.modelIdentifier == md.coSimulation.modelIdentifier == "ChargedGasKinetic"
     assert not md.modelExchange.needsCompletedIntegratorStep
     assert md.modelExchange.canGetAndSetFMUstate and md.modelExchange.canSerializeFMUstate
-    assert not md.modelExchange.providesDirectionalDerivatives
+    # The flags as written (FMPy reads only some of them): only what is implemented.
+    with zipfile.ZipFile(fmu_path(NAME3)) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    me = root.find("ModelExchange")
+    assert [e.tag for e in root][:2] == ["ModelExchange", "CoSimulation"]
+    assert me.get("canGetAndSetFMUState") == me.get("canSerializeFMUState") == "true"
+    for flag in ["needsExecutionTool", "canBeInstantiatedOnlyOncePerProcess",
+                 "needsCompletedIntegratorStep", "providesDirectionalDerivatives",
+                 "providesAdjointDerivatives", "providesPerElementDependencies",
+                 "providesEvaluateDiscreteStates"]:
+        assert me.get(flag) == "false", flag
     assert md.numberOfContinuousStates == 4 and md.numberOfEventIndicators == 0
     pairs = [(u.variable.derivative.name, u.variable.name) for u in md.derivatives]
     assert pairs == [
