@@ -313,13 +313,15 @@ which by Eq. 8 stays phi (1.219 at phi = 0.076); on is refused with table (the p
 model).</p>\
 <h2>Interfaces</h2>\
 <p>Co-simulation (the FMU integrates with its own solver and tolerance rtol) and Model Exchange \
-(the importer's solver integrates; rtol is not used). In Model Exchange the continuous states are \
+(the importer's solver integrates; rtol is not used), both in FMI 2.0 (ChargedGasKinetic.fmu) and \
+FMI 3.0 (ChargedGasKinetic3.fmu), with the same numbers. In Model Exchange the continuous states are \
 n_star, T_star, dq2_star and monomer_density_star (reduced units), their derivatives per second; \
 nominals n0* = 6 phi/pi, T0_star, T0_star/K (1 for K = 0), n0*; no event indicators. A state \
 outside the model's domain (not finite, n_star &lt;= 0 or above monomer_density_star by more than \
 1e-6 in the integrals variant, T_star &lt;= 0, dq2_star &lt; 0, monomer_density_star &lt;= 0, and \
 with the table variant and aggregation B &gt;= 1, its pole) is refused by fmi2SetContinuousStates \
-with fmi2Error and a message naming the state; the states stay as they were.</p>\
+(fmi3SetContinuousStates) with an error and a message naming the state; the states stay as they \
+were.</p>\
 <h2>Coupling (inputs)</h2>\
 <p>Inputs, start 0 = off, settable also in step mode and held over the next step: heating (W/kg, \
 per monomer mass; dT/dt += (2/3) heating m0 per aggregate), charge_relaxation (1/s; \
