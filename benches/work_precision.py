@@ -5,8 +5,9 @@
 
 1. builds the C ABI of the benchmark scenes (`cargo build --release --example work_precision_ffi`),
 2. runs the Rust bench (`cargo bench --bench work_precision`, with `--features bench-diffsol`
-   under --diffsol): Rodas5P and Rodas4 (and diffsol) at rtol 1e-3 … 1e-12, CSV to
-   target/work_precision/,
+   under --diffsol): Rodas5P landing on every output time (`rodas5p`, as KineticSim's FMU),
+   Rodas5P interpolating them with its continuous extension (`rodas5p-dense`, as SciPy's
+   t_eval) and Rodas4 (and diffsol) at rtol 1e-3 … 1e-12, CSV to target/work_precision/,
 3. runs SciPy's solve_ivp (Radau, BDF, LSODA) on the *same compiled* right-hand side and
    Jacobian through ctypes, at the same tolerances and output times,
 4. prints the tables and writes, per group of scenes, a table and a plot:
@@ -230,29 +231,30 @@ def report(scenes, rows):
         diffsol = [s for s in solvers if s.startswith("diffsol")]
         if diffsol:
             families.append(("diffsol", diffsol))
-        lines.append("\nSpeed-up of rodas5p over the fastest method of each family at equal error (the "
-                     "other solver's CPU time interpolated log-log at rodas5p's error; – where that "
-                     "error is outside its measured range):\n")
-        head = "| rtol | rodas5p error | rodas5p µs |"
-        for fam, _ in families:
-            head += f" fastest {fam} | µs | speed-up |"
-        lines.append(head)
-        lines.append("|---|---|---|" + "---|---|---|" * len(families))
-        for r in (r for r in rows if r["solver"] == "rodas5p" and r["scene"] == scene.name):
-            line = f"| {r['rtol']:.0e} | {r['error']:.1e} | {r['cpu_s'] * 1e6:.0f} |"
-            for _, members in families:
-                best = None
-                for m in members:
-                    pts = [p for p in rows if p["solver"] == m and p["scene"] == scene.name]
-                    t = time_at_error(pts, r["error"])
-                    if t is not None and (best is None or t < best[1]):
-                        best = (m, t)
-                if best is None:
-                    line += " – | – | – |"
-                else:
-                    ratio = best[1] / r["cpu_s"]
-                    line += f" {best[0]} | {best[1] * 1e6:.0f} | {ratio:.{1 if ratio < 10 else 0}f}× |"
-            lines.append(line)
+        for own in (s for s in ("rodas5p", "rodas5p-dense") if s in solvers):
+            lines.append(f"\nSpeed-up of {own} over the fastest method of each family at equal error "
+                         f"(the other solver's CPU time interpolated log-log at {own}'s error; – "
+                         "where that error is outside its measured range):\n")
+            head = f"| rtol | {own} error | {own} µs |"
+            for fam, _ in families:
+                head += f" fastest {fam} | µs | speed-up |"
+            lines.append(head)
+            lines.append("|---|---|---|" + "---|---|---|" * len(families))
+            for r in (r for r in rows if r["solver"] == own and r["scene"] == scene.name):
+                line = f"| {r['rtol']:.0e} | {r['error']:.1e} | {r['cpu_s'] * 1e6:.0f} |"
+                for _, members in families:
+                    best = None
+                    for m in members:
+                        pts = [p for p in rows if p["solver"] == m and p["scene"] == scene.name]
+                        t = time_at_error(pts, r["error"])
+                        if t is not None and (best is None or t < best[1]):
+                            best = (m, t)
+                    if best is None:
+                        line += " – | – | – |"
+                    else:
+                        ratio = best[1] / r["cpu_s"]
+                        line += f" {best[0]} | {best[1] * 1e6:.0f} | {ratio:.{1 if ratio < 10 else 0}f}× |"
+                lines.append(line)
     return "\n".join(lines) + "\n"
 
 

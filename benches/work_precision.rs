@@ -70,10 +70,15 @@ pub fn tolerances(scene: &Scene, rtol: f64) -> Tolerances<N> {
     Tolerances::new(rtol, scale.map(|s| rtol * s)).expect("benchmark tolerances are valid")
 }
 
+/// One run of `method` through the scene's output times: landing on each (`interpolated` false:
+/// what KineticSim and its FMU do at every communication point) or landing on the last only and
+/// interpolating the others with the method's continuous extension
+/// (`Integrator::solve_at_interpolated`, as SciPy's `t_eval`).
 fn run_rodas(
     scene: &Scene,
     method: Method,
     rtol: f64,
+    interpolated: bool,
 ) -> Result<(Vec<[f64; N]>, u64, u64), String> {
     let spec = scene.spec();
     let settings = Settings {
@@ -82,9 +87,13 @@ fn run_rodas(
     };
     let mut ig = Integrator::with_settings(0.0, spec.y0, tolerances(scene, rtol), settings)
         .map_err(|e| e.to_string())?;
-    let ys = ig
-        .solve_at(scene, &scene.integration_output_times())
-        .map_err(|e| e.to_string())?;
+    let times = scene.integration_output_times();
+    let ys = if interpolated {
+        ig.solve_at_interpolated(scene, &times)
+    } else {
+        ig.solve_at(scene, &times)
+    }
+    .map_err(|e| e.to_string())?;
     Ok((
         ys,
         ig.stats().steps,
@@ -136,7 +145,7 @@ fn main() {
                 .iter()
                 .map(|&t| scene.exact(t).expect("exact"))
                 .collect(),
-            None => run_rodas(scene, Method::Rodas5P, spec.reference_rtol)
+            None => run_rodas(scene, Method::Rodas5P, spec.reference_rtol, false)
                 .expect("reference run")
                 .0
                 .iter()
@@ -185,9 +194,14 @@ fn main() {
         }
         std::fs::write(out.join(format!("reference_{}.csv", spec.name)), ref_csv).expect("write");
 
-        for (method, name) in [(Method::Rodas5P, "rodas5p"), (Method::Rodas4, "rodas4")] {
+        for (method, interpolated, name) in [
+            (Method::Rodas5P, false, "rodas5p"),
+            (Method::Rodas5P, true, "rodas5p-dense"),
+            (Method::Rodas4, false, "rodas4"),
+        ] {
             for rtol in RTOLS.into_iter().filter(|&r| r >= spec.tightest_rtol) {
-                let (error, steps, rhs_evals) = match run_rodas(scene, method, rtol) {
+                let run = run_rodas(scene, method, rtol, interpolated);
+                let (error, steps, rhs_evals) = match run {
                     Ok((ys, steps, evals)) => (global_error(scene, &ys, &reference), steps, evals),
                     Err(e) => {
                         eprintln!("{name} {} rtol {rtol:e}: {e}", spec.name);
@@ -195,7 +209,7 @@ fn main() {
                     }
                 };
                 let cpu_s = min_cpu_time(|| {
-                    let _ = std::hint::black_box(run_rodas(scene, method, rtol));
+                    let _ = std::hint::black_box(run_rodas(scene, method, rtol, interpolated));
                 });
                 rows.push(Row {
                     solver: name.into(),
@@ -239,11 +253,12 @@ fn main() {
     println!("\nTarget: t = 0 → 1e4 with 100 outputs at rtol 1e-8 in < 1 ms (3 components):");
     for r in rows
         .iter()
-        .filter(|r| r.rtol == 1e-8 && r.solver == "rodas5p")
+        .filter(|r| r.rtol == 1e-8 && r.solver.starts_with("rodas5p"))
     {
         println!(
-            "  {:<10} {:>8.1} µs  {}",
+            "  {:<10} {:<14} {:>8.1} µs  {}",
             r.scene,
+            r.solver,
             r.cpu_s * 1e6,
             if r.cpu_s < 1e-3 { "met" } else { "NOT met" }
         );

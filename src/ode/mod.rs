@@ -6,6 +6,8 @@
 //!   that lands exactly on requested times, rejects steps whose stages leave the domain or turn
 //!   non-finite, and keeps all its state in one plain, serializable [`IntegratorState`].
 //! - [`rosenbrock_step`]: one fixed step of a method, for order checks and experiments.
+//! - [`Interpolant`]: Rodas5P's continuous extension of a step (4th order), which
+//!   [`Integrator::advance_through_interpolated`] uses for outputs between its steps.
 //!
 //! Design notes and measurements: `docs/solver.md`, `docs/solver-work-precision.md`.
 
@@ -17,8 +19,8 @@ mod solver;
 mod tableau;
 
 pub use solver::{
-    rosenbrock_step, Integrator, IntegratorState, Method, Settings, SolveError, Stats, StepFailure,
-    StepResult, Tolerances,
+    rosenbrock_step, Integrator, IntegratorState, Interpolant, Method, Settings, SolveError, Stats,
+    StepFailure, StepResult, Tolerances,
 };
 
 /// The right-hand side left the model's domain (a rate is non-finite, a state component is

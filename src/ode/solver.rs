@@ -311,6 +311,33 @@ pub struct StepResult<const N: usize> {
     pub y: [f64; N],
     /// The embedded local error estimate (unscaled).
     pub error_estimate: [f64; N],
+    /// The step's continuous extension (Rodas5P; `None` for Rodas4, which has none here).
+    pub interpolant: Option<Interpolant<N>>,
+}
+
+/// The continuous extension of one step from `t0` to `t0 + h` (Rodas5P: Steinebach's, 4th
+/// order): y(t0 + θh) = (1 − θ) y0 + θ (y1 + (1 − θ)(K_1 + θ (K_2 + θ K_3))), the K_r fixed
+/// combinations of the step's stages. Exactly y0 at θ = 0 and y1 at θ = 1.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interpolant<const N: usize> {
+    pub t0: f64,
+    pub h: f64,
+    pub y0: [f64; N],
+    pub y1: [f64; N],
+    pub k: [[f64; N]; 3],
+}
+
+impl<const N: usize> Interpolant<N> {
+    /// The interpolated solution at t (meant for t0 ≤ t ≤ t0 + h).
+    pub fn at(&self, t: f64) -> [f64; N] {
+        let theta = (t - self.t0) / self.h;
+        let theta1 = 1.0 - theta;
+        let k = &self.k;
+        std::array::from_fn(|i| {
+            theta1 * self.y0[i]
+                + theta * (self.y1[i] + theta1 * (k[0][i] + theta * (k[1][i] + theta * k[2][i])))
+        })
+    }
 }
 
 /// One step of size `h` of `method` from (t, y), with a fresh Jacobian: for order checks and
@@ -447,7 +474,28 @@ fn stages<const N: usize, const S: usize>(
             error_estimate[k] += tab.b_err[s] * us[k];
         }
     }
-    Ok(StepResult { y, error_estimate })
+    let interpolant = tab.dense.map(|weights| {
+        let mut k = [[0.0; N]; 3];
+        for (kr, wr) in k.iter_mut().zip(&weights) {
+            for (us, &w) in u.iter().zip(wr) {
+                for i in 0..N {
+                    kr[i] += w * us[i];
+                }
+            }
+        }
+        Interpolant {
+            t0: fr.t,
+            h,
+            y0: fr.y,
+            y1: y,
+            k,
+        }
+    });
+    Ok(StepResult {
+        y,
+        error_estimate,
+        interpolant,
+    })
 }
 
 // Step-size controller constants (Hairer & Wanner I, §II.4 and IV.2; Gustafsson's PI form).
@@ -599,10 +647,92 @@ impl<const N: usize> Integrator<N> {
         times: &[f64],
         outputs: &mut [[f64; N]],
     ) -> Result<(), SolveError> {
-        if times.len() != outputs.len() {
+        self.check_output_times(times, outputs.len())?;
+        let mut f = None;
+        for (&t_out, out) in times.iter().zip(outputs.iter_mut()) {
+            if t_out > self.state.t {
+                // f(t, y) is a pure function of the state, so evaluating it once and carrying
+                // it over gives the same bits as advance_to's fresh evaluation at each call.
+                let f = match f.as_mut() {
+                    Some(f) => f,
+                    None => f.insert(self.rhs_at_current(sys)?),
+                };
+                self.advance_with(sys, t_out, f)?;
+            }
+            *out = self.state.y;
+        }
+        Ok(())
+    }
+
+    /// Like [`Self::advance_through`], but lands only on the last time: the steps follow the
+    /// error control alone, and y at the earlier times comes from the continuous extension of
+    /// the step that covers each (Rodas5P, 4th order; exactly y where a time equals a step's
+    /// end). Ends at `times.last()` bit for bit, the same state [`Self::advance_to`] of that time
+    /// reaches. `max_steps_per_call` bounds the steps of the whole call. Rodas4 has no
+    /// continuous extension here: it lands on every time, as [`Self::advance_through`]. On
+    /// error, the outputs reached so far are filled and the state is at the last accepted step.
+    pub fn advance_through_interpolated(
+        &mut self,
+        sys: &(impl OdeSystem<N> + ?Sized),
+        times: &[f64],
+        outputs: &mut [[f64; N]],
+    ) -> Result<(), SolveError> {
+        if self.state.settings.method != Method::Rodas5P {
+            return self.advance_through(sys, times, outputs);
+        }
+        self.check_output_times(times, outputs.len())?;
+        let Some(&t_last) = times.last() else {
+            return Ok(());
+        };
+        let mut next = times.iter().take_while(|&&t| t == self.state.t).count();
+        outputs[..next].fill(self.state.y);
+        if next == times.len() {
+            return Ok(());
+        }
+        let mut f = self.rhs_at_current(sys)?;
+        if self.state.h == 0.0 {
+            self.state.h = self.initial_step(sys, &f, t_last);
+        }
+        let max_steps = self.state.settings.max_steps_per_call;
+        let mut taken = 0;
+        while next < times.len() {
+            if taken == max_steps {
+                return Err(SolveError::TooManySteps {
+                    t: self.state.t,
+                    t_end: t_last,
+                    max_steps,
+                });
+            }
+            let interpolant = self.accepted_step(sys, t_last, &mut f)?;
+            taken += 1;
+            while next < times.len() && times[next] <= self.state.t {
+                outputs[next] = match interpolant {
+                    Some(p) if times[next] < self.state.t => p.at(times[next]),
+                    _ => self.state.y,
+                };
+                next += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Self::advance_through_interpolated`] into a new vector.
+    pub fn solve_at_interpolated(
+        &mut self,
+        sys: &(impl OdeSystem<N> + ?Sized),
+        times: &[f64],
+    ) -> Result<Vec<[f64; N]>, SolveError> {
+        let mut outputs = vec![[0.0; N]; times.len()];
+        self.advance_through_interpolated(sys, times, &mut outputs)?;
+        Ok(outputs)
+    }
+
+    /// Output times must be finite, non-decreasing and ≥ t(), one output slot each.
+    fn check_output_times(&self, times: &[f64], outputs: usize) -> Result<(), SolveError> {
+        if times.len() != outputs {
             return Err(SolveError::OutputLength {
                 times: times.len(),
-                outputs: outputs.len(),
+                outputs,
             });
         }
         let mut previous = self.state.t;
@@ -628,19 +758,6 @@ impl<const N: usize> Integrator<N> {
                 });
             }
             previous = value;
-        }
-        let mut f = None;
-        for (&t_out, out) in times.iter().zip(outputs.iter_mut()) {
-            if t_out > self.state.t {
-                // f(t, y) is a pure function of the state, so evaluating it once and carrying
-                // it over gives the same bits as advance_to's fresh evaluation at each call.
-                let f = match f.as_mut() {
-                    Some(f) => f,
-                    None => f.insert(self.rhs_at_current(sys)?),
-                };
-                self.advance_with(sys, t_out, f)?;
-            }
-            *out = self.state.y;
         }
         Ok(())
     }
@@ -671,7 +788,8 @@ impl<const N: usize> Integrator<N> {
         if self.state.h == 0.0 {
             self.state.h = self.initial_step(sys, &f, t_end);
         }
-        self.accepted_step(sys, t_end, &mut f)
+        self.accepted_step(sys, t_end, &mut f)?;
+        Ok(())
     }
 
     fn check_end(&self, t_end: f64) -> Result<(), SolveError> {
@@ -730,13 +848,14 @@ impl<const N: usize> Integrator<N> {
     }
 
     /// One accepted step (after as many rejected attempts as needed) from the current state
-    /// towards t_end. `f` is f(t, y) on entry and is updated to f at the new state.
+    /// towards t_end. `f` is f(t, y) on entry and is updated to f at the new state. Returns the
+    /// accepted step's continuous extension (where the method has one).
     fn accepted_step(
         &mut self,
         sys: &(impl OdeSystem<N> + ?Sized),
         t_end: f64,
         f: &mut [f64; N],
-    ) -> Result<(), SolveError> {
+    ) -> Result<Option<Interpolant<N>>, SolveError> {
         let st = &mut self.state;
         st.stats.jac_evals += 1;
         let frozen = Frozen::at(sys, st.t, &st.y, *f)
@@ -793,7 +912,7 @@ impl<const N: usize> Integrator<N> {
                                 st.last_rejected = false;
                                 st.stats.steps += 1;
                                 *f = f_new;
-                                return Ok(());
+                                return Ok(step.interpolant);
                             }
                             Err(failure) => failure,
                         }
@@ -894,4 +1013,149 @@ fn error_norm<const N: usize>(
         sum += (err[i] / sc).powi(2);
     }
     (sum / N as f64).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// y' = A y, A = [[−1, 2], [−2, −1]]: y(t) = e^{−t} R(−2t) y0 (a damped rotation).
+    struct Rotation;
+    impl OdeSystem<2> for Rotation {
+        fn rhs(&self, _t: f64, y: &[f64; 2]) -> Result<[f64; 2], OutOfDomain> {
+            Ok([-y[0] + 2.0 * y[1], -2.0 * y[0] - y[1]])
+        }
+    }
+    fn rotation_exact(t: f64) -> [f64; 2] {
+        // From y0 = (1, 1): no zero component, where the finite-difference Jacobian's
+        // increment (√ε·max(|y_j|, √ε)) would be ε and the Jacobian rounding noise.
+        let (s, c) = (2.0 * t).sin_cos();
+        [(-t).exp() * (c + s), (-t).exp() * (c - s)]
+    }
+
+    /// y' = t·y (non-autonomous: ∂f/∂t enters the stages): y = e^{t²/2}.
+    struct Growth;
+    impl OdeSystem<2> for Growth {
+        fn rhs(&self, t: f64, y: &[f64; 2]) -> Result<[f64; 2], OutOfDomain> {
+            Ok([t * y[0], -t * y[1]])
+        }
+    }
+    fn growth_exact(t: f64) -> [f64; 2] {
+        [(0.5 * t * t).exp(), (-0.5 * t * t).exp()] // from y0 = (1, 1) at t = 0
+    }
+
+    /// Haff's law y' = −y^{8/5} (nonlinear): y = (1 + 0.6 t)^{−5/3}.
+    struct Haff;
+    impl OdeSystem<2> for Haff {
+        fn rhs(&self, _t: f64, y: &[f64; 2]) -> Result<[f64; 2], OutOfDomain> {
+            Ok([-y[0].powf(1.6), -0.1 * y[1].powf(1.6)])
+        }
+    }
+    fn haff_exact(t: f64) -> [f64; 2] {
+        [
+            (1.0 + 0.6 * t).powf(-5.0 / 3.0),
+            (1.0 + 0.06 * t).powf(-5.0 / 3.0),
+        ]
+    }
+
+    /// Largest error of one Rodas5P step's continuous extension inside the step (θ = 0.1 …
+    /// 0.9) from the exact y0 at t = 0 against the exact solution.
+    fn interpolation_error(sys: &impl OdeSystem<2>, exact: fn(f64) -> [f64; 2], h: f64) -> f64 {
+        let step = rosenbrock_step(Method::Rodas5P, sys, 0.0, &exact(0.0), h).expect("step");
+        let p = step
+            .interpolant
+            .expect("Rodas5P has a continuous extension");
+        assert_eq!(p.at(0.0), exact(0.0), "θ = 0 is y0");
+        assert_eq!(p.at(h), step.y, "θ = 1 is the step's y");
+        (1..10)
+            .map(|j| {
+                let t = 0.1 * j as f64 * h;
+                let (y, e) = (p.at(t), exact(t));
+                (0..2).map(|i| (y[i] - e[i]).abs()).fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn rodas5p_continuous_extension_is_fourth_order() {
+        // A 4th-order continuous extension has a local error O(h^5): halving h divides it by
+        // ≈ 32. A 3rd-order one (a wrong coefficient) would give ≈ 16, a mere Hermite cubic ≈ 16.
+        let problems: [(&dyn Fn(f64) -> f64, &str); 3] = [
+            (
+                &|h| interpolation_error(&Rotation, rotation_exact, h),
+                "rotation",
+            ),
+            (&|h| interpolation_error(&Growth, growth_exact, h), "t·y"),
+            (&|h| interpolation_error(&Haff, haff_exact, h), "Haff"),
+        ];
+        for (error, name) in problems {
+            let (e1, e2, e3) = (error(0.2), error(0.1), error(0.05));
+            let (r1, r2) = (e1 / e2, e2 / e3);
+            assert!(
+                r1 > 24.0 && r2 > 24.0 && e3 < 1e-7,
+                "{name}: errors {e1:.3e}, {e2:.3e}, {e3:.3e} (ratios {r1:.1}, {r2:.1})"
+            );
+        }
+    }
+
+    #[test]
+    fn interpolated_outputs_land_only_on_the_last_time() {
+        let tol = Tolerances::uniform(1e-8, 1e-12).expect("valid");
+        let times: Vec<f64> = (0..=200).map(|k| 0.05 * k as f64).collect();
+        let mut landing = Integrator::new(0.0, haff_exact(0.0), tol).expect("start");
+        let landed = landing.solve_at(&Haff, &times).expect("runs");
+        let mut dense = Integrator::new(0.0, haff_exact(0.0), tol).expect("start");
+        let interpolated = dense.solve_at_interpolated(&Haff, &times).expect("runs");
+        assert_eq!(dense.t(), 10.0, "ends on the last time bit for bit");
+        assert_eq!(
+            interpolated[0],
+            haff_exact(0.0),
+            "a time at the start is the start"
+        );
+        assert_eq!(interpolated[200], dense.y(), "the last output is the state");
+        assert!(
+            dense.stats().steps * 2 < landing.stats().steps,
+            "steps: {} interpolated, {} landing on 201 times",
+            dense.stats().steps,
+            landing.stats().steps
+        );
+        for (k, (yi, yl)) in interpolated.iter().zip(&landed).enumerate() {
+            let e = haff_exact(times[k]);
+            for i in 0..2 {
+                let (err_i, err_l) = ((yi[i] - e[i]).abs() / e[i], (yl[i] - e[i]).abs() / e[i]);
+                assert!(
+                    err_i < 1e-7 && err_l < 1e-7,
+                    "t = {}: relative errors {err_i:.2e} (interpolated), {err_l:.2e} (landing)",
+                    times[k]
+                );
+            }
+        }
+        // The same validation as advance_through.
+        let mut out = [[0.0; 2]; 2];
+        assert!(matches!(
+            dense.advance_through_interpolated(&Haff, &[11.0, 10.5], &mut out),
+            Err(SolveError::OutputTimesNotSorted { index: 1, .. })
+        ));
+        assert!(matches!(
+            dense.advance_through_interpolated(&Haff, &[9.0, 11.0], &mut out),
+            Err(SolveError::EndBeforeCurrent { .. })
+        ));
+        assert_eq!(dense.t(), 10.0, "a refused call changes nothing");
+    }
+
+    #[test]
+    fn rodas4_interpolated_lands_on_every_time() {
+        let tol = Tolerances::uniform(1e-8, 1e-12).expect("valid");
+        let settings = Settings {
+            method: Method::Rodas4,
+            ..Settings::default()
+        };
+        let times = [0.5, 1.0, 2.0];
+        let mut a = Integrator::with_settings(0.0, haff_exact(0.0), tol, settings).expect("ok");
+        let mut b = a;
+        let ya = a.solve_at(&Haff, &times).expect("runs");
+        let yb = b.solve_at_interpolated(&Haff, &times).expect("runs");
+        assert_eq!(ya, yb);
+        assert_eq!(a.state(), b.state());
+    }
 }

@@ -27,6 +27,9 @@ pub(crate) struct Tableau<const S: usize> {
     pub(crate) b_err: [f64; S],
     /// The local error estimate is O(h^error_order); the step-size controller uses 1/error_order.
     pub(crate) error_order: u32,
+    /// Continuous extension, where the method has one: K_r = Σ_j H_rj u_j (r = 1, 2, 3) and
+    /// y(t + θh) = (1 − θ) y + θ (y_new + (1 − θ)(K_1 + θ (K_2 + θ K_3))).
+    pub(crate) dense: Option<[[f64; S]; 3]>,
 }
 
 /// For a stiffly accurate method: b = (last row of a) + e_S, error estimate = e_S.
@@ -107,6 +110,7 @@ pub(crate) const RODAS4: Tableau<6> = Tableau {
     b: stiffly_accurate_weights(&RODAS4_A).0,
     b_err: stiffly_accurate_weights(&RODAS4_A).1,
     error_order: 4,
+    dense: None,
 };
 
 const RODAS5P_A: [[f64; 8]; 8] = {
@@ -256,4 +260,39 @@ pub(crate) const RODAS5P: Tableau<8> = Tableau {
     b: stiffly_accurate_weights(&RODAS5P_A).0,
     b_err: stiffly_accurate_weights(&RODAS5P_A).1,
     error_order: 5,
+    // Steinebach's 4th-order continuous extension of Rodas5P (BIT 63 (2023) 27; the values as
+    // tabulated by OrdinaryDiffEq.jl's RODAS5PH), pinned by the interpolation-order tests of
+    // `solver.rs` against exact solutions.
+    dense: Some([
+        [
+            25.948786856663858,
+            -2.5579724845846235,
+            10.433815404888879,
+            -2.3679251022685204,
+            0.524948541321073,
+            1.1241088310450404,
+            0.4272876194431874,
+            -0.17202221070155493,
+        ],
+        [
+            -9.91568850695171,
+            -0.9689944594115154,
+            3.0438037242978453,
+            -24.495224566215796,
+            20.176138334709044,
+            15.98066361424651,
+            -6.789040303419874,
+            -6.710236069923372,
+        ],
+        [
+            11.419903575922262,
+            2.8879645146136994,
+            72.92137995996029,
+            80.12511834622643,
+            -52.072871366152654,
+            -59.78993625266729,
+            -0.15582684282751913,
+            4.883087185713722,
+        ],
+    ]),
 };
