@@ -3,8 +3,10 @@
 //! the step count, the right-hand-side evaluations by purpose and the steps per decade of t.
 //! Made for `valgrind --tool=callgrind` (instruction counts are repeatable on a shared machine).
 //!
-//! Run: `cargo bench --bench kinetic_profile -- --scene integrals_default --rtol 1e-8 [--reps 1]`;
-//! under callgrind: `valgrind --tool=callgrind target/release/deps/kinetic_profile-* --scene …`.
+//! Run: `cargo bench --bench kinetic_profile -- --scene integrals_default --rtol 1e-8 [--reps 1]
+//! [--interpolated]` (`--interpolated`: `solve_at_interpolated`, landing on the last time only);
+//! under callgrind: `valgrind --tool=callgrind --toggle-collect='*timed_runs*'
+//! target/release/deps/kinetic_profile-* --scene …`.
 
 #[path = "work_precision/scenes.rs"]
 mod scenes;
@@ -16,12 +18,14 @@ fn main() {
     let mut scene_name = String::from("integrals_default");
     let mut rtol = 1e-8;
     let mut reps = 1;
+    let mut interpolated = false;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
             "--scene" => scene_name = args.next().expect("--scene NAME"),
             "--rtol" => rtol = args.next().and_then(|v| v.parse().ok()).expect("--rtol X"),
             "--reps" => reps = args.next().and_then(|v| v.parse().ok()).expect("--reps K"),
+            "--interpolated" => interpolated = true,
             "--bench" => {}
             other => panic!("unknown argument {other}"),
         }
@@ -33,15 +37,20 @@ fn main() {
     let spec = scene.spec();
     let tol = Tolerances::new(rtol, spec.scale.map(|s| rtol * s)).expect("valid tolerances");
     let times = scene.integration_output_times();
-    let mut last = None;
-    for _ in 0..reps {
+    let run = || {
         let mut ig =
             Integrator::with_settings(0.0, spec.y0, tol, Settings::default()).expect("valid start");
-        let ys = ig.solve_at(&scene, &times).expect("integration");
+        let ys = if interpolated {
+            ig.solve_at_interpolated(&scene, &times)
+        } else {
+            ig.solve_at(&scene, &times)
+        }
+        .expect("integration");
         std::hint::black_box(&ys);
-        last = Some(ig);
-    }
-    let ig = last.expect("reps >= 1");
+        ig
+    };
+    run(); // warm-up: builds the process-wide tables the scene needs
+    let ig = timed_runs(reps, run);
     let st = ig.stats();
     println!(
         "{scene_name} rtol {rtol:e}: {} steps, {} rejected (error {}, domain {}), {} stage/end \
@@ -54,7 +63,7 @@ fn main() {
         st.jac_evals,
         N
     );
-    // Steps per decade of t: step through the same run one step at a time.
+    // Steps per decade of t of the landing run: step through it one step at a time.
     let mut ig = Integrator::with_settings(0.0, spec.y0, tol, Settings::default()).expect("start");
     let mut per_decade = std::collections::BTreeMap::<i32, u64>::new();
     for &s_out in &times {
@@ -68,6 +77,17 @@ fn main() {
         println!("  t in [1e{decade}, 1e{}): {steps} steps", decade + 1);
     }
     let _ = scene.rhs(0.0, &spec.y0);
+}
+
+/// `reps` runs (≥ 1), the last one returned: the function to collect under callgrind
+/// (`--toggle-collect='*timed_runs*'`), after the warm-up run.
+#[inline(never)]
+fn timed_runs(reps: usize, run: impl Fn() -> Integrator<N>) -> Integrator<N> {
+    let mut last = run();
+    for _ in 1..reps {
+        last = run();
+    }
+    last
 }
 
 /// Physical t of the integration variable (inverse of `Scene::integration_time`, by bisection).

@@ -304,3 +304,59 @@ fn bad_parameters_are_typed_errors_naming_the_parameter() {
     ));
     assert_eq!(sim.time(), 1.0, "a refused call leaves the state alone");
 }
+
+#[test]
+fn trajectory_interpolates_between_steps_and_lands_on_the_last_time() {
+    // Both variants (and a charged table run near the g5 pole): the interpolated outputs agree
+    // with landing on every time to within the tolerance, with fewer steps, and the run ends
+    // exactly on the last time.
+    let times = log_times(100, 1e4);
+    for params in [
+        KineticParams::default(),
+        KineticParams {
+            variant: Variant::Table,
+            charge_exchange: 30.0,
+            ..Default::default()
+        },
+    ] {
+        let landed = run(&params, &times);
+        let mut landing = KineticSim::new(&params, 0.0).expect("valid");
+        landing.advance_to(1e4).expect("runs");
+        let mut sim = KineticSim::new(&params, 0.0).expect("valid");
+        let ys = sim.trajectory(&times).expect("runs");
+        assert_eq!(sim.time(), 1e4, "ends exactly on the last time");
+        assert_eq!(ys[99], sim.state(), "the last output is the state");
+        assert_eq!(
+            sim.state(),
+            landing.state(),
+            "one advance to 1e4 and the trajectory take the same steps"
+        );
+        let got: Vec<[f64; 4]> = ys.iter().map(|y| [y[0], y[1], y[2], 0.0]).collect();
+        let deviation = max_relative_error(&got, &landed);
+        assert!(
+            deviation < 20.0 * params.rtol,
+            "{:?}: interpolated outputs deviate by {deviation:.2e} from landing",
+            params.variant
+        );
+        let mut counted = KineticSim::new(&params, 0.0).expect("valid");
+        for &t in &times {
+            counted.advance_to(t).expect("runs");
+        }
+        assert!(
+            sim.stats().steps < counted.stats().steps,
+            "steps: {} interpolated, {} landing",
+            sim.stats().steps,
+            counted.stats().steps
+        );
+    }
+    // The same checks as advance_to: sorted times, none before the current time.
+    let mut sim = KineticSim::new(&KineticParams::default(), 0.0).expect("valid");
+    sim.advance_to(1.0).expect("runs");
+    for bad in [vec![2.0, 1.5], vec![0.5, 2.0], vec![2.0, f64::NAN]] {
+        assert!(
+            matches!(sim.trajectory(&bad), Err(KineticError::Solve(_))),
+            "times {bad:?} must be refused"
+        );
+        assert_eq!(sim.time(), 1.0, "a refused call changes nothing");
+    }
+}

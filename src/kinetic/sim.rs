@@ -413,6 +413,87 @@ impl KineticSim {
         }
     }
 
+    /// Advances to the last of the non-decreasing `times` (the first ≥ the current time) and
+    /// returns (n, T, ⟨δq²⟩) at each: the steps follow the error control alone and land only on
+    /// the last time (where the state then is, bit for bit, as after [`Self::advance_to`] of
+    /// it), the earlier states come from Rodas5P's continuous extension (4th order,
+    /// [`crate::ode::Integrator::advance_through_interpolated`]). For an output grid of the
+    /// library (sweeps, plots): fewer steps than landing on every time
+    /// (`docs/kinetic-integration.md`). The FMU lands on every communication point instead,
+    /// where the importer may change the state. On error the state is at the last accepted step.
+    pub fn trajectory(&mut self, times: &[f64]) -> Result<Vec<[f64; 3]>, KineticError> {
+        let Some(&t_last) = times.last() else {
+            return Ok(Vec::new());
+        };
+        let mut previous = self.t;
+        for (index, &value) in times.iter().enumerate() {
+            if !value.is_finite() {
+                return Err(SolveError::NonFiniteTime {
+                    name: "output time",
+                    value,
+                }
+                .into());
+            }
+            if value < previous {
+                return Err(if index == 0 {
+                    SolveError::EndBeforeCurrent {
+                        t: previous,
+                        t_end: value,
+                    }
+                } else {
+                    SolveError::OutputTimesNotSorted {
+                        index,
+                        previous,
+                        value,
+                    }
+                }
+                .into());
+            }
+            previous = value;
+        }
+        let s_times: Vec<f64> = times
+            .iter()
+            .map(|&t| self.system().s_of(self.t0, t).max(self.integrator.t()))
+            .collect();
+        // The checks of advance_to (horizon, drive, unresolvably short advance) on the last
+        // time, then one interpolated integration through all of them.
+        let z_now = self.integrator.y();
+        let s_now = self.integrator.t();
+        let s_last = s_times[s_times.len() - 1];
+        if s_last - s_now <= (16.0 * f64::EPSILON * s_now.abs()).max(MIN_RESOLVED_STEP) {
+            self.advance_to(t_last)?;
+            return Ok(vec![from_z(&z_now); times.len()]);
+        }
+        if t_last > self.horizon() {
+            // advance_to's error for it.
+            return self.advance_to(t_last).map(|()| Vec::new());
+        }
+        self.check_advance(t_last)?;
+        let path = self.path();
+        let system = DrivenLogTime {
+            rhs: &self.rhs,
+            time_scale: self.time_scale,
+            t0: self.t0,
+            path,
+        };
+        let mut zs = vec![[0.0; 3]; times.len()];
+        match self
+            .integrator
+            .advance_through_interpolated(&system, &s_times, &mut zs)
+        {
+            Ok(()) => {
+                self.t = t_last;
+                self.rho = path.at(t_last);
+                Ok(zs.iter().map(from_z).collect())
+            }
+            Err(e) => {
+                self.t = self.t_of_integrator();
+                self.rho = path.at(self.t);
+                Err(KineticError::from(e))
+            }
+        }
+    }
+
     fn t_of_integrator(&self) -> f64 {
         self.system()
             .t_of(self.t0, self.integrator.t())
