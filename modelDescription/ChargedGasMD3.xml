@@ -49,6 +49,8 @@
     <Float64Type name="VolumetricRate" description="Events per volume and time (SI)" quantity="VolumetricRate" unit="1/(m3.s)"/>
     <Float64Type name="MassDensity" description="Mass per volume (SI)" quantity="MassDensity" unit="kg/m3"/>
     <Float64Type name="PowerDensity" description="Power per volume (SI)" quantity="PowerDensity" unit="W/m3"/>
+    <Float64Type name="Count" description="A number of aggregates or of monomers" quantity="Count" unit="1"/>
+    <Float64Type name="ReducedCharge" description="Charge in units of q_ref" quantity="ReducedCharge" unit="1"/>
     <EnumerationType name="CoulombSolver">
       <Item name="mesh" value="1" description="Particle-mesh Ewald: B-spline mesh with the optimal influence function, O(N log N)"/>
       <Item name="ewald" value="2" description="Plain Ewald summation, O(N^1.5): the reference solver"/>
@@ -136,6 +138,14 @@
     <Float64 name="dissipation_rate" valueReference="60" description="Kinetic energy dissipated by collisions per volume and time" causality="output" variability="continuous" initial="calculated" declaredType="PowerDensity" quantity="PowerDensity" unit="W/m3"/>
     <Float64 name="B_finite" valueReference="61" description="Bjerrum number over the aggregates that do not span the box (MD; kinetic: B)" causality="output" variability="continuous" initial="calculated" declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
     <Float64 name="dq2_finite_star" valueReference="62" description="Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: dq2_star)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
+    <UInt64 name="size_bins" valueReference="63" description="Number of aggregate-size bins of the size_bin_* arrays: bin b holds the aggregates of 2^b &lt;= m &lt; 2^(b+1) monomers, the last bin also every larger one" causality="structuralParameter" variability="fixed" initial="exact" min="1" max="64" start="16"/>
+    <Float64 name="size_bin_lower_mass" valueReference="64" description="Smallest aggregate mass of each size bin in m0 (monomers): 2^b" causality="calculatedParameter" variability="fixed" initial="calculated" declaredType="ReducedMass" quantity="ReducedMass" unit="1"><Dimension valueReference="63"/></Float64>
+    <Float64 name="size_bin_count" valueReference="65" description="Aggregates per size bin (sums to N_agg)" causality="output" variability="continuous" initial="calculated" declaredType="Count" quantity="Count" unit="1"><Dimension valueReference="63"/></Float64>
+    <Float64 name="size_bin_monomers" valueReference="66" description="Monomers in the aggregates of each size bin (sums to N)" causality="output" variability="continuous" initial="calculated" declaredType="Count" quantity="Count" unit="1"><Dimension valueReference="63"/></Float64>
+    <Float64 name="size_bin_q_star" valueReference="67" description="Mean net charge of the aggregates of each size bin in q_ref (0 for an empty bin)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedCharge" quantity="ReducedCharge" unit="1"><Dimension valueReference="63"/></Float64>
+    <Float64 name="size_bin_q" valueReference="68" description="Mean net charge of the aggregates of each size bin (0 for an empty bin)" causality="output" variability="continuous" initial="calculated" declaredType="ElectricCharge" quantity="ElectricCharge" unit="C"><Dimension valueReference="63"/></Float64>
+    <Float64 name="size_bin_q2_star" valueReference="69" description="Mean squared net charge of the aggregates of each size bin in q_ref^2 (0 for an empty bin)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"><Dimension valueReference="63"/></Float64>
+    <Float64 name="size_bin_q2" valueReference="70" description="Mean squared net charge of the aggregates of each size bin (0 for an empty bin)" causality="output" variability="continuous" initial="calculated" declaredType="ElectricChargeVariance" quantity="ElectricChargeVariance" unit="C2"><Dimension valueReference="63"/></Float64>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="22" dependencies=""/>
@@ -168,6 +178,12 @@
     <Output valueReference="60" dependencies=""/>
     <Output valueReference="61" dependencies=""/>
     <Output valueReference="62" dependencies=""/>
+    <Output valueReference="65" dependencies=""/>
+    <Output valueReference="66" dependencies=""/>
+    <Output valueReference="67" dependencies=""/>
+    <Output valueReference="68" dependencies=""/>
+    <Output valueReference="69" dependencies=""/>
+    <Output valueReference="70" dependencies=""/>
     <InitialUnknown valueReference="18"/>
     <InitialUnknown valueReference="19"/>
     <InitialUnknown valueReference="20"/>
@@ -202,5 +218,12 @@
     <InitialUnknown valueReference="60"/>
     <InitialUnknown valueReference="61"/>
     <InitialUnknown valueReference="62"/>
+    <InitialUnknown valueReference="64"/>
+    <InitialUnknown valueReference="65"/>
+    <InitialUnknown valueReference="66"/>
+    <InitialUnknown valueReference="67"/>
+    <InitialUnknown valueReference="68"/>
+    <InitialUnknown valueReference="69"/>
+    <InitialUnknown valueReference="70"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -170,12 +170,13 @@ impl Drop for Fmu3 {
     }
 }
 
-/// Every Real output and calculated parameter of a table.
+/// Every scalar Real output and calculated parameter of a table (the ones FMI 2.0 has too).
 fn real_readouts(d: &ModelDescription) -> Vec<u32> {
     (0..d.variables.len() as u32)
         .filter(|&vr| {
             let v = &d.variables[vr as usize];
             v.type_name() == "Real"
+                && v.in_fmi2()
                 && matches!(
                     v.causality,
                     Causality::Output | Causality::CalculatedParameter
@@ -476,4 +477,395 @@ fn instantiation_refuses_what_this_fmu_does_not_offer_with_a_message() {
     );
     let version = unsafe { CStr::from_ptr(fmi3GetVersion() as *const c_char) };
     assert_eq!(version.to_str(), Ok("3.0"));
+}
+
+// ---- FMI 3.0 arrays: the MD's aggregate size distribution (docs/fmi.md, "Arrays").
+
+/// The MD's array outputs read in the tests, in this order.
+const ARRAYS: [md::Var; 6] = [
+    md::Var::SizeBinCount,
+    md::Var::SizeBinMonomers,
+    md::Var::SizeBinChargeStar,
+    md::Var::SizeBinChargeSquaredStar,
+    md::Var::SizeBinCharge,
+    md::Var::SizeBinChargeSquared,
+];
+
+/// Monomers of the array tests (small: each test well under a second of MD).
+const ARRAY_N: i32 = 200;
+
+impl Fmu3 {
+    /// fmi3GetFloat64 with an explicit nValues (the slots it fills).
+    fn get_f64_n(&self, vrs: &[u32], n_values: usize) -> (fmi3Status, Vec<f64>) {
+        let mut v = vec![f64::NAN; n_values];
+        let s =
+            unsafe { fmi3GetFloat64(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr(), n_values) };
+        (s, v)
+    }
+
+    fn set_u64(&self, vrs: &[u32], values: &[u64]) -> fmi3Status {
+        unsafe {
+            fmi3SetUInt64(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
+        }
+    }
+
+    fn get_u64(&self, vr: u32) -> (fmi3Status, u64) {
+        let mut x = u64::MAX;
+        let s = unsafe { fmi3GetUInt64(self.c, &vr, 1, &mut x, 1) };
+        (s, x)
+    }
+
+    fn get_i32(&self, vr: u32) -> i32 {
+        let mut x = -1;
+        let s = unsafe { fmi3GetInt32(self.c, &vr, 1, &mut x, 1) };
+        assert_eq!(s, fmi3Status::OK, "{}", self.last_message());
+        x
+    }
+
+    /// An MD instance at [`ARRAY_N`] monomers with `bins` size bins set in configuration mode
+    /// (`None`: the default), initialized.
+    fn md_with_bins(bins: Option<u64>) -> Fmu3 {
+        Self::md_with(bins, |_| {})
+    }
+
+    /// [`Fmu3::md_with_bins`] with more parameters set by `setup` before initialization.
+    fn md_with(bins: Option<u64>, setup: impl Fn(&Fmu3)) -> Fmu3 {
+        let f = Fmu3::new(&md::DESCRIPTION);
+        assert_eq!(f.set_i32(&[md::Var::N as u32], &[ARRAY_N]), fmi3Status::OK);
+        setup(&f);
+        if let Some(b) = bins {
+            assert_eq!(unsafe { fmi3EnterConfigurationMode(f.c) }, fmi3Status::OK);
+            let s = f.set_u64(&[md::Var::SizeBinsParam as u32], &[b]);
+            assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+            assert_eq!(unsafe { fmi3ExitConfigurationMode(f.c) }, fmi3Status::OK);
+        }
+        assert_eq!(f.initialize(), fmi3Status::OK, "{}", f.last_message());
+        f
+    }
+
+    /// The [`ARRAYS`] in one fmi3GetFloat64 call, `bins` values each.
+    fn arrays(&self, bins: usize) -> Vec<Vec<f64>> {
+        let vrs: Vec<u32> = ARRAYS.iter().map(|&v| v as u32).collect();
+        let (s, v) = self.get_f64_n(&vrs, ARRAYS.len() * bins);
+        assert_eq!(s, fmi3Status::OK, "{}", self.last_message());
+        v.chunks(bins).map(<[f64]>::to_vec).collect()
+    }
+}
+
+/// The engine with the FMU's defaults at [`ARRAY_N`] monomers.
+fn engine() -> chargedgas::md::Simulation {
+    let p = chargedgas::md::MdParams {
+        n_particles: ARRAY_N as usize,
+        adaptive_time_step: true,
+        ..Default::default()
+    };
+    chargedgas::md::Simulation::new(&p).unwrap()
+}
+
+/// The size distribution computed by hand from the analysis module on the same MD state (the
+/// engine driven directly through the same communication points), analysed with the FMU's
+/// aggregate rule (bound), binned here by ⌊log2 m⌋ (last bin open): counts, monomers, mean
+/// charge, mean squared charge per bin, and the total charge.
+fn by_hand(
+    sim: &chargedgas::md::Simulation,
+    rule: chargedgas::analysis::AnalysisParams,
+    bins: usize,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, f64) {
+    use chargedgas::analysis::{Analyzer, Request, Snapshot};
+    let [x, y, z] = sim.positions();
+    let [vx, vy, vz] = sim.velocities();
+    let snapshot = Snapshot {
+        x,
+        y,
+        z,
+        vx,
+        vy,
+        vz,
+        q: sim.charges(),
+        box_len: sim.box_length(),
+    };
+    let mut analyzer = Analyzer::new(rule).unwrap();
+    analyzer.analyze(&snapshot, &Request::POPULATION).unwrap();
+    let agg = analyzer.aggregates();
+    let (mut count, mut monomers) = (vec![0.0; bins], vec![0.0; bins]);
+    let (mut q, mut q2) = (vec![0.0; bins], vec![0.0; bins]);
+    for (&m, &c) in agg.mass.iter().zip(agg.charge) {
+        let mut b = 0;
+        while b + 1 < bins && m >= 2u32 << b {
+            b += 1;
+        }
+        count[b] += 1.0;
+        monomers[b] += f64::from(m);
+        q[b] += c;
+        q2[b] += c * c;
+    }
+    for b in 0..bins {
+        if count[b] > 0.0 {
+            q[b] /= count[b];
+            q2[b] /= count[b];
+        }
+    }
+    (count, monomers, q, q2, sim.charges().iter().sum())
+}
+
+#[test]
+fn md_size_distribution_sums_to_n_agg_and_n_and_equals_the_analysis_module() {
+    use chargedgas::analysis::{AggregateRule, AnalysisParams};
+    // The FMU's default aggregate rule (bound: few aggregates this early at this N), and the
+    // distance rule at a cutoff of 1.5 d0 (many, in several bins): the arrays follow the rule
+    // that N_agg follows.
+    let bound = AnalysisParams::bound(278.0, 1.0);
+    let distance = AnalysisParams {
+        aggregate_rule: AggregateRule::Distance,
+        cutoff: 1.5,
+        ..bound
+    };
+    size_distribution_equals_the_analysis_module(bound, false);
+    size_distribution_equals_the_analysis_module(distance, true);
+}
+
+fn size_distribution_equals_the_analysis_module(
+    rule: chargedgas::analysis::AnalysisParams,
+    expect_aggregates: bool,
+) {
+    use chargedgas::analysis::AggregateRule;
+    let f = Fmu3::md_with(None, |f| {
+        if rule.aggregate_rule == AggregateRule::Distance {
+            let vr = md::Var::AggregateRuleParam as u32;
+            assert_eq!(unsafe { fmi3SetInt64(f.c, &vr, 1, &2, 1) }, fmi3Status::OK);
+            let cutoff = md::Var::ClusterCutoff as u32;
+            assert_eq!(f.set_f64(&[cutoff], &[rule.cutoff]), fmi3Status::OK);
+        }
+    });
+    let bins = md::DEFAULT_SIZE_BINS as usize;
+    assert_eq!(
+        f.get_u64(md::Var::SizeBinsParam as u32),
+        (fmi3Status::OK, md::DEFAULT_SIZE_BINS)
+    );
+    let t_ref = f.get_f64(&[md::Var::TRef as u32]).1[0];
+    let q_ref = f.get_f64(&[md::Var::QRef as u32]).1[0];
+    // The lower edges: 2^b monomers, a calculated parameter known before the first step.
+    let (s, edges) = f.get_f64_n(&[md::Var::SizeBinLowerMass as u32], bins);
+    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+    let want: Vec<f64> = (0..bins).map(|b| 2f64.powi(b as i32)).collect();
+    assert_eq!(edges, want);
+    let mut t = 0.0;
+    let mut seen_aggregates = false;
+    let mut sim = engine();
+    for step in 0..3 {
+        let h = 2.0 * t_ref;
+        assert_eq!(f.do_step(t, h).0, fmi3Status::OK, "{}", f.last_message());
+        t += h;
+        let a = f.arrays(bins);
+        let n_agg = f.get_i32(md::Var::NAgg as u32);
+        let sum = |v: &[f64]| v.iter().sum::<f64>();
+        assert_eq!(sum(&a[0]), f64::from(n_agg), "step {step}: aggregates");
+        assert_eq!(sum(&a[1]), f64::from(ARRAY_N), "step {step}: monomers");
+        seen_aggregates |= a[0][1..].iter().filter(|&&c| c > 0.0).count() >= 2;
+        // The same numbers as the analysis module on the same state, bit for bit.
+        sim.advance_to(2.0 * (step + 1) as f64).unwrap();
+        let (count, monomers, q, q2, total_charge) = by_hand(&sim, rule, bins);
+        assert_eq!(a[0], count, "step {step}");
+        assert_eq!(a[1], monomers, "step {step}");
+        assert_eq!(a[2], q, "step {step}");
+        assert_eq!(a[3], q2, "step {step}");
+        // SI: q_ref and q_ref² times the reduced values.
+        for b in 0..bins {
+            assert_eq!(a[4][b], q_ref * q[b]);
+            assert_eq!(a[5][b], q2[b] * q_ref * q_ref);
+        }
+        // Per-bin charge sums give the total charge: 0 for the MD's charge exchange (each
+        // contact moves +dq and -dq), to rounding.
+        let per_bin: f64 = (0..bins).map(|b| a[0][b] * a[2][b]).sum();
+        let scale: f64 = (0..bins).map(|b| a[0][b] * a[3][b].sqrt()).sum();
+        assert!(scale > 0.0, "step {step}: the gas is charged");
+        assert!(
+            (per_bin - total_charge).abs() <= 1e-12 * scale,
+            "{per_bin} vs {total_charge}"
+        );
+        assert!(total_charge.abs() <= 1e-12 * scale, "{total_charge}");
+        // Empty bins read 0, never NaN.
+        for (b, &c) in a[0].iter().enumerate() {
+            if c == 0.0 {
+                assert!(a[2..].iter().all(|v| v[b] == 0.0), "bin {b}");
+            }
+        }
+        assert!(a.iter().flatten().all(|x| x.is_finite()));
+        // Arrays, scalars and time in one call: nValues counts every element.
+        let vrs = [
+            md::Var::NStar as u32,
+            md::Var::SizeBinCount as u32,
+            TIME_VALUE_REFERENCE,
+            md::Var::BoxLength as u32,
+        ];
+        let (s, mixed) = f.get_f64_n(&vrs, bins + 3);
+        assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+        assert_eq!(mixed[1..=bins], a[0][..]);
+        assert_eq!(mixed[bins + 1], t);
+        let l_star = mixed[bins + 2] / chargedgas::units::DEFAULT_D0;
+        let n_star = sum(&a[0]) / l_star.powi(3);
+        assert!(
+            (mixed[0] / n_star - 1.0).abs() < 1e-12,
+            "{} vs {n_star}",
+            mixed[0]
+        );
+    }
+    assert!(
+        seen_aggregates || !expect_aggregates,
+        "aggregates in two bins or more"
+    );
+}
+
+#[test]
+fn md_bin_count_set_in_configuration_mode_sizes_the_arrays_and_is_part_of_the_state() {
+    let wide = Fmu3::md_with_bins(None);
+    let narrow = Fmu3::md_with_bins(Some(3));
+    let size = md::Var::SizeBinsParam as u32;
+    assert_eq!(narrow.get_u64(size), (fmi3Status::OK, 3));
+    let t_ref = wide.get_f64(&[md::Var::TRef as u32]).1[0];
+    for f in [&wide, &narrow] {
+        assert_eq!(f.do_step(0.0, 20.0 * t_ref).0, fmi3Status::OK);
+    }
+    let (w, n) = (wide.arrays(16), narrow.arrays(3));
+    assert!(n.iter().all(|v| v.len() == 3));
+    // The last bin is open above: it holds everything of 4 monomers and more.
+    assert_eq!(n[0][..2], w[0][..2]);
+    assert_eq!(n[0][2], w[0][2..].iter().sum::<f64>());
+    assert_eq!(n[1][2], w[1][2..].iter().sum::<f64>());
+    // nValues must count every element: 16 for a 3-element array is refused, naming it.
+    let count = md::Var::SizeBinCount as u32;
+    for wrong in [1, 2, 16] {
+        let (s, _) = narrow.get_f64_n(&[count], wrong);
+        assert_eq!(s, fmi3Status::Error);
+        let m = narrow.last_message();
+        assert!(
+            m.contains("nValues") && m.contains("size_bin_count has 3"),
+            "{m}"
+        );
+    }
+    // The bin count travels with the FMU state: a fresh instance (16 bins) takes 3 from it.
+    let state = narrow.get_state();
+    let bytes = narrow.serialize(state);
+    let g = Fmu3::new(&md::DESCRIPTION);
+    assert_eq!(
+        g.get_u64(size).1,
+        u64::MAX,
+        "no reads before initialization"
+    );
+    let mut restored: fmi3FMUState = std::ptr::null_mut();
+    let s = unsafe { fmi3DeserializeFMUState(g.c, bytes.as_ptr(), bytes.len(), &mut restored) };
+    assert_eq!(s, fmi3Status::OK, "{}", g.last_message());
+    assert_eq!(unsafe { fmi3SetFMUState(g.c, restored) }, fmi3Status::OK);
+    assert_eq!(g.get_u64(size), (fmi3Status::OK, 3));
+    assert_eq!(g.arrays(3), n);
+    // Reset restores the default.
+    assert_eq!(unsafe { fmi3Reset(narrow.c) }, fmi3Status::OK);
+    assert_eq!(narrow.initialize(), fmi3Status::OK);
+    assert_eq!(
+        narrow.get_u64(size),
+        (fmi3Status::OK, md::DEFAULT_SIZE_BINS)
+    );
+    let mut st = state;
+    let mut rs = restored;
+    unsafe {
+        assert_eq!(fmi3FreeFMUState(narrow.c, &mut st), fmi3Status::OK);
+        assert_eq!(fmi3FreeFMUState(g.c, &mut rs), fmi3Status::OK);
+    }
+}
+
+#[test]
+fn the_structural_parameter_is_refused_outside_configuration_mode_and_out_of_range() {
+    let f = Fmu3::new(&md::DESCRIPTION);
+    let size = md::Var::SizeBinsParam as u32;
+    let last = |f: &Fmu3| f.last_message();
+    // Instantiated, outside configuration mode.
+    assert_eq!(f.set_u64(&[size], &[4]), fmi3Status::Error);
+    assert!(last(&f).contains("size_bins") && last(&f).contains("configuration mode"));
+    assert_eq!(unsafe { fmi3ExitConfigurationMode(f.c) }, fmi3Status::Error);
+    assert_eq!(unsafe { fmi3EnterConfigurationMode(f.c) }, fmi3Status::OK);
+    // Out of range: name, value and range; the value stays.
+    for bad in [0, 65, u64::MAX] {
+        assert_eq!(f.set_u64(&[size], &[bad]), fmi3Status::Error);
+        let m = last(&f);
+        assert!(
+            m.contains(&format!("size_bins = {bad}")) && m.contains("1 <= size_bins <= 64"),
+            "{m}"
+        );
+    }
+    // Only structural parameters in configuration mode; no step, no initialization there.
+    assert_eq!(
+        f.set_i32(&[md::Var::N as u32], &[ARRAY_N]),
+        fmi3Status::Error
+    );
+    assert!(
+        last(&f).contains("only structural parameters"),
+        "{}",
+        last(&f)
+    );
+    assert_eq!(
+        unsafe { fmi3EnterInitializationMode(f.c, FMI3_FALSE, 0.0, 0.0, FMI3_FALSE, 0.0) },
+        fmi3Status::Error
+    );
+    assert_eq!(f.set_u64(&[size], &[64]), fmi3Status::OK);
+    assert_eq!(unsafe { fmi3ExitConfigurationMode(f.c) }, fmi3Status::OK);
+    assert_eq!(f.set_i32(&[md::Var::N as u32], &[ARRAY_N]), fmi3Status::OK);
+    // Initialization and step mode: refused; no reconfiguration mode (variability fixed).
+    let s = unsafe { fmi3EnterInitializationMode(f.c, FMI3_FALSE, 0.0, 0.0, FMI3_FALSE, 0.0) };
+    assert_eq!(s, fmi3Status::OK);
+    assert_eq!(f.set_u64(&[size], &[4]), fmi3Status::Error);
+    assert!(last(&f).contains("initialization mode"), "{}", last(&f));
+    assert_eq!(unsafe { fmi3ExitInitializationMode(f.c) }, fmi3Status::OK);
+    assert_eq!(f.set_u64(&[size], &[4]), fmi3Status::Error);
+    assert_eq!(
+        unsafe { fmi3EnterConfigurationMode(f.c) },
+        fmi3Status::Error
+    );
+    assert!(last(&f).contains("fixed"), "{}", last(&f));
+    assert_eq!(f.get_u64(size), (fmi3Status::OK, 64));
+    // It is a UInt64: Int32 access is refused, naming it.
+    let mut x = 0i32;
+    assert_eq!(
+        unsafe { fmi3GetInt32(f.c, &size, 1, &mut x, 1) },
+        fmi3Status::Error
+    );
+    assert!(last(&f).contains("size_bins"), "{}", last(&f));
+    // The kinetic FMU has no structural parameter and no arrays.
+    let k = Fmu3::new(&kinetic::DESCRIPTION);
+    assert_eq!(
+        unsafe { fmi3EnterConfigurationMode(k.c) },
+        fmi3Status::Error
+    );
+    assert!(
+        last(&k).contains("no structural parameters"),
+        "{}",
+        last(&k)
+    );
+    assert_eq!(k.set_u64(&[size], &[4]), fmi3Status::Error);
+}
+
+#[test]
+fn fmi2_has_no_arrays_and_refuses_them_with_a_message() {
+    let f = Importer::new(&FMU_TYPES, md::DESCRIPTION.guid).expect("instantiate 2.0");
+    assert_eq!(
+        f.set_integer(&[md::Var::N as u32], &[ARRAY_N]),
+        fmi2Status::OK
+    );
+    let size = md::Var::SizeBinsParam as u32;
+    assert_eq!(f.set_integer(&[size], &[4]), fmi2Status::Error);
+    assert!(
+        f.last_message().contains("size_bins"),
+        "{}",
+        f.last_message()
+    );
+    assert_eq!(f.initialize(None), fmi2Status::OK);
+    let (s, _) = f.get_real(&[md::Var::SizeBinCount as u32]);
+    assert_eq!(s, fmi2Status::Error);
+    let m = f.last_message();
+    assert!(m.contains("size_bin_count") && m.contains("FMI 3.0"), "{m}");
 }

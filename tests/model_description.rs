@@ -57,9 +57,16 @@ fn xml_agrees_with_the_table_variable_by_variable() {
             .descendants()
             .filter(|n| n.has_tag_name("ScalarVariable"))
             .collect();
-        assert_eq!(vars.len(), d.variables.len());
+        // FMI 2.0 has no arrays and no structural parameters: those rows are left out.
+        let rows2: Vec<(usize, &chargedgas::fmi::Variable)> = d
+            .variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.in_fmi2())
+            .collect();
+        assert_eq!(vars.len(), rows2.len());
         let mut names = std::collections::HashSet::new();
-        for (vr, (node, var)) in vars.iter().zip(d.variables).enumerate() {
+        for (node, &(vr, var)) in vars.iter().zip(&rows2) {
             assert!(names.insert(var.name), "duplicate name {}", var.name);
             assert_eq!(node.attribute("name"), Some(var.name));
             assert_eq!(
@@ -69,6 +76,7 @@ fn xml_agrees_with_the_table_variable_by_variable() {
             assert_eq!(d.value_reference(var.name), Some(vr as u32));
             let causality = match var.causality {
                 Causality::Parameter => "parameter",
+                Causality::StructuralParameter => unreachable!("not in FMI 2.0"),
                 Causality::CalculatedParameter => "calculatedParameter",
                 Causality::Input => "input",
                 Causality::Output => "output",
@@ -122,6 +130,7 @@ fn xml_agrees_with_the_table_variable_by_variable() {
                     let parsed = ty.attribute("start").map(|s| s == "true");
                     assert_eq!(parsed, start, "{}", var.name);
                 }
+                Kind::UInt64 { .. } => unreachable!("not in FMI 2.0"),
             }
         }
     }
@@ -893,14 +902,61 @@ fn fmi3_xml_agrees_with_the_table_and_with_the_fmi2_xml() {
             .filter(|n| n.has_tag_name("ScalarVariable"))
             .collect();
         assert_eq!(rows3.len(), d.variables.len());
-        for (vr, ((n3, n2), var)) in rows3.iter().zip(&rows2).zip(d.variables).enumerate() {
-            let t2 = n2.first_element_child().expect("type element");
+        let by_vr2 = |vr: usize| {
+            rows2
+                .iter()
+                .find(|n| n.attribute("valueReference") == Some(vr.to_string().as_str()))
+        };
+        for (vr, (n3, var)) in rows3.iter().zip(d.variables).enumerate() {
             let type3 = match var.kind {
                 Kind::Real { .. } => "Float64",
                 Kind::Integer { .. } => "Int32",
                 Kind::Boolean { .. } => "Boolean",
                 Kind::Enumeration { .. } => "Enumeration",
+                Kind::UInt64 { .. } => "UInt64",
             };
+            // An array has one <Dimension> naming its UInt64 structural parameter, which has a
+            // start > 0 (FMI 3.0, "Array variables and structural parameters").
+            let dims: Vec<_> = n3
+                .children()
+                .filter(|c| c.has_tag_name("Dimension"))
+                .collect();
+            match var.dimension {
+                None => assert!(dims.is_empty(), "{}", var.name),
+                Some(size) => {
+                    assert_eq!(dims.len(), 1, "{}", var.name);
+                    assert_eq!(
+                        dims[0].attribute("valueReference"),
+                        Some(size.to_string().as_str())
+                    );
+                    assert_eq!(dims[0].attribute("start"), None);
+                    let p = &rows3[size as usize];
+                    assert_eq!(p.tag_name().name(), "UInt64", "{}", var.name);
+                    assert_eq!(p.attribute("causality"), Some("structuralParameter"));
+                    assert_eq!(p.attribute("variability"), Some("fixed"));
+                    let start: u64 = p.attribute("start").unwrap().parse().unwrap();
+                    assert!(start > 0);
+                }
+            }
+            if var.is_structural() {
+                assert_eq!(n3.attribute("initial"), Some("exact"), "{}", var.name);
+                let Kind::UInt64 { start, bounds } = var.kind else {
+                    panic!("{}: a structural parameter is a UInt64", var.name)
+                };
+                assert_eq!(
+                    n3.attribute("start"),
+                    start.map(|s| s.to_string()).as_deref()
+                );
+                let int = |x: Option<f64>| x.map(|x| (x as u64).to_string());
+                assert_eq!(n3.attribute("min"), int(bounds.min).as_deref());
+                assert_eq!(n3.attribute("max"), int(bounds.max).as_deref());
+            }
+            let Some(n2) = by_vr2(vr) else {
+                assert!(!var.in_fmi2(), "{} missing in 2.0", var.name);
+                continue;
+            };
+            assert!(var.in_fmi2(), "{} is FMI 3.0 only", var.name);
+            let t2 = n2.first_element_child().expect("type element");
             assert_eq!(n3.tag_name().name(), type3, "{}", var.name);
             assert_eq!(n3.attribute("name"), Some(var.name));
             assert_eq!(

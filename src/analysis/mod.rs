@@ -13,6 +13,8 @@
 //!   advective velocity removed and Ma ([`FlowStats`], `docs/analysis-flow.md`),
 //!   B = K⟨δq²⟩/(T d), the largest cluster, the size distribution and ⟨D_f⟩ ([`FractalDimension`],
 //!   `docs/analysis-fractal-fit.md`).
+//! - [`SizeBins`]: the aggregates in logarithmic mass bins with their mean and mean squared
+//!   charge per bin.
 //!
 //! [`Analyzer`] keeps its buffers between calls (no allocation once warmed up on a given N) and
 //! computes only what a [`Request`] asks for. [`synthetic`] builds snapshots of known structure
@@ -30,11 +32,13 @@ mod aggregates;
 mod clusters;
 mod flow;
 mod fractal;
+mod size_bins;
 pub mod synthetic;
 
 pub use aggregates::Aggregates;
 pub use flow::FlowStats;
 pub use fractal::{FitMethod, FractalDimension, FractalFit, MIN_FIT_CLUSTERS};
+pub use size_bins::SizeBins;
 
 use crate::params::{ParamError, Range};
 use aggregates::AggregateBuffers;

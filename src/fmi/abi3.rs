@@ -29,17 +29,59 @@ unsafe fn with3(
     with_instance(c, function, f).into()
 }
 
-/// 3.0 passes the number of values beside the number of value references (for arrays); this
-/// FMU has scalars only, so the two must agree.
+/// 3.0 passes the number of values beside the number of value references (for arrays); the
+/// functions other than fmi3GetFloat64 take scalars only, so the two must agree.
 fn scalar_count(n_vr: usize, n_values: usize) -> Outcome {
     if n_vr == n_values {
         Ok(())
     } else {
         Err(Failure::error(format!(
-            "nValues = {n_values} differs from nValueReferences = {n_vr}; this FMU has no \
-             array variables (one value per value reference)"
+            "nValues = {n_values} differs from nValueReferences = {n_vr}; the variables of \
+             this type are scalars (one value per value reference; the array outputs are \
+             Float64, read with fmi3GetFloat64)"
         )))
     }
+}
+
+/// The number of values of each of `vrs` (1 for scalars and `time`, the array size for an
+/// array), refusing an unknown value reference and a total that is not `n_values` (the
+/// standard: nValues counts the serialized values of all value references together).
+fn element_counts(inst: &dyn FmuInstance, vrs: &[u32], n_values: usize) -> Outcome<Vec<usize>> {
+    let d = inst.description();
+    let mut counts = Vec::with_capacity(vrs.len());
+    for &vr in vrs {
+        counts.push(if vr == TIME_VALUE_REFERENCE {
+            1
+        } else {
+            inst.element_count(vr).ok_or_else(|| {
+                Failure::error(format!(
+                    "unknown value reference {vr} (valid: 0..{} and {TIME_VALUE_REFERENCE} for \
+                     time)",
+                    d.variables.len()
+                ))
+            })?
+        });
+    }
+    let total = counts.iter().try_fold(0usize, |a, &c| a.checked_add(c));
+    if total != Some(n_values) {
+        let arrays: Vec<String> = vrs
+            .iter()
+            .zip(&counts)
+            .filter_map(|(&vr, &c)| {
+                let v = d.variable(vr).filter(|v| v.dimension.is_some())?;
+                Some(format!("{} has {c}", v.name))
+            })
+            .collect();
+        return Err(Failure::error(format!(
+            "nValues = {n_values} but the {} value references have {} values together \
+             (one per scalar{}{})",
+            vrs.len(),
+            total.map_or("too many".to_string(), |t| t.to_string()),
+            if arrays.is_empty() { "" } else { "; " },
+            arrays.join(", ")
+        )));
+    }
+    Ok(counts)
 }
 
 /// Refuses the value references among `vrs` whose table row is not of the 3.0 type `type3`:
@@ -304,18 +346,29 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     n_values: usize,
 ) -> fmi3Status {
     with3(c, "fmi3GetFloat64", |i| {
-        scalar_count(nvr, n_values)?;
         let vrs = slice_arg(vr, nvr, "valueReferences")?;
-        let out = slice_arg_mut(values, nvr, "values")?;
-        if !vrs.contains(&TIME_VALUE_REFERENCE) {
+        let counts = element_counts(i, vrs, n_values)?;
+        let out = slice_arg_mut(values, n_values, "values")?;
+        let d = i.description();
+        let is_array = |r: u32| d.variable(r).is_some_and(|v| v.dimension.is_some());
+        if !vrs
+            .iter()
+            .any(|&r| r == TIME_VALUE_REFERENCE || is_array(r))
+        {
             return i.get_real(vrs, out);
         }
-        // The independent variable `time` is no table row: the instance time.
-        for (&r, o) in vrs.iter().zip(out.iter_mut()) {
+        // The independent variable `time` is no table row: the instance time. An array fills
+        // its element count of values (serialized one after another).
+        let mut rest = out;
+        for (&r, &count) in vrs.iter().zip(&counts) {
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut(count);
+            rest = tail;
             if r == TIME_VALUE_REFERENCE {
-                *o = i.time();
+                head[0] = i.time();
+            } else if is_array(r) {
+                i.get_real_array(r, head)?;
             } else {
-                i.get_real(&[r], std::slice::from_mut(o))?;
+                i.get_real(&[r], head)?;
             }
         }
         Ok(())
@@ -461,6 +514,50 @@ pub unsafe extern "C" fn fmi3SetBoolean(
     })
 }
 
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetUInt64(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *mut u64,
+    n_values: usize,
+) -> fmi3Status {
+    with3(c, "fmi3GetUInt64", |i| {
+        scalar_count(nvr, n_values)?;
+        let vrs = slice_arg(vr, nvr, "valueReferences")?;
+        i.get_uint64(vrs, slice_arg_mut(values, nvr, "values")?)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetUInt64(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const u64,
+    n_values: usize,
+) -> fmi3Status {
+    with3(c, "fmi3SetUInt64", |i| {
+        scalar_count(nvr, n_values)?;
+        let vrs = slice_arg(vr, nvr, "valueReferences")?;
+        i.set_uint64(vrs, slice_arg(values, nvr, "values")?)
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status {
+    with3(c, "fmi3EnterConfigurationMode", |i| {
+        i.enter_configuration_mode()
+    })
+}
+
+#[no_mangle]
+pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status {
+    with3(c, "fmi3ExitConfigurationMode", |i| {
+        i.exit_configuration_mode()
+    })
+}
+
 // ---- FMU state (the same snapshots as FMI 2.0's).
 
 #[no_mangle]
@@ -567,7 +664,6 @@ no_variables_of_type! {
     fmi3GetInt16, fmi3SetInt16: i16, "Int16";
     fmi3GetUInt16, fmi3SetUInt16: u16, "UInt16";
     fmi3GetUInt32, fmi3SetUInt32: u32, "UInt32";
-    fmi3GetUInt64, fmi3SetUInt64: u64, "UInt64";
     fmi3GetString, fmi3SetString: fmi3String, "String";
 }
 
@@ -650,8 +746,6 @@ not_supported! {
         *const fmi3ValueReference, usize, *const fmi3ValueReference, usize,
         *const fmi3Float64, usize, *mut fmi3Float64, usize
     ) => "providesAdjointDerivatives = false";
-    fmi3EnterConfigurationMode() => "this FMU has no structural parameters";
-    fmi3ExitConfigurationMode() => "this FMU has no structural parameters";
     fmi3GetIntervalDecimal(*const fmi3ValueReference, usize, *mut fmi3Float64, *mut c_int)
         => "this FMU has no clocks";
     fmi3GetIntervalFraction(*const fmi3ValueReference, usize, *mut u64, *mut u64, *mut c_int)

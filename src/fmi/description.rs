@@ -7,6 +7,9 @@ use std::fmt::Write as _;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Causality {
     Parameter,
+    /// FMI 3.0 only: a UInt64 parameter that sizes array variables ([`Variable::dimension`]),
+    /// set in configuration mode only. FMI 2.0 has neither; its description leaves the row out.
+    StructuralParameter,
     CalculatedParameter,
     /// A continuous Real the importer sets, also in step mode (held constant over the next
     /// step; start 0 = off).
@@ -147,6 +150,11 @@ pub enum Kind {
         start: Option<i32>,
         ty: &'static EnumType,
     },
+    /// FMI 3.0 `UInt64` (here: the structural parameters that size arrays).
+    UInt64 {
+        start: Option<u64>,
+        bounds: Bounds,
+    },
 }
 
 impl Kind {
@@ -159,6 +167,7 @@ impl Kind {
             (Kind::Integer { .. }, _) => "Int32",
             (Kind::Boolean { .. }, _) => "Boolean",
             (Kind::Enumeration { .. }, _) => "Enumeration",
+            (Kind::UInt64 { .. }, _) => "UInt64",
         }
     }
 }
@@ -179,6 +188,10 @@ pub struct Variable {
     /// states it depends on directly (the XML's ModelStructure `dependencies`); `None` claims
     /// a dependence on every known (FMI's default).
     pub dependencies: Option<&'static [u32]>,
+    /// For an FMI 3.0 array: the value reference of the UInt64 structural parameter whose value
+    /// is its length (one dimension; the XML's `<Dimension valueReference=…/>`). The FMI 2.0
+    /// description leaves array rows out (2.0 has no arrays).
+    pub dimension: Option<u32>,
 }
 
 impl Variable {
@@ -195,6 +208,7 @@ impl Variable {
             causality: Causality::Parameter,
             derivative_of: None,
             dependencies: None,
+            dimension: None,
             variability: Variability::Fixed,
             kind: Kind::Real {
                 start: Some(start),
@@ -215,6 +229,7 @@ impl Variable {
             causality: Causality::Parameter,
             derivative_of: None,
             dependencies: None,
+            dimension: None,
             variability: Variability::Fixed,
             kind: Kind::Integer {
                 start: Some(start),
@@ -233,6 +248,7 @@ impl Variable {
             causality: Causality::Parameter,
             derivative_of: None,
             dependencies: None,
+            dimension: None,
             variability: Variability::Fixed,
             kind: Kind::Boolean { start: Some(start) },
         }
@@ -249,6 +265,7 @@ impl Variable {
             causality: Causality::Parameter,
             derivative_of: None,
             dependencies: None,
+            dimension: None,
             variability: Variability::Fixed,
             kind: Kind::Enumeration {
                 start: Some(start),
@@ -267,6 +284,7 @@ impl Variable {
             causality: Causality::CalculatedParameter,
             derivative_of: None,
             dependencies: None,
+            dimension: None,
             variability: Variability::Fixed,
             kind: Kind::Real {
                 start: None,
@@ -286,6 +304,7 @@ impl Variable {
             causality: Causality::Output,
             derivative_of: None,
             dependencies: None,
+            dimension: None,
             variability: Variability::Continuous,
             kind: Kind::Real {
                 start: None,
@@ -301,6 +320,7 @@ impl Variable {
             causality: Causality::Output,
             derivative_of: None,
             dependencies: None,
+            dimension: None,
             variability: Variability::Discrete,
             kind: Kind::Integer {
                 start: None,
@@ -322,6 +342,7 @@ impl Variable {
             causality: Causality::Local,
             derivative_of: Some(state),
             dependencies: None,
+            dimension: None,
             variability: Variability::Continuous,
             kind: Kind::Real {
                 start: None,
@@ -344,12 +365,45 @@ impl Variable {
             causality: Causality::Input,
             derivative_of: None,
             dependencies: None,
+            dimension: None,
             variability: Variability::Continuous,
             kind: Kind::Real {
                 start: Some(0.0),
                 ty,
                 bounds,
             },
+        }
+    }
+
+    /// A UInt64 structural parameter (FMI 3.0; variability fixed: set in configuration mode
+    /// only) with its start value and inclusive range.
+    pub const fn structural_parameter(
+        name: &'static str,
+        start: u64,
+        bounds: Bounds,
+        description: &'static str,
+    ) -> Self {
+        Self {
+            name,
+            description,
+            causality: Causality::StructuralParameter,
+            derivative_of: None,
+            dependencies: None,
+            dimension: None,
+            variability: Variability::Fixed,
+            kind: Kind::UInt64 {
+                start: Some(start),
+                bounds,
+            },
+        }
+    }
+
+    /// The same row as an FMI 3.0 array whose length is the value of the structural parameter
+    /// `size` (a value reference).
+    pub const fn sized_by(self, size: u32) -> Self {
+        Self {
+            dimension: Some(size),
+            ..self
         }
     }
 
@@ -370,9 +424,19 @@ impl Variable {
         self.causality == Causality::Input
     }
 
-    /// A parameter or an input: a variable with a value slot the importer sets.
+    pub fn is_structural(&self) -> bool {
+        self.causality == Causality::StructuralParameter
+    }
+
+    /// A parameter, structural parameter or input: a variable with a value slot the importer
+    /// sets.
     pub fn is_settable(&self) -> bool {
-        self.is_parameter() || self.is_input()
+        self.is_parameter() || self.is_input() || self.is_structural()
+    }
+
+    /// Whether the FMI 2.0 description has this row: not arrays and structural parameters.
+    pub fn in_fmi2(&self) -> bool {
+        self.dimension.is_none() && !self.is_structural()
     }
     /// The unit of a Real (`None` for the other types).
     pub fn unit(&self) -> Option<&'static str> {
@@ -387,6 +451,7 @@ impl Variable {
             Kind::Integer { .. } => "Integer",
             Kind::Boolean { .. } => "Boolean",
             Kind::Enumeration { .. } => "Enumeration",
+            Kind::UInt64 { .. } => "UInt64",
         }
     }
 }
@@ -473,8 +538,24 @@ impl ModelDescription {
             .map(|i| i as u32)
     }
 
+    /// The FMI 2.0 ModelVariables index (1-based) of each row, `None` for the rows 2.0 leaves
+    /// out ([`Variable::in_fmi2`]); ModelStructure refers to variables by this index.
+    pub fn fmi2_indices(&self) -> Vec<Option<usize>> {
+        let mut next = 0;
+        self.variables
+            .iter()
+            .map(|v| {
+                v.in_fmi2().then(|| {
+                    next += 1;
+                    next
+                })
+            })
+            .collect()
+    }
+
     /// modelDescription.xml (FMI 2.0: Co-Simulation, and Model Exchange where declared),
-    /// generated from the table.
+    /// generated from the table; arrays and structural parameters are FMI 3.0 only and left out
+    /// (value references are table rows either way).
     pub fn to_xml(&self, generation_tool: &str) -> String {
         let mut x = String::new();
         let e = xml_escape;
@@ -508,7 +589,16 @@ impl ModelDescription {
             self.can_serialize_fmu_state
         );
         self.write_units(&mut x);
-        let real_types = self.real_types();
+        // Only the types of the rows FMI 2.0 has.
+        let real_types: Vec<_> = self
+            .real_types()
+            .into_iter()
+            .filter(|t| {
+                self.variables.iter().any(|v| {
+                    v.in_fmi2() && matches!(v.kind, Kind::Real { ty, .. } if ty.name == t.name)
+                })
+            })
+            .collect();
         if !real_types.is_empty() || !self.enum_types.is_empty() {
             x.push_str("  <TypeDefinitions>\n");
             for t in &real_types {
@@ -539,7 +629,11 @@ impl ModelDescription {
         }
         self.write_log_categories_and_experiment(&mut x);
         x.push_str("  <ModelVariables>\n");
+        let index = self.fmi2_indices();
         for (vr, v) in self.variables.iter().enumerate() {
+            if !v.in_fmi2() {
+                continue;
+            }
             let (causality, variability) = causality_variability(v);
             let initial = initial_attribute(v);
             let _ = writeln!(
@@ -552,12 +646,12 @@ impl ModelDescription {
             let _ = writeln!(x, "      {body}\n    </ScalarVariable>");
         }
         x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
-        for (i, v) in self.outputs() {
+        for (vr, v) in self.outputs() {
+            let Some(i) = index[vr] else { continue };
             let _ = writeln!(
                 x,
-                r#"      <Unknown index="{}"{}/>"#,
-                i + 1,
-                dependencies_attribute(v)
+                r#"      <Unknown index="{i}"{}/>"#,
+                dependencies_attribute(v, &index)
             );
         }
         x.push_str("    </Outputs>\n");
@@ -567,16 +661,17 @@ impl ModelDescription {
             for (_, der) in states {
                 let deps = self
                     .variable(der)
-                    .map(dependencies_attribute)
+                    .map(|v| dependencies_attribute(v, &index))
                     .unwrap_or_default();
-                let _ = writeln!(x, r#"      <Unknown index="{}"{deps}/>"#, der + 1);
+                let i = index[der as usize].unwrap_or_default();
+                let _ = writeln!(x, r#"      <Unknown index="{i}"{deps}/>"#);
             }
             x.push_str("    </Derivatives>\n");
         }
         x.push_str("    <InitialUnknowns>\n");
-        for (i, v) in self.variables.iter().enumerate() {
-            if !v.is_settable() {
-                let _ = writeln!(x, r#"      <Unknown index="{}"/>"#, i + 1);
+        for (v, i) in self.variables.iter().zip(&index) {
+            if let (false, Some(i)) = (v.is_settable(), i) {
+                let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
             }
         }
         x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
@@ -661,11 +756,14 @@ impl ModelDescription {
                 e(v.name),
                 e(v.description)
             );
-            let element = format!(
-                "<{} {head}{}/>",
-                v.kind.element_name(3),
-                type_attributes(v, false)
-            );
+            let name = v.kind.element_name(3);
+            let attributes = type_attributes(v, false);
+            let element = match v.dimension {
+                None => format!("<{name} {head}{attributes}/>"),
+                Some(size) => format!(
+                    r#"<{name} {head}{attributes}><Dimension valueReference="{size}"/></{name}>"#
+                ),
+            };
             let _ = writeln!(x, "    {element}");
         }
         x.push_str("  </ModelVariables>\n  <ModelStructure>\n");
@@ -788,6 +886,12 @@ impl ModelDescription {
             }
             let meaning = if v.is_input() {
                 format!("(input) {}", v.description)
+            } else if v.is_structural() {
+                format!(
+                    "(structural parameter, FMI 3.0 only: set with fmi3SetUInt64 in configuration \
+                     mode) {}",
+                    v.description
+                )
             } else {
                 v.description.to_string()
             };
@@ -797,6 +901,10 @@ impl ModelDescription {
                     range_text(bounds, v.name, false),
                 ),
                 Kind::Integer { start, bounds } => (
+                    start.map(|s| s.to_string()).unwrap_or_default(),
+                    range_text(bounds, v.name, true),
+                ),
+                Kind::UInt64 { start, bounds } => (
                     start.map(|s| s.to_string()).unwrap_or_default(),
                     range_text(bounds, v.name, true),
                 ),
@@ -849,6 +957,11 @@ impl ModelDescription {
             );
             for (vr, v) in self.variables.iter().enumerate() {
                 if v.causality == causality {
+                    // An array (FMI 3.0 only) shows its length's structural parameter.
+                    let ty = match v.dimension.and_then(|d| self.variable(d)) {
+                        Some(size) => format!("{}[{}] (FMI 3.0 array)", v.type_name(), size.name),
+                        None => v.type_name().to_string(),
+                    };
                     let _ = writeln!(
                         h,
                         "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td>\
@@ -856,7 +969,7 @@ impl ModelDescription {
                         e(v.name),
                         e(v.description),
                         unit(v),
-                        v.type_name()
+                        e(&ty)
                     );
                 }
             }
@@ -969,12 +1082,17 @@ impl ModelDescription {
     }
 }
 
-/// ` dependencies="i j"` (1-based indices) of a row that declares them; empty otherwise.
-fn dependencies_attribute(v: &Variable) -> String {
+/// ` dependencies="i j"` (FMI 2.0: 1-based indices into ModelVariables, `index`) of a row that
+/// declares them; empty otherwise.
+fn dependencies_attribute(v: &Variable, index: &[Option<usize>]) -> String {
     match v.dependencies {
         None => String::new(),
         Some(vrs) => {
-            let list: Vec<String> = vrs.iter().map(|vr| (vr + 1).to_string()).collect();
+            let list: Vec<String> = vrs
+                .iter()
+                .filter_map(|&vr| index.get(vr as usize).copied().flatten())
+                .map(|i| i.to_string())
+                .collect();
             format!(r#" dependencies="{}""#, list.join(" "))
         }
     }
@@ -984,7 +1102,7 @@ fn dependencies_attribute(v: &Variable) -> String {
 /// none (its start is required instead), the rest are calculated.
 fn initial_attribute(v: &Variable) -> &'static str {
     match v.causality {
-        Causality::Parameter => r#" initial="exact""#,
+        Causality::Parameter | Causality::StructuralParameter => r#" initial="exact""#,
         Causality::Input => "",
         _ => r#" initial="calculated""#,
     }
@@ -1012,13 +1130,8 @@ fn type_attributes(v: &Variable, with_derivative: bool) -> String {
             }
             a
         }
-        Kind::Integer { start, bounds } => {
-            let mut a = integer_bounds(bounds);
-            if let Some(s) = start {
-                let _ = write!(a, r#" start="{s}""#);
-            }
-            a
-        }
+        Kind::Integer { start, bounds } => integer_attributes(bounds, start),
+        Kind::UInt64 { start, bounds } => integer_attributes(bounds, start),
         Kind::Boolean { start } => start.map_or(String::new(), |s| format!(r#" start="{s}""#)),
         Kind::Enumeration { start, ty } => {
             let mut a = format!(r#" declaredType="{}""#, e(ty.name));
@@ -1034,6 +1147,7 @@ fn type_attributes(v: &Variable, with_derivative: bool) -> String {
 fn causality_variability(v: &Variable) -> (&'static str, &'static str) {
     let causality = match v.causality {
         Causality::Parameter => "parameter",
+        Causality::StructuralParameter => "structuralParameter",
         Causality::CalculatedParameter => "calculatedParameter",
         Causality::Input => "input",
         Causality::Output => "output",
@@ -1046,6 +1160,15 @@ fn causality_variability(v: &Variable) -> (&'static str, &'static str) {
         Variability::Discrete => "discrete",
     };
     (causality, variability)
+}
+
+/// ` min="…" max="…" start="…"` of an integer variable.
+fn integer_attributes(b: Bounds, start: Option<impl std::fmt::Display>) -> String {
+    let mut a = integer_bounds(b);
+    if let Some(s) = start {
+        let _ = write!(a, r#" start="{s}""#);
+    }
+    a
 }
 
 /// ` min="…" max="…"` of an integer variable.

@@ -61,6 +61,9 @@ pub enum Phase {
     EventMode,
     /// Model Exchange: continuous-time mode (the importer integrates the states).
     ContinuousTimeMode,
+    /// FMI 3.0 configuration mode (from instantiated, back to it): only the structural
+    /// parameters may be set.
+    Configuration,
 }
 
 impl Phase {
@@ -73,6 +76,7 @@ impl Phase {
             Phase::Error => "error",
             Phase::EventMode => "event mode",
             Phase::ContinuousTimeMode => "continuous-time mode",
+            Phase::Configuration => "configuration mode",
         }
     }
     fn code(self) -> u8 {
@@ -87,6 +91,7 @@ impl Phase {
             Phase::Error,
             Phase::EventMode,
             Phase::ContinuousTimeMode,
+            Phase::Configuration,
         ]
         .get(c as usize)
         .copied()
@@ -312,6 +317,18 @@ pub trait FmuInstance: Send {
     fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome;
     fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Outcome;
     fn get_boolean(&mut self, vrs: &[u32], out: &mut [fmi2Boolean]) -> Outcome;
+    /// FMI 3.0 UInt64 (the structural parameters).
+    fn get_uint64(&mut self, vrs: &[u32], out: &mut [u64]) -> Outcome;
+    fn set_uint64(&mut self, vrs: &[u32], values: &[u64]) -> Outcome;
+    /// FMI 3.0: how many values variable `vr` has (1 for a scalar, the current value of its
+    /// structural parameter for an array); `None` for an unknown value reference.
+    fn element_count(&self, vr: u32) -> Option<usize>;
+    /// FMI 3.0: the values of array output `vr`, exactly `element_count(vr)` of them.
+    fn get_real_array(&mut self, vr: u32, out: &mut [f64]) -> Outcome;
+    /// FMI 3.0 configuration mode: entered from instantiated (only by an FMU with structural
+    /// parameters), left back to it.
+    fn enter_configuration_mode(&mut self) -> Outcome;
+    fn exit_configuration_mode(&mut self) -> Outcome;
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Outcome;
     fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Outcome;
     fn set_boolean(&mut self, vrs: &[u32], values: &[fmi2Boolean]) -> Outcome;
@@ -368,7 +385,7 @@ pub struct Instance<M: Model> {
 /// Magic bytes and layout version of serialized FMU states. Bump the version whenever the
 /// layout of the FMI part or of any model's blob changes.
 const STATE_MAGIC: &[u8; 8] = b"CGASFMU\0";
-const STATE_FORMAT_VERSION: u32 = 4;
+const STATE_FORMAT_VERSION: u32 = 5;
 
 /// 64-bit FNV-1a of `bytes`: the checksum that ends every serialized FMU state (it catches
 /// corruption in storage or transport, not a deliberate forgery; the cross-checks of
@@ -385,6 +402,16 @@ pub fn checksum(bytes: &[u8]) -> u64 {
 /// Where Model Exchange reads (states, derivatives, event indicators) are allowed.
 const ME_READ_PHASES: &[Phase] = &[
     Phase::Initialization,
+    Phase::EventMode,
+    Phase::ContinuousTimeMode,
+    Phase::Terminated,
+    Phase::Error,
+];
+
+/// Where variables may be read (fmi2Get*, fmi3Get*).
+const GET_PHASES: &[Phase] = &[
+    Phase::Initialization,
+    Phase::StepMode,
     Phase::EventMode,
     Phase::ContinuousTimeMode,
     Phase::Terminated,
@@ -520,7 +547,8 @@ impl<M: Model> Instance<M> {
         const BEFORE_RUN: &[Phase] = &[Phase::Instantiated, Phase::Initialization];
         const RUNNING: &[Phase] = &[Phase::StepMode, Phase::EventMode, Phase::ContinuousTimeMode];
         let running = RUNNING.contains(&self.s.phase);
-        if !running {
+        let configuring = self.s.phase == Phase::Configuration;
+        if !running && !configuring {
             self.require("fmi2Set", BEFORE_RUN).map_err(|f| {
                 Failure::error(format!(
                     "{}; parameters are fixed after fmi2ExitInitializationMode, inputs may be \
@@ -544,6 +572,24 @@ impl<M: Model> Instance<M> {
                     var.name
                 )));
             }
+            // FMI 3.0: structural parameters only in configuration mode, and nothing else there.
+            if var.is_structural() != configuring {
+                return Err(Failure::error(if configuring {
+                    format!(
+                        "variable {} (vr {vr}) cannot be set in configuration mode: only \
+                         structural parameters can (call fmi3ExitConfigurationMode first)",
+                        var.name
+                    )
+                } else {
+                    format!(
+                        "structural parameter {} (vr {vr}) can only be set in configuration \
+                         mode (FMI 3.0: fmi3EnterConfigurationMode after instantiation or \
+                         fmi3Reset, then fmi3ExitConfigurationMode); now in {}",
+                        var.name,
+                        self.s.phase.name()
+                    )
+                }));
+            }
             if running && !var.is_input() {
                 return Err(Failure::error(format!(
                     "parameter {} (vr {vr}) is fixed in {}: parameters are set before \
@@ -558,6 +604,7 @@ impl<M: Model> Instance<M> {
                     | (Kind::Integer { .. }, Value::Integer(_))
                     | (Kind::Enumeration { .. }, Value::Integer(_))
                     | (Kind::Boolean { .. }, Value::Boolean(_))
+                    | (Kind::UInt64 { .. }, Value::UInt64(_))
             );
             if !matches {
                 return Err(Failure::error(format!(
@@ -586,6 +633,7 @@ impl<M: Model> Instance<M> {
                         Value::Real(x) => format!("{name} = {}", num(*x)),
                         Value::Integer(i) => format!("{name} = {i}"),
                         Value::Boolean(b) => format!("{name} = {b}"),
+                        Value::UInt64(x) => format!("{name} = {x}"),
                     })
                 })
                 .collect();
@@ -610,17 +658,7 @@ impl<M: Model> Instance<M> {
         of_type: impl Fn(&Kind, Causality) -> bool,
         read: impl Fn(&mut Self, u32) -> Outcome<T>,
     ) -> Outcome {
-        self.require(
-            "fmi2Get",
-            &[
-                Phase::Initialization,
-                Phase::StepMode,
-                Phase::EventMode,
-                Phase::ContinuousTimeMode,
-                Phase::Terminated,
-                Phase::Error,
-            ],
-        )?;
+        self.require("fmi2Get", GET_PHASES)?;
         // Every value reference is checked before any output is computed.
         for &vr in vrs {
             let Some(var) = M::description().variable(vr) else {
@@ -651,6 +689,12 @@ impl<M: Model> Instance<M> {
             (Causality::Parameter | Causality::Input, Kind::Real { .. }) => {
                 Ok(self.s.params.real(vr))
             }
+            (_, Kind::Real { .. }) if var.dimension.is_some() => Err(Failure::error(format!(
+                "variable {} (vr {vr}) is an array of {} values: FMI 3.0 only, read it with \
+                 fmi3GetFloat64 with nValues counting its elements (FMI 2.0 has no arrays)",
+                var.name,
+                self.element_count(vr).unwrap_or(0)
+            ))),
             (_, Kind::Real { .. }) => {
                 let x = self.model()?.get_real(vr)?;
                 if x.is_finite() {
@@ -689,6 +733,10 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    fn read_uint64(&mut self, vr: u32) -> Outcome<u64> {
+        Ok(self.s.params.uint64(vr))
+    }
+
     fn read_boolean(&mut self, vr: u32) -> Outcome<fmi2Boolean> {
         let var = M::description()
             .variable(vr)
@@ -717,6 +765,7 @@ impl<M: Model> Instance<M> {
             Phase::EventMode | Phase::ContinuousTimeMode => {
                 core.interface == Interface::ModelExchange
             }
+            Phase::Configuration => core.interface == Interface::CoSimulation,
             _ => true,
         };
         if !phase_fits {
@@ -888,6 +937,88 @@ impl<M: Model> FmuInstance for Instance<M> {
             |k, c| matches!(k, Kind::Boolean { .. }) && c == Causality::Parameter,
             Self::read_boolean,
         )
+    }
+
+    fn get_uint64(&mut self, vrs: &[u32], out: &mut [u64]) -> Outcome {
+        self.get_values(
+            vrs,
+            out,
+            "UInt64",
+            |k, _| matches!(k, Kind::UInt64 { .. }),
+            Self::read_uint64,
+        )
+    }
+
+    fn set_uint64(&mut self, vrs: &[u32], values: &[u64]) -> Outcome {
+        let v: Vec<Value> = values.iter().map(|&x| Value::UInt64(x)).collect();
+        self.set_values(vrs, &v, "UInt64")
+    }
+
+    fn element_count(&self, vr: u32) -> Option<usize> {
+        let var = M::description().variable(vr)?;
+        Some(match var.dimension {
+            None => 1,
+            Some(size) => usize::try_from(self.s.params.uint64(size)).unwrap_or(usize::MAX),
+        })
+    }
+
+    fn get_real_array(&mut self, vr: u32, out: &mut [f64]) -> Outcome {
+        self.require("fmi2Get", GET_PHASES)?;
+        let var = M::description()
+            .variable(vr)
+            .ok_or_else(|| Failure::error(format!("unknown value reference {vr}")))?;
+        if var.dimension.is_none() || !matches!(var.kind, Kind::Real { .. }) {
+            return Err(Failure::error(format!(
+                "internal: variable {} (vr {vr}) is no Real array",
+                var.name
+            )));
+        }
+        if self.element_count(vr) != Some(out.len()) {
+            return Err(Failure::error(format!(
+                "internal: {} slots for the array {}",
+                out.len(),
+                var.name
+            )));
+        }
+        self.model()?.get_real_array(vr, out)?;
+        if let Some(i) = out.iter().position(|x| !x.is_finite()) {
+            return Err(Failure::error(format!(
+                "output {}[{i}] = {} is not finite: the model cannot represent this state \
+                 (restore a saved FMU state or call fmi2Reset)",
+                var.name, out[i]
+            )));
+        }
+        Ok(())
+    }
+
+    fn enter_configuration_mode(&mut self) -> Outcome {
+        if !M::description()
+            .variables
+            .iter()
+            .any(Variable::is_structural)
+        {
+            return Err(Failure::error(format!(
+                "{} has no structural parameters, so no configuration mode",
+                M::description().model_name
+            )));
+        }
+        self.interface("fmi3EnterConfigurationMode", Interface::CoSimulation)?;
+        self.require("fmi3EnterConfigurationMode", &[Phase::Instantiated])
+            .map_err(|f| {
+                Failure::error(format!(
+                    "{} (the structural parameters are fixed: no reconfiguration mode once \
+                     initialized; fmi3Reset returns to instantiated)",
+                    f.message
+                ))
+            })?;
+        self.s.phase = Phase::Configuration;
+        Ok(())
+    }
+
+    fn exit_configuration_mode(&mut self) -> Outcome {
+        self.require("fmi3ExitConfigurationMode", &[Phase::Configuration])?;
+        self.s.phase = Phase::Instantiated;
+        Ok(())
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
@@ -1077,8 +1208,8 @@ impl<M: Model> FmuInstance for Instance<M> {
         if version != STATE_FORMAT_VERSION {
             return Err(Failure::error(format!(
                 "serialized FMU state has format version {version}; this build reads version \
-                 {STATE_FORMAT_VERSION} only (version 4 added the input values; save the state \
-                 again with this build)"
+                 {STATE_FORMAT_VERSION} only (version 5 added the MD's structural parameter \
+                 size_bins and configuration mode; save the state again with this build)"
             )));
         }
         // The checksum over everything before it, checked before any field is trusted.
@@ -1288,22 +1419,33 @@ pub unsafe fn str_arg(p: *const c_char) -> Option<String> {
 /// it is given, [`validate`] for every parameter of a set.
 pub fn check_value(var: &Variable, value: Value) -> Result<(), String> {
     let bounds = match var.kind {
-        Kind::Real { bounds, .. } | Kind::Integer { bounds, .. } => Some(bounds),
+        Kind::Real { bounds, .. } | Kind::Integer { bounds, .. } | Kind::UInt64 { bounds, .. } => {
+            Some(bounds)
+        }
         _ => None,
     };
     let number = match value {
         Value::Real(x) => Some(x),
         Value::Integer(i) => Some(f64::from(i)),
+        // Exact below 2^53, which every bound of a UInt64 row is.
+        Value::UInt64(u) => Some(u as f64),
         Value::Boolean(_) => None,
     };
     if let (Some(b), Some(x)) = (bounds, number) {
         if !(x.is_finite() && b.contains(x)) {
             return Err(format!(
                 "{} {} = {} is {}; valid: {}",
-                if var.is_input() { "input" } else { "parameter" },
+                if var.is_input() {
+                    "input"
+                } else if var.is_structural() {
+                    "structural parameter"
+                } else {
+                    "parameter"
+                },
                 var.name,
                 match value {
                     Value::Integer(i) => i.to_string(),
+                    Value::UInt64(u) => u.to_string(),
                     _ => num(x),
                 },
                 if x.is_finite() {
@@ -1311,7 +1453,10 @@ pub fn check_value(var: &Variable, value: Value) -> Result<(), String> {
                 } else {
                     "not finite"
                 },
-                b.describe(var.name, matches!(var.kind, Kind::Integer { .. })),
+                b.describe(
+                    var.name,
+                    matches!(var.kind, Kind::Integer { .. } | Kind::UInt64 { .. })
+                ),
             ));
         }
     }

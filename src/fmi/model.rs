@@ -8,6 +8,8 @@ pub enum Value {
     Real(f64),
     Integer(i32),
     Boolean(bool),
+    /// FMI 3.0 UInt64 (the structural parameters).
+    UInt64(u64),
 }
 
 /// The current values of an FMU's parameters and inputs, indexed by value reference. Entries
@@ -33,6 +35,7 @@ impl ParameterValues {
                         start.map(Value::Integer)
                     }
                     Kind::Boolean { start } => start.map(Value::Boolean),
+                    Kind::UInt64 { start, .. } => start.map(Value::UInt64),
                 }
             })
             .collect();
@@ -74,6 +77,14 @@ impl ParameterValues {
         matches!(self.get(vr.into()), Some(Value::Boolean(true)))
     }
 
+    /// The UInt64 (structural) parameter `vr` (0 if absent).
+    pub fn uint64(&self, vr: impl Into<u32>) -> u64 {
+        match self.get(vr.into()) {
+            Some(Value::UInt64(x)) => x,
+            _ => 0,
+        }
+    }
+
     /// Whether both hold the same parameters with the same types (a blob from another table
     /// fails this).
     pub fn same_layout(&self, other: &Self) -> bool {
@@ -107,6 +118,10 @@ impl ParameterValues {
                     out.push(3);
                     out.push(u8::from(*b));
                 }
+                Some(Value::UInt64(x)) => {
+                    out.push(4);
+                    out.extend_from_slice(&x.to_le_bytes());
+                }
             }
         }
     }
@@ -126,6 +141,9 @@ impl ParameterValues {
                     take(bytes, 4)?.try_into().ok()?,
                 ))),
                 3 => Some(Value::Boolean(take(bytes, 1)?[0] != 0)),
+                4 => Some(Value::UInt64(u64::from_le_bytes(
+                    take(bytes, 8)?.try_into().ok()?,
+                ))),
                 _ => return None,
             });
         }
@@ -195,6 +213,17 @@ pub trait Model: Sized + Send + 'static {
 
     /// Value of a Real output or calculated parameter (computed on demand).
     fn get_real(&mut self, vr: u32) -> Result<f64, ModelError>;
+
+    /// Values of the FMI 3.0 array output `vr` (a Real row with a
+    /// [`dimension`](super::description::Variable::dimension)): fills all of `out`, whose length
+    /// is the array's current size (the value of its structural parameter). Computed on demand
+    /// like [`Model::get_real`]; every value finite. None by default.
+    fn get_real_array(&mut self, vr: u32, _out: &mut [f64]) -> Result<(), ModelError> {
+        Err(ModelError(format!(
+            "{} has no array output with value reference {vr}",
+            Self::description().model_name
+        )))
+    }
 
     /// Value of an Integer output (none by default).
     fn get_integer(&mut self, vr: u32) -> Result<i32, ModelError> {

@@ -115,6 +115,12 @@ pub static REDUCED_TEMPERATURE: RealType = real_type(
     "1",
     "Granular temperature in units of m0 v_ref^2",
 );
+pub static REDUCED_CHARGE: RealType = real_type(
+    "ReducedCharge",
+    "ReducedCharge",
+    "1",
+    "Charge in units of q_ref",
+);
 pub static REDUCED_CHARGE_VARIANCE: RealType = real_type(
     "ReducedChargeVariance",
     "ReducedChargeVariance",

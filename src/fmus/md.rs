@@ -9,7 +9,7 @@
 
 use super::common::{self, CommonOutputs, CommonVar, CouplingInput};
 use crate::analysis::{
-    AggregateRule, AnalysisParams, Analyzer, FitMethod, Observables, Request, Snapshot,
+    AggregateRule, AnalysisParams, Analyzer, FitMethod, Observables, Request, SizeBins, Snapshot,
     DEFAULT_MIN_FIT_MASS_RANGE,
 };
 use crate::fmi::EnumType;
@@ -65,6 +65,13 @@ static COEFFICIENT_OF_DETERMINATION: RealType = RealType {
     quantity: "CoefficientOfDetermination",
     unit: "1",
     description: "Squared correlation coefficient of a fit, 0 to 1",
+};
+
+static COUNT: RealType = RealType {
+    name: "Count",
+    quantity: "Count",
+    unit: "1",
+    description: "A number of aggregates or of monomers",
 };
 
 static MACH_NUMBER: RealType = RealType {
@@ -317,8 +324,74 @@ crate::variable_table! {
         // Appended: B and <dq^2>* without percolating aggregates (docs/analysis-percolation.md).
         BFinite => common::B_FINITE_OUT.depending_on(NO_INPUT),
         Dq2FiniteStar => common::DQ2_FINITE_STAR_OUT.depending_on(NO_INPUT),
+        // FMI 3.0 arrays (docs/fmi.md, "Arrays"): appended; the 2.0 description leaves them out.
+        SizeBinsParam => Variable::structural_parameter(
+            "size_bins",
+            DEFAULT_SIZE_BINS,
+            Bounds::between(1.0, MAX_SIZE_BINS as f64),
+            "Number of aggregate-size bins of the size_bin_* arrays: bin b holds the aggregates \
+             of 2^b <= m < 2^(b+1) monomers, the last bin also every larger one",
+        ),
+        SizeBinLowerMass => Variable::calculated_real(
+            "size_bin_lower_mass",
+            &common::REDUCED_MASS,
+            "Smallest aggregate mass of each size bin in m0 (monomers): 2^b",
+        )
+        .sized_by(SIZE_BINS),
+        SizeBinCount => Variable::real_output(
+            "size_bin_count",
+            &COUNT,
+            "Aggregates per size bin (sums to N_agg)",
+        )
+        .sized_by(SIZE_BINS)
+        .depending_on(NO_INPUT),
+        SizeBinMonomers => Variable::real_output(
+            "size_bin_monomers",
+            &COUNT,
+            "Monomers in the aggregates of each size bin (sums to N)",
+        )
+        .sized_by(SIZE_BINS)
+        .depending_on(NO_INPUT),
+        SizeBinChargeStar => Variable::real_output(
+            "size_bin_q_star",
+            &common::REDUCED_CHARGE,
+            "Mean net charge of the aggregates of each size bin in q_ref (0 for an empty bin)",
+        )
+        .sized_by(SIZE_BINS)
+        .depending_on(NO_INPUT),
+        SizeBinCharge => Variable::real_output(
+            "size_bin_q",
+            &common::CHARGE,
+            "Mean net charge of the aggregates of each size bin (0 for an empty bin)",
+        )
+        .sized_by(SIZE_BINS)
+        .depending_on(NO_INPUT),
+        SizeBinChargeSquaredStar => Variable::real_output(
+            "size_bin_q2_star",
+            &common::REDUCED_CHARGE_VARIANCE,
+            "Mean squared net charge of the aggregates of each size bin in q_ref^2 (0 for an \
+             empty bin)",
+        )
+        .sized_by(SIZE_BINS)
+        .depending_on(NO_INPUT),
+        SizeBinChargeSquared => Variable::real_output(
+            "size_bin_q2",
+            &common::CHARGE_VARIANCE,
+            "Mean squared net charge of the aggregates of each size bin (0 for an empty bin)",
+        )
+        .sized_by(SIZE_BINS)
+        .depending_on(NO_INPUT),
     }
 }
+
+/// The structural parameter that sizes the `size_bin_*` arrays.
+const SIZE_BINS: u32 = Var::SizeBinsParam as u32;
+
+/// Default and largest number of size bins: 16 bins reach 2^15 = 32 768 monomers per aggregate
+/// (the last bin open above); 64 bins reach past any N an instance accepts (2^21 > 2e6), so
+/// more would only add empty bins.
+pub const DEFAULT_SIZE_BINS: u64 = 16;
+pub const MAX_SIZE_BINS: u64 = 64;
 
 /// The direct dependencies of every output: none. An output at a communication point is a
 /// function of the MD state there (or of the interval just finished); an input set at that
@@ -601,6 +674,8 @@ struct Analysed {
     step: u64,
     request: Request,
     observables: Observables,
+    /// The size distribution of the same aggregates, once an array output asked for it.
+    size_bins: Option<SizeBins>,
 }
 
 fn md_params(p: &ParameterValues) -> MdParams {
@@ -860,17 +935,36 @@ impl MdFmu {
                 q: self.sim.charges(),
                 box_len: self.sim.box_length(),
             };
+            // A failed analysis leaves the analyzer's per-aggregate buffers empty: no cache
+            // may then claim them.
+            self.cache = None;
             let observables = self.analyzer.analyze(&snapshot, &request)?;
             self.cache = Some(Analysed {
                 step,
                 request,
                 observables,
+                size_bins: None,
             });
         }
         self.cache
             .as_ref()
             .map(|c| &c.observables)
             .ok_or_else(|| ModelError("internal: analysis missing".into()))
+    }
+
+    /// The size distribution of the current step's aggregates (the ones N_agg counts) in
+    /// `bins` bins, binned once per step and bin count.
+    fn size_bins(&mut self, bins: usize) -> Result<&SizeBins, ModelError> {
+        self.analysed(Request::POPULATION)?;
+        let cache = self
+            .cache
+            .as_mut()
+            .ok_or_else(|| ModelError("internal: analysis missing".into()))?;
+        let size_bins = match cache.size_bins.take() {
+            Some(b) if b.len() == bins => b,
+            _ => SizeBins::logarithmic(&self.analyzer.aggregates(), bins),
+        };
+        Ok(cache.size_bins.insert(size_bins))
     }
 
     fn common_outputs(&mut self, need: Request) -> Result<CommonOutputs, ModelError> {
@@ -1120,6 +1214,38 @@ impl Model for MdFmu {
                 Ok(self.common_outputs(need)?.value_of(common, &scales))
             }
         }
+    }
+
+    fn get_real_array(&mut self, vr: u32, out: &mut [f64]) -> Result<(), ModelError> {
+        let var =
+            Var::from_vr(vr).ok_or_else(|| ModelError(format!("unknown value reference {vr}")))?;
+        if var == Var::SizeBinLowerMass {
+            for (b, o) in out.iter_mut().enumerate() {
+                *o = SizeBins::lower_edge(b);
+            }
+            return Ok(());
+        }
+        let scales = self.scales;
+        let bins = self.size_bins(out.len())?;
+        for (b, o) in out.iter_mut().enumerate() {
+            *o = match var {
+                Var::SizeBinCount => bins.count[b] as f64,
+                Var::SizeBinMonomers => bins.monomers[b] as f64,
+                Var::SizeBinChargeStar => bins.mean_charge(b),
+                Var::SizeBinCharge => scales.charge() * bins.mean_charge(b),
+                Var::SizeBinChargeSquaredStar => bins.mean_squared_charge(b),
+                Var::SizeBinChargeSquared => {
+                    scales.charge_variance_to_si(bins.mean_squared_charge(b))
+                }
+                _ => {
+                    return Err(ModelError(format!(
+                        "variable {} is not an array output",
+                        VARIABLES[vr as usize].name
+                    )))
+                }
+            };
+        }
+        Ok(())
     }
 
     fn get_integer(&mut self, vr: u32) -> Result<i32, ModelError> {
