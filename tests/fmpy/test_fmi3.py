@@ -15,7 +15,10 @@ T_REF = 4.78e-3
 
 
 def assert_bit_identical(r2, r3):
-    assert r2.dtype.names == r3.dtype.names
+    """Every column of the 2.0 result equal bit for bit in the 3.0 one; the 3.0 result has the
+    2.0 columns in the same order and, for the MD, its array outputs (FMI 3.0 only) too."""
+    assert [n for n in r3.dtype.names if n in r2.dtype.names] == list(r2.dtype.names)
+    assert all(n.startswith("size_bin_") for n in r3.dtype.names if n not in r2.dtype.names)
     assert len(r2) == len(r3) > 2
     for name in r2.dtype.names:
         a, b = np.ascontiguousarray(r2[name]), np.ascontiguousarray(r3[name])
@@ -32,9 +35,14 @@ def test_fmi3_fmu_validates_and_declares_the_fmi2_variables(name2, name3):
     assert md3.coSimulation.modelIdentifier == md2.coSimulation.modelIdentifier
     assert md3.modelExchange is None
     assert md3.coSimulation.canGetAndSetFMUstate and md3.coSimulation.canSerializeFMUstate
-    rows3 = [v for v in md3.modelVariables if v.causality != "independent"]
+    # FMI 2.0 has no arrays and no structural parameters: the 3.0 rows are the 2.0 ones plus
+    # those (the MD's size distribution, docs/fmi.md "Arrays").
+    only3 = [v for v in md3.modelVariables
+             if v.causality == "structuralParameter" or v.dimensions]
+    rows3 = [v for v in md3.modelVariables if v.causality != "independent" and v not in only3]
     assert [v.name for v in md3.modelVariables if v.causality == "independent"] == ["time"]
     assert len(rows3) == len(md2.modelVariables)
+    assert bool(only3) == (name3 == "ChargedGasMD3")
     types = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean",
              "Enumeration": "Enumeration"}
     for v2, v3 in zip(md2.modelVariables, rows3):
@@ -42,7 +50,8 @@ def test_fmi3_fmu_validates_and_declares_the_fmi2_variables(name2, name3):
             v2.name, v2.valueReference, v2.causality, v2.variability, v2.start), v2.name
         assert v3.type == types[v2.type], v2.name
         assert (v3.unit, v3.min, v3.max) == (v2.unit, v2.min, v2.max), v2.name
-    assert [o.variable.name for o in md3.outputs] == [o.variable.name for o in md2.outputs]
+    assert [o.variable.name for o in md3.outputs if o.variable not in only3] == [
+        o.variable.name for o in md2.outputs]
 
 
 def test_kinetic_fmi3_simulate_fmu_equals_fmi2_bit_for_bit():
@@ -121,3 +130,91 @@ def test_fmi3_serialized_state_continues_bit_identically_in_a_new_process(tmp_pa
     resumed = json.loads(done.stdout.strip().splitlines()[-1])
     assert len(straight) > 5
     assert resumed == straight
+
+
+# ---- FMI 3.0 arrays: the MD's aggregate size distribution (docs/fmi.md, "Arrays").
+
+def md3_slave(tmp_path, bins=None, n=300):
+    """An initialized FMU3Slave of ChargedGasMD3 at n monomers, with `bins` size bins set in
+    configuration mode (None: the default 16)."""
+    from fmpy import extract
+    from fmpy.fmi3 import FMU3Slave
+    path = fmu_path("ChargedGasMD3")
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    s = FMU3Slave(guid=md.instantiationToken, unzipDirectory=extract(path, unzipdir=tmp_path),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="arrays")
+    s.instantiate()
+    if bins is not None:
+        s.enterConfigurationMode()
+        s.setUInt64([vr["size_bins"]], [bins])
+        s.exitConfigurationMode()
+    s.setInt32([vr["N"]], [n])
+    s.setFloat64([vr["cluster_cutoff"]], [1.5])
+    s.setInt64([vr["aggregate_rule"]], [2])  # distance: several bins occupied early
+    s.enterInitializationMode(startTime=0.0)
+    s.exitInitializationMode()
+    return s, md, vr
+
+
+def test_md3_declares_the_arrays_with_their_structural_parameter():
+    md = read_model_description(fmu_path("ChargedGasMD3"))
+    size = next(v for v in md.modelVariables if v.name == "size_bins")
+    assert (size.type, size.causality, size.variability, size.start) == (
+        "UInt64", "structuralParameter", "fixed", "16")
+    arrays = [v for v in md.modelVariables if v.dimensions]
+    assert {v.name for v in arrays} == {
+        "size_bin_lower_mass", "size_bin_count", "size_bin_monomers", "size_bin_q_star",
+        "size_bin_q", "size_bin_q2_star", "size_bin_q2"}
+    for v in arrays:
+        assert v.type == "Float64" and v.shape == (16,)
+        assert [d.valueReference for d in v.dimensions] == [size.valueReference]
+    outputs = {o.variable.name for o in md.outputs}
+    assert {v.name for v in arrays if v.causality == "output"} <= outputs
+
+
+def test_md3_arrays_through_fmu3slave_sum_to_n_agg_and_n(tmp_path):
+    s, md, vr = md3_slave(tmp_path, bins=8)
+    assert s.getUInt64([vr["size_bins"]]) == [8]
+    t_ref = s.getFloat64([vr["t_ref"]])[0]
+    assert s.getFloat64([vr["size_bin_lower_mass"]], nValues=8) == [2.0 ** b for b in range(8)]
+    t = 0.0
+    for _ in range(3):
+        s.doStep(t, 2 * t_ref)
+        t += 2 * t_ref
+        # Two arrays and a scalar in one call: nValues counts every element.
+        v = s.getFloat64([vr["size_bin_count"], vr["size_bin_monomers"], vr["n_star"]],
+                         nValues=17)
+        count, monomers, n_star = np.array(v[:8]), np.array(v[8:16]), v[16]
+        n_agg = s.getInt32([vr["N_agg"]])[0]
+        assert count.sum() == n_agg and monomers.sum() == 300
+        assert (count[1:] > 0).sum() >= 2
+        box = s.getFloat64([vr["L"]])[0] / 4.78e-3
+        assert abs(count.sum() / box ** 3 / n_star - 1) < 1e-12
+        q, q2 = (np.array(s.getFloat64([vr[k]], nValues=8))
+                 for k in ("size_bin_q_star", "size_bin_q2_star"))
+        assert np.all(np.isfinite(q)) and np.all(q2 >= 0)
+        assert np.all(q[count == 0] == 0) and np.all(q2[count == 0] == 0)
+    # A wrong nValues is refused (FMPy raises on fmi3Error).
+    with pytest.raises(Exception):
+        s.getFloat64([vr["size_bin_count"]], nValues=16)
+    s.terminate()
+    s.freeInstance()
+
+
+def test_md3_simulate_fmu_records_the_arrays():
+    kw = dict(stop_time=3 * T_REF, output_interval=T_REF,
+              start_values={"N": 300, "aggregate_rule": 2, "cluster_cutoff": 1.5})
+    r = simulate_fmu(fmu_path("ChargedGasMD3"), **kw)
+    assert r["size_bin_count"].shape == (len(r), 16)
+    assert np.array_equal(r["size_bin_count"].sum(axis=1), r["N_agg"])
+    assert np.all(r["size_bin_monomers"].sum(axis=1) == 300)
+    # simulate_fmu sets start values in instantiated, not in configuration mode: the FMU
+    # refuses the structural parameter there (docs/fmi.md, "Arrays").
+    with pytest.raises(Exception, match="fmi3SetUInt64"):
+        simulate_fmu(fmu_path("ChargedGasMD3"), stop_time=T_REF,
+                     start_values={"N": 300, "size_bins": 8})
+    # The kinetic FMU has no arrays: the column is missing, and asking for it names it.
+    k = simulate_fmu(fmu_path("ChargedGasKinetic3"), stop_time=0.1, output=["n", "size_bin_count"])
+    with pytest.raises(ValueError, match="size_bin_count"):
+        k["size_bin_count"]
