@@ -1209,7 +1209,8 @@ impl<M: Model> FmuInstance for Instance<M> {
             return Err(Failure::error(format!(
                 "serialized FMU state has format version {version}; this build reads version \
                  {STATE_FORMAT_VERSION} only (version 5 added the MD's structural parameter \
-                 size_bins and configuration mode; save the state again with this build)"
+                 size_bins and configuration mode, version 4 the input values; save the state \
+                 again with this build)"
             )));
         }
         // The checksum over everything before it, checked before any field is trusted.
