@@ -29,6 +29,9 @@ def fmu_path(name):
     return str(path)
 
 
+_PROXY_TARGETS = []
+
+
 class LogCapture:
     """An fmi2CallbackFunctions whose logger appends (status, category, message) tuples."""
 
@@ -54,7 +57,12 @@ class LogCapture:
         self.callbacks.allocateMemory = self._calloc
         self.callbacks.freeMemory = self._free
         # FMPy's native proxy formats the variadic message before calling our Python logger.
+        # The proxy keeps ONE process-wide target (the last logger given to addLoggerProxy, also
+        # behind FMPy's default callbacks), so a freed capture would leave every later FMI 2.0
+        # log message, e.g. the kinetic table variant's warning in a plain simulate_fmu, calling
+        # freed memory (it segfaulted the suite). Captures therefore live as long as the process.
         addLoggerProxy(ctypes.byref(self.callbacks))
+        _PROXY_TARGETS.append(self)
 
     def errors(self):
         return [m for s, c, m in self.messages if s >= 3]

@@ -143,8 +143,8 @@ def test_md_fmi3_intermediate_updates_and_early_return_through_fmpy(tmp_path):
 
     path = fmu_path("ChargedGasMD3")
     md = read_model_description(path)
-    vrs = [v.valueReference for v in md.modelVariables
-           if v.causality == "output" and v.type == "Float64"]
+    vrs = [v.valueReference for v in md.modelVariables  # the scalars (arrays: test below)
+           if v.causality == "output" and v.type == "Float64" and not v.dimensions]
     n_vr = next(v.valueReference for v in md.modelVariables if v.name == "N")
     unzipdir = extract(path, unzipdir=str(tmp_path / "md3"))
     h, t_e = 4 * T_REF, 1.5 * T_REF
