@@ -134,15 +134,16 @@ pub type fmi3LogMessageCallback =
 /// intermediateVariableSetRequested, intermediateVariableGetAllowed, intermediateStepFinished,
 /// canReturnEarly, earlyReturnRequested, earlyReturnTime); called during long steps of an FMU
 /// that declares providesIntermediateUpdate (`fmi::intermediate`).
-pub type fmi3IntermediateUpdateCallback = Option<
-    unsafe extern "C" fn(
-        fmi3InstanceEnvironment,
-        fmi3Float64,
-        fmi3Boolean,
-        fmi3Boolean,
-        fmi3Boolean,
-        fmi3Boolean,
-        *mut fmi3Boolean,
-        *mut fmi3Float64,
-    ),
->;
+pub type fmi3IntermediateUpdateCallback = Option<fmi3IntermediateUpdateFn>;
+
+/// The function behind a non-null [`fmi3IntermediateUpdateCallback`].
+pub type fmi3IntermediateUpdateFn = unsafe extern "C" fn(
+    fmi3InstanceEnvironment,
+    fmi3Float64,
+    fmi3Boolean,
+    fmi3Boolean,
+    fmi3Boolean,
+    fmi3Boolean,
+    *mut fmi3Boolean,
+    *mut fmi3Float64,
+);

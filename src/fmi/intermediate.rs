@@ -14,16 +14,7 @@ use crate::params::num;
 #[derive(Clone, Copy)]
 pub struct IntermediateUpdate {
     environment: fmi3InstanceEnvironment,
-    callback: unsafe extern "C" fn(
-        fmi3InstanceEnvironment,
-        fmi3Float64,
-        fmi3Boolean,
-        fmi3Boolean,
-        fmi3Boolean,
-        fmi3Boolean,
-        *mut fmi3Boolean,
-        *mut fmi3Float64,
-    ),
+    callback: fmi3IntermediateUpdateFn,
     early_return_allowed: bool,
 }
 

@@ -18,7 +18,8 @@ use super::restitution::series_coefficient;
 use super::rhs::{KineticRhs, VolumeRates};
 use super::{KineticParams, ParamError};
 use crate::ode::{
-    Integrator, IntegratorState, OdeSystem, OutOfDomain, Settings, SolveError, Tolerances,
+    check_time_grid, Integrator, IntegratorState, OdeSystem, OutOfDomain, Settings, SolveError,
+    Tolerances,
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -425,32 +426,7 @@ impl KineticSim {
         let Some(&t_last) = times.last() else {
             return Ok(Vec::new());
         };
-        let mut previous = self.t;
-        for (index, &value) in times.iter().enumerate() {
-            if !value.is_finite() {
-                return Err(SolveError::NonFiniteTime {
-                    name: "output time",
-                    value,
-                }
-                .into());
-            }
-            if value < previous {
-                return Err(if index == 0 {
-                    SolveError::EndBeforeCurrent {
-                        t: previous,
-                        t_end: value,
-                    }
-                } else {
-                    SolveError::OutputTimesNotSorted {
-                        index,
-                        previous,
-                        value,
-                    }
-                }
-                .into());
-            }
-            previous = value;
-        }
+        check_time_grid(self.t, times)?;
         let s_times: Vec<f64> = times
             .iter()
             .map(|&t| self.system().s_of(self.t0, t).max(self.integrator.t()))

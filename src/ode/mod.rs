@@ -19,8 +19,8 @@ mod solver;
 mod tableau;
 
 pub use solver::{
-    rosenbrock_step, Integrator, IntegratorState, Interpolant, Method, Settings, SolveError, Stats,
-    StepFailure, StepResult, Tolerances,
+    check_time_grid, rosenbrock_step, Integrator, IntegratorState, Interpolant, Method, Settings,
+    SolveError, Stats, StepFailure, StepResult, Tolerances,
 };
 
 /// The right-hand side left the model's domain (a rate is non-finite, a state component is

@@ -735,31 +735,7 @@ impl<const N: usize> Integrator<N> {
                 outputs,
             });
         }
-        let mut previous = self.state.t;
-        for (index, &value) in times.iter().enumerate() {
-            if !value.is_finite() {
-                return Err(SolveError::NonFiniteTime {
-                    name: "output time",
-                    value,
-                });
-            }
-            if value < previous {
-                return Err(if index == 0 {
-                    SolveError::EndBeforeCurrent {
-                        t: previous,
-                        t_end: value,
-                    }
-                } else {
-                    SolveError::OutputTimesNotSorted {
-                        index,
-                        previous,
-                        value,
-                    }
-                });
-            }
-            previous = value;
-        }
-        Ok(())
+        check_time_grid(self.state.t, times)
     }
 
     /// [`Self::advance_through`] into a new vector.
@@ -1013,6 +989,36 @@ fn error_norm<const N: usize>(
         sum += (err[i] / sc).powi(2);
     }
     (sum / N as f64).sqrt()
+}
+
+/// Output times must be finite, non-decreasing and ≥ `start` (the integrator's time or a
+/// simulation's): the first offending time is named.
+pub fn check_time_grid(start: f64, times: &[f64]) -> Result<(), SolveError> {
+    let mut previous = start;
+    for (index, &value) in times.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(SolveError::NonFiniteTime {
+                name: "output time",
+                value,
+            });
+        }
+        if value < previous {
+            return Err(if index == 0 {
+                SolveError::EndBeforeCurrent {
+                    t: previous,
+                    t_end: value,
+                }
+            } else {
+                SolveError::OutputTimesNotSorted {
+                    index,
+                    previous,
+                    value,
+                }
+            });
+        }
+        previous = value;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
