@@ -1017,6 +1017,18 @@ fn md_bin_count_set_in_configuration_mode_sizes_the_arrays_and_is_part_of_the_st
     assert_eq!(n[0][..2], w[0][..2]);
     assert_eq!(n[0][2], w[0][2..].iter().sum::<f64>());
     assert_eq!(n[1][2], w[1][2..].iter().sum::<f64>());
+    // A mixed call checks every value reference before it reads any: an Int32 late in the
+    // list is refused naming it, and no slot was written.
+    let mixed = [
+        md::Var::NStar as u32,
+        md::Var::SizeBinCount as u32,
+        md::Var::NAgg as u32,
+    ];
+    let (s, v) = narrow.get_f64_n(&mixed, 5);
+    assert_eq!(s, fmi3Status::Error);
+    let m = narrow.last_message();
+    assert!(m.contains("N_agg") && m.contains("not Real"), "{m}");
+    assert!(v.iter().all(|x| x.is_nan()), "{v:?}");
     // nValues must count every element: 16 for a 3-element array is refused, naming it.
     let count = md::Var::SizeBinCount as u32;
     for wrong in [1, 2, 16] {

@@ -362,6 +362,20 @@ pub unsafe extern "C" fn fmi3GetFloat64(
         {
             return i.get_real(vrs, out);
         }
+        // Every value reference is checked before any value is read, as in the all-scalar call
+        // (element_counts refused the unknown ones).
+        for &r in vrs.iter().filter(|&&r| r != TIME_VALUE_REFERENCE) {
+            if let Some(v) = d
+                .variable(r)
+                .filter(|v| !matches!(v.kind, Kind::Real { .. }))
+            {
+                return Err(Failure::error(format!(
+                    "variable {} (vr {r}) is of type {}, not Real",
+                    v.name,
+                    v.type_name()
+                )));
+            }
+        }
         // The independent variable `time` is no table row: the instance time. An array fills
         // its element count of values (serialized one after another).
         let mut rest = out;
