@@ -27,6 +27,10 @@ struct Env {
     updates: Vec<Update>,
     /// The earlyReturnTime the next intermediate update requests (once).
     request: Option<f64>,
+    /// An instance the next intermediate update calls into (fmi3GetFloat64, then
+    /// fmi3FreeInstance), which the standard forbids; the statuses of the get go to `nested`.
+    reenter: Option<fmi3Instance>,
+    nested: Vec<fmi3Status>,
 }
 
 /// The arguments of one intermediateUpdate call.
@@ -79,6 +83,15 @@ unsafe extern "C" fn intermediate_update(
     if let Some(t) = env.request.take() {
         *early_return_requested = FMI3_TRUE;
         *early_return_time = t;
+    }
+    if let Some(c) = env.reenter.take() {
+        let env: *mut Env = env;
+        // No borrow of the environment across the calls: their refusals are logged into it.
+        let mut value = f64::NAN;
+        let vr = md::Var::TStar as u32;
+        let status = fmi3GetFloat64(c, &vr, 1, &mut value, 1);
+        fmi3FreeInstance(c);
+        (*env).nested.push(status);
     }
 }
 
@@ -1159,4 +1172,31 @@ fn fmi2_has_no_arrays_and_refuses_them_with_a_message() {
     assert_eq!(s, fmi2Status::Error);
     let m = f.last_message();
     assert!(m.contains("size_bin_count") && m.contains("FMI 3.0"), "{m}");
+}
+
+/// An importer that calls into the instance from inside its intermediate update (forbidden by
+/// the standard) gets fmi3Error with a logged message, and a fmi3FreeInstance there is ignored;
+/// the running step goes on and ends as a step without the nested calls does.
+#[test]
+fn a_call_from_inside_the_intermediate_update_is_refused_and_the_step_goes_on() {
+    let d = &md::DESCRIPTION;
+    let h = 4.0 * d.default_experiment.step_size;
+    let mut f = Fmu3::with_intermediate_update(d, false);
+    let g = Fmu3::with_intermediate_update(d, false);
+    small_md(&f, 0.0);
+    small_md(&g, 0.0);
+    f.env.reenter = Some(f.c);
+    let (s, out) = f.do_step(0.0, h);
+    assert_eq!(s, fmi3Status::OK, "{}", f.last_message());
+    assert_eq!(f.env.nested, vec![fmi3Status::Error]);
+    assert!(
+        f.env.log.iter().any(|(s, m)| *s == fmi3Status::Error
+            && m.contains("fmi3GetFloat64")
+            && m.contains("another FMI call on this instance is running")),
+        "{:?}",
+        f.env.log
+    );
+    assert_eq!(g.do_step(0.0, h), (fmi3Status::OK, out));
+    let vrs = [md::Var::TStar as u32, md::Var::NStar as u32];
+    assert_eq!(f.get_f64(&vrs), g.get_f64(&vrs));
 }

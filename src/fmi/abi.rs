@@ -12,8 +12,10 @@ use super::description::ModelDescription;
 use super::instance::{str_arg, Failure, FmuInstance, Instance, Interface, Logger, Outcome};
 use super::model::{Model, ModelError, ParameterValues};
 use std::any::Any;
-use std::os::raw::c_char;
+use std::cell::UnsafeCell;
+use std::os::raw::{c_char, c_void};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// One FMU this library can instantiate, selected by its GUID.
 pub struct FmuType {
@@ -34,7 +36,43 @@ impl FmuType {
     }
 }
 
-pub(super) type Component = Box<dyn FmuInstance>;
+/// What an FMI instance handle points to. `busy` is set while an FMI call runs on the
+/// instance, so that a call into the same instance from inside one of its callbacks (the 3.0
+/// intermediate update, the logger) or from a second thread meanwhile is refused with an error
+/// instead of aliasing the running call's instance (the standard allows neither).
+pub(super) struct Component {
+    busy: AtomicBool,
+    /// A copy of the instance's logger as it was at instantiation, for the message of a refused
+    /// overlapping call (the instance's own logger belongs to the running call then).
+    logger: Logger,
+    instance: UnsafeCell<Box<dyn FmuInstance>>,
+}
+
+impl Component {
+    /// The handle an instantiation returns for `instance` (freed by fmi2FreeInstance).
+    pub(super) fn into_handle(instance: Box<dyn FmuInstance>) -> *mut c_void {
+        let component = Component {
+            busy: AtomicBool::new(false),
+            logger: instance.logger().clone(),
+            instance: UnsafeCell::new(instance),
+        };
+        Box::into_raw(Box::new(component)) as *mut c_void
+    }
+
+    /// Marks the instance busy; false (and the refusal logged) if it already was.
+    fn enter(&self, function: &str) -> bool {
+        if self.busy.swap(true, Ordering::Acquire) {
+            self.logger.log_failure(
+                function,
+                &Failure::error(
+                    "called while another FMI call on this instance is running (from inside                      one of its callbacks, or from a second thread); the standard allows                      neither: refused, the running call goes on unaffected",
+                ),
+            );
+            return false;
+        }
+        true
+    }
+}
 type State = Box<dyn Any + Send>;
 
 /// fmi2Instantiate for the FMUs in `types`.
@@ -91,8 +129,7 @@ pub unsafe fn instantiate(
                 d.model_name
             ));
         }
-        let instance: Component = (ty.create)(logger, interface);
-        Box::into_raw(Box::new(instance)) as fmi2Component
+        Component::into_handle((ty.create)(logger, interface)) as fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -127,8 +164,23 @@ pub(super) unsafe fn with_instance(
     if c.is_null() {
         return fmi2Status::Error;
     }
-    let instance: &mut Component = &mut *(c as *mut Component);
-    let result = catch_unwind(AssertUnwindSafe(|| f(&mut **instance)));
+    let component = &*(c as *const Component);
+    if !component.enter(function) {
+        return fmi2Status::Error;
+    }
+    // SAFETY: `enter` made this the only call using the instance until `busy` is cleared.
+    let status = run_on(&mut **component.instance.get(), function, f);
+    component.busy.store(false, Ordering::Release);
+    status
+}
+
+/// The panic barrier and failure logging of [`with_instance`].
+fn run_on(
+    instance: &mut dyn FmuInstance,
+    function: &str,
+    f: impl FnOnce(&mut dyn FmuInstance) -> Outcome,
+) -> fmi2Status {
+    let result = catch_unwind(AssertUnwindSafe(|| f(&mut *instance)));
     match result {
         Ok(Ok(())) => fmi2Status::OK,
         Ok(Err(failure)) => {
@@ -336,6 +388,11 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     if c.is_null() {
+        return;
+    }
+    if !(*(c as *const Component)).enter("fmi2FreeInstance") {
+        // Freed from inside one of its own calls: the instance stays (freeing it would pull it
+        // from under the running call).
         return;
     }
     let boxed = Box::from_raw(c as *mut Component);

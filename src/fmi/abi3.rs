@@ -179,7 +179,7 @@ pub unsafe fn instantiate_co_simulation(
                  has intermediateUpdate = true); valid: 0"
             ));
         }
-        let mut instance: Component = (ty.create)(logger, Interface::CoSimulation);
+        let mut instance = (ty.create)(logger, Interface::CoSimulation);
         if let Some(callback) = IntermediateUpdate::new(
             instance_environment,
             intermediate_update,
@@ -187,7 +187,7 @@ pub unsafe fn instantiate_co_simulation(
         ) {
             instance.set_intermediate_update(callback);
         }
-        Box::into_raw(Box::new(instance)) as fmi3Instance
+        Component::into_handle(instance) as fmi3Instance
     }));
     result.unwrap_or(std::ptr::null_mut())
 }

@@ -47,8 +47,8 @@ pub unsafe fn instantiate_model_exchange(
                 d.model_name
             ));
         }
-        let instance: Component = (ty.create)(logger, Interface::ModelExchange);
-        Box::into_raw(Box::new(instance)) as fmi3Instance
+        let instance = (ty.create)(logger, Interface::ModelExchange);
+        Component::into_handle(instance) as fmi3Instance
     }));
     result.unwrap_or(std::ptr::null_mut())
 }

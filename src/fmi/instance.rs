@@ -135,6 +135,7 @@ enum Sink {
 }
 
 /// The importer's logger and the instance's debug-logging settings.
+#[derive(Clone)]
 pub struct Logger {
     sink: Sink,
     instance_name: CString,
