@@ -1,7 +1,9 @@
-"""Neutral cooling (K = 0) through both FMUs: the MD against the kinetic `integrals` variant with
-and without the Enskog contact value (docs/kinetic-enskog.md); prints T* and the ratios.
+"""Neutral cooling (K = 0) through both FMUs: the MD against the kinetic `integrals` variant as
+shipped (Enskog χ and the contact-duration factor, docs/kinetic-contact-duration.md), without the
+factor (χ only) and dilute (neither); prints T* and the time to T0/2, mean ± standard error over
+the MD seeds, and each kinetic variant's deviation from the MD mean (issue 11 item 2's target).
 
-    .venv/bin/python examples/neutral_cooling_vs_md.py [--N 1000] [--seeds 1 2 3] [--stop 10]
+    .venv/bin/python examples/neutral_cooling_vs_md.py [--N 5000] [--seeds 1 2 3] [--stop 10]
 
 Needs fmu/*.fmu (./examples/build_fmus.sh). The MD runs one thread per seed, in turn.
 """
@@ -13,40 +15,67 @@ import numpy as np
 
 from kinetic_demo import ROOT, run
 
+# Kinetic variants: enskog (2 on, 3 off) and contact_duration (2 on, 3 off).
+VARIANTS = {
+    "shipped": {"enskog": 2, "contact_duration": 2},
+    "no factor": {"enskog": 2, "contact_duration": 3},
+    "dilute": {"enskog": 3, "contact_duration": 3},
+}
+
+
+def half_time(t, temp):
+    """First time T falls to T(0)/2, by linear interpolation of ln T between output points."""
+    target = np.log(temp[0] / 2)
+    ln = np.log(temp)
+    k = int(np.argmax(ln <= target))
+    if ln[k] > target:
+        return np.nan
+    return t[k - 1] + (t[k] - t[k - 1]) * (ln[k - 1] - target) / (ln[k - 1] - ln[k])
+
+
+def mean_sem(x):
+    x = np.asarray(x, dtype=float)
+    sem = x.std(axis=0, ddof=1) / np.sqrt(len(x)) if len(x) > 1 else np.zeros_like(x[0])
+    return x.mean(axis=0), sem
+
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--N", type=int, default=1000, help="MD monomers")
+    ap.add_argument("--N", type=int, default=5000, help="MD monomers")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--stop", type=float, default=10.0, help="final reduced time t*")
+    ap.add_argument("--counts", action="store_true",
+                    help="also the MD's collision counts against Enskog's and Boltzmann's rate")
     args = ap.parse_args()
     shared = {"phi": 0.076, "K": 0.0}
-    t_star = np.array([t for t in (0.25, 0.5, 1.0, 2.0, 3.0, 5.0, 7.0) if t < args.stop]
-                      + [args.stop])
+    # Output every t* = 0.05: the half time is interpolated between these points.
+    t_star = np.arange(1, int(round(args.stop / 0.05)) + 1) * 0.05
+    t_all = np.concatenate([[0.0], t_star])
     kin = {
-        mode: run(str(ROOT / "fmu" / "ChargedGasKinetic.fmu"), dict(shared, enskog=code), t_star)
-        for mode, code in (("on", 2), ("off", 3))
+        name: run(str(ROOT / "fmu" / "ChargedGasKinetic.fmu"), dict(shared, **sv), t_star)["T_star"]
+        for name, sv in VARIANTS.items()
     }
     md = [
         run(str(ROOT / "fmu" / "ChargedGasMD.fmu"),
             dict(shared, N=args.N, seed=s, threads=1), t_star)["T_star"]
         for s in args.seeds
     ]
-    md = np.array(md)
-    mean, sem = md.mean(axis=0), md.std(axis=0, ddof=1) / np.sqrt(len(md)) if len(md) > 1 else 0
+    t_mean, t_sem = mean_sem(md)
+    h_mean, h_sem = mean_sem([half_time(t_all, m) for m in md])
     print(f"N = {args.N}, seeds {args.seeds}, load average {os.getloadavg()}")
-    print(f"{'t*':>6s} {'T* MD':>10s} {'+-':>8s} {'kin on':>10s} {'kin off':>10s} "
-          f"{'on/MD-1':>8s} {'off/MD-1':>9s}")
-    for i, t in enumerate([0.0, *t_star]):
-        e = sem[i] if np.ndim(sem) else 0.0
-        print(f"{t:6.3g} {mean[i]:10.5g} {e:8.2g} {kin['on']['T_star'][i]:10.5g} "
-              f"{kin['off']['T_star'][i]:10.5g} {kin['on']['T_star'][i] / mean[i] - 1:+8.3f} "
-              f"{kin['off']['T_star'][i] / mean[i] - 1:+9.3f}")
-    # Cooling-rate ratio from (T0/T)^{3/5} − 1 (linear in t for Haff's law) at the last time.
-    haff = {k: (v[0] / v[-1]) ** 0.6 - 1 for k, v in
-            (("MD", mean), ("on", kin["on"]["T_star"]), ("off", kin["off"]["T_star"]))}
-    print(f"Haff-rate ratio at t* = {t_star[-1]:g}: MD/on = {haff['MD'] / haff['on']:.4f}, "
-          f"MD/off = {haff['MD'] / haff['off']:.4f}")
+    print(f"{'':>14s} {'MD mean':>9s} {'+- s.e.':>8s} "
+          + " ".join(f"{name + '/MD-1':>15s}" for name in VARIANTS))
+    picks = [t for t in (1.0, 2.0, 5.0) if t < args.stop] + [args.stop]
+    for t in picks:
+        i = int(np.argmin(np.abs(t_all - t)))
+        print(f"{'T* at t* = ' + format(t, 'g'):>14s} {t_mean[i]:9.5f} {t_sem[i]:8.5f} "
+              + " ".join(f"{kin[name][i] / t_mean[i] - 1:+15.4f}" for name in VARIANTS))
+    print(f"{'t*(T0/2)':>14s} {h_mean:9.4f} {h_sem:8.4f} "
+          + " ".join(f"{half_time(t_all, kin[name]) / h_mean - 1:+15.4f}" for name in VARIANTS))
+    print("(relative s.e. of the MD mean: T at the last time "
+          f"{t_sem[-1] / t_mean[-1]:.4f}, half time {h_sem / h_mean:.4f})")
+    if not args.counts:
+        return
     # Collision counts against Enskog's and Boltzmann's rate N/2 · 4nχ√π ∫√T dt with the MD's
     # own T(t) (output every t* = 0.1).
     from fmpy import simulate_fmu

@@ -70,6 +70,13 @@
         <Item name="off" value="3" description="dilute Boltzmann rates (chi = 1)"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="ContactDuration">
+      <Enumeration>
+        <Item name="auto" value="1" description="on for integrals, off for table"/>
+        <Item name="on" value="2" description="Collision rates reduced by the soft contacts&apos; duration, 1/(1 + nu_E tau_c/2)"/>
+        <Item name="off" value="3" description="instantaneous collisions"/>
+      </Enumeration>
+    </SimpleType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
@@ -220,6 +227,9 @@
     </ScalarVariable>
     <ScalarVariable name="n_above_monomer_density" valueReference="46" description="True while n_star exceeds the monomer density (m_star &lt; 1: aggregates lighter than a monomer), which Table I&apos;s printed g1 &lt; 0 below B = 0.978 causes in the table variant; not aggregation. Never true in integrals" causality="output" variability="discrete" initial="calculated">
       <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="contact_duration" valueReference="47" description="Finite duration of the Hertz contacts on the collision rates (a pair in contact starts no new collision); on is not available with variant = table" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ContactDuration" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -64,6 +64,11 @@
       <Item name="on" value="2" description="Carnahan-Starling contact value chi(phi) on every collision rate"/>
       <Item name="off" value="3" description="dilute Boltzmann rates (chi = 1)"/>
     </EnumerationType>
+    <EnumerationType name="ContactDuration">
+      <Item name="auto" value="1" description="on for integrals, off for table"/>
+      <Item name="on" value="2" description="Collision rates reduced by the soft contacts&apos; duration, 1/(1 + nu_E tau_c/2)"/>
+      <Item name="off" value="3" description="instantaneous collisions"/>
+    </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
@@ -122,6 +127,7 @@
     <Float64 name="B_finite" valueReference="44" description="Bjerrum number over the aggregates that do not span the box (MD; kinetic: B)" causality="output" variability="continuous" initial="calculated" declaredType="BjerrumNumber" quantity="BjerrumNumber" unit="1"/>
     <Float64 name="dq2_finite_star" valueReference="45" description="Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: dq2_star)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
     <Boolean name="n_above_monomer_density" valueReference="46" description="True while n_star exceeds the monomer density (m_star &lt; 1: aggregates lighter than a monomer), which Table I&apos;s printed g1 &lt; 0 below B = 0.978 causes in the table variant; not aggregation. Never true in integrals" causality="output" variability="discrete" initial="calculated"/>
+    <Enumeration name="contact_duration" valueReference="47" description="Finite duration of the Hertz contacts on the collision rates (a pair in contact starts no new collision); on is not available with variant = table" causality="parameter" variability="fixed" initial="exact" declaredType="ContactDuration" start="1"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="17" dependencies="23"/>

@@ -5,7 +5,7 @@
 
 use chargedgas::kinetic::sim::{initial_mean_free_time, LogCoordinates, LogTime};
 use chargedgas::kinetic::{
-    Drive, KineticError, KineticParams, KineticRhs, KineticSim, Restitution,
+    ContactDuration, Drive, KineticError, KineticParams, KineticRhs, KineticSim, Restitution,
 };
 use chargedgas::ode::{Integrator, Settings, Tolerances};
 use std::f64::consts::PI;
@@ -149,8 +149,10 @@ fn heating_against_restitutive_cooling_reaches_the_closed_form_steady_temperatur
     // Series restitution, B = 0, no aggregation: (2/3) h = −(2/3) ė_res/n with
     // ė_res = −2χπ n² T^{3/2} (10/21) C_ε (2√T)^{1/5} S_T(0), S_T(0) = (2/√π) Γ(3.1):
     // T_ss^{1.6} = h / (2χπ n (10/21) C_ε 2^{0.2} S_T(0)).
+    // The closed form is that of instantaneous collisions (no contact-duration factor).
     let p = KineticParams {
         restitution: Restitution::Series,
+        contact_duration: ContactDuration::Off,
         ..neutral_restitution_only()
     };
     let h = 1e-3;

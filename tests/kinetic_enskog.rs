@@ -4,12 +4,19 @@
 //! neutral cooling sped up by χ.
 
 use chargedgas::kinetic::{
-    carnahan_starling_contact, Enskog, KineticParams, KineticRhs, KineticSim, Restitution, Variant,
+    carnahan_starling_contact, ContactDuration, Enskog, KineticParams, KineticRhs, KineticSim,
+    Restitution, Variant,
 };
 use chargedgas::ode::OdeSystem;
 
+/// χ alone: without the contact-duration factor, which depends on χ through ν_E
+/// (docs/kinetic-contact-duration.md; tests/kinetic_contact_duration.rs).
 fn with(enskog: Enskog, p: KineticParams) -> KineticParams {
-    KineticParams { enskog, ..p }
+    KineticParams {
+        enskog,
+        contact_duration: ContactDuration::Off,
+        ..p
+    }
 }
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -91,7 +98,7 @@ fn every_rate_is_chi_times_the_dilute_rate() {
                 ..Default::default()
             };
             let on = KineticRhs::new(&with(Enskog::On, p)).unwrap();
-            let auto = KineticRhs::new(&p).unwrap();
+            let auto = KineticRhs::new(&with(Enskog::Auto, p)).unwrap();
             let off = KineticRhs::new(&with(Enskog::Off, p)).unwrap();
             let chi = carnahan_starling_contact(p.phi);
             assert_eq!(on.enskog_factor(), chi);

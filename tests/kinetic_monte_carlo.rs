@@ -8,7 +8,9 @@
 //! reduced rate functions, only the model's definitions.
 
 use chargedgas::kinetic::restitution::{delta_per_g15, RestitutionTable};
-use chargedgas::kinetic::{Enskog, KineticParams, KineticRhs, Restitution, Variant};
+use chargedgas::kinetic::{
+    ContactDuration, Enskog, KineticParams, KineticRhs, Restitution, Variant,
+};
 use chargedgas::ode::OdeSystem;
 use std::f64::consts::PI;
 
@@ -185,8 +187,10 @@ fn params(aggregation: bool, restitution: Restitution) -> KineticParams {
         aggregation,
         restitution,
         // The Monte Carlo samples the dilute (Boltzmann) collision integral: no contact value
-        // (χ is pinned in tests/kinetic_enskog.rs).
+        // (χ is pinned in tests/kinetic_enskog.rs), of instantaneous collisions (the contact
+        // duration in tests/kinetic_contact_duration.rs).
         enskog: Enskog::Off,
+        contact_duration: ContactDuration::Off,
         ..Default::default()
     }
 }

@@ -5,7 +5,7 @@
 use chargedgas::kinetic::restitution::{
     delta_per_g15, scaled_collision, series_c1, series_coefficient, RestitutionTable,
 };
-use chargedgas::kinetic::{KineticParams, KineticRhs, Restitution};
+use chargedgas::kinetic::{ContactDuration, KineticParams, KineticRhs, Restitution};
 use chargedgas::ode::OdeSystem;
 
 #[test]
@@ -67,9 +67,11 @@ fn series_coefficients_are_recovered_at_small_g() {
 #[test]
 fn changing_e_or_d_changes_the_law_used() {
     // A KineticRhs derives C_ε (series) or δ/g^{1/5} (exact) from its own E and D: no stale value.
+    // Without the contact-duration factor, which depends on E too.
     let base = KineticParams {
         coulomb_strength: 0.0,
         restitution: Restitution::Series,
+        contact_duration: ContactDuration::Off,
         ..Default::default()
     };
     let y = [base.initial_number_density(), 0.2, 0.0];

@@ -3,7 +3,7 @@
 //! cooling constant for `integrals`), the domain edges, restitution-only runs and bad input.
 
 use chargedgas::kinetic::{
-    Enskog, KineticParams, KineticRhs, Restitution, TableFn, TableShapes, Variant,
+    ContactDuration, Enskog, KineticParams, KineticRhs, Restitution, TableFn, TableShapes, Variant,
 };
 use chargedgas::ode::OdeSystem;
 use std::f64::consts::PI;
@@ -75,8 +75,9 @@ fn integrals_b0_cooling_matches_the_viscoelastic_haff_constant() {
         coulomb_strength: 0.0,
         restitution: Restitution::Series,
         // The dilute constant; with the default Enskog factor it is χ(φ) times this
-        // (tests/kinetic_enskog.rs).
+        // (tests/kinetic_enskog.rs), with the contact duration f times that.
         enskog: Enskog::Off,
+        contact_duration: ContactDuration::Off,
         ..Default::default()
     };
     let rhs = KineticRhs::new(&p).unwrap();
@@ -134,8 +135,9 @@ fn linear_charging_term_scales_with_the_charge_spread() {
         coulomb_strength: 0.0,
         aggregation: false,
         charge_exchange: 0.05,
-        // The closed form below is the dilute rate (no contact value χ).
+        // The closed form below is the dilute rate (no contact value χ, instantaneous contacts).
         enskog: Enskog::Off,
+        contact_duration: ContactDuration::Off,
         ..Default::default()
     };
     let rhs = KineticRhs::new(&p).unwrap();

@@ -9,7 +9,7 @@ use crate::fmi::{
 };
 use crate::kinetic::rhs::N_SLACK_FOR_IMPORTERS;
 use crate::kinetic::{
-    Drive, Enskog, KineticError, KineticParams, KineticSim, Restitution, Variant,
+    ContactDuration, Drive, Enskog, KineticError, KineticParams, KineticSim, Restitution, Variant,
 };
 use crate::params::num;
 use crate::units::ReferenceScales;
@@ -52,6 +52,18 @@ pub static ENSKOG_TYPE: EnumType = EnumType {
             "Carnahan-Starling contact value chi(phi) on every collision rate",
         ),
         ("off", "dilute Boltzmann rates (chi = 1)"),
+    ],
+};
+
+pub static CONTACT_DURATION_TYPE: EnumType = EnumType {
+    name: "ContactDuration",
+    items: &[
+        ("auto", "on for integrals, off for table"),
+        (
+            "on",
+            "Collision rates reduced by the soft contacts' duration, 1/(1 + nu_E tau_c/2)",
+        ),
+        ("off", "instantaneous collisions"),
     ],
 };
 
@@ -251,6 +263,14 @@ crate::variable_table! {
              variant; not aggregation. Never true in integrals",
         )
         .depending_on(&[Var::NStar as u32, Var::MonomerDensityStar as u32]),
+        // Appended: the soft contacts' duration on the collision rates.
+        ContactDuration => Variable::enum_parameter(
+            "contact_duration",
+            &CONTACT_DURATION_TYPE,
+            1,
+            "Finite duration of the Hertz contacts on the collision rates (a pair in contact \
+             starts no new collision); on is not available with variant = table",
+        ),
     }
 }
 
@@ -285,7 +305,12 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         step_size: DEFAULT_STEP,
     },
     units: &common::UNITS_WITH_COUPLING,
-    enum_types: &[&VARIANT_TYPE, &RESTITUTION_TYPE, &ENSKOG_TYPE],
+    enum_types: &[
+        &VARIANT_TYPE,
+        &RESTITUTION_TYPE,
+        &ENSKOG_TYPE,
+        &CONTACT_DURATION_TYPE,
+    ],
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,
     can_serialize_fmu_state: true,
@@ -321,6 +346,10 @@ table.</p>\
 value chi = (1 - phi/2)/(1 - phi)^3 of hard spheres at the filling fraction of the aggregates, \
 which by Eq. 8 stays phi (1.219 at phi = 0.076); on is refused with table (the paper's dilute \
 model).</p>\
+<p><b>contact_duration</b>: auto = on for integrals, off for table; on multiplies every collision \
+rate by 1/(1 + nu_E tau_c/2), nu_E the collision frequency of an aggregate and tau_c the Hertz \
+contact duration averaged over Maxwellian impacts (a pair in contact starts no new collision; \
+0.91 at the defaults' start, nearer 1 as the gas cools); on is refused with table.</p>\
 <h2>Interfaces</h2>\
 <p>Co-simulation (the FMU integrates with its own solver and tolerance rtol) and Model Exchange \
 (the importer's solver integrates; rtol is not used), both in FMI 2.0 (ChargedGasKinetic.fmu) and \
@@ -413,6 +442,11 @@ fn kinetic_params(p: &ParameterValues) -> KineticParams {
             2 => Enskog::On,
             3 => Enskog::Off,
             _ => Enskog::Auto,
+        },
+        contact_duration: match p.integer(Var::ContactDuration) {
+            2 => ContactDuration::On,
+            3 => ContactDuration::Off,
+            _ => ContactDuration::Auto,
         },
         rtol: p.real(Var::Rtol),
     }

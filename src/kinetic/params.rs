@@ -39,6 +39,20 @@ pub enum Enskog {
     Off,
 }
 
+/// Whether the collision rates carry the finite contact duration of the soft Hertz contacts:
+/// a pair in contact starts no new collision, so the rate is ν = ν_E/(1 + ν_E τ̄_c/2)
+/// (docs/kinetic-contact-duration.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum ContactDuration {
+    /// On for the `integrals` variant, off for `table` (the paper's instantaneous collisions).
+    #[default]
+    Auto,
+    /// The factor 1/(1 + ν_E τ̄_c/2) on every collision rate; refused with `table`.
+    On,
+    /// Instantaneous collisions (factor 1).
+    Off,
+}
+
 /// Carnahan–Starling contact value of the hard-sphere pair correlation,
 /// χ(φ) = (1 − φ/2)/(1 − φ)³ (Enskog's factor on the collision frequency; 1.219 at φ = 0.076).
 pub fn carnahan_starling_contact(phi: f64) -> f64 {
@@ -69,6 +83,10 @@ pub struct KineticParams {
     /// Enskog contact value on the collision rates (`Auto`: on for `integrals`, off for `table`).
     #[serde(default)]
     pub enskog: Enskog,
+    /// Finite contact duration on the collision rates (`Auto`: on for `integrals`, off for
+    /// `table`).
+    #[serde(default)]
+    pub contact_duration: ContactDuration,
     /// Relative tolerance of the integrator.
     pub rtol: f64,
 }
@@ -89,6 +107,7 @@ impl Default for KineticParams {
             aggregation: true,
             restitution: Restitution::Auto,
             enskog: Enskog::Auto,
+            contact_duration: ContactDuration::Auto,
             rtol: 1e-8,
         }
     }
@@ -135,7 +154,24 @@ impl KineticParams {
                     .into(),
             });
         }
+        if self.variant == Variant::Table && self.contact_duration == ContactDuration::On {
+            return Err(ParamError {
+                name: "contact_duration",
+                value: "on".into(),
+                valid: "auto or off with variant = table (Table I is the paper's model of \
+                        instantaneous collisions)"
+                    .into(),
+            });
+        }
         Ok(())
+    }
+
+    /// Whether the contact-duration factor is applied once `Auto` is resolved for the variant.
+    pub fn effective_contact_duration(&self) -> bool {
+        match (self.contact_duration, self.variant) {
+            (ContactDuration::Auto, Variant::Integrals) | (ContactDuration::On, _) => true,
+            (ContactDuration::Auto, Variant::Table) | (ContactDuration::Off, _) => false,
+        }
     }
 
     /// Whether the Enskog contact value is applied once `Auto` is resolved for the variant.
@@ -210,6 +246,14 @@ pub fn invalid_examples() -> Vec<(KineticParams, &'static str)> {
             ..Default::default()
         },
         "enskog",
+    ));
+    out.push((
+        KineticParams {
+            variant: Variant::Table,
+            contact_duration: ContactDuration::On,
+            ..Default::default()
+        },
+        "contact_duration",
     ));
     out
 }

@@ -33,6 +33,22 @@ pub fn series_coefficient(elastic: f64, dissipative: f64) -> f64 {
     series_c1() * 2f64.powf(0.4) * delta_per_g15(elastic, dissipative)
 }
 
+/// I = ∫₀¹ dx/√(1 − x^{5/2}) = (2/5) B(2/5, 1/2) of the elastic Hertz contact duration
+/// τ_H(g) = 2 I ξ_max/g, ξ_max = (5 m_eff g²/(4E))^{2/5} (two monomers, m_eff = ½; the MD's
+/// `hertz_contact_duration`).
+const HERTZ_HALF_INTEGRAL: f64 = 1.471_636_098_8;
+
+/// The elastic Hertz contact duration of two monomers averaged over the impact speeds of a
+/// Maxwellian gas at temperature T (flux-weighted normal speeds, density g/(2T) e^{−g²/(4T)}):
+/// ⟨τ_H⟩ = 2 I (5/(8E))^{2/5} ⟨g^{−1/5}⟩, ⟨g^{−1/5}⟩ = (4T)^{−1/10} Γ(9/10)
+/// (docs/kinetic-contact-duration.md). Returned as the coefficient c with ⟨τ_H⟩ = c T^{−1/10}.
+pub fn mean_hertz_duration_coefficient(elastic: f64) -> f64 {
+    2.0 * HERTZ_HALF_INTEGRAL
+        * (5.0 / (8.0 * elastic)).powf(0.4)
+        * libm::tgamma(0.9)
+        * 4f64.powf(-0.1)
+}
+
 /// Result of one scaled pair collision.
 #[derive(Clone, Copy, Debug)]
 pub struct ScaledCollision {

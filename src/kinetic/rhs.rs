@@ -12,7 +12,9 @@
 //!           Ṡ_res = π n² d² [2C²(2√(T/m))^{1+2η} Q₂/(2+2η) + 2C√⟨δq²⟩(2√(T/m))^{1+η} Q₁/(2+η)],
 //!           Ṡ_agg = 2π n² d² √(T/m) ⟨δq²⟩ A_q
 //! with the pair averages of [`IntegralRates`]; each of these collision rates is multiplied by the
-//! Enskog contact value χ(φ_agg) unless `enskog` is off (docs/kinetic-enskog.md).
+//! Enskog contact value χ(φ_agg) unless `enskog` is off (docs/kinetic-enskog.md), and by the
+//! contact-duration factor 1/(1 + ν_E τ̄_c/2) unless `contact_duration` is off
+//! (docs/kinetic-contact-duration.md).
 //!
 //! `table`: Eqs. 5–7 as printed with Table I's prefactors, g4's sign reversed
 //! (docs/kinetic-g4-sign.md); g5's pole at B = 1 is the edge of the domain.
@@ -20,7 +22,9 @@
 use super::drive::Drive;
 use super::integrals::IntegralRates;
 use super::params::{KineticParams, ParamError, Restitution, Variant};
-use super::restitution::{delta_per_g15, series_coefficient, RestitutionTable};
+use super::restitution::{
+    delta_per_g15, mean_hertz_duration_coefficient, series_coefficient, RestitutionTable,
+};
 use super::table::{TableFn, TableShapes};
 use super::tables::{ln_or_nan, LazyLogDeltaGrid, LogTable};
 use crate::ode::{OdeSystem, OutOfDomain};
@@ -202,6 +206,9 @@ pub struct KineticRhs {
     /// Enskog contact value χ(φ_agg) on every collision rate of `integrals` (1 when off, and
     /// for `table`).
     chi: f64,
+    /// c of the mean contact duration τ̄_c = c d (T/m)^{−1/10} when the contact-duration factor
+    /// is on (docs/kinetic-contact-duration.md), `None` when off.
+    contact_duration: Option<f64>,
     model: Model,
     /// The external drive (zero unless set; docs/coupling.md).
     drive: Drive,
@@ -282,6 +289,9 @@ impl KineticRhs {
             params: *params,
             n0: params.initial_number_density(),
             chi: params.enskog_factor(),
+            contact_duration: params
+                .effective_contact_duration()
+                .then(|| mean_hertz_duration_coefficient(e)),
             model,
             drive: Drive::default(),
         })
@@ -311,6 +321,23 @@ impl KineticRhs {
 
     pub fn params(&self) -> &KineticParams {
         &self.params
+    }
+
+    /// The contact-duration factor 1/(1 + ν_E τ̄_c/2) on every collision rate at number density
+    /// n, temperature T and aggregate mass m (diameter d = m^{1/3}), with the contact value χ
+    /// (docs/kinetic-contact-duration.md): ν_E = 4nχd²√(πT/m) is the collision frequency of an
+    /// aggregate (Eq. 5's kernel per aggregate), τ̄_c = c d (T/m)^{−1/10} the Hertz contact
+    /// duration of two aggregates averaged over Maxwellian impacts. 1 when the factor is off.
+    pub fn contact_duration_factor(&self, n: f64, t: f64, m: f64, chi: f64) -> f64 {
+        match self.contact_duration {
+            Some(c) => {
+                let d = m.cbrt();
+                let nu_e = 4.0 * n * chi * d * d * (PI * t / m).sqrt();
+                let tau = c * d * (t / m).powf(-0.1);
+                1.0 / (1.0 + 0.5 * nu_e * tau)
+            }
+            None => 1.0,
+        }
     }
 
     /// The factor χ(φ_agg) on the collision rates (1 without the Enskog correction).
@@ -469,8 +496,10 @@ impl KineticRhs {
         let n2d2 = n * n * d * d;
         // Every term below is a collision rate (pairs meeting at contact per volume and time,
         // ∝ n²d²: R_n, ė_res, ė_agg, Ṡ_res, Ṡ_agg; the +T R_n/n, +S R_n/n terms inherit R_n):
-        // in a dense gas each carries the Enskog contact value χ(φ_agg) (docs/kinetic-enskog.md).
-        let contact = self.chi_at(rho) * PI * n2d2;
+        // in a dense gas each carries the Enskog contact value χ(φ_agg) (docs/kinetic-enskog.md),
+        // with soft contacts the contact-duration factor (docs/kinetic-contact-duration.md).
+        let chi = self.chi_at(rho);
+        let contact = chi * PI * n2d2 * self.contact_duration_factor(n, t, m, chi);
         let collision = contact * vth;
         // Restitutive energy loss per volume.
         let d_t = match law {
@@ -669,7 +698,9 @@ impl KineticRhs {
         let m = self.aggregate_mass_at(n, rho);
         let d = m.cbrt();
         let b = self.params.coulomb_strength * s / (t * d);
-        let restitutive = self.chi_at(rho)
+        let chi = self.chi_at(rho);
+        let restitutive = chi
+            * self.contact_duration_factor(n, t, m, chi)
             * PI
             * n
             * n
