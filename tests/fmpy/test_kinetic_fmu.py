@@ -314,8 +314,10 @@ def test_enskog_switch_through_the_fmu(kinetic):
     library's right-hand side; on is refused with table; table is unaffected."""
     assert kinetic.vr["enskog"] == 31
     chi = (1 - 0.076 / 2) / (1 - 0.076) ** 3  # Carnahan-Starling at the default phi
-    # Neutral, restitution-only cooling: the whole RHS scales by chi, so T_on(t) = T_off(chi t).
-    base = {"K": 0.0, "aggregation": False, "rtol": 1e-11}
+    # Neutral, restitution-only cooling: the whole RHS scales by chi, so T_on(t) = T_off(chi t)
+    # (without the contact-duration factor, which depends on chi through nu_E).
+    base = {"K": 0.0, "aggregation": False, "rtol": 1e-11,
+            "contact_duration": CONTACT_DURATION["off"]}
     stop = 5.0
     auto = simulate(base, stop_star=stop, points=5)
     on = simulate(dict(base, enskog=ENSKOG["on"]), stop_star=stop, points=5)
@@ -342,6 +344,34 @@ def test_enskog_switch_through_the_fmu(kinetic):
     s.setInteger([vr["variant"]], [VARIANTS["table"]])
     expect_error(kinetic, lambda: s.setInteger([vr["enskog"]], [ENSKOG["on"]]), "enskog")
     expect_error(kinetic, lambda: s.setInteger([vr["enskog"]], [4]), "not an item of Enskog")
+
+
+CONTACT_DURATION = {"auto": 1, "on": 2, "off": 3}
+
+
+def test_contact_duration_switch_through_the_fmu(kinetic):
+    """docs/kinetic-contact-duration.md: contact_duration (vr 47, appended) auto = on for
+    integrals; on/off reach the library (on cools more slowly); on is refused with table."""
+    assert kinetic.vr["contact_duration"] == 47
+    base = {"K": 0.0, "aggregation": False}
+    auto = simulate(base, stop_star=5.0, points=5)
+    on = simulate(dict(base, contact_duration=CONTACT_DURATION["on"]), stop_star=5.0, points=5)
+    off = simulate(dict(base, contact_duration=CONTACT_DURATION["off"]), stop_star=5.0, points=5)
+    np.testing.assert_array_equal(auto["T_star"], on["T_star"])
+    assert np.all(on["T_star"][1:] > off["T_star"][1:])
+    # Charged and aggregating, on (the library's default) equals the library.
+    res = simulate({"phi": 0.1, "K": 2.0, "contact_duration": CONTACT_DURATION["on"]},
+                   stop_star=5.0, points=5)
+    ref = rust_trajectory({"phi": 0.1, "K": 2.0}, res["time"] / T_REF)
+    for name in ["n_star", "T_star", "dq2_star", "B"]:
+        np.testing.assert_allclose(res[name], ref[name], rtol=1e-10, atol=1e-300, err_msg=name)
+    vr = kinetic.vr
+    s = kinetic.instantiate()
+    s.setInteger([vr["variant"]], [VARIANTS["table"]])
+    expect_error(kinetic, lambda: s.setInteger([vr["contact_duration"]],
+                                               [CONTACT_DURATION["on"]]), "contact_duration")
+    expect_error(kinetic, lambda: s.setInteger([vr["contact_duration"]], [4]),
+                 "not an item of ContactDuration")
 
 
 def test_finite_aggregate_outputs_equal_the_full_ones():

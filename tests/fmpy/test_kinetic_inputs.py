@@ -152,7 +152,8 @@ def test_heating_against_cooling_reaches_the_closed_form_steady_temperature():
     h_star = 1e-3
     res = simulate_fmu(fmu_path(NAME), stop_time=1e5 * T_REF, output_interval=1e4 * T_REF,
                        start_values={"K": 0.0, "aggregation": False, "restitution": 3,
-                                     "heating": h_star / T_REF},  # v_ref = 1 m/s
+                                     "contact_duration": 3,  # the closed form's instantaneous
+                                     "heating": h_star / T_REF},  # collisions; v_ref = 1 m/s
                        output=["T_star", "C_eps"])
     chi = (1 - 0.076 / 2) / (1 - 0.076) ** 3
     s_t0 = 2 / math.sqrt(math.pi) * math.gamma(3.1)
