@@ -252,6 +252,15 @@ impl Scene {
     }
 }
 
+/// A scene with the trait's finite-difference Jacobian (the default, which `Scene` overrides).
+struct DefaultJacobian<'a>(&'a Scene);
+
+impl OdeSystem<N> for DefaultJacobian<'_> {
+    fn rhs(&self, t: f64, y: &[f64; N]) -> Result<[f64; N], OutOfDomain> {
+        self.0.rhs(t, y)
+    }
+}
+
 impl OdeSystem<N> for Scene {
     fn rhs(&self, t: f64, y: &[f64; N]) -> Result<[f64; N], OutOfDomain> {
         match self {
@@ -270,8 +279,14 @@ impl OdeSystem<N> for Scene {
         }
     }
 
-    // The Jacobian is the trait's finite-difference default for every scene (as KineticSim
-    // uses for LogCoordinates): SciPy gets the same one through the C ABI.
+    // The Jacobian of a kinetic scene is its system's (as KineticSim uses it), the trait's
+    // finite-difference default for the others: SciPy gets the same one through the C ABI.
+    fn jacobian(&self, t: f64, y: &[f64; N], f0: &[f64; N]) -> Result<[[f64; N]; N], OutOfDomain> {
+        match self {
+            Scene::Kinetic(k) => k.system().jacobian(t, y, f0),
+            _ => DefaultJacobian(self).jacobian(t, y, f0),
+        }
+    }
 
     fn time_derivative(
         &self,

@@ -22,7 +22,7 @@ use super::integrals::IntegralRates;
 use super::params::{KineticParams, ParamError, Restitution, Variant};
 use super::restitution::{delta_per_g15, series_coefficient, RestitutionTable};
 use super::table::{TableFn, TableShapes};
-use super::tables::{ln_or_nan, LazyLogDeltaGrid, LogTable};
+use super::tables::{ln_or_nan, LazyLogDeltaGrid, LogTable, LogTableSet};
 use crate::ode::{OdeSystem, OutOfDomain};
 use std::borrow::Cow;
 use std::f64::consts::PI;
@@ -147,10 +147,20 @@ fn exact_dissipation_nodes(b: f64, deltas: &[f64], out: &mut [f64]) {
 /// direct quadratures of [`IntegralRates`] are used.
 #[derive(Clone, Debug)]
 struct FastRates {
-    aggregation: &'static AggregationTables,
-    exchange: Cow<'static, ExchangeTables>,
+    /// A_n, A_E, A_q, Q₂, Q₁ (in [`PairAverage`] order), evaluated together at one B.
+    averages: LogTableSet<5>,
     s_t: Option<&'static LogTable>,
     d_t: Option<&'static LazyLogDeltaGrid>,
+}
+
+/// The lanes of [`FastRates::averages`].
+#[derive(Clone, Copy)]
+enum PairAverage {
+    AggregationNumber,
+    AggregationEnergy,
+    AggregationCharge,
+    ExchangeQuadratic,
+    ExchangeLinear,
 }
 
 impl FastRates {
@@ -171,12 +181,10 @@ impl FastRates {
         } else {
             Cow::Owned(ExchangeTables::build(rates))
         };
-        Self {
-            aggregation: &AGGREGATION,
-            exchange,
-            s_t,
-            d_t,
-        }
+        let a = &*AGGREGATION;
+        let averages = LogTableSet::new([&a.a_n, &a.a_e, &a.a_q, &exchange.q2, &exchange.q1])
+            .expect("every 1-D rate table spans [B_LO, B_HI]");
+        Self { averages, s_t, d_t }
     }
 }
 
@@ -372,7 +380,12 @@ impl KineticRhs {
 
     /// C^T_res of Table I for aggregates of mass m and diameter d (monomer C_ε).
     fn table_c_t_res(c_eps: f64, m: f64, d: f64) -> f64 {
-        80.0 * 0.2f64.exp2() * d * d * c_eps * m / (21.0 * PI.sqrt() * m.powf(1.6))
+        Self::table_c_t_res_monomers(c_eps) * d * d * m / m.powf(1.6)
+    }
+
+    /// C^T_res of Table I for monomers (m = d = 1).
+    fn table_c_t_res_monomers(c_eps: f64) -> f64 {
+        80.0 * 0.2f64.exp2() * c_eps / (21.0 * PI.sqrt())
     }
 
     /// Haff's law for the `table` variant at B = 0 (K = 0 or C_Δq = 0):
@@ -465,6 +478,10 @@ impl KineticRhs {
         let d = m.cbrt();
         let b = p.coulomb_strength * s / (t * d);
         let ln_b = ln_or_nan(b);
+        let averages = fast.map_or([None; 5], |f| f.averages.eval_ln(ln_b));
+        let average = |which: PairAverage, direct: &dyn Fn(f64) -> f64| {
+            averages[which as usize].unwrap_or_else(|| direct(b))
+        };
         let vth = (t / m).sqrt();
         let n2d2 = n * n * d * d;
         // Every term below is a collision rate (pairs meeting at contact per volume and time,
@@ -473,19 +490,23 @@ impl KineticRhs {
         let contact = self.chi_at(rho) * PI * n2d2;
         let collision = contact * vth;
         // Restitutive energy loss per volume.
+        // Powers of the thermal relative speed g = 2√(T/m) from one logarithm.
+        let g = 2.0 * vth;
+        let ln_g = g.ln();
+        let g_fifth = (0.2 * ln_g).exp();
         let d_t = match law {
             Law::Series { c_eps } => {
                 let s_t = fast
                     .and_then(|f| f.s_t)
                     .and_then(|t| t.eval_ln(ln_b))
                     .unwrap_or_else(|| rates.dissipation_series(b));
-                10.0 / 21.0 * c_eps / d * (2.0 * vth).powf(0.2) * s_t
+                10.0 / 21.0 * c_eps / d * g_fifth * s_t
             }
             Law::Exact {
                 delta_per_g15,
                 table,
             } => {
-                let delta_th = delta_per_g15 * (2.0 * vth).powf(0.2) / d;
+                let delta_th = delta_per_g15 * g_fifth / d;
                 fast.and_then(|f| f.d_t)
                     .and_then(|t| t.eval(b, ln_b, delta_th))
                     .map(|per_delta| delta_th * per_delta)
@@ -496,22 +517,20 @@ impl KineticRhs {
         // Charge exchange per volume.
         let (c, eta) = (p.charge_exchange, p.charge_exchange_exponent);
         let s_res = if c > 0.0 {
-            let g = 2.0 * vth;
+            let g_eta = (eta * ln_g).exp();
             let quad = 2.0
                 * c
                 * c
-                * g.powf(1.0 + 2.0 * eta)
-                * fast
-                    .and_then(|f| f.exchange.q2.eval_ln(ln_b))
-                    .unwrap_or_else(|| rates.exchange_quadratic(b))
+                * (g * g_eta * g_eta)
+                * average(PairAverage::ExchangeQuadratic, &|b| {
+                    rates.exchange_quadratic(b)
+                })
                 / (2.0 + 2.0 * eta);
             let lin = if s > 0.0 {
                 2.0 * c
                     * s.sqrt()
-                    * g.powf(1.0 + eta)
-                    * fast
-                        .and_then(|f| f.exchange.q1.eval_ln(ln_b))
-                        .unwrap_or_else(|| rates.exchange_linear(b))
+                    * (g * g_eta)
+                    * average(PairAverage::ExchangeLinear, &|b| rates.exchange_linear(b))
                     / (2.0 + eta)
             } else {
                 0.0
@@ -521,22 +540,19 @@ impl KineticRhs {
             0.0
         };
         let (r_n, e_agg, s_agg) = if aggregation && b > 0.0 {
-            let or = |tab: Option<&LogTable>, slow: &dyn Fn(f64) -> f64| {
-                tab.and_then(|t| t.eval_ln(ln_b)).unwrap_or_else(|| slow(b))
-            };
             (
                 collision
-                    * or(fast.map(|f| &f.aggregation.a_n), &|b| {
+                    * average(PairAverage::AggregationNumber, &|b| {
                         rates.aggregation_number(b)
                     }),
                 -collision
                     * t
-                    * or(fast.map(|f| &f.aggregation.a_e), &|b| {
+                    * average(PairAverage::AggregationEnergy, &|b| {
                         rates.aggregation_energy(b)
                     }),
                 2.0 * collision
                     * s
-                    * or(fast.map(|f| &f.aggregation.a_q), &|b| {
+                    * average(PairAverage::AggregationCharge, &|b| {
                         rates.aggregation_charge(b)
                     }),
             )
@@ -574,18 +590,24 @@ impl KineticRhs {
         let (c, eta) = (p.charge_exchange, p.charge_exchange_exponent);
         let sm = (PI * m).sqrt();
         let n2 = n * n;
-        let c_t_res = Self::table_c_t_res(c_eps, m, d);
-        let c_q_res = 1.4080 * d * d * c * c * (2.0 + eta) * (4.0 / m).powf(eta + 0.5) / PI;
+        let (ln_t, ln_m) = (t.ln(), m.ln());
+        // C^T_res T^{8/5} = C^T_res(monomers) d² m^{−3/5} T^{8/5} (table_c_t_res) and
+        // C^q_res T^{η+1/2} = 1.4080 d² C² (2 + η) (4T/m)^{η+1/2}/π, each power from the logarithms.
+        let c_t_res_t =
+            Self::table_c_t_res_monomers(c_eps) * d * d * (1.6 * ln_t - 0.6 * ln_m).exp();
+        let c_q_res_t = 1.4080 * d * d * c * c * (2.0 + eta) / PI
+            * ((eta + 0.5) * (std::f64::consts::LN_2 * 2.0 + ln_t - ln_m)).exp();
+        let sqrt_t = t.sqrt();
         let mut dn = 0.0;
-        let restitutive_heat = -n2 * t.powf(1.6) * c_t_res * g(TableFn::G2)?;
+        let restitutive_heat = -n2 * c_t_res_t * g(TableFn::G2)?;
         let mut heat = restitutive_heat;
-        let mut dq = n2 * t.powf(eta + 0.5) * c_q_res * g4_sign * -g(TableFn::G4)?;
+        let mut dq = n2 * c_q_res_t * g4_sign * -g(TableFn::G4)?;
         if p.aggregation {
             let (c_n, c_t_agg, c_q_agg) =
                 (d * d / (2.0 * sm), d * d / (8.0 * sm), 4.0 * d * d / sm);
-            dn = -n2 * t.sqrt() * c_n * g(TableFn::G1)?;
-            heat += n2 * t.powf(1.5) * c_t_agg * g(TableFn::G3)?;
-            dq -= n2 * s * t.sqrt() * c_q_agg * g(TableFn::G5)?;
+            dn = -n2 * sqrt_t * c_n * g(TableFn::G1)?;
+            heat += n2 * t * sqrt_t * c_t_agg * g(TableFn::G3)?;
+            dq -= n2 * s * sqrt_t * c_q_agg * g(TableFn::G5)?;
         }
         // Table I's temperature equation is per aggregate, (3/2) dT/dt = heat: its restitutive
         // part is n·(3/2)·(its term) per volume; the aggregation terms of g1, g3 are not split

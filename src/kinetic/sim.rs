@@ -127,6 +127,15 @@ impl OdeSystem<3> for LogCoordinates<'_> {
         Ok([f[0] / y[0], f[1] / y[1], f[2]])
     }
 
+    /// ln n at its upper edge n = ρ (monomers, the start of every run): difference backwards.
+    fn difference_side(&self, j: usize) -> f64 {
+        if j == 0 {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+
     fn time_derivative(
         &self,
         _t: f64,
@@ -160,6 +169,10 @@ impl OdeSystem<3> for LogTime<'_> {
     fn rhs(&self, s: f64, z: &[f64; 3]) -> Result<[f64; 3], OutOfDomain> {
         let dt_ds = self.time_scale * s.exp();
         Ok(self.system.rhs(0.0, z)?.map(|v| v * dt_ds))
+    }
+
+    fn difference_side(&self, j: usize) -> f64 {
+        self.system.difference_side(j)
     }
 
     /// ∂/∂s of t_c e^s f(z) is the right-hand side itself.
@@ -204,6 +217,10 @@ impl OdeSystem<3> for DrivenLogTime<'_> {
         let f = self.rhs.rhs_driven(&y, rho)?;
         let dt_ds = self.time_scale * s.exp();
         Ok([f[0] / y[0], f[1] / y[1], f[2]].map(|v| v * dt_ds))
+    }
+
+    fn difference_side(&self, j: usize) -> f64 {
+        LogCoordinates(self.rhs).difference_side(j)
     }
 
     /// With ρ constant, ∂/∂s of t_c e^s f(z) is the right-hand side itself; otherwise a

@@ -23,7 +23,7 @@
 //! B ≥ 1 (`None`).
 
 use super::complex::C64;
-use super::tables::LogTable;
+use super::tables::{LogTable, LogTableSet};
 use std::f64::consts::PI;
 use std::sync::LazyLock;
 
@@ -237,7 +237,8 @@ fn l1_of(b: f64) -> f64 {
 ///   (s < 0.3045): the series of h.
 struct Tables {
     series: Series,
-    mid: [LogTable; 4],
+    /// g1 … g4, evaluated together.
+    mid: LogTableSet<4>,
     g5_w: LogTable,
 }
 
@@ -299,6 +300,7 @@ impl Tables {
         let reference = |f: TableFn, b: f64| reference_value(&series, f, b);
         let mid = [TableFn::G1, TableFn::G2, TableFn::G3, TableFn::G4]
             .map(|f| LogTable::build(TAYLOR_MAX_B, MID_MAX_B, |b| reference(f, b)));
+        let mid = LogTableSet::new(mid.each_ref()).expect("the same range, the same panels");
         // Panels in x = w² (ln x = 2 ln w): a factor 2 in w per panel, four panels.
         let g5_w = LogTable::build(G5_W_LO * G5_W_LO, 0.75 * 0.75, |x| {
             let w = x.sqrt();
@@ -374,7 +376,7 @@ impl TableShapes {
             }
         } else {
             let ln_b = b.ln();
-            let mid = t.mid.each_ref().map(|table| table.eval_ln(ln_b));
+            let mid = t.mid.eval_ln(ln_b);
             if let [Some(g1), Some(g2), Some(g3), Some(g4)] = mid {
                 v[..4].copy_from_slice(&[g1, g2, g3, g4]);
             } else {

@@ -195,13 +195,134 @@ impl LogTable {
     }
 }
 
+/// K tables of one panel layout (same range in B) evaluated together at one B: one panel
+/// search, and the K Clenshaw recurrences in lock-step (independent, so they overlap instead of
+/// waiting on each other; same operations per table, so the values equal [`LogTable::eval_ln`]'s
+/// bit for bit).
+#[derive(Clone, Debug)]
+pub(crate) struct LogTableSet<const K: usize> {
+    x_lo: f64,
+    panels: usize,
+    /// coeffs[p][j][l]: coefficient j of panel p of table l.
+    coeffs: Vec<[[f64; K]; NODES]>,
+    small: [Option<SmallB>; K],
+}
+
+impl<const K: usize> LogTableSet<K> {
+    /// The tables together; `None` unless all have the same panels.
+    pub fn new(tables: [&LogTable; K]) -> Option<Self> {
+        let first = tables.first()?;
+        if tables
+            .iter()
+            .any(|t| t.x_lo != first.x_lo || t.panels != first.panels)
+        {
+            return None;
+        }
+        let coeffs = (0..first.panels)
+            .map(|p| std::array::from_fn(|j| std::array::from_fn(|l| tables[l].coeffs[p][j])))
+            .collect();
+        Some(Self {
+            x_lo: first.x_lo,
+            panels: first.panels,
+            coeffs,
+            small: tables.map(|t| t.small),
+        })
+    }
+
+    /// [`LogTable::eval_ln`] of each table.
+    #[inline]
+    pub fn eval_ln(&self, ln_b: f64) -> [Option<f64>; K] {
+        if ln_b < self.x_lo {
+            let b = ln_b.exp();
+            return self.small.map(|s| s.map(|s| s.eval(b)));
+        }
+        let Some((p, t)) = LogTable::locate(self.x_lo, self.panels, ln_b) else {
+            return [None; K];
+        };
+        let c = &self.coeffs[p];
+        let (mut b1, mut b2) = ([0.0; K], [0.0; K]);
+        for cj in c.iter().skip(1).rev() {
+            for l in 0..K {
+                let b0 = 2.0 * t * b1[l] - b2[l] + cj[l];
+                b2[l] = b1[l];
+                b1[l] = b0;
+            }
+        }
+        std::array::from_fn(|l| Some(t * b1[l] - b2[l] + c[0][l]))
+    }
+}
+
 /// Chebyshev nodes in δ of the two-dimensional table.
 pub(crate) const DELTA_NODES: usize = 24;
 // The transform's cosine table serves both directions.
 const _: () = assert!(DELTA_NODES == NODES);
 
-/// Coefficients of one (ln-B panel, δ panel) cell: `c[i][j]` of T_i(t_B) T_j(t_δ).
-type Cell = [[f64; DELTA_NODES]; NODES];
+/// Coefficients of one (ln-B panel, δ panel) cell: `c[i][j]` of T_i(t_B) T_j(t_δ), of which
+/// only `c[i][..len[i]]` for i < `rows` enter an evaluation: the tail (the smallest
+/// coefficients, at the quadrature's noise level) is dropped while the sum of the dropped |c_ij|
+/// stays ≤ [`TRUNCATION`]·max|c_ij| — a bound on the change of the value (|T_k| ≤ 1), below
+/// the table's ~3e-14 accuracy against the direct quadrature. An evaluation then costs a third
+/// of the full double sum (the coefficients fall off as a product of the B- and δ-decays).
+struct Cell {
+    c: [[f64; DELTA_NODES]; NODES],
+    rows: usize,
+    len: [usize; NODES],
+}
+
+/// Largest sum of dropped coefficients of a [`Cell`], relative to its largest coefficient
+/// (measured on D_T: 1e-15 keeps 84 % of the coefficients, 1e-14 34 % for a largest change of
+/// 3.8e-15 relative, 3e-14 27 % for 2e-14; the unit test below).
+const TRUNCATION: f64 = 1e-14;
+
+impl Cell {
+    fn new(c: [[f64; DELTA_NODES]; NODES]) -> Self {
+        Self::truncated(c, TRUNCATION)
+    }
+
+    fn truncated(c: [[f64; DELTA_NODES]; NODES], budget: f64) -> Self {
+        let scale = c.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let mut by_size: Vec<(f64, usize, usize)> = (0..NODES)
+            .flat_map(|i| (0..DELTA_NODES).map(move |j| (i, j)))
+            .map(|(i, j)| (c[i][j].abs(), i, j))
+            .collect();
+        by_size.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut dropped = 0.0;
+        let mut len = [0; NODES];
+        for &(size, i, j) in &by_size {
+            dropped += size;
+            if dropped > budget * scale {
+                len[i] = len[i].max(j + 1);
+            }
+        }
+        // Kept coefficients inside a row's prefix only make the value more exact.
+        let rows = len.iter().rposition(|&l| l > 0).map_or(0, |i| i + 1);
+        Self { c, rows, len }
+    }
+
+    /// Σ_i T_i(t_B) Σ_j c_ij T_j(t_δ) over the kept coefficients, `kb` = T_i(t_B), `kd` = T_j(t_δ).
+    #[inline]
+    fn eval(&self, kb: &[f64; NODES], kd: &[f64; DELTA_NODES]) -> f64 {
+        // Contract along δ per row (the rows are short where the B-coefficients are small).
+        let mut sum = 0.0;
+        for ((row, &len), kb_i) in self.c.iter().zip(&self.len).zip(kb).take(self.rows) {
+            let r: f64 = row[..len].iter().zip(kd).map(|(c, t)| c * t).sum();
+            sum += r * kb_i;
+        }
+        sum
+    }
+
+    /// Σ_i (−1)^i c_ij: the row of the cell's low-B edge (t_B = −1), all coefficients.
+    fn low_edge(&self) -> [f64; DELTA_NODES] {
+        let mut out = [0.0; DELTA_NODES];
+        for (i, row) in self.c.iter().enumerate() {
+            let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+            for (o, c) in out.iter_mut().zip(row) {
+                *o += sign * c;
+            }
+        }
+        out
+    }
+}
 
 /// f(B, δ) on [b_lo, b_hi] × [δ_0, δ_K] for a universal f (no parameters; δ is any second
 /// variable: δ_th for D_T, η for Q₂ and Q₁): ln-B panels as
@@ -219,6 +340,8 @@ pub(crate) struct LazyLogDeltaGrid {
     cells: Vec<OnceLock<Box<Cell>>>,
     /// f(0, δ) per δ panel.
     zero: Vec<OnceLock<[f64; DELTA_NODES]>>,
+    /// f(b_lo, δ) per δ panel (the low edge of its first cell), for the small-B continuation.
+    low_edge: Vec<OnceLock<[f64; DELTA_NODES]>>,
 }
 
 /// Shows the layout only: which cells are ready depends on what the process has evaluated, and
@@ -251,6 +374,7 @@ impl LazyLogDeltaGrid {
             f,
             cells: (0..panels * dp).map(|_| OnceLock::new()).collect(),
             zero: (0..dp).map(|_| OnceLock::new()).collect(),
+            low_edge: (0..dp).map(|_| OnceLock::new()).collect(),
         }
     }
 
@@ -278,7 +402,7 @@ impl LazyLogDeltaGrid {
             .collect();
         // Transform along δ, then along B.
         let along_d: Vec<Vec<f64>> = vals.iter().map(|row| cheb_coeffs(row)).collect();
-        let mut out = Box::new([[0.0; DELTA_NODES]; NODES]);
+        let mut out = [[0.0; DELTA_NODES]; NODES];
         for j in 0..DELTA_NODES {
             let col: Vec<f64> = along_d.iter().map(|r| r[j]).collect();
             let c = cheb_coeffs(&col);
@@ -286,7 +410,11 @@ impl LazyLogDeltaGrid {
                 out[i][j] = c[i];
             }
         }
-        out
+        Box::new(Cell::new(out))
+    }
+
+    fn cell(&self, p: usize, k: usize) -> &Cell {
+        self.cells[k * self.panels + p].get_or_init(|| self.build_cell(p, k))
     }
 
     fn build_zero(&self, k: usize) -> [f64; DELTA_NODES] {
@@ -305,7 +433,7 @@ impl LazyLogDeltaGrid {
         let kd = chebyshev_basis::<DELTA_NODES>(td);
         let coeffs = (0..self.panels)
             .map(|p| {
-                let c = self.cells[k * self.panels + p].get_or_init(|| self.build_cell(p, k));
+                let c = &self.cell(p, k).c;
                 let mut out = [0.0; NODES];
                 for (o, row) in out.iter_mut().zip(c.iter()) {
                     *o = row.iter().zip(&kd).map(|(c, t)| c * t).sum();
@@ -329,7 +457,8 @@ impl LazyLogDeltaGrid {
     fn small_b(&self, k: usize, kd: &[f64; DELTA_NODES], b_lo: f64) -> SmallB {
         let zero = self.zero[k].get_or_init(|| self.build_zero(k));
         let g0: f64 = zero.iter().zip(kd).map(|(c, t)| c * t).sum();
-        let at_lo = self.eval_cell(k, kd, 0, -1.0);
+        let edge = self.low_edge[k].get_or_init(|| self.cell(0, k).low_edge());
+        let at_lo: f64 = edge.iter().zip(kd).map(|(c, t)| c * t).sum();
         SmallB {
             power: 0,
             g0,
@@ -340,16 +469,7 @@ impl LazyLogDeltaGrid {
     /// f at local coordinates (t_B in B panel p, basis `kd` in δ panel k).
     #[inline]
     fn eval_cell(&self, k: usize, kd: &[f64; DELTA_NODES], p: usize, tb: f64) -> f64 {
-        let kb = chebyshev_basis::<NODES>(tb);
-        let c = self.cells[k * self.panels + p].get_or_init(|| self.build_cell(p, k));
-        // Contract along B first: 24 independent accumulators (vectorisable), then along δ.
-        let mut r = [0.0; DELTA_NODES];
-        for (row, kb_i) in c.iter().zip(&kb) {
-            for (r_j, c_ij) in r.iter_mut().zip(row) {
-                *r_j += c_ij * kb_i;
-            }
-        }
-        r.iter().zip(kd).map(|(r_j, kd_j)| r_j * kd_j).sum()
+        self.cell(p, k).eval(&chebyshev_basis::<NODES>(tb), kd)
     }
 
     /// δ panel of δ and the local coordinate t ∈ [−1, 1], if tabulated.
@@ -379,5 +499,89 @@ impl LazyLogDeltaGrid {
         }
         let (p, tb) = LogTable::locate(self.x_lo, self.panels, ln_b)?;
         Some(self.eval_cell(k, &kd, p, tb))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinetic::integrals::IntegralRates;
+    use crate::kinetic::restitution::RestitutionTable;
+
+    /// D_T(B, δ)/δ of the exact restitution law, as `rhs.rs` tabulates it.
+    fn dissipation_per_delta(b: f64, deltas: &[f64], out: &mut [f64]) {
+        let table = RestitutionTable::new(0.0);
+        IntegralRates::new(0.8).dissipation_exact_many(b, deltas, &table, out);
+        for (o, d) in out.iter_mut().zip(deltas) {
+            *o /= d;
+        }
+    }
+
+    /// The full double sum over all 24 × 24 coefficients (the evaluation before truncation).
+    fn eval_full(cell: &Cell, tb: f64, td: f64) -> f64 {
+        let (kb, kd) = (
+            chebyshev_basis::<NODES>(tb),
+            chebyshev_basis::<DELTA_NODES>(td),
+        );
+        let mut r = [0.0; DELTA_NODES];
+        for (row, kb_i) in cell.c.iter().zip(&kb) {
+            for (r_j, c_ij) in r.iter_mut().zip(row) {
+                *r_j += c_ij * kb_i;
+            }
+        }
+        r.iter().zip(&kd).map(|(r_j, kd_j)| r_j * kd_j).sum()
+    }
+
+    #[test]
+    fn truncated_cells_equal_the_full_sum_and_drop_half_the_terms() {
+        let grid = LazyLogDeltaGrid::new(1e-6, 1e6, &[0.0, 1.25, 2.5], dissipation_per_delta);
+        let mut kept = 0;
+        let mut worst: f64 = 0.0;
+        // B panels around B = 1e-6, 0.07, 1, 17, 270 (the default run's range and beyond), both
+        // δ panels.
+        for (p, k) in [(0, 0), (8, 0), (10, 0), (10, 1), (12, 0), (14, 1)] {
+            let cell = grid.cell(p, k);
+            kept += cell.len[..cell.rows].iter().sum::<usize>();
+            for ib in 0..=40 {
+                for id in 0..=40 {
+                    let (tb, td) = (-1.0 + 0.05 * ib as f64, -1.0 + 0.05 * id as f64);
+                    let kd = chebyshev_basis::<DELTA_NODES>(td);
+                    let (new, old) = (grid.eval_cell(k, &kd, p, tb), eval_full(cell, tb, td));
+                    worst = worst.max((new - old).abs() / old.abs());
+                }
+            }
+        }
+        // Bounded by TRUNCATION relative to the largest coefficient (≈ the value).
+        assert!(worst < TRUNCATION, "largest relative change {worst:.2e}");
+        assert!(
+            kept * 2 < 6 * NODES * DELTA_NODES,
+            "{kept} of {} coefficients kept",
+            6 * NODES * DELTA_NODES
+        );
+    }
+
+    #[test]
+    fn a_table_set_equals_its_tables_bit_for_bit() {
+        let tables = [
+            LogTable::build(1e-6, 1e6, |b| b * b / (1.0 + b)),
+            LogTable::build(1e-6, 1e6, |b| (1.0 + b).ln()),
+            LogTable::build(1e-6, 1e6, |b| 1.0 / (1.0 + b.sqrt())),
+        ];
+        let set = LogTableSet::new(tables.each_ref()).expect("same layout");
+        for i in 0..=2000 {
+            // B = 1e-9 … 1e7: the small-B continuation, the panels, beyond them.
+            let ln_b = (-9.0 + 0.008 * i as f64) * std::f64::consts::LN_10;
+            let together = set.eval_ln(ln_b);
+            for (table, value) in tables.iter().zip(together) {
+                assert_eq!(
+                    table.eval_ln(ln_b).map(f64::to_bits),
+                    value.map(f64::to_bits),
+                    "B = {:e}",
+                    ln_b.exp()
+                );
+            }
+        }
+        let other = LogTable::build(1e-3, 1e6, |b| b);
+        assert!(LogTableSet::new([&tables[0], &other]).is_none());
     }
 }

@@ -51,12 +51,13 @@ pub trait OdeSystem<const N: usize> {
     /// Jacobian where one is cheap.
     ///
     /// The default perturbs each component by √ε·max(|y_j|, √ε) (rounded so the increment is
-    /// exactly representable). Where the forward point is outside the domain (a state at a domain
-    /// boundary), it differences backwards instead; only if both sides fail is the error returned.
+    /// exactly representable) on the side [`Self::difference_side`] names. Where that point is
+    /// outside the domain (a state at a domain boundary), it differences on the other side
+    /// instead; only if both sides fail is the error returned.
     fn jacobian(&self, t: f64, y: &[f64; N], f0: &[f64; N]) -> Result<[[f64; N]; N], OutOfDomain> {
         let mut jac = [[0.0; N]; N];
         for j in 0..N {
-            let delta = FD_REL * y[j].abs().max(FD_REL);
+            let delta = self.difference_side(j) * FD_REL * y[j].abs().max(FD_REL);
             let (h, fp) = forward_or_backward(y[j], delta, |yj| {
                 let mut yp = *y;
                 yp[j] = yj;
@@ -67,6 +68,14 @@ pub trait OdeSystem<const N: usize> {
             }
         }
         Ok(jac)
+    }
+
+    /// The side (+1.0 forwards, −1.0 backwards) on which the finite-difference default of
+    /// [`Self::jacobian`] perturbs component `j` first. Forwards by default; a system whose
+    /// solutions sit on an upper edge of the domain in component j says −1.0 there, which saves
+    /// the rejected evaluation (and its error message) of every Jacobian taken at that edge.
+    fn difference_side(&self, _j: usize) -> f64 {
+        1.0
     }
 
     /// ∂f/∂t at (t, y), needed by Rosenbrock methods for non-autonomous systems. The default is a
@@ -89,8 +98,9 @@ pub trait OdeSystem<const N: usize> {
     }
 }
 
-/// Evaluates `eval(x + delta)`, or `eval(x − delta)` where the forward point is rejected or
-/// non-finite; returns the increment actually taken (representable: (x ± δ) − x) and the value.
+/// Evaluates `eval(x + delta)`, or `eval(x − delta)` where that point is rejected or
+/// non-finite (δ of either sign); returns the increment actually taken (representable:
+/// (x ± δ) − x) and the value.
 fn forward_or_backward<const N: usize>(
     x: f64,
     delta: f64,
