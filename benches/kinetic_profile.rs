@@ -4,7 +4,8 @@
 //! Made for `valgrind --tool=callgrind` (instruction counts are repeatable on a shared machine).
 //!
 //! Run: `cargo bench --bench kinetic_profile -- --scene integrals_default --rtol 1e-8 [--reps 1]
-//! [--interpolated]` (`--interpolated`: `solve_at_interpolated`, landing on the last time only);
+//! [--interpolated]` (`--interpolated`: `solve_at_interpolated`, landing on the last time only;
+//! prints the minimum and median wall time per run over the reps);
 //! under callgrind: `valgrind --tool=callgrind --toggle-collect='*timed_runs*'
 //! target/release/deps/kinetic_profile-* --scene …`.
 
@@ -50,7 +51,13 @@ fn main() {
         ig
     };
     run(); // warm-up: builds the process-wide tables the scene needs
-    let ig = timed_runs(reps, run);
+    let (ig, mut walls) = timed_runs(reps, run);
+    walls.sort_by(f64::total_cmp);
+    println!(
+        "wall per run over {reps} runs: min {:.1} µs, median {:.1} µs",
+        walls[0] * 1e6,
+        walls[walls.len() / 2] * 1e6
+    );
     let st = ig.stats();
     println!(
         "{scene_name} rtol {rtol:e}: {} steps, {} rejected (error {}, domain {}), {} stage/end \
@@ -79,15 +86,18 @@ fn main() {
     let _ = scene.rhs(0.0, &spec.y0);
 }
 
-/// `reps` runs (≥ 1), the last one returned: the function to collect under callgrind
-/// (`--toggle-collect='*timed_runs*'`), after the warm-up run.
+/// `reps` runs (≥ 1), the last one returned with the wall time of each: the function to collect
+/// under callgrind (`--toggle-collect='*timed_runs*'`), after the warm-up run.
 #[inline(never)]
-fn timed_runs(reps: usize, run: impl Fn() -> Integrator<N>) -> Integrator<N> {
-    let mut last = run();
-    for _ in 1..reps {
-        last = run();
+fn timed_runs(reps: usize, run: impl Fn() -> Integrator<N>) -> (Integrator<N>, Vec<f64>) {
+    let mut walls = Vec::with_capacity(reps);
+    let mut last = None;
+    for _ in 0..reps.max(1) {
+        let start = std::time::Instant::now();
+        last = Some(run());
+        walls.push(start.elapsed().as_secs_f64());
     }
-    last
+    (last.expect("at least one run"), walls)
 }
 
 /// Physical t of the integration variable (inverse of `Scene::integration_time`, by bisection).

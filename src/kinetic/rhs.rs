@@ -579,7 +579,9 @@ impl KineticRhs {
         let p = &self.params;
         let [n, t, s] = *y;
         let m = self.aggregate_mass_at(n, rho);
-        let d = m.cbrt();
+        // d = m^{1/3} (Eq. 8) from ln m, which the powers below need anyway (cheaper than cbrt).
+        let (ln_t, ln_m) = (t.ln(), m.ln());
+        let d = (ln_m / 3.0).exp();
         let b = p.coulomb_strength * s / (t * d);
         let all = shapes.printed_all(b);
         let g = |f: TableFn| {
@@ -590,7 +592,6 @@ impl KineticRhs {
         let (c, eta) = (p.charge_exchange, p.charge_exchange_exponent);
         let sm = (PI * m).sqrt();
         let n2 = n * n;
-        let (ln_t, ln_m) = (t.ln(), m.ln());
         // C^T_res T^{8/5} = C^T_res(monomers) d² m^{−3/5} T^{8/5} (table_c_t_res) and
         // C^q_res T^{η+1/2} = 1.4080 d² C² (2 + η) (4T/m)^{η+1/2}/π, each power from the logarithms.
         let c_t_res_t =
