@@ -353,3 +353,40 @@ fn trait_objects_work_and_the_counters_add_up() {
         );
     }
 }
+
+/// y' = −y on y ≤ 1, counting the calls the model rejects; `side` is its difference side.
+struct CappedDecay {
+    side: f64,
+    rejected: Cell<u32>,
+}
+
+impl OdeSystem<1> for CappedDecay {
+    fn rhs(&self, _t: f64, y: &[f64; 1]) -> Result<[f64; 1], OutOfDomain> {
+        if y[0] > 1.0 {
+            self.rejected.set(self.rejected.get() + 1);
+            return Err(OutOfDomain {
+                reason: format!("y = {} > 1", y[0]),
+            });
+        }
+        Ok([-y[0]])
+    }
+
+    fn difference_side(&self, _j: usize) -> f64 {
+        self.side
+    }
+}
+
+#[test]
+fn the_difference_side_avoids_the_rejected_evaluation_at_an_upper_edge() {
+    for (side, rejected) in [(1.0, 1), (-1.0, 0)] {
+        let sys = CappedDecay {
+            side,
+            rejected: Cell::new(0),
+        };
+        let jac = sys
+            .jacobian(0.0, &[1.0], &[-1.0])
+            .expect("one side is inside");
+        assert!((jac[0][0] + 1.0).abs() < 1e-7, "side {side}: {jac:?}");
+        assert_eq!(sys.rejected.get(), rejected, "side {side}");
+    }
+}
