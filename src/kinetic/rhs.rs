@@ -489,11 +489,11 @@ impl KineticRhs {
         // in a dense gas each carries the Enskog contact value χ(φ_agg) (docs/kinetic-enskog.md).
         let contact = self.chi_at(rho) * PI * n2d2;
         let collision = contact * vth;
-        // Restitutive energy loss per volume.
         // Powers of the thermal relative speed g = 2√(T/m) from one logarithm.
         let g = 2.0 * vth;
         let ln_g = g.ln();
         let g_fifth = (0.2 * ln_g).exp();
+        // Restitutive energy loss per volume.
         let d_t = match law {
             Law::Series { c_eps } => {
                 let s_t = fast
