@@ -28,6 +28,9 @@ use super::restitution::{
 use super::table::{TableFn, TableShapes};
 use super::tables::{ln_or_nan, LazyLogDeltaGrid, LogTable, LogTableSet};
 use crate::ode::{OdeSystem, OutOfDomain};
+
+/// 2^{1/5}, for (T/m)^{−1/10} = 2^{1/5}/g^{1/5} (g = 2√(T/m)).
+const TWO_TO_THE_FIFTH: f64 = 1.148_698_354_997_035;
 use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::sync::LazyLock;
@@ -337,11 +340,18 @@ impl KineticRhs {
     /// aggregate (Eq. 5's kernel per aggregate), τ̄_c = c d (T/m)^{−1/10} the Hertz contact
     /// duration of two aggregates averaged over Maxwellian impacts. 1 when the factor is off.
     pub fn contact_duration_factor(&self, n: f64, t: f64, m: f64, chi: f64) -> f64 {
+        let vth = (t / m).sqrt();
+        self.contact_duration_factor_at(n, m.cbrt(), vth, (0.2 * (2.0 * vth).ln()).exp(), chi)
+    }
+
+    /// [`Self::contact_duration_factor`] from the pieces the rate equations have at hand: the
+    /// diameter d, √(T/m) and g^{1/5} with g = 2√(T/m), so that (T/m)^{−1/10} = 2^{1/5}/g^{1/5}
+    /// costs no further power.
+    fn contact_duration_factor_at(&self, n: f64, d: f64, vth: f64, g_fifth: f64, chi: f64) -> f64 {
         match self.contact_duration {
             Some(c) => {
-                let d = m.cbrt();
-                let nu_e = 4.0 * n * chi * d * d * (PI * t / m).sqrt();
-                let tau = c * d * (t / m).powf(-0.1);
+                let nu_e = 4.0 * n * chi * d * d * PI.sqrt() * vth;
+                let tau = c * d * TWO_TO_THE_FIFTH / g_fifth;
                 1.0 / (1.0 + 0.5 * nu_e * tau)
             }
             None => 1.0,
@@ -515,13 +525,13 @@ impl KineticRhs {
         // ∝ n²d²: R_n, ė_res, ė_agg, Ṡ_res, Ṡ_agg; the +T R_n/n, +S R_n/n terms inherit R_n):
         // in a dense gas each carries the Enskog contact value χ(φ_agg) (docs/kinetic-enskog.md),
         // with soft contacts the contact-duration factor (docs/kinetic-contact-duration.md).
-        let chi = self.chi_at(rho);
-        let contact = chi * PI * n2d2 * self.contact_duration_factor(n, t, m, chi);
-        let collision = contact * vth;
         // Powers of the thermal relative speed g = 2√(T/m) from one logarithm.
         let g = 2.0 * vth;
         let ln_g = g.ln();
         let g_fifth = (0.2 * ln_g).exp();
+        let chi = self.chi_at(rho);
+        let contact = chi * PI * n2d2 * self.contact_duration_factor_at(n, d, vth, g_fifth, chi);
+        let collision = contact * vth;
         // Restitutive energy loss per volume.
         let d_t = match law {
             Law::Series { c_eps } => {
