@@ -6,7 +6,9 @@
 //! - `--resume FILE`: continues bit for bit (same trajectory as an uninterrupted run) and appends to
 //!   the CSV without duplicating rows,
 //! - the MD FMU's outputs (computed by the same `analysis::Analyzer` with the FMU's default analysis
-//!   parameters) as CSV every Δt* = 1.
+//!   parameters) as CSV every Δt* = 1,
+//! - `--clusters-at T1,T2,..`: the per-cluster mass, R_g and charge at those output times into a
+//!   second CSV (the scatter m vs R_g of the paper's Fig. 5a–c).
 //!
 //! ```text
 //! cargo run --release --example paper_run                        # the paper's scene
@@ -41,6 +43,10 @@ paper_run: a paper-scale MD run with progress, checkpoints and CSV outputs
   --checkpoint FILE     checkpoint file (default paper_run.ckpt)
   --checkpoint-every S  wall seconds between checkpoints (default 300; one is also written at the end)
   --progress-every S    wall seconds between progress lines (default 5)
+  --clusters-at T,..    output times t* (multiples of --out-dt) at which every cluster's mass,
+                        R_g and charge go to --clusters-csv (default: none)
+  --clusters-csv FILE   the per-cluster table (default: the CSV's name with _clusters)
+  --clusters-min-mass M smallest cluster mass written there (default 2)
   --resume FILE         continue from a checkpoint (parameters come from it; --t-end, --out-dt
                         must match or extend it; --csv/--checkpoint default to the stored paths)
   --force               overwrite an existing CSV or checkpoint of a fresh run
@@ -51,6 +57,10 @@ paper_run: a paper-scale MD run with progress, checkpoints and CSV outputs
 /// CSV columns (reduced units, the MD FMU's outputs).
 pub const CSV_HEADER: &str = "t_star,n,T,dq2,B,d,N_agg,largest_cluster,D_f,Ma,collisions,\
                               dt_used,wall_s";
+
+/// Per-cluster CSV columns: output time, mass m (monomers), radius of gyration R_g (NaN for a
+/// cluster spanning the periodic box) and net charge q (reduced units).
+pub const CLUSTERS_HEADER: &str = "t_star,mass,R_g,q";
 
 /// Everything a run needs, from the command line.
 #[derive(Clone, Debug, PartialEq)]
@@ -63,6 +73,11 @@ pub struct Config {
     pub checkpoint_every: f64,
     pub progress_every: f64,
     pub resume: Option<PathBuf>,
+    /// Output times at which the per-cluster table is written (empty: none).
+    pub clusters_at: Vec<f64>,
+    /// The per-cluster table; `None`: the CSV's path with `_clusters` before the extension.
+    pub clusters_csv: Option<PathBuf>,
+    pub clusters_min_mass: u32,
     pub force: bool,
     pub quiet: bool,
     /// Flags given explicitly (to refuse physics flags with --resume).
@@ -151,6 +166,9 @@ pub fn parse_args(args: &[String]) -> Result<Option<Config>, String> {
         checkpoint_every: 300.0,
         progress_every: 5.0,
         resume: None,
+        clusters_at: Vec::new(),
+        clusters_csv: None,
+        clusters_min_mass: 2,
         force: false,
         quiet: false,
         given: Vec::new(),
@@ -179,6 +197,19 @@ pub fn parse_args(args: &[String]) -> Result<Option<Config>, String> {
             "--checkpoint-every" => c.checkpoint_every = positive(f, value(f, &mut it)?)?,
             "--progress-every" => c.progress_every = positive(f, value(f, &mut it)?)?,
             "--resume" => c.resume = Some(value(f, &mut it)?.into()),
+            "--clusters-at" => {
+                c.clusters_at = value(f, &mut it)?
+                    .split(',')
+                    .map(|t| non_negative(f, t.trim()))
+                    .collect::<Result<_, _>>()?;
+            }
+            "--clusters-csv" => c.clusters_csv = Some(value(f, &mut it)?.into()),
+            "--clusters-min-mass" => {
+                c.clusters_min_mass = number(f, value(f, &mut it)?, "a whole number >= 1")?;
+                if c.clusters_min_mass == 0 {
+                    return Err(format!("{f}: expected a whole number >= 1, got '0'"));
+                }
+            }
             other => return Err(format!("unknown argument '{other}' (see --help)")),
         }
         c.given.push(f.to_string());
@@ -294,19 +325,35 @@ pub fn load_checkpoint(path: &Path) -> Result<Checkpoint, String> {
         .map_err(|e| format!("{} is not a paper_run checkpoint: {e}", path.display()))
 }
 
-/// Keeps the header and the first `rows` data rows of the CSV (rows written after the checkpoint
-/// was taken are dropped: they are computed again), rewritten atomically.
-fn truncate_csv(path: &Path, rows: u64) -> Result<(), String> {
+/// The data rows of a CSV written by this program, after checking its header.
+fn read_rows(path: &Path, header: &str) -> Result<Vec<String>, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {} to resume: {e}", path.display()))?;
     let mut lines = text.lines();
-    if lines.next() != Some(CSV_HEADER) {
+    if lines.next() != Some(header) {
         return Err(format!(
-            "{} does not start with the paper_run header",
+            "{} does not start with the header '{header}'",
             path.display()
         ));
     }
-    let kept: Vec<&str> = lines.take(rows as usize).collect();
+    Ok(lines.map(str::to_owned).collect())
+}
+
+/// Writes the header and `rows` to `path` atomically.
+fn write_rows(path: &Path, header: &str, rows: &[String]) -> Result<(), String> {
+    let mut out = String::from(header);
+    out.push('\n');
+    for l in rows {
+        out.push_str(l);
+        out.push('\n');
+    }
+    write_atomically(path, out.as_bytes())
+}
+
+/// Keeps the header and the first `rows` data rows of the CSV (rows written after the checkpoint
+/// was taken are dropped: they are computed again), rewritten atomically.
+fn truncate_csv(path: &Path, rows: u64) -> Result<(), String> {
+    let mut kept = read_rows(path, CSV_HEADER)?;
     if (kept.len() as u64) < rows {
         return Err(format!(
             "{} has {} rows but the checkpoint says {rows} were written",
@@ -314,13 +361,57 @@ fn truncate_csv(path: &Path, rows: u64) -> Result<(), String> {
             kept.len()
         ));
     }
-    let mut out = String::from(CSV_HEADER);
-    out.push('\n');
-    for l in kept {
-        out.push_str(l);
-        out.push('\n');
+    kept.truncate(rows as usize);
+    write_rows(path, CSV_HEADER, &kept)
+}
+
+/// Keeps the per-cluster rows of output times before `t_resume` (the later ones are computed
+/// again); creates the table when it does not exist yet.
+fn truncate_clusters_csv(path: &Path, t_resume: f64) -> Result<(), String> {
+    if !path.exists() {
+        return write_rows(path, CLUSTERS_HEADER, &[]);
     }
-    write_atomically(path, out.as_bytes())
+    let mut kept = read_rows(path, CLUSTERS_HEADER)?;
+    kept.retain(|row| {
+        row.split(',')
+            .next()
+            .and_then(|t| t.parse::<f64>().ok())
+            .is_some_and(|t| t < t_resume)
+    });
+    write_rows(path, CLUSTERS_HEADER, &kept)
+}
+
+/// The output indices k (t* = k·out_dt) of the requested cluster times.
+fn cluster_output_indices(times: &[f64], out_dt: f64, t_end: f64) -> Result<Vec<u64>, String> {
+    times
+        .iter()
+        .map(|&t| {
+            let k = (t / out_dt).round();
+            if (k * out_dt - t).abs() > 1e-9 * out_dt.max(t) || t > t_end {
+                Err(format!(
+                    "--clusters-at: {t} is not an output time (a multiple of --out-dt {out_dt} \
+                     in [0, {t_end}])"
+                ))
+            } else {
+                Ok(k as u64)
+            }
+        })
+        .collect()
+}
+
+/// The per-cluster rows (mass ≥ `min_mass`) of the analysis just done, at time `t_star`.
+fn cluster_rows(t_star: f64, analyzer: &Analyzer, min_mass: u32) -> String {
+    let agg = analyzer.aggregates();
+    let mut out = String::new();
+    for k in (0..agg.len()).filter(|&k| agg.mass[k] >= min_mass) {
+        let r_g = agg.radius_of_gyration(k).unwrap_or(f64::NAN);
+        let _ = writeln!(
+            out,
+            "{t_star:.6},{},{r_g:.5},{:e}",
+            agg.mass[k], agg.charge[k]
+        );
+    }
+    out
 }
 
 fn hms(s: f64) -> String {
@@ -329,6 +420,14 @@ fn hms(s: f64) -> String {
     }
     let s = s.max(0.0) as u64;
     format!("{}h{:02}m{:02}s", s / 3600, s / 60 % 60, s % 60)
+}
+
+/// The per-cluster table's path: `--clusters-csv`, else `csv` with `_clusters` before `.csv`.
+fn clusters_path(cfg: &Config, csv: &Path) -> PathBuf {
+    cfg.clusters_csv.clone().unwrap_or_else(|| {
+        let stem = csv.file_stem().unwrap_or_default().to_string_lossy();
+        csv.with_file_name(format!("{stem}_clusters.csv"))
+    })
 }
 
 /// Runs (or continues) the simulation to `t_end`, writing CSV rows, progress and checkpoints.
@@ -369,7 +468,12 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
             (sim, ck.next_output, ck.wall_s, csv, out_dt, t_end)
         }
         None => {
-            for path in [&cfg.csv, &cfg.checkpoint] {
+            cluster_output_indices(&cfg.clusters_at, cfg.out_dt, cfg.t_end)?;
+            let clusters = (!cfg.clusters_at.is_empty()).then(|| clusters_path(cfg, &cfg.csv));
+            for path in [Some(&cfg.csv), Some(&cfg.checkpoint), clusters.as_ref()]
+                .into_iter()
+                .flatten()
+            {
                 if path.exists() && !cfg.force {
                     return Err(format!(
                         "{} exists: continue it with --resume {} or overwrite with --force",
@@ -393,9 +497,17 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
             let mut header = String::from(CSV_HEADER);
             header.push('\n');
             write_atomically(&cfg.csv, header.as_bytes())?;
+            if let Some(path) = &clusters {
+                write_rows(path, CLUSTERS_HEADER, &[])?;
+            }
             (sim, 0, 0.0, cfg.csv.clone(), cfg.out_dt, cfg.t_end)
         }
     };
+    let cluster_outputs = cluster_output_indices(&cfg.clusters_at, out_dt, t_end)?;
+    let clusters_csv = clusters_path(cfg, &csv_path);
+    if cfg.resume.is_some() && !cluster_outputs.is_empty() {
+        truncate_clusters_csv(&clusters_csv, (next_output as f64 - 0.5) * out_dt)?;
+    }
     let p = *sim.params();
     // The FMU's defaults: bound aggregates (docs/analysis-bound-aggregates.md), ln R_g on ln m.
     let mut analyzer = Analyzer::new(AnalysisParams::bound(
@@ -442,6 +554,14 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
             csv.write_all(row.as_bytes())
                 .and_then(|_| csv.flush())
                 .map_err(|e| format!("cannot write {}: {e}", csv_path.display()))?;
+            if cluster_outputs.contains(&next_output) {
+                let rows = cluster_rows(sim.time(), &analyzer, cfg.clusters_min_mass);
+                std::fs::OpenOptions::new()
+                    .append(true)
+                    .open(&clusters_csv)
+                    .and_then(|mut f| f.write_all(rows.as_bytes()))
+                    .map_err(|e| format!("cannot write {}: {e}", clusters_csv.display()))?;
+            }
             next_output += 1;
             rows_written += 1;
             continue;
@@ -524,4 +644,86 @@ fn main() {
         }
     };
     std::process::exit(code);
+}
+
+#[cfg(test)]
+mod clusters_tests {
+    //! The per-cluster table (run from tests/paper_run.rs, which includes this file).
+    use super::*;
+
+    fn args(list: &[&str]) -> Config {
+        let v: Vec<String> = list.iter().map(|s| s.to_string()).collect();
+        parse_args(&v).unwrap().unwrap()
+    }
+
+    fn times(path: &Path) -> Vec<String> {
+        read_rows(path, CLUSTERS_HEADER)
+            .unwrap()
+            .iter()
+            .map(|r| r.split(',').next().unwrap().to_string())
+            .collect()
+    }
+
+    #[test]
+    fn cluster_table_is_written_at_the_chosen_times_and_resumed_without_duplicates() {
+        let d = std::env::temp_dir().join(format!("chargedgas-clusters-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let (csv, ck) = (d.join("a.csv"), d.join("a.ckpt"));
+        let (csv, ck) = (csv.to_str().unwrap(), ck.to_str().unwrap());
+        let scene = ["--n", "300", "--out-dt", "0.5", "--quiet", "--csv", csv];
+        let mut first = scene.to_vec();
+        first.extend(["--checkpoint", ck, "--t-end", "2", "--clusters-at", "1,2"]);
+        run(&args(&first)).unwrap();
+        let table = d.join("a_clusters.csv");
+        let before = times(&table);
+        assert!(!before.is_empty(), "bound clusters by t* = 2");
+        // An interrupted tail: rows of a later time written after the checkpoint.
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&table)
+            .unwrap();
+        f.write_all(b"2.500000,7,1.0,0e0\n").unwrap();
+        drop(f);
+        run(&args(&[
+            "--resume",
+            ck,
+            "--t-end",
+            "3",
+            "--clusters-at",
+            "1,2,3",
+            "--quiet",
+        ]))
+        .unwrap();
+        let after = times(&table);
+        assert_eq!(
+            after[..before.len()],
+            before[..],
+            "rows before the resume kept"
+        );
+        assert!(after[before.len()..].iter().all(|t| t.starts_with("2.99")));
+        assert!(after.len() > before.len(), "clusters at t* = 3 appended");
+        // A time off the output grid is refused before anything is written.
+        let (csv2, ck2) = (d.join("b.csv"), d.join("b.ckpt"));
+        let err = run(&args(&[
+            "--n",
+            "300",
+            "--t-end",
+            "2",
+            "--clusters-at",
+            "1.25",
+            "--csv",
+            csv2.to_str().unwrap(),
+            "--checkpoint",
+            ck2.to_str().unwrap(),
+            "--quiet",
+        ]))
+        .unwrap_err();
+        assert!(
+            err.contains("--clusters-at: 1.25 is not an output time"),
+            "{err}"
+        );
+        assert!(!csv2.exists() && !ck2.exists());
+        let _ = std::fs::remove_dir_all(&d);
+    }
 }

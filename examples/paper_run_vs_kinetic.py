@@ -10,24 +10,10 @@ phi = 0.076, K = 1, C_dq = 0.1; docs/md-paper-run.md says which run it is).
 """
 
 import argparse
-import csv
 import pathlib
 
-import numpy as np
-
-from kinetic_demo import ROOT, run
-
-VARIANTS = {
-    "integrals (Enskog on)": {"variant": 1},
-    "integrals, Enskog off": {"variant": 1, "enskog": 3},
-    "table": {"variant": 2},
-}
-
-
-def read_md(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+from kinetic_demo import ROOT
+from md_kinetic_overlay import MD_KEYS, kinetic_runs, read_md, relative_deviations
 
 
 def main():
@@ -39,11 +25,8 @@ def main():
     keep = md["t_star"] > 0
     t_star = md["t_star"][keep]
     scene = {"phi": 0.076, "K": 1.0, "C_dq": 0.1}
-    kinetic = {
-        name: run(str(ROOT / "fmu" / "ChargedGasKinetic.fmu"), dict(scene, **extra), t_star)
-        for name, extra in VARIANTS.items()
-    }
-    md_keys = {"n_star": "n", "T_star": "T", "dq2_star": "dq2", "B": "B"}
+    kinetic = kinetic_runs(scene, t_star)
+    md_keys = MD_KEYS
 
     import matplotlib
 
@@ -68,15 +51,9 @@ def main():
     print("relative deviation (kinetic - MD)/MD")
     header = f"{'t*':>6s} {'variant':>22s}" + "".join(f" {k:>9s}" for k in md_keys)
     print(header)
-    for target in (1, 2, 5, 10, 20, 50, 100, 150, 200):
-        i = int(np.argmin(np.abs(t_star - target)))
-        if abs(t_star[i] - target) > 0.6:
-            continue
-        for name, r in kinetic.items():
-            cells = "".join(
-                f" {r[k][i + 1] / md[m][keep][i] - 1:+9.3f}" for k, m in md_keys.items()
-            )
-            print(f"{t_star[i]:6.1f} {name:>22s}{cells}")
+    for t, name, dev in relative_deviations(md, kinetic, (1, 2, 5, 10, 20, 50, 100, 150, 200)):
+        cells = "".join(f" {dev[k]:+9.3f}" for k in md_keys)
+        print(f"{t:6.1f} {name:>22s}{cells}")
     print(f"wrote {out / 'paper_run_vs_kinetic.png'}")
 
 

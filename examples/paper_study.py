@@ -1,0 +1,571 @@
+"""The kinetic-vs-MD study as one command (issue 11, item 5): a declared grid of MD runs of
+examples/paper_run.rs (each keeps its checkpoint and CSV, resumes where it stopped, is skipped
+when done), the kinetic model overlaid through ChargedGasKinetic.fmu (`integrals` with Enskog on
+and off, `table`), small CSVs and the paper's panels as PNG.
+
+    .venv/bin/python examples/paper_study.py --grid smoke --out /tmp/study   # seconds (CI)
+    .venv/bin/python examples/paper_study.py --grid subset                   # what was run
+    .venv/bin/python examples/paper_study.py --grid full --jobs 2            # the issue's grid
+    .venv/bin/python examples/paper_study.py --grid subset --list            # states only
+    .venv/bin/python examples/paper_study.py --grid subset --plots-only      # no MD runs
+
+Without --out the MD CSVs and the study's CSVs go to docs/data/, the PNGs to examples/out/, the
+checkpoints and run logs to examples/out/paper_study/; with --out DIR all go to DIR (checkpoints
+and logs to DIR/ckpt). A run is named paper_run_N<N>[_phi<phi>][_K<K>][_cdq<C>]_seed<S> (the
+parts in brackets only where they differ from the paper's scene phi = 0.076, K = 1,
+C_dq = 0.1), so the CSVs of earlier sessions in docs/data/ count as done runs. Each run holds a
+lock file (its pid) beside its checkpoint, so two calls never run the same one twice.
+
+Outputs (PREFIX = study, or study_<grid> for a grid other than subset):
+  PREFIX_runs.csv       one row per run: parameters, state, t* reached, wall seconds
+  PREFIX_kinetic.csv    the kinetic variants per scene at the MD's output times
+  PREFIX_agreement.csv  (kinetic - MD)/MD per scene, N, t*, observable, variant: seed mean and
+                        standard deviation
+  PREFIX_fig3_<scene>.png   T, <dq^2>, n, B against t* (paper Fig. 3), MD per N and seed
+  PREFIX_B.png              B against t* of every scene with the kinetic B (the B <= 1 verdict)
+  PREFIX_fig5_Df.png        D_f against t* (Fig. 5d)
+  PREFIX_fig5_m_Rg.png      m against R_g at three times (Fig. 5a-c) of the first run with a
+                            per-cluster table
+  PREFIX_largest.png        the largest cluster's share of the monomers against t*
+"""
+
+import argparse
+import csv
+import dataclasses
+import itertools
+import math
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from kinetic_demo import ROOT
+from md_kinetic_overlay import KINETIC_FMU, MD_KEYS, kinetic_runs, nearest_index, read_md
+
+PAPER_SCENE = {"phi": 0.076, "K": 1.0, "C_dq": 0.1}
+# t* at which the agreement table compares (those within reach of a run).
+AGREEMENT_TIMES = (1, 5, 10, 20, 30, 50, 100, 200)
+
+
+@dataclasses.dataclass(frozen=True)
+class Run:
+    """One MD run of the grid."""
+
+    n: int
+    phi: float = PAPER_SCENE["phi"]
+    K: float = PAPER_SCENE["K"]
+    C_dq: float = PAPER_SCENE["C_dq"]
+    seed: int = 1
+    t_end: float = 120.0
+    out_dt: float = 1.0
+    clusters_at: tuple = ()
+
+    @property
+    def scene(self):
+        return (self.phi, self.K, self.C_dq)
+
+    @property
+    def name(self):
+        parts = [f"paper_run_N{self.n}"]
+        for key, label in (("phi", "phi"), ("K", "K"), ("C_dq", "cdq")):
+            value = getattr(self, key)
+            if value != PAPER_SCENE[key]:
+                parts.append(f"{label}{value:g}")
+        parts.append(f"seed{self.seed}")
+        return "_".join(parts)
+
+
+def scene_label(scene):
+    phi, k, c_dq = scene
+    return f"phi{phi:g}_K{k:g}_cdq{c_dq:g}"
+
+
+def scene_title(scene):
+    phi, k, c_dq = scene
+    return f"φ = {phi:g}, K = {k:g}, C_Δq = {c_dq:g}"
+
+
+def _grid_smoke():
+    base = dict(n=300, t_end=3.0, out_dt=0.5, clusters_at=(1.0, 2.0, 3.0))
+    return [Run(seed=1, **base), Run(seed=2, **base), Run(phi=0.137, seed=1, **base)]
+
+
+def _grid_subset():
+    """What this session runs (docs/study-kinetic-vs-md.md), in order of priority; the first
+    four are the runs of earlier sessions (their CSVs are in docs/data/, no per-cluster table)."""
+    runs = [
+        Run(n=5000, seed=1),
+        Run(n=5000, seed=2),
+        Run(n=20000, seed=1),
+        Run(n=50016, seed=1, t_end=200.0),
+        # (a) the paper's scene at N = 20 000, a second seed
+        Run(n=20000, seed=2, clusters_at=(30.0, 60.0, 90.0)),
+    ]
+    # (b) phi and K at N = 5000, two seeds, to t* = 60
+    for phi, k in ((0.030, 1.0), (0.137, 1.0), (0.076, 0.4), (0.076, 5.0)):
+        for seed in (1, 2):
+            runs.append(Run(n=5000, phi=phi, K=k, seed=seed, t_end=60.0,
+                            clusters_at=(20.0, 40.0, 60.0)))
+    # (c) the paper's default charge exchange C_dq = 0.01 at the paper's scene
+    runs += [Run(n=5000, C_dq=0.01, seed=s, t_end=60.0, clusters_at=(20.0, 40.0, 60.0))
+             for s in (1, 2)]
+    return runs
+
+
+def _grid_full():
+    """Issue 11 item 5: N >= 20 000 and 50 016, two seeds, the paper's phi and K ranges, both
+    C_dq, to t* = 200."""
+    return [
+        Run(n=n, phi=phi, K=k, C_dq=c, seed=seed, t_end=200.0, clusters_at=(30.0, 60.0, 120.0))
+        for n, phi, k, c, seed in itertools.product(
+            (20000, 50016), (0.013, 0.030, 0.076, 0.137), (0.4, 1.0, 5.0), (0.01, 0.1), (1, 2)
+        )
+    ]
+
+
+GRIDS = {"smoke": _grid_smoke, "subset": _grid_subset, "full": _grid_full}
+
+
+@dataclasses.dataclass
+class Paths:
+    data: pathlib.Path
+    png: pathlib.Path
+    work: pathlib.Path
+
+    def csv(self, run):
+        return self.data / f"{run.name}.csv"
+
+    def clusters(self, run):
+        return self.data / f"{run.name}_clusters.csv"
+
+    def checkpoint(self, run):
+        return self.work / f"{run.name}.ckpt"
+
+    def log(self, run):
+        return self.work / f"{run.name}.log"
+
+    def lock(self, run):
+        return self.work / f"{run.name}.lock"
+
+
+def last_row(path):
+    """The last data row of a paper_run CSV as a dict, or None."""
+    if not path.exists():
+        return None
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return rows[-1] if rows else None
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except (ProcessLookupError, PermissionError):
+        return False
+    return True
+
+
+def state(run, paths):
+    """'done', 'running' (another process holds its lock), 'resume', 'new', or 'stale' (a CSV
+    short of t_end without a checkpoint: it cannot be continued)."""
+    lock = paths.lock(run)
+    if lock.exists():
+        try:
+            if _alive(int(lock.read_text().split()[0])):
+                return "running"
+        except (ValueError, IndexError):
+            pass
+    row = last_row(paths.csv(run))
+    if row is not None and float(row["t_star"]) >= run.t_end - 0.5 * run.out_dt:
+        return "done"
+    if paths.checkpoint(run).exists():
+        return "resume"
+    if paths.csv(run).exists() and row is not None:
+        return "stale"
+    return "new"
+
+
+def command(run, paths, binary, st):
+    clusters = []
+    if run.clusters_at:
+        clusters = ["--clusters-at", ",".join(f"{t:g}" for t in run.clusters_at),
+                    "--clusters-csv", str(paths.clusters(run))]
+    common = ["--t-end", f"{run.t_end:g}", "--progress-every", "30",
+              "--checkpoint-every", "120"] + clusters
+    if st == "resume":
+        return [str(binary), "--resume", str(paths.checkpoint(run))] + common
+    return [
+        str(binary), "--n", str(run.n), "--phi", f"{run.phi:g}", "--k", f"{run.K:g}",
+        "--c-dq", f"{run.C_dq:g}", "--seed", str(run.seed), "--threads", "1",
+        "--out-dt", f"{run.out_dt:g}", "--csv", str(paths.csv(run)),
+        "--checkpoint", str(paths.checkpoint(run)), "--force",
+    ] + common
+
+
+def last_line(path):
+    try:
+        lines = path.read_text(errors="replace").strip().splitlines()
+    except FileNotFoundError:
+        return ""
+    return lines[-1] if lines else ""
+
+
+def run_grid(runs, paths, binary, jobs, progress_every):
+    """Runs what is not done, `jobs` at a time, with a progress line per running job."""
+    todo = []
+    for r in runs:
+        st = state(r, paths)
+        if st in ("done", "running", "stale"):
+            note = {"stale": " (CSV without checkpoint, cannot be continued)",
+                    "running": " (by another process)"}.get(st, "")
+            print(f"skip {r.name}: {st}{note}", flush=True)
+        else:
+            todo.append((r, st))
+    active = {}
+    failed = []
+    last_report = time.monotonic()
+    while todo or active:
+        while todo and len(active) < jobs:
+            r, st = todo.pop(0)
+            cmd = command(r, paths, binary, st)
+            log = open(paths.log(r), "a")
+            log.write(f"# {time.strftime('%Y-%m-%d %H:%M:%S')} {' '.join(cmd)}\n")
+            log.flush()
+            proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+            paths.lock(r).write_text(f"{proc.pid}\n")
+            active[r] = (proc, log, time.monotonic())
+            print(f"{'resume' if st == 'resume' else 'start'} {r.name} (pid {proc.pid}), "
+                  f"{len(todo)} queued", flush=True)
+        time.sleep(0.2)
+        for r, (proc, log, t0) in list(active.items()):
+            if proc.poll() is None:
+                continue
+            log.close()
+            paths.lock(r).unlink(missing_ok=True)
+            del active[r]
+            if proc.returncode != 0:
+                failed.append(r)
+                print(f"FAILED {r.name} (exit {proc.returncode}): {last_line(paths.log(r))}",
+                      flush=True)
+            else:
+                print(f"done {r.name} in {time.monotonic() - t0:.0f} s", flush=True)
+        if active and time.monotonic() - last_report >= progress_every:
+            last_report = time.monotonic()
+            for r in active:
+                print(f"  {r.name}: {last_line(paths.log(r))}", flush=True)
+    return failed
+
+
+def write_csv(path, header, rows):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def _fmt(x):
+    return "" if x is None or not math.isfinite(x) else f"{x:.4g}"
+
+
+def load_runs(runs, paths):
+    """{run: md columns} of the runs with at least one data row."""
+    out = {}
+    for r in runs:
+        if paths.csv(r).exists():
+            md = read_md(paths.csv(r))
+            if md:
+                out[r] = md
+    return out
+
+
+def kinetic_by_scene(md_runs):
+    """The kinetic variants per scene, through the output times t* > 0 of its longest MD run."""
+    out = {}
+    for scene in sorted({r.scene for r in md_runs}):
+        longest = max((md for r, md in md_runs.items() if r.scene == scene),
+                      key=lambda md: md["t_star"][-1])
+        t_star = longest["t_star"][longest["t_star"] > 0]
+        phi, k, c_dq = scene
+        out[scene] = (t_star, kinetic_runs({"phi": phi, "K": k, "C_dq": c_dq}, t_star))
+    return out
+
+
+def agreement_rows(md_runs, kinetic):
+    """Per scene, N, t*, observable, variant: MD seed mean and sd, kinetic value, relative
+    deviation (kinetic/MD - 1) as seed mean and sd."""
+    rows = []
+    groups = {}
+    for r, md in md_runs.items():
+        groups.setdefault((r.scene, r.n), []).append((r, md))
+    for (scene, n), members in sorted(groups.items()):
+        t_kin, kin = kinetic[scene]
+        for target in AGREEMENT_TIMES:
+            j = nearest_index(t_kin, target, 0.6)
+            if j is None:
+                continue
+            values = {}
+            for r, md in members:
+                i = nearest_index(md["t_star"], target, 0.6)
+                if i is not None:
+                    for key, col in MD_KEYS.items():
+                        values.setdefault(key, []).append(md[col][i])
+            if not values:
+                continue
+            for key, vals in values.items():
+                vals = np.array(vals)
+                for variant, res in kin.items():
+                    k_val = res[key][j + 1]
+                    dev = k_val / vals - 1
+                    rows.append([
+                        *scene, n, len(vals), target, key, _fmt(vals.mean()),
+                        _fmt(vals.std(ddof=1) if len(vals) > 1 else None), variant,
+                        _fmt(k_val), _fmt(dev.mean()),
+                        _fmt(dev.std(ddof=1) if len(vals) > 1 else None),
+                    ])
+    return rows
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+COLOURS = ["k", "tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown"]
+
+
+def _n_colour(ns):
+    return {n: COLOURS[i % len(COLOURS)] for i, n in enumerate(sorted(ns))}
+
+
+def _positive(y):
+    y = np.asarray(y, dtype=float)
+    return np.where(y > 0, y, np.nan)
+
+
+def plot_fig3(scene, md_runs, kinetic, png):
+    plt = _plt()
+    members = {r: md for r, md in md_runs.items() if r.scene == scene}
+    colour = _n_colour({r.n for r in members})
+    panels = [("T_star", "T", "T*"), ("dq2_star", "dq2", "⟨δq²⟩*"),
+              ("n_star", "n", "n*"), ("B", "B", "B")]
+    fig, axes = plt.subplots(1, 4, figsize=(18, 4.2))
+    t_kin, kin = kinetic[scene]
+    for ax, (kkey, mkey, title) in zip(axes, panels):
+        for r, md in sorted(members.items(), key=lambda x: (x[0].n, x[0].seed)):
+            keep = md["t_star"] > 0
+            ax.plot(md["t_star"][keep], _positive(md[mkey][keep]), ".-", ms=2, lw=0.5,
+                    color=colour[r.n], alpha=1.0 if r.seed == 1 else 0.55,
+                    label=f"MD N = {r.n}, seed {r.seed}")
+        for (variant, res), style in zip(kin.items(), ("-", "--", ":")):
+            ax.plot(t_kin, _positive(res[kkey][1:]), style, color="tab:gray", lw=1.5,
+                    label=f"kinetic {variant}")
+        if mkey == "B":
+            ax.axhline(1.0, color="tab:red", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("t*")
+        ax.set_title(title)
+    axes[0].legend(fontsize=6)
+    fig.suptitle(f"MD against the kinetic model, {scene_title(scene)}")
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+
+
+def plot_b(md_runs, kinetic, png):
+    plt = _plt()
+    scenes = sorted(kinetic)
+    fig, axes = plt.subplots(1, len(scenes), figsize=(4.2 * len(scenes), 4), squeeze=False,
+                             sharey=True)
+    for ax, scene in zip(axes[0], scenes):
+        members = {r: md for r, md in md_runs.items() if r.scene == scene}
+        colour = _n_colour({r.n for r in members})
+        for r, md in sorted(members.items(), key=lambda x: (x[0].n, x[0].seed)):
+            keep = md["t_star"] > 0
+            ax.plot(md["t_star"][keep], md["B"][keep], "-", lw=0.8, color=colour[r.n],
+                    alpha=1.0 if r.seed == 1 else 0.55, label=f"MD N = {r.n}, seed {r.seed}")
+        t_kin, kin = kinetic[scene]
+        for (variant, res), style in zip(kin.items(), ("-", "--", ":")):
+            ax.plot(t_kin, res["B"][1:], style, color="tab:gray", label=f"kinetic {variant}")
+        ax.axhline(1.0, color="tab:red", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_xlabel("t*")
+        ax.set_title(scene_title(scene), fontsize=9)
+        ax.legend(fontsize=6)
+    axes[0][0].set_ylabel("B (all aggregates)")
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+
+
+def plot_series(md_runs, column, ylabel, png, scale=None):
+    """One curve per run (colour per scene, line style per N) of `column` against t*."""
+    plt = _plt()
+    scenes = sorted({r.scene for r in md_runs})
+    colour = {s: COLOURS[i % len(COLOURS)] for i, s in enumerate(scenes)}
+    ns = sorted({r.n for r in md_runs})
+    style = {n: ("-", "--", ":", "-.")[i % 4] for i, n in enumerate(ns)}
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for r, md in sorted(md_runs.items(), key=lambda x: (x[0].scene, x[0].n, x[0].seed)):
+        keep = md["t_star"] > 0
+        y = md[column][keep] / (r.n if scale == "per_monomer" else 1)
+        ax.plot(md["t_star"][keep], np.where(y > 0, y, np.nan), style[r.n], lw=0.8,
+                color=colour[r.scene], label=f"{scene_title(r.scene)}, N = {r.n}, s{r.seed}")
+    ax.set_xscale("log")
+    if scale == "per_monomer":
+        ax.set_yscale("log")
+    ax.set_xlabel("t*")
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=5, ncol=2)
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+
+
+def read_clusters(path):
+    """{t*: (mass, R_g)} of a per-cluster table, R_g finite (spanning clusters left out)."""
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    out = {}
+    for r in rows:
+        rg = float(r["R_g"])
+        if math.isfinite(rg):
+            out.setdefault(float(r["t_star"]), []).append((int(r["mass"]), rg))
+    return {t: np.array(v, dtype=float).T for t, v in sorted(out.items())}
+
+
+def plot_m_rg(run, clusters, png, min_mass=10):
+    """m against R_g at the table's times, with the fit ln R_g = a + ln m / D_f over m >=
+    min_mass (the analysis' default estimator, docs/analysis-fractal-fit.md)."""
+    plt = _plt()
+    times = list(clusters)[:3]
+    fig, axes = plt.subplots(1, len(times), figsize=(4.5 * len(times), 4), squeeze=False)
+    for ax, t in zip(axes[0], times):
+        m, rg = clusters[t]
+        ax.loglog(rg, m, ".", ms=2, color="k", alpha=0.5)
+        big = (m >= min_mass) & (rg > 0)
+        title = f"t* = {t:.0f}"
+        if big.sum() >= 3 and m[big].max() >= 10 * m[big].min():
+            slope, icpt = np.polyfit(np.log(m[big]), np.log(rg[big]), 1)
+            mm = np.array([m[big].min(), m[big].max()])
+            ax.loglog(np.exp(icpt) * mm ** slope, mm, "-", color="tab:red")
+            title += f", D_f = {1 / slope:.2f} ({big.sum()} clusters ≥ {min_mass})"
+        ax.set_xlabel("R_g (d0)")
+        ax.set_ylabel("m (monomers)")
+        ax.set_title(title, fontsize=9)
+    fig.suptitle(f"mass against radius of gyration, {scene_title(run.scene)}, N = {run.n}, "
+                 f"seed {run.seed}")
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+
+
+def report(runs, paths, prefix):
+    md_runs = load_runs(runs, paths)
+    run_rows = []
+    for r in runs:
+        row = last_row(paths.csv(r))
+        run_rows.append([r.name, r.n, r.phi, r.K, r.C_dq, r.seed, r.t_end, state(r, paths),
+                         row["t_star"] if row else "", row["wall_s"] if row else ""])
+    write_csv(paths.data / f"{prefix}_runs.csv",
+              ["run", "N", "phi", "K", "C_dq", "seed", "t_end", "state", "t_reached", "wall_s"],
+              run_rows)
+    if not md_runs:
+        print("no MD data yet: nothing to compare")
+        return
+    if not KINETIC_FMU.exists():
+        sys.exit(f"paper_study: {KINETIC_FMU} missing: run ./examples/build_fmus.sh first")
+    kinetic = kinetic_by_scene(md_runs)
+    kin_rows = []
+    for scene, (t_star, kin) in kinetic.items():
+        for variant, res in kin.items():
+            for i, t in enumerate(t_star):
+                kin_rows.append([*scene, variant, f"{t:.6f}"]
+                                + [_fmt(res[k][i + 1]) for k in ("n_star", "T_star",
+                                                                 "dq2_star", "B", "d_star")])
+    write_csv(paths.data / f"{prefix}_kinetic.csv",
+              ["phi", "K", "C_dq", "variant", "t_star", "n", "T", "dq2", "B", "d"], kin_rows)
+    write_csv(paths.data / f"{prefix}_agreement.csv",
+              ["phi", "K", "C_dq", "N", "seeds", "t_star", "observable", "md_mean", "md_sd",
+               "variant", "kinetic", "rel_dev_mean", "rel_dev_sd"],
+              agreement_rows(md_runs, kinetic))
+    pngs = []
+    for scene in kinetic:
+        png = paths.png / f"{prefix}_fig3_{scene_label(scene)}.png"
+        plot_fig3(scene, md_runs, kinetic, png)
+        pngs.append(png)
+    pngs.append(paths.png / f"{prefix}_B.png")
+    plot_b(md_runs, kinetic, pngs[-1])
+    pngs.append(paths.png / f"{prefix}_fig5_Df.png")
+    plot_series(md_runs, "D_f", "D_f (clusters ≥ 10 monomers)", pngs[-1])
+    pngs.append(paths.png / f"{prefix}_largest.png")
+    plot_series(md_runs, "largest_cluster", "largest cluster / N", pngs[-1],
+                scale="per_monomer")
+    with_clusters = [r for r in runs if paths.clusters(r).exists()]
+    for r in with_clusters:
+        clusters = read_clusters(paths.clusters(r))
+        if clusters:
+            pngs.append(paths.png / f"{prefix}_fig5_m_Rg.png")
+            plot_m_rg(r, clusters, pngs[-1])
+            break
+    for p in pngs:
+        print(f"wrote {p}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grid", choices=sorted(GRIDS), default="subset")
+    ap.add_argument("--jobs", type=int, default=1, help="MD runs at a time (one thread each)")
+    ap.add_argument("--out", help="one folder for everything (default: see above)")
+    ap.add_argument("--bin", help="the paper_run binary (default: cargo build --release "
+                    "--example paper_run)")
+    ap.add_argument("--list", action="store_true", help="print the grid and its states only")
+    ap.add_argument("--plots-only", action="store_true", help="no MD runs: CSVs and PNGs of "
+                    "what exists")
+    ap.add_argument("--progress-every", type=float, default=60.0, help="seconds")
+    args = ap.parse_args()
+    if args.jobs < 1:
+        ap.error(f"--jobs: expected a whole number >= 1, got {args.jobs}")
+    runs = GRIDS[args.grid]()
+    if args.out:
+        out = pathlib.Path(args.out)
+        paths = Paths(data=out, png=out, work=out / "ckpt")
+    else:
+        paths = Paths(data=ROOT / "docs" / "data", png=ROOT / "examples" / "out",
+                      work=ROOT / "examples" / "out" / "paper_study")
+    for d in (paths.data, paths.png, paths.work):
+        d.mkdir(parents=True, exist_ok=True)
+    prefix = "study" if args.grid == "subset" else f"study_{args.grid}"
+
+    if args.list:
+        for r in runs:
+            row = last_row(paths.csv(r))
+            reached = f"t* {float(row['t_star']):.1f}, {float(row['wall_s']):.0f} s" if row else ""
+            print(f"{r.name:45s} t_end {r.t_end:6g}  {state(r, paths):8s} {reached}")
+        return
+    failed = []
+    if not args.plots_only:
+        binary = args.bin
+        if binary is None:
+            subprocess.run(["cargo", "build", "--release", "--example", "paper_run"],
+                           cwd=ROOT, check=True)
+            binary = ROOT / "target" / "release" / "examples" / "paper_run"
+        if shutil.which(str(binary)) is None and not pathlib.Path(binary).exists():
+            sys.exit(f"paper_study: no paper_run binary at {binary}")
+        failed = run_grid(runs, paths, binary, args.jobs, args.progress_every)
+    report(runs, paths, prefix)
+    if failed:
+        sys.exit(f"paper_study: {len(failed)} run(s) failed: "
+                 + ", ".join(r.name for r in failed))
+
+
+if __name__ == "__main__":
+    main()
