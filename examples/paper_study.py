@@ -21,6 +21,10 @@ Outputs (PREFIX = study, or study_<grid> for a grid other than subset):
   PREFIX_kinetic.csv    the kinetic variants per scene at the MD's output times
   PREFIX_agreement.csv  (kinetic - MD)/MD per scene, N, t*, observable, variant: seed mean and
                         standard deviation
+  PREFIX_B.csv          per run: the largest B while no cluster holds 10 % of the monomers, when
+                        B first exceeds 1, and the kinetic model's largest B
+  PREFIX_instability.csv  per run and t*: the homogeneous cooling state's shear-instability
+                        length L_c = 2 pi / k_c from the MD's own cooling rate, against the box L
   PREFIX_fig3_<scene>.png   T, <dq^2>, n, B against t* (paper Fig. 3), MD per N and seed
   PREFIX_B.png              B against t* of every scene with the kinetic B (the B <= 1 verdict)
   PREFIX_fig5_Df.png        D_f against t* (Fig. 5d)
@@ -329,6 +333,63 @@ def agreement_rows(md_runs, kinetic):
     return rows
 
 
+def box_length(run):
+    """L = (N pi / (6 phi))^(1/3) in monomer diameters."""
+    return (run.n * math.pi / (6 * run.phi)) ** (1 / 3)
+
+
+def shear_instability_length(md, i, phi):
+    """L_c = 2 pi / k_c of the homogeneous cooling state's shear mode at MD row i: a transverse
+    velocity mode of wave number k decays as exp(-eta k^2 t / rho) while the thermal speed decays
+    as exp(-zeta t / 2), so it grows against the thermal motion for k < k_c = (rho zeta /
+    (2 eta))^(1/2) (Goldhirsch & Zanetti, PRL 70, 1619 (1993); Brey, Ruiz-Montero & Cubero,
+    PRE 60, 3150 (1999)). zeta = -d ln T/dt from the MD's own T (central difference), rho = the
+    monomer mass density 6 phi / pi, eta = (5/16) (T/pi)^(1/2) the dilute Chapman-Enskog shear
+    viscosity of unit spheres (the Enskog and inelastic corrections to eta, which raise L_c by
+    tens of per cent, are left out). None where T does not fall."""
+    if i < 1 or i + 1 >= len(md["t_star"]) or min(md["T"][i - 1:i + 2]) <= 0:
+        return None
+    zeta = -(math.log(md["T"][i + 1]) - math.log(md["T"][i - 1])) / (
+        md["t_star"][i + 1] - md["t_star"][i - 1])
+    if zeta <= 0:
+        return None
+    eta = 5 / 16 * math.sqrt(md["T"][i] / math.pi)
+    rho = 6 * phi / math.pi
+    return 2 * math.pi / math.sqrt(rho * zeta / (2 * eta)), zeta
+
+
+def instability_rows(md_runs):
+    rows = []
+    for r, md in md_runs.items():
+        for target in AGREEMENT_TIMES:
+            i = nearest_index(md["t_star"], target, 0.6)
+            res = None if i is None else shear_instability_length(md, i, r.phi)
+            if res is None:
+                continue
+            l_c, zeta = res
+            rows.append([r.name, r.n, *r.scene, target, _fmt(md["T"][i]), _fmt(zeta),
+                         _fmt(l_c), _fmt(box_length(r)), _fmt(box_length(r) / l_c),
+                         _fmt(md["Ma"][i]), _fmt(md["largest_cluster"][i] / r.n)])
+    return rows
+
+
+def bjerrum_rows(md_runs, kinetic, share=0.1):
+    """Per run: the largest B (and its t*) while the largest cluster holds < `share` of the
+    monomers, the first t* with B > 1, and the largest kinetic B of each variant."""
+    rows = []
+    for r, md in md_runs.items():
+        t, b, big = md["t_star"], md["B"], md["largest_cluster"] / r.n
+        finite = big < share
+        i = int(np.argmax(np.where(finite, b, -np.inf)))
+        above = np.nonzero(b > 1)[0]
+        _, kin = kinetic[r.scene]
+        rows.append([r.name, r.n, *r.scene, r.seed, _fmt(t[-1]), _fmt(b[i]), _fmt(t[i]),
+                     _fmt(t[above[0]]) if len(above) else "",
+                     _fmt(t[np.nonzero(~finite)[0][0]]) if (~finite).any() else "",
+                     *[_fmt(np.max(res["B"])) for res in kin.values()]])
+    return rows
+
+
 def _plt():
     import matplotlib
 
@@ -497,6 +558,14 @@ def report(runs, paths, prefix):
               ["phi", "K", "C_dq", "N", "seeds", "t_star", "observable", "md_mean", "md_sd",
                "variant", "kinetic", "rel_dev_mean", "rel_dev_sd"],
               agreement_rows(md_runs, kinetic))
+    write_csv(paths.data / f"{prefix}_B.csv",
+              ["run", "N", "phi", "K", "C_dq", "seed", "t_reached", "B_max_finite",
+               "t_B_max_finite", "t_first_B_above_1", "t_largest_10pct"]
+              + [f"B_max_kinetic {v}" for v in kinetic[next(iter(kinetic))][1]],
+              bjerrum_rows(md_runs, kinetic))
+    write_csv(paths.data / f"{prefix}_instability.csv",
+              ["run", "N", "phi", "K", "C_dq", "t_star", "T", "zeta", "L_c", "L", "L_over_L_c",
+               "Ma", "largest_share"], instability_rows(md_runs))
     pngs = []
     for scene in kinetic:
         png = paths.png / f"{prefix}_fig3_{scene_label(scene)}.png"

@@ -10,7 +10,8 @@ import sys
 from conftest import ROOT, fmu_path
 
 SMOKE_RUNS = ["paper_run_N300_seed1", "paper_run_N300_seed2", "paper_run_N300_phi0.137_seed1"]
-STUDY_CSVS = ["study_smoke_runs.csv", "study_smoke_kinetic.csv", "study_smoke_agreement.csv"]
+STUDY_CSVS = ["study_smoke_runs.csv", "study_smoke_kinetic.csv", "study_smoke_agreement.csv",
+              "study_smoke_B.csv", "study_smoke_instability.csv"]
 PNGS = [
     "study_smoke_fig3_phi0.076_K1_cdq0.1.png",
     "study_smoke_fig3_phi0.137_K1_cdq0.1.png",
