@@ -570,7 +570,9 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
             break;
         }
         let next_grid = ((sim.time() / grid).round() + 1.0) * grid;
-        let target = t_out.min(t_end).min(next_grid);
+        // A grid finer than the time step (--out-dt below 10 dt) would not move the clock: at
+        // least one step per call (only that case differs from the grid, which stays fixed).
+        let target = t_out.min(t_end).min(next_grid).max(sim.time() + h);
         sim.advance_to(target)
             .map_err(|e| format!("cannot advance to t* = {target}: {e}"))?;
         if !cfg.quiet && last_progress.elapsed().as_secs_f64() >= cfg.progress_every {
@@ -724,6 +726,32 @@ mod clusters_tests {
             "{err}"
         );
         assert!(!csv2.exists() && !ck2.exists());
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn an_output_interval_below_ten_steps_still_advances() {
+        let d = std::env::temp_dir().join(format!("chargedgas-fine-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let (csv, ck) = (d.join("f.csv"), d.join("f.ckpt"));
+        let summary = run(&args(&[
+            "--n",
+            "300",
+            "--t-end",
+            "0.03",
+            "--out-dt",
+            "0.01",
+            "--csv",
+            csv.to_str().unwrap(),
+            "--checkpoint",
+            ck.to_str().unwrap(),
+            "--quiet",
+        ]))
+        .unwrap();
+        // dt = 0.005136: the clock ends on the step nearest to 0.03 (6 steps), a row per 0.01.
+        assert_eq!(summary.steps, 6);
+        assert_eq!(summary.rows_written, 4);
         let _ = std::fs::remove_dir_all(&d);
     }
 }

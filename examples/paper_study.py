@@ -109,9 +109,10 @@ def _grid_subset():
         # (a) the paper's scene at N = 20 000, a second seed
         Run(n=20000, seed=2, clusters_at=(30.0, 60.0, 90.0)),
     ]
-    # (b) phi and K at N = 5000, two seeds, to t* = 60
-    for phi, k in ((0.030, 1.0), (0.137, 1.0), (0.076, 0.4), (0.076, 5.0)):
-        for seed in (1, 2):
+    # (b) phi and K at N = 5000, two seeds, to t* = 60: seed 1 of every scene first, so a short
+    # budget still covers each phi and K once
+    for seed in (1, 2):
+        for phi, k in ((0.030, 1.0), (0.137, 1.0), (0.076, 0.4), (0.076, 5.0)):
             runs.append(Run(n=5000, phi=phi, K=k, seed=seed, t_end=60.0,
                             clusters_at=(20.0, 40.0, 60.0)))
     # (c) the paper's default charge exchange C_dq = 0.01 at the paper's scene
@@ -390,6 +391,35 @@ def bjerrum_rows(md_runs, kinetic, share=0.1):
     return rows
 
 
+def print_tables(agreement, bjerrum, instability):
+    """The study's tables in Markdown on stdout (docs/study-kinetic-vs-md.md quotes them)."""
+    print("\n(kinetic - MD)/MD, seed mean ± sd (one seed: no sd)")
+    print("| scene | N | seeds | t* | variant | n* | T* | ⟨δq²⟩* | B |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    cells = {}
+    for row in agreement:
+        phi, k, c, n, seeds, t, key, _, _, variant, _, dev, sd = row
+        cell = dev if sd == "" else f"{float(dev):+.3f} ± {float(sd):.3f}"
+        if sd == "" and dev != "":
+            cell = f"{float(dev):+.3f}"
+        cells.setdefault((phi, k, c, n, seeds, t, variant), {})[key] = cell
+    for (phi, k, c, n, seeds, t, variant), by_key in cells.items():
+        print(f"| {scene_title((phi, k, c))} | {n} | {seeds} | {t} | {variant} | "
+              + " | ".join(by_key.get(key, "") for key in MD_KEYS) + " |")
+    print("\nB: largest while no cluster holds 10 % of N (t*), first t* with B > 1, "
+          "t* when a cluster first holds 10 %, kinetic largest B (integrals, Enskog on)")
+    print("| run | t* reached | B max (t*) | B > 1 from | 10 % cluster at | kinetic B max |")
+    print("|---|---|---|---|---|---|")
+    for row in bjerrum:
+        print(f"| {row[0]} | {row[6]} | {row[7]} ({row[8]}) | {row[9] or '–'} | "
+              f"{row[10] or '–'} | {row[11]} |")
+    print("\nshear-instability length L_c against the box L")
+    print("| run | t* | T* | ζ | L_c | L | L/L_c | Ma | largest/N |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for row in instability:
+        print("| " + " | ".join(str(x) for x in [row[0]] + row[5:]) + " |")
+
+
 def _plt():
     import matplotlib
 
@@ -467,8 +497,9 @@ def plot_b(md_runs, kinetic, png):
     plt.close(fig)
 
 
-def plot_series(md_runs, column, ylabel, png, scale=None):
-    """One curve per run (colour per scene, line style per N) of `column` against t*."""
+def plot_series(md_runs, column, ylabel, png, scale=None, references=()):
+    """One curve per run (colour per scene, line style per N) of `column` against t*, with
+    horizontal reference lines (value, label)."""
     plt = _plt()
     scenes = sorted({r.scene for r in md_runs})
     colour = {s: COLOURS[i % len(COLOURS)] for i, s in enumerate(scenes)}
@@ -480,6 +511,9 @@ def plot_series(md_runs, column, ylabel, png, scale=None):
         y = md[column][keep] / (r.n if scale == "per_monomer" else 1)
         ax.plot(md["t_star"][keep], np.where(y > 0, y, np.nan), style[r.n], lw=0.8,
                 color=colour[r.scene], label=f"{scene_title(r.scene)}, N = {r.n}, s{r.seed}")
+    for value, label in references:
+        ax.axhline(value, color="tab:gray", ls="--", lw=0.8)
+        ax.text(ax.get_xlim()[0], value, f" {label}", fontsize=7, va="bottom")
     ax.set_xscale("log")
     if scale == "per_monomer":
         ax.set_yscale("log")
@@ -554,18 +588,21 @@ def report(runs, paths, prefix):
                                                                  "dq2_star", "B", "d_star")])
     write_csv(paths.data / f"{prefix}_kinetic.csv",
               ["phi", "K", "C_dq", "variant", "t_star", "n", "T", "dq2", "B", "d"], kin_rows)
+    agreement = agreement_rows(md_runs, kinetic)
     write_csv(paths.data / f"{prefix}_agreement.csv",
               ["phi", "K", "C_dq", "N", "seeds", "t_star", "observable", "md_mean", "md_sd",
-               "variant", "kinetic", "rel_dev_mean", "rel_dev_sd"],
-              agreement_rows(md_runs, kinetic))
+               "variant", "kinetic", "rel_dev_mean", "rel_dev_sd"], agreement)
+    bjerrum = bjerrum_rows(md_runs, kinetic)
+    instability = instability_rows(md_runs)
     write_csv(paths.data / f"{prefix}_B.csv",
               ["run", "N", "phi", "K", "C_dq", "seed", "t_reached", "B_max_finite",
                "t_B_max_finite", "t_first_B_above_1", "t_largest_10pct"]
               + [f"B_max_kinetic {v}" for v in kinetic[next(iter(kinetic))][1]],
-              bjerrum_rows(md_runs, kinetic))
+              bjerrum)
     write_csv(paths.data / f"{prefix}_instability.csv",
               ["run", "N", "phi", "K", "C_dq", "t_star", "T", "zeta", "L_c", "L", "L_over_L_c",
-               "Ma", "largest_share"], instability_rows(md_runs))
+               "Ma", "largest_share"], instability)
+    print_tables(agreement, bjerrum, instability)
     pngs = []
     for scene in kinetic:
         png = paths.png / f"{prefix}_fig3_{scene_label(scene)}.png"
@@ -574,7 +611,10 @@ def report(runs, paths, prefix):
     pngs.append(paths.png / f"{prefix}_B.png")
     plot_b(md_runs, kinetic, pngs[-1])
     pngs.append(paths.png / f"{prefix}_fig5_Df.png")
-    plot_series(md_runs, "D_f", "D_f (clusters ≥ 10 monomers)", pngs[-1])
+    # The paper's Fig. 5d reference values: ballistic cluster-cluster and diffusion-limited
+    # particle-cluster aggregation.
+    plot_series(md_runs, "D_f", "$D_f$ (clusters ≥ 10 monomers)", pngs[-1],
+                references=((1.94, "BCCA 1.94"), (2.46, "DLPCA 2.46")))
     pngs.append(paths.png / f"{prefix}_largest.png")
     plot_series(md_runs, "largest_cluster", "largest cluster / N", pngs[-1],
                 scale="per_monomer")
