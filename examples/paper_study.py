@@ -368,9 +368,16 @@ def instability_rows(md_runs):
             if res is None:
                 continue
             l_c, zeta = res
+            # The Mach number's noise floor sqrt(N_occ / N_agg) (docs/analysis-flow.md) with
+            # every one of the M^3 flow cells (edge >= 10, the FMU's default) occupied: an upper
+            # bound, so Ma_flow = sqrt(Ma^2 - floor^2) is a lower bound of the flow's Mach number.
+            cells = max(1, math.floor(box_length(r) / 10.0)) ** 3
+            floor = math.sqrt(cells / md["N_agg"][i])
+            ma = md["Ma"][i]
             rows.append([r.name, r.n, *r.scene, target, _fmt(md["T"][i]), _fmt(zeta),
                          _fmt(l_c), _fmt(box_length(r)), _fmt(box_length(r) / l_c),
-                         _fmt(md["Ma"][i]), _fmt(md["largest_cluster"][i] / r.n)])
+                         _fmt(ma), _fmt(floor), _fmt(math.sqrt(max(0.0, ma * ma - floor * floor))),
+                         _fmt(md["largest_cluster"][i] / r.n)])
     return rows
 
 
@@ -414,8 +421,8 @@ def print_tables(agreement, bjerrum, instability):
         print(f"| {row[0]} | {row[6]} | {row[7]} ({row[8]}) | {row[9] or '–'} | "
               f"{row[10] or '–'} | {row[11]} |")
     print("\nshear-instability length L_c against the box L")
-    print("| run | t* | T* | ζ | L_c | L | L/L_c | Ma | largest/N |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| run | t* | T* | ζ | L_c | L | L/L_c | Ma | Ma floor | Ma flow | largest/N |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for row in instability:
         print("| " + " | ".join(str(x) for x in [row[0]] + row[5:]) + " |")
 
@@ -601,7 +608,7 @@ def report(runs, paths, prefix):
               bjerrum)
     write_csv(paths.data / f"{prefix}_instability.csv",
               ["run", "N", "phi", "K", "C_dq", "t_star", "T", "zeta", "L_c", "L", "L_over_L_c",
-               "Ma", "largest_share"], instability)
+               "Ma", "Ma_floor", "Ma_flow", "largest_share"], instability)
     print_tables(agreement, bjerrum, instability)
     pngs = []
     for scene in kinetic:
