@@ -518,9 +518,12 @@ def plot_series(md_runs, column, ylabel, png, scale=None, references=()):
         y = md[column][keep] / (r.n if scale == "per_monomer" else 1)
         ax.plot(md["t_star"][keep], np.where(y > 0, y, np.nan), style[r.n], lw=0.8,
                 color=colour[r.scene], label=f"{scene_title(r.scene)}, N = {r.n}, s{r.seed}")
+    # The t* range of the runs even where no value is positive (D_f undefined early).
+    t_all = np.concatenate([md["t_star"][md["t_star"] > 0] for md in md_runs.values()])
+    ax.set_xlim(t_all.min(), t_all.max())
     for value, label in references:
         ax.axhline(value, color="tab:gray", ls="--", lw=0.8)
-        ax.text(ax.get_xlim()[0], value, f" {label}", fontsize=7, va="bottom")
+        ax.text(0.01, value, label, fontsize=7, va="bottom", transform=ax.get_yaxis_transform())
     ax.set_xscale("log")
     if scale == "per_monomer":
         ax.set_yscale("log")
