@@ -398,7 +398,24 @@ def bjerrum_rows(md_runs, kinetic, share=0.1):
     return rows
 
 
-def print_tables(agreement, bjerrum, instability):
+# t* windows of the D_f table (Fig. 5d in numbers).
+DF_WINDOWS = ((25, 35), (35, 50), (50, 70), (70, 100), (100, 150), (150, 200))
+
+
+def df_window_rows(md_runs):
+    """Per run: the mean of the CSV's D_f (where defined, > 0) over each window of t*."""
+    rows = []
+    for r, md in md_runs.items():
+        t, d = md["t_star"], md["D_f"]
+        means = []
+        for a, b in DF_WINDOWS:
+            m = (t >= a) & (t < b) & (d > 0)
+            means.append(f"{d[m].mean():.2f}" if m.any() else "–")
+        rows.append([r.name] + means)
+    return rows
+
+
+def print_tables(agreement, bjerrum, instability, df_rows=()):
     """The study's tables in Markdown on stdout (docs/study-kinetic-vs-md.md quotes them)."""
     print("\n(kinetic - MD)/MD, seed mean ± sd (one seed: no sd)")
     print("| scene | N | seeds | t* | variant | n* | T* | ⟨δq²⟩* | B |")
@@ -420,6 +437,11 @@ def print_tables(agreement, bjerrum, instability):
     for row in bjerrum:
         print(f"| {row[0]} | {row[6]} | {row[7]} ({row[8]}) | {row[9] or '–'} | "
               f"{row[10] or '–'} | {row[11]} |")
+    print("\nD_f, mean over t* windows")
+    print("| run | " + " | ".join(f"{a}–{b}" for a, b in DF_WINDOWS) + " |")
+    print("|---|" + "---|" * len(DF_WINDOWS))
+    for row in df_rows:
+        print("| " + " | ".join(row) + " |")
     print("\nshear-instability length L_c against the box L")
     print("| run | t* | T* | ζ | L_c | L | L/L_c | Ma | Ma floor | Ma flow | largest/N |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -612,7 +634,7 @@ def report(runs, paths, prefix):
     write_csv(paths.data / f"{prefix}_instability.csv",
               ["run", "N", "phi", "K", "C_dq", "t_star", "T", "zeta", "L_c", "L", "L_over_L_c",
                "Ma", "Ma_floor", "Ma_flow", "largest_share"], instability)
-    print_tables(agreement, bjerrum, instability)
+    print_tables(agreement, bjerrum, instability, df_window_rows(md_runs))
     pngs = []
     for scene in kinetic:
         png = paths.png / f"{prefix}_fig3_{scene_label(scene)}.png"
