@@ -432,7 +432,8 @@ def print_tables(agreement, bjerrum, instability, df_rows=()):
               + " | ".join(by_key.get(key, "") for key in MD_KEYS) + " |")
     print("\nB: largest while no cluster holds 10 % of N (t*), first t* with B > 1, "
           "t* when a cluster first holds 10 %, kinetic largest B (integrals, Enskog on)")
-    print("| run | t* reached | B max (t*) | B > 1 from | 10 % cluster at | kinetic B max |")
+    print("| run | t* reached | B max (t*) | B > 1 from | 10 % cluster at "
+          "| kinetic B max (scene's t* range) |")
     print("|---|---|---|---|---|---|")
     for row in bjerrum:
         print(f"| {row[0]} | {row[6]} | {row[7]} ({row[8]}) | {row[9] or '–'} | "
