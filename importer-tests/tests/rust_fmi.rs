@@ -206,8 +206,8 @@ fn kinetic_fmus_run_the_default_experiment_as_the_library_does() {
     let end2 = cs2_default_experiment("ChargedGasKinetic.fmu", d, &[]);
     let end3 = cs3_default_experiment("ChargedGasKinetic3.fmu", d, &[]);
     assert_eq!(
-        end2.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-        end3.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+        bits(&end2),
+        bits(&end3),
         "2.0 and 3.0 after the default experiment"
     );
     // The library by hand, without any FMI layer: KineticSim to the same reduced end time.
@@ -245,8 +245,8 @@ fn md_fmus_run_the_default_experiment_as_the_library_does() {
     let end2 = cs2_default_experiment("ChargedGasMD.fmu", d, &n);
     let end3 = cs3_default_experiment("ChargedGasMD3.fmu", d, &n);
     assert_eq!(
-        end2.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-        end3.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+        bits(&end2),
+        bits(&end3),
         "2.0 and 3.0 after the default experiment"
     );
     let vrs = scalar_reals(d);
@@ -301,6 +301,28 @@ fn md3_size_distribution_arrays_read_through_rust_fmi_add_up() {
     );
 }
 
+/// Explicit Euler from `x` with step `h` through `derivatives_at(t, x, dx)` (an importer's
+/// set_time / set_continuous_states / derivatives), each step's derivatives bit-equal to
+/// `reference`'s.
+fn euler_against(
+    label: &str,
+    mut x: Vec<f64>,
+    reference: &[Vec<f64>],
+    h: f64,
+    mut derivatives_at: impl FnMut(f64, &[f64], &mut [f64]),
+) {
+    let mut dx = vec![0.0; x.len()];
+    for (k, want) in reference.iter().enumerate() {
+        derivatives_at(k as f64 * h, &x, &mut dx);
+        assert_eq!(bits(&dx), bits(want), "{label} derivatives at step {k}");
+        x = x.iter().zip(&dx).map(|(x, dx)| x + h * dx).collect();
+    }
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
 /// Model Exchange under rust-fmi (2.0 and 3.0): the start states, nominals and derivatives, and
 /// 100 explicit Euler steps driven through set_time/set_continuous_states/get_derivatives, equal
 /// the library's Model Exchange bit for bit.
@@ -332,7 +354,6 @@ fn kinetic_model_exchange_under_rust_fmi_equals_the_library() {
         reference.push(dx.clone());
         x = x.iter().zip(&dx).map(|(x, dx)| x + h * dx).collect();
     }
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
 
     {
         use fmi::fmi2::instance::{Common as _, ModelExchange as _};
@@ -348,19 +369,17 @@ fn kinetic_model_exchange_under_rust_fmi_equals_the_library() {
         me.new_discrete_states(&mut flags).expect("event iteration");
         assert!(!flags.discrete_states_need_update && !flags.terminate_simulation);
         me.enter_continuous_time_mode().expect("continuous time");
-        let (mut x, mut nom, mut dx) = (vec![0.0; nx], vec![0.0; nx], vec![0.0; nx]);
+        let (mut x, mut nom) = (vec![0.0; nx], vec![0.0; nx]);
         me.get_continuous_states(&mut x).expect("states");
         me.get_nominals_of_continuous_states(&mut nom)
             .expect("nominals");
         assert_eq!(bits(&x), bits(&x0), "2.0 start states");
         assert_eq!(bits(&nom), bits(&nominals), "2.0 nominals");
-        for (k, want) in reference.iter().enumerate() {
-            me.set_time(k as f64 * h).expect("set time");
-            me.set_continuous_states(&x).expect("set states");
-            me.get_derivatives(&mut dx).expect("derivatives");
-            assert_eq!(bits(&dx), bits(want), "2.0 derivatives at step {k}");
-            x = x.iter().zip(&dx).map(|(x, dx)| x + h * dx).collect();
-        }
+        euler_against("2.0", x, &reference, h, |t, x, dx| {
+            me.set_time(t).expect("set time");
+            me.set_continuous_states(x).expect("set states");
+            me.get_derivatives(dx).expect("derivatives");
+        });
     }
     {
         use fmi::fmi3::{Common as _, Fmi3Model as _, ModelExchange as _};
@@ -375,20 +394,18 @@ fn kinetic_model_exchange_under_rust_fmi_equals_the_library() {
             .expect("event iteration");
         assert!(!flags.discrete_states_need_update && !flags.terminate_simulation);
         me.enter_continuous_time_mode().expect("continuous time");
-        let (mut x, mut nom, mut dx) = (vec![0.0; nx], vec![0.0; nx], vec![0.0; nx]);
+        let (mut x, mut nom) = (vec![0.0; nx], vec![0.0; nx]);
         me.get_continuous_states(&mut x).expect("states");
         me.get_nominals_of_continuous_states(&mut nom)
             .expect("nominals");
         assert_eq!(bits(&x), bits(&x0), "3.0 start states");
         assert_eq!(bits(&nom), bits(&nominals), "3.0 nominals");
-        for (k, want) in reference.iter().enumerate() {
-            me.set_time(k as f64 * h).expect("set time");
-            me.set_continuous_states(&x).expect("set states");
-            me.get_continuous_state_derivatives(&mut dx)
+        euler_against("3.0", x, &reference, h, |t, x, dx| {
+            me.set_time(t).expect("set time");
+            me.set_continuous_states(x).expect("set states");
+            me.get_continuous_state_derivatives(dx)
                 .expect("derivatives");
-            assert_eq!(bits(&dx), bits(want), "3.0 derivatives at step {k}");
-            x = x.iter().zip(&dx).map(|(x, dx)| x + h * dx).collect();
-        }
+        });
     }
 }
 
