@@ -510,7 +510,7 @@ fn named(msg: &str) -> Option<&str> {
 #[test]
 fn the_documentation_lists_every_parameter_with_unit_default_range_and_labels() {
     for d in descriptions() {
-        let html = d.to_html();
+        let html = d.to_html(chargedgas::fmus::documentation(d));
         for v in d.variables {
             assert!(
                 html.contains(&format!("<td><code>{}</code></td>", v.name)),

@@ -170,7 +170,7 @@ fn run() -> Result<(), String> {
             let path = package(
                 version,
                 &xml,
-                &d.to_html(),
+                &d.to_html(chargedgas::fmus::documentation(d)),
                 d.model_identifier,
                 &lib,
                 &o.out,

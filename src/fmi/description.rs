@@ -525,9 +525,6 @@ pub struct ModelDescription {
     /// importer asks (providesIntermediateUpdate, mightReturnEarlyFromDoStep and
     /// canReturnEarlyAfterIntermediateUpdate; docs/fmi.md, "FMI 3.0").
     pub intermediate_update: bool,
-    /// An HTML fragment for documentation/index.html (what the model is, its variants and
-    /// their limits); the variable table is appended to it.
-    pub documentation: &'static str,
 }
 
 impl ModelDescription {
@@ -884,9 +881,11 @@ impl ModelDescription {
     }
 
     /// documentation/index.html, generated from the same table as the XML: the model's own
-    /// text, then the parameters (name, meaning, unit, default, valid range, value reference),
-    /// the calculated parameters and outputs, the enumeration labels, the Real types and units.
-    pub fn to_html(&self) -> String {
+    /// text `documentation` (an HTML fragment: what the model is, its variants and their
+    /// limits; kept out of the description so that the FMU binary does not carry it), then the
+    /// parameters (name, meaning, unit, default, valid range, value reference), the calculated
+    /// parameters and outputs, the enumeration labels, the Real types and units.
+    pub fn to_html(&self, documentation: &str) -> String {
         let e = xml_escape;
         let mut h = String::new();
         let _ = writeln!(
@@ -898,7 +897,7 @@ impl ModelDescription {
             e(self.model_name),
             e(self.description)
         );
-        h.push_str(self.documentation);
+        h.push_str(documentation);
         let unit = |v: &Variable| match v.kind {
             Kind::Real { ty, .. } => format!("{} ({})", e(ty.unit), e(ty.quantity)),
             _ => String::new(),

@@ -77,7 +77,6 @@ static DESCRIPTION: ModelDescription = ModelDescription {
     can_serialize_fmu_state: true,
     model_exchange: false,
     intermediate_update: false,
-    documentation: "<p>toy</p>",
 };
 
 impl Model for Decay {

@@ -317,10 +317,11 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
     model_exchange: true,
     // One step is one bounded integrator call, not cut into chunks: no intermediate updates.
     intermediate_update: false,
-    documentation: DOCUMENTATION,
 };
 
-const DOCUMENTATION: &str = "\
+/// The model's text for documentation/index.html ([`ModelDescription::to_html`]); only the
+/// packager uses it, so the FMU binary does not carry it.
+pub const DOCUMENTATION: &str = "\
 <h2>Model</h2>\
 <p>The reduced kinetic model of Singh &amp; Mazza, Eqs. 5-8: the number density n, granular \
 temperature T and charge variance &lt;dq^2&gt; of a quasi-monodisperse population of aggregates, \

@@ -491,10 +491,11 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
     model_exchange: false,
     // Long steps: intermediate updates after each chunk of MD steps, early return on request.
     intermediate_update: true,
-    documentation: DOCUMENTATION,
 };
 
-const DOCUMENTATION: &str = "\
+/// The model's text for documentation/index.html ([`ModelDescription::to_html`]); only the
+/// packager uses it, so the FMU binary does not carry it.
+pub const DOCUMENTATION: &str = "\
 <h2>Model</h2>\
 <p>N monomers (diameter d0, mass m0) in a periodic cube at filling fraction phi, with \
 viscoelastic Hertz contacts (E, D), charge exchange dq = C_dq |v.n|^eta once per collision, and \

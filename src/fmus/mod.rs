@@ -17,6 +17,16 @@ pub static FMU_TYPES: [FmuType; 2] = [
     FmuType::of::<md::MdFmu>(),
 ];
 
+/// The text of documentation/index.html of the FMU described by `d` (the packager's; the FMU
+/// binary does not need it): the kinetic or the MD model's, by GUID; empty for another FMU.
+pub fn documentation(d: &crate::fmi::ModelDescription) -> &'static str {
+    match d.guid {
+        g if g == kinetic::DESCRIPTION.guid => kinetic::DOCUMENTATION,
+        g if g == md::DESCRIPTION.guid => md::DOCUMENTATION,
+        _ => "",
+    }
+}
+
 crate::export_fmi2_instantiate!(&FMU_TYPES);
 crate::export_fmi3_instantiate!(&FMU_TYPES);
 
