@@ -60,7 +60,6 @@ static DESCRIPTION: ModelDescription = ModelDescription {
     can_serialize_fmu_state: false,
     model_exchange: false,
     intermediate_update: false,
-    documentation: "",
 };
 
 impl Model for Idle {
