@@ -1192,7 +1192,8 @@ fn a_call_from_inside_the_intermediate_update_is_refused_and_the_step_goes_on() 
     assert!(
         f.env.log.iter().any(|(s, m)| *s == fmi3Status::Error
             && m.contains("fmi3GetFloat64")
-            && m.contains("another FMI call on this instance is running")),
+            && m.contains("another FMI call on this instance is running")
+            && !m.contains("  ")),
         "{:?}",
         f.env.log
     );

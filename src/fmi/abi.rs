@@ -65,7 +65,9 @@ impl Component {
             self.logger.log_failure(
                 function,
                 &Failure::error(
-                    "called while another FMI call on this instance is running (from inside                      one of its callbacks, or from a second thread); the standard allows                      neither: refused, the running call goes on unaffected",
+                    "called while another FMI call on this instance is running (from inside \
+                     one of its callbacks, or from a second thread); the standard allows \
+                     neither: refused, the running call goes on unaffected",
                 ),
             );
             return false;
