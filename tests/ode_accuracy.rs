@@ -3,7 +3,7 @@
 //! and a linear decay chain whose time scales span 1e-2 … 1e4.
 
 use chargedgas::ode::{
-    rosenbrock_step, Integrator, Method, OdeSystem, OutOfDomain, Settings, Tolerances,
+    fixed_step, Integrator, Method, OdeSystem, OutOfDomain, Settings, Tolerances,
 };
 
 /// y1' = cos(t)·y1 (y1 = e^{sin t}, non-autonomous: exercises the ∂f/∂t terms),
@@ -39,7 +39,7 @@ fn fixed_step_error(method: Method, n: usize) -> f64 {
     let h = 1.0 / n as f64;
     let mut y = smooth_exact(0.0);
     for i in 0..n {
-        y = rosenbrock_step(method, &Smooth, i as f64 * h, &y, h)
+        y = fixed_step(method, &Smooth, i as f64 * h, &y, h)
             .expect("smooth problem")
             .y;
     }
@@ -72,7 +72,7 @@ fn embedded_error_estimate_has_the_order_of_the_local_error() {
     for method in [Method::Rodas4, Method::Rodas5P] {
         let p = method.order() as f64;
         let est = |h: f64| {
-            let s = rosenbrock_step(method, &Smooth, 0.3, &smooth_exact(0.3), h).expect("step");
+            let s = fixed_step(method, &Smooth, 0.3, &smooth_exact(0.3), h).expect("step");
             s.error_estimate.iter().map(|e| e.abs()).fold(0.0, f64::max)
         };
         let observed = (est(0.1) / est(0.05)).log2();

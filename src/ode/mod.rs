@@ -2,25 +2,28 @@
 //! integrator that advances them (see [`Integrator`]). Knows nothing of the physics that defines f.
 //!
 //! - [`OdeSystem`]: the right-hand side, its Jacobian and ∂f/∂t (finite-difference defaults).
-//! - [`Integrator`]: adaptive Rosenbrock integration (Rodas5P by default, Rodas4 as an option)
-//!   that lands exactly on requested times, rejects steps whose stages leave the domain or turn
+//! - [`Integrator`]: adaptive integration (Rosenbrock: Rodas5P by default, Rodas4; explicit:
+//!   DOP853; [`Method::Auto`]: DOP853 while the problem is not stiff, Rodas5P while it is) that
+//!   lands exactly on requested times, rejects steps whose stages leave the domain or turn
 //!   non-finite, and keeps all its state in one plain, serializable [`IntegratorState`].
-//! - [`rosenbrock_step`]: one fixed step of a method, for order checks and experiments.
-//! - [`Interpolant`]: Rodas5P's continuous extension of a step (4th order), which
-//!   [`Integrator::advance_through_interpolated`] uses for outputs between its steps.
+//! - [`fixed_step`]: one fixed step of a method, for order checks and experiments.
+//! - [`Interpolant`]: Rodas5P's continuous extension of a step (4th order);
+//!   [`Integrator::advance_through_interpolated`] uses it, or DOP853's (7th order), for outputs
+//!   between its steps.
 //!
 //! Design notes and measurements: `docs/solver.md`, `docs/solver-work-precision.md`.
 
 use std::fmt;
 
+mod dop853;
 mod linalg;
 mod serde_array;
 mod solver;
 mod tableau;
 
 pub use solver::{
-    check_time_grid, rosenbrock_step, Integrator, IntegratorState, Interpolant, Method, Settings,
-    SolveError, Stats, StepFailure, StepResult, Tolerances,
+    check_time_grid, fixed_step, AutoSwitch, Integrator, IntegratorState, Interpolant, Method,
+    Settings, SolveError, Stats, StepFailure, StepResult, Tolerances,
 };
 
 /// The right-hand side left the model's domain (a rate is non-finite, a state component is

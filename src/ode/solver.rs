@@ -1,4 +1,5 @@
-//! The adaptive Rosenbrock integrator: error control per component (rtol, atol[i]), a PI
+//! The adaptive integrator: Rosenbrock methods for stiff problems, DOP853 for non-stiff ones and
+//! `Method::Auto` switching between the two; error control per component (rtol, atol[i]), a PI
 //! step-size controller, exact landing on requested times, rejection of steps whose stages leave
 //! the domain or turn non-finite, and all state in one plain `Copy` struct.
 //!
@@ -7,32 +8,109 @@
 
 #![allow(clippy::needless_range_loop)] // index loops read like the matrix algebra they are
 
+use super::dop853;
 use super::linalg::Lu;
 use super::tableau::{Tableau, RODAS4, RODAS5P};
 use super::{serde_array, OdeSystem, OutOfDomain};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-/// Which Rosenbrock method advances the solution.
+/// Which method advances the solution.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Method {
-    /// Rodas5P (Steinebach 2023), order 5(4), 8 stages, 1 LU per step. The default: fewest
-    /// steps for rtol ≤ 1e-6 (see `docs/solver-work-precision.md`).
+    /// Rodas5P (Steinebach 2023), order 5(4), 8 stages, 1 Jacobian and 1 LU per step. The
+    /// default: fewest steps for rtol ≤ 1e-6 among the stiff methods (see
+    /// `docs/solver-work-precision.md`).
     #[default]
     Rodas5P,
-    /// Rodas4 (Hairer & Wanner), order 4(3), 6 stages, 1 LU per step.
+    /// Rodas4 (Hairer & Wanner), order 4(3), 6 stages, 1 Jacobian and 1 LU per step.
     Rodas4,
+    /// DOP853 (Dormand & Prince), explicit, order 8 with 5th- and 3rd-order error estimates,
+    /// 12 stages (11 new f evaluations per step), no Jacobian: the fewest f evaluations on a
+    /// non-stiff problem at tight tolerances; on a stiff one its steps are bounded by stability.
+    Dop853,
+    /// DOP853 while the problem is not stiff, Rodas5P while it is. Starts with DOP853; switches
+    /// to Rodas5P when DOP853's stiffness test (h·|λ| > 6.1 along the step) fires on 15 accepted
+    /// steps without 6 calm ones in a row between them (Hairer's rule in DOP853), and back when
+    /// h·ρ ≤ 3 on 15 Rodas5P steps in a row, ρ bounding the Jacobian's spectral radius (row sums
+    /// of |J| in the error weights' scaling). See `docs/solver.md`.
+    Auto,
 }
 
 impl Method {
-    /// Classical order of the solution.
+    /// Classical order of the solution (Auto: of its explicit half).
     pub fn order(self) -> u32 {
+        Family::first_of(self).order()
+    }
+}
+
+/// The method one step is taken with: Auto is DOP853 or Rodas5P at any one time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Family {
+    Rodas5P,
+    Rodas4,
+    Dop853,
+}
+
+impl Family {
+    /// The family a method's first step is taken with.
+    fn first_of(method: Method) -> Self {
+        match method {
+            Method::Rodas5P => Family::Rodas5P,
+            Method::Rodas4 => Family::Rodas4,
+            Method::Dop853 | Method::Auto => Family::Dop853,
+        }
+    }
+
+    fn order(self) -> u32 {
         match self {
-            Method::Rodas5P => 5,
-            Method::Rodas4 => 4,
+            Family::Rodas5P => 5,
+            Family::Rodas4 => 4,
+            Family::Dop853 => 8,
+        }
+    }
+
+    /// The step-size controller's exponent is 1/k with this k: the error estimate is O(h^k).
+    fn error_order(self) -> f64 {
+        f64::from(match self {
+            Family::Rodas5P => RODAS5P.error_order,
+            Family::Rodas4 => RODAS4.error_order,
+            Family::Dop853 => 8,
+        })
+    }
+
+    /// Stages per step: a failure at stage `stages()` is one at the step's end point.
+    fn stages(self) -> usize {
+        match self {
+            Family::Rodas5P => 8,
+            Family::Rodas4 => 6,
+            Family::Dop853 => dop853::STAGES,
         }
     }
 }
+
+/// [`Method::Auto`]'s switching test: which half takes the next step and the counts of its
+/// rule (see [`Method::Auto`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct AutoSwitch {
+    /// Rodas5P takes the next step.
+    pub stiff: bool,
+    /// DOP853: accepted steps whose stiffness test fired since the count was last cleared.
+    pub stiff_steps: u32,
+    /// DOP853: accepted steps in a row whose test did not fire (6 clear `stiff_steps`);
+    /// Rodas5P: accepted steps in a row with h·ρ ≤ 3.
+    pub calm_steps: u32,
+}
+
+/// DOP853 → Rodas5P after this many accepted steps with h·|λ| > 6.1 (Hairer's DOP853).
+const STIFF_STEPS_TO_SWITCH: u32 = 15;
+/// This many calm DOP853 steps in a row clear the count of stiff ones (Hairer's DOP853).
+const CALM_STEPS_TO_CLEAR: u32 = 6;
+/// Rodas5P → DOP853 after this many accepted steps in a row with h·ρ ≤ `CALM_H_RHO`.
+const CALM_STEPS_TO_SWITCH: u32 = 15;
+/// Half of DOP853's stability limit on the negative real axis (≈ 6): hysteresis against
+/// switching back and forth.
+const CALM_H_RHO: f64 = 3.0;
 
 /// Error tolerances: a step is accepted when the RMS over components of
 /// `err_i / (atol[i] + rtol·max(|y_i|, |y_new,i|))` is ≤ 1.
@@ -152,6 +230,12 @@ pub struct Stats {
     pub jac_evals: u64,
     /// LU decompositions of the iteration matrix.
     pub lu_decomps: u64,
+    /// Accepted steps taken with DOP853 (all of them for `Method::Dop853`).
+    #[serde(default)]
+    pub explicit_steps: u64,
+    /// `Method::Auto`'s switches between DOP853 and Rodas5P.
+    #[serde(default)]
+    pub switches: u64,
 }
 
 impl Stats {
@@ -179,6 +263,9 @@ pub struct IntegratorState<const N: usize> {
     pub tolerances: Tolerances<N>,
     pub settings: Settings,
     pub stats: Stats,
+    /// `Method::Auto`'s switching test (unused by the other methods).
+    #[serde(default)]
+    pub auto: AutoSwitch,
 }
 
 /// Why one step attempt failed.
@@ -304,14 +391,15 @@ impl fmt::Display for SolveError {
 
 impl std::error::Error for SolveError {}
 
-/// Result of one fixed Rosenbrock step.
+/// Result of one fixed step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepResult<const N: usize> {
     /// The solution after the step.
     pub y: [f64; N],
-    /// The embedded local error estimate (unscaled).
+    /// The embedded local error estimate (unscaled; DOP853: its 5th-order one, O(h^6)).
     pub error_estimate: [f64; N],
-    /// The step's continuous extension (Rodas5P; `None` for Rodas4, which has none here).
+    /// The step's continuous extension (Rodas5P; `None` for Rodas4, which has none here, and
+    /// for DOP853, whose extension needs three more evaluations of f).
     pub interpolant: Option<Interpolant<N>>,
 }
 
@@ -340,9 +428,10 @@ impl<const N: usize> Interpolant<N> {
     }
 }
 
-/// One step of size `h` of `method` from (t, y), with a fresh Jacobian: for order checks and
-/// experiments. The adaptive integrator does the same arithmetic.
-pub fn rosenbrock_step<const N: usize>(
+/// One step of size `h` of `method` from (t, y) (Rosenbrock methods with a fresh Jacobian;
+/// Auto: its first half, DOP853): for order checks and experiments. The adaptive integrator
+/// does the same arithmetic.
+pub fn fixed_step<const N: usize>(
     method: Method,
     sys: &(impl OdeSystem<N> + ?Sized),
     t: f64,
@@ -350,11 +439,31 @@ pub fn rosenbrock_step<const N: usize>(
     h: f64,
 ) -> Result<StepResult<N>, StepFailure> {
     let f0 = checked_rhs(sys, t, y, 0)?;
-    let frozen = Frozen::at(sys, t, y, f0).map_err(|reason| StepFailure::Jacobian { reason })?;
     let mut rhs_evals = 0;
-    match method {
-        Method::Rodas5P => stages(&RODAS5P, sys, &frozen, h, &mut rhs_evals),
-        Method::Rodas4 => stages(&RODAS4, sys, &frozen, h, &mut rhs_evals),
+    let family = Family::first_of(method);
+    if family == Family::Dop853 {
+        let step = dop853::step(sys, t, y, &f0, h, &mut rhs_evals)?;
+        return Ok(StepResult {
+            y: step.y,
+            error_estimate: step.error_estimate_5(),
+            interpolant: None,
+        });
+    }
+    let frozen = Frozen::at(sys, t, y, f0).map_err(|reason| StepFailure::Jacobian { reason })?;
+    rosenbrock_stages(family, sys, &frozen, h, &mut rhs_evals)
+}
+
+/// The stages of one step of a Rosenbrock family.
+fn rosenbrock_stages<const N: usize>(
+    family: Family,
+    sys: &(impl OdeSystem<N> + ?Sized),
+    frozen: &Frozen<N>,
+    h: f64,
+    rhs_evals: &mut u64,
+) -> Result<StepResult<N>, StepFailure> {
+    match family {
+        Family::Rodas4 => stages(&RODAS4, sys, frozen, h, rhs_evals),
+        _ => stages(&RODAS5P, sys, frozen, h, rhs_evals),
     }
 }
 
@@ -396,7 +505,7 @@ impl<const N: usize> Frozen<N> {
 }
 
 /// f(t, y), mapping a domain error or a non-finite component to the stage's `StepFailure`.
-fn checked_rhs<const N: usize>(
+pub(super) fn checked_rhs<const N: usize>(
     sys: &(impl OdeSystem<N> + ?Sized),
     t: f64,
     y: &[f64; N],
@@ -544,6 +653,7 @@ impl<const N: usize> Integrator<N> {
             tolerances,
             settings,
             stats: Stats::default(),
+            auto: AutoSwitch::default(),
         })
     }
 
@@ -666,10 +776,11 @@ impl<const N: usize> Integrator<N> {
 
     /// Like [`Self::advance_through`], but lands only on the last time: the steps follow the
     /// error control alone, and y at the earlier times comes from the continuous extension of
-    /// the step that covers each (Rodas5P, 4th order; exactly y where a time equals a step's
-    /// end). Ends at `times.last()` bit for bit, the same state [`Self::advance_to`] of that time
-    /// reaches. `max_steps_per_call` bounds the steps of the whole call. Rodas4 has no
-    /// continuous extension here: it lands on every time, as [`Self::advance_through`]. On
+    /// the step that covers each (Rodas5P's, 4th order; DOP853's, 7th order, three more f
+    /// evaluations for each step that covers an output time; exactly y where a time equals a
+    /// step's end). Ends at `times.last()` bit for bit, the same state [`Self::advance_to`] of
+    /// that time reaches. `max_steps_per_call` bounds the steps of the whole call. Rodas4 has
+    /// no continuous extension here: it lands on every time, as [`Self::advance_through`]. On
     /// error, the outputs reached so far are filled and the state is at the last accepted step.
     pub fn advance_through_interpolated(
         &mut self,
@@ -677,7 +788,7 @@ impl<const N: usize> Integrator<N> {
         times: &[f64],
         outputs: &mut [[f64; N]],
     ) -> Result<(), SolveError> {
-        if self.state.settings.method != Method::Rodas5P {
+        if self.state.settings.method == Method::Rodas4 {
             return self.advance_through(sys, times, outputs);
         }
         self.check_output_times(times, outputs.len())?;
@@ -703,17 +814,45 @@ impl<const N: usize> Integrator<N> {
                     max_steps,
                 });
             }
-            let interpolant = self.accepted_step(sys, t_last, &mut f)?;
+            let dense = self.accepted_step(sys, t_last, &mut f)?;
             taken += 1;
+            let mut extension = None;
             while next < times.len() && times[next] <= self.state.t {
-                outputs[next] = match interpolant {
-                    Some(p) if times[next] < self.state.t => p.at(times[next]),
-                    _ => self.state.y,
+                outputs[next] = if times[next] < self.state.t {
+                    let extension = match extension {
+                        Some(ref e) => e,
+                        None => extension.insert(self.extension(sys, &dense, &f)),
+                    };
+                    match extension {
+                        Some(e) => e.at(times[next]),
+                        None => self.state.y,
+                    }
+                } else {
+                    self.state.y
                 };
                 next += 1;
             }
         }
         Ok(())
+    }
+
+    /// The continuous extension of the step just accepted (`f_end`: f at its end), `None` for a
+    /// method without one.
+    fn extension(
+        &mut self,
+        sys: &(impl OdeSystem<N> + ?Sized),
+        dense: &StepDense<N>,
+        f_end: &[f64; N],
+    ) -> Option<Extension<N>> {
+        match dense {
+            StepDense::Rosenbrock(p) => p.map(Extension::Rosenbrock),
+            StepDense::Dop853(step) => {
+                Some(match step.dense(sys, f_end, &mut self.state.stats.rhs_evals) {
+                    Ok(p) => Extension::Dop853(p),
+                    Err(_) => Extension::Hermite(step.hermite(f_end)),
+                })
+            }
+        }
     }
 
     /// [`Self::advance_through_interpolated`] into a new vector.
@@ -823,39 +962,63 @@ impl<const N: usize> Integrator<N> {
         Ok(())
     }
 
+    /// The family the next step is taken with.
+    fn family(&self) -> Family {
+        match self.state.settings.method {
+            Method::Auto if self.state.auto.stiff => Family::Rodas5P,
+            method => Family::first_of(method),
+        }
+    }
+
     /// One accepted step (after as many rejected attempts as needed) from the current state
-    /// towards t_end. `f` is f(t, y) on entry and is updated to f at the new state. Returns the
-    /// accepted step's continuous extension (where the method has one).
+    /// towards t_end. `f` is f(t, y) on entry and is updated to f at the new state. Returns what
+    /// the accepted step's continuous extension needs.
     fn accepted_step(
         &mut self,
         sys: &(impl OdeSystem<N> + ?Sized),
         t_end: f64,
         f: &mut [f64; N],
-    ) -> Result<Option<Interpolant<N>>, SolveError> {
+    ) -> Result<StepDense<N>, SolveError> {
+        let family = self.family();
         let st = &mut self.state;
-        st.stats.jac_evals += 1;
-        let frozen = Frozen::at(sys, st.t, &st.y, *f)
-            .map_err(|reason| SolveError::JacobianFailed { t: st.t, reason })?;
-        let k = match st.settings.method {
-            Method::Rodas5P => RODAS5P.error_order,
-            Method::Rodas4 => RODAS4.error_order,
-        } as f64;
+        let frozen = if family == Family::Dop853 {
+            None
+        } else {
+            st.stats.jac_evals += 1;
+            Some(
+                Frozen::at(sys, st.t, &st.y, *f)
+                    .map_err(|reason| SolveError::JacobianFailed { t: st.t, reason })?,
+            )
+        };
+        let k = family.error_order();
+        let end_stage = family.stages();
         loop {
             let h = st.h.min(st.settings.h_max);
             let remaining = t_end - st.t;
             let lands = h * STRETCH >= remaining;
             let h_step = if lands { remaining } else { h };
-            st.stats.lu_decomps += 1;
-            let attempt = match st.settings.method {
-                Method::Rodas5P => stages(&RODAS5P, sys, &frozen, h_step, &mut st.stats.rhs_evals),
-                Method::Rodas4 => stages(&RODAS4, sys, &frozen, h_step, &mut st.stats.rhs_evals),
+            let attempt = match &frozen {
+                Some(frozen) => {
+                    st.stats.lu_decomps += 1;
+                    rosenbrock_stages(family, sys, frozen, h_step, &mut st.stats.rhs_evals).map(
+                        |step| {
+                            let norm =
+                                error_norm(&st.tolerances, &st.y, &step.y, &step.error_estimate);
+                            (step.y, norm, StepDense::Rosenbrock(step.interpolant))
+                        },
+                    )
+                }
+                None => dop853::step(sys, st.t, &st.y, f, h_step, &mut st.stats.rhs_evals).map(
+                    |step| {
+                        let norm = step.error_norm(&st.tolerances);
+                        (step.y, norm, StepDense::Dop853(step))
+                    },
+                ),
             };
             let t_new = if lands { t_end } else { st.t + h_step };
             let failure = match attempt {
-                Ok(step) => {
-                    let norm = error_norm(&st.tolerances, &st.y, &step.y, &step.error_estimate);
-                    let end_stage = stages_of(st.settings.method);
-                    if let Some(component) = step.y.iter().position(|v| !v.is_finite()) {
+                Ok((y_new, norm, dense)) => {
+                    if let Some(component) = y_new.iter().position(|v| !v.is_finite()) {
                         StepFailure::NonFinite {
                             stage: end_stage,
                             component,
@@ -865,7 +1028,7 @@ impl<const N: usize> Integrator<N> {
                     } else {
                         st.stats.rhs_evals += 1;
                         // The end point must be inside the domain too: it becomes the state.
-                        match checked_rhs(sys, t_new, &step.y, end_stage) {
+                        match checked_rhs(sys, t_new, &y_new, end_stage) {
                             Ok(f_new) => {
                                 let err = norm.max(1e-10);
                                 let mut fac = SAFETY
@@ -882,13 +1045,30 @@ impl<const N: usize> Integrator<N> {
                                     h_next = h_next.max(h);
                                 }
                                 st.err_prev = norm.max(1e-4);
+                                if st.settings.method == Method::Auto {
+                                    let h_lambda = match (&frozen, &dense) {
+                                        (Some(frozen), _) => {
+                                            h_step * spectral_bound(&st.tolerances, frozen)
+                                        }
+                                        (None, StepDense::Dop853(step)) => step.h_lambda(&f_new),
+                                        (None, _) => 0.0,
+                                    };
+                                    if st.auto.record(h_lambda) {
+                                        // The controller's memory belongs to the other half.
+                                        st.stats.switches += 1;
+                                        st.err_prev = 1e-4;
+                                    }
+                                }
+                                if family == Family::Dop853 {
+                                    st.stats.explicit_steps += 1;
+                                }
                                 st.t = t_new;
-                                st.y = step.y;
+                                st.y = y_new;
                                 st.h = h_next;
                                 st.last_rejected = false;
                                 st.stats.steps += 1;
                                 *f = f_new;
-                                return Ok(step.interpolant);
+                                return Ok(dense);
                             }
                             Err(failure) => failure,
                         }
@@ -959,7 +1139,7 @@ impl<const N: usize> Integrator<N> {
             Err(_) => return (0.1 * h0).max(f64::MIN_POSITIVE),
         };
         let d2 = rms(&|i| f1[i] - f0[i]) / h0;
-        let p1 = (st.settings.method.order() + 1) as f64;
+        let p1 = (self.family().order() + 1) as f64;
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {
@@ -969,11 +1149,86 @@ impl<const N: usize> Integrator<N> {
     }
 }
 
-fn stages_of(method: Method) -> usize {
-    match method {
-        Method::Rodas5P => 8,
-        Method::Rodas4 => 6,
+impl AutoSwitch {
+    /// Records one accepted step's stiffness measure — DOP853's h·|λ| or Rodas5P's h·ρ — and
+    /// returns whether the next step is taken with the other half.
+    fn record(&mut self, h_lambda: f64) -> bool {
+        if self.stiff {
+            self.calm_steps = if h_lambda <= CALM_H_RHO {
+                self.calm_steps.saturating_add(1)
+            } else {
+                0
+            };
+            if self.calm_steps == CALM_STEPS_TO_SWITCH {
+                *self = AutoSwitch::default();
+                return true;
+            }
+        } else if h_lambda > dop853::STIFF_H_LAMBDA {
+            self.calm_steps = 0;
+            self.stiff_steps += 1;
+            if self.stiff_steps == STIFF_STEPS_TO_SWITCH {
+                *self = AutoSwitch {
+                    stiff: true,
+                    ..AutoSwitch::default()
+                };
+                return true;
+            }
+        } else {
+            self.calm_steps = self.calm_steps.saturating_add(1);
+            if self.calm_steps == CALM_STEPS_TO_CLEAR {
+                self.stiff_steps = 0;
+            }
+        }
+        false
     }
+}
+
+/// A bound on h·ρ(J)'s ρ, the spectral radius of the step's Jacobian: the largest row sum of
+/// |J| in the error weights' scaling (D⁻¹|J|D, D = diag(atol_i + rtol·|y_i|)), which has J's
+/// eigenvalues and measures every component in units of its tolerance.
+fn spectral_bound<const N: usize>(tol: &Tolerances<N>, frozen: &Frozen<N>) -> f64 {
+    let scale: [f64; N] = std::array::from_fn(|i| error_scale(tol, i, frozen.y[i], frozen.y[i]));
+    (0..N)
+        .map(|i| {
+            (0..N)
+                .map(|j| (frozen.jac[i][j] * scale[j]).abs())
+                .sum::<f64>()
+                / scale[i]
+        })
+        .fold(0.0, f64::max)
+}
+
+/// What an accepted step's continuous extension is made from.
+enum StepDense<const N: usize> {
+    /// A Rosenbrock step's extension (Rodas5P's; `None` for Rodas4).
+    Rosenbrock(Option<Interpolant<N>>),
+    /// A DOP853 step, whose extension costs three more evaluations of f: made only where an
+    /// output time falls inside the step.
+    Dop853(dop853::Step<N>),
+}
+
+/// The continuous extension of one accepted step.
+enum Extension<const N: usize> {
+    Rosenbrock(Interpolant<N>),
+    Dop853(dop853::Dense<N>),
+    /// DOP853's extension stages failed (left the domain): cubic Hermite interpolation of the
+    /// step's end points and slopes, 3rd order, instead.
+    Hermite(dop853::Hermite<N>),
+}
+
+impl<const N: usize> Extension<N> {
+    fn at(&self, t: f64) -> [f64; N] {
+        match self {
+            Extension::Rosenbrock(p) => p.at(t),
+            Extension::Dop853(p) => p.at(t),
+            Extension::Hermite(p) => p.at(t),
+        }
+    }
+}
+
+/// The weight of component i in the error norm: atol_i + rtol·max(|y_i|, |y_new,i|).
+pub(super) fn error_scale<const N: usize>(tol: &Tolerances<N>, i: usize, y: f64, y_new: f64) -> f64 {
+    tol.atol[i] + tol.rtol * y.abs().max(y_new.abs())
 }
 
 /// RMS over components of err_i / (atol_i + rtol·max(|y_i|, |y_new,i|)).
@@ -985,8 +1240,7 @@ fn error_norm<const N: usize>(
 ) -> f64 {
     let mut sum = 0.0;
     for i in 0..N {
-        let sc = tol.atol[i] + tol.rtol * y[i].abs().max(y_new[i].abs());
-        sum += (err[i] / sc).powi(2);
+        sum += (err[i] / error_scale(tol, i, y[i], y_new[i])).powi(2);
     }
     (sum / N as f64).sqrt()
 }
@@ -1067,7 +1321,7 @@ mod tests {
     /// Largest error of one Rodas5P step's continuous extension inside the step (θ = 0.1 …
     /// 0.9) from the exact y0 at t = 0 against the exact solution.
     fn interpolation_error(sys: &impl OdeSystem<2>, exact: fn(f64) -> [f64; 2], h: f64) -> f64 {
-        let step = rosenbrock_step(Method::Rodas5P, sys, 0.0, &exact(0.0), h).expect("step");
+        let step = fixed_step(Method::Rodas5P, sys, 0.0, &exact(0.0), h).expect("step");
         let p = step
             .interpolant
             .expect("Rodas5P has a continuous extension");
