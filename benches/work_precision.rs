@@ -74,7 +74,7 @@ pub fn tolerances(scene: &Scene, rtol: f64) -> Tolerances<N> {
 /// what KineticSim and its FMU do at every communication point) or landing on the last only and
 /// interpolating the others with the method's continuous extension
 /// (`Integrator::solve_at_interpolated`, as SciPy's `t_eval`).
-fn run_rodas(
+fn run_method(
     scene: &Scene,
     method: Method,
     rtol: f64,
@@ -145,7 +145,7 @@ fn main() {
                 .iter()
                 .map(|&t| scene.exact(t).expect("exact"))
                 .collect(),
-            None => run_rodas(scene, Method::Rodas5P, spec.reference_rtol, false)
+            None => run_method(scene, Method::Rodas5P, spec.reference_rtol, false)
                 .expect("reference run")
                 .0
                 .iter()
@@ -195,12 +195,15 @@ fn main() {
         std::fs::write(out.join(format!("reference_{}.csv", spec.name)), ref_csv).expect("write");
 
         for (method, interpolated, name) in [
+            (Method::Auto, false, "auto"),
+            (Method::Auto, true, "auto-dense"),
             (Method::Rodas5P, false, "rodas5p"),
             (Method::Rodas5P, true, "rodas5p-dense"),
             (Method::Rodas4, false, "rodas4"),
+            (Method::Dop853, false, "dop853"),
         ] {
             for rtol in RTOLS.into_iter().filter(|&r| r >= spec.tightest_rtol) {
-                let run = run_rodas(scene, method, rtol, interpolated);
+                let run = run_method(scene, method, rtol, interpolated);
                 let (error, steps, rhs_evals) = match run {
                     Ok((ys, steps, evals)) => (global_error(scene, &ys, &reference), steps, evals),
                     Err(e) => {
@@ -209,7 +212,7 @@ fn main() {
                     }
                 };
                 let cpu_s = min_cpu_time(|| {
-                    let _ = std::hint::black_box(run_rodas(scene, method, rtol, interpolated));
+                    let _ = std::hint::black_box(run_method(scene, method, rtol, interpolated));
                 });
                 rows.push(Row {
                     solver: name.into(),

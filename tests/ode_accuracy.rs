@@ -48,9 +48,14 @@ fn fixed_step_error(method: Method, n: usize) -> f64 {
 
 #[test]
 fn fixed_step_global_error_converges_at_the_classical_order() {
-    for method in [Method::Rodas4, Method::Rodas5P] {
+    for (method, steps) in [
+        (Method::Rodas4, [16, 32, 64]),
+        (Method::Rodas5P, [16, 32, 64]),
+        // Order 8 reaches round-off (≈ 1e-15) beyond 32 steps.
+        (Method::Dop853, [4, 8, 16]),
+    ] {
         let p = method.order() as f64;
-        let errors: Vec<f64> = [16, 32, 64]
+        let errors: Vec<f64> = steps
             .iter()
             .map(|&n| fixed_step_error(method, n))
             .collect();
@@ -68,9 +73,13 @@ fn fixed_step_global_error_converges_at_the_classical_order() {
 
 #[test]
 fn embedded_error_estimate_has_the_order_of_the_local_error() {
-    // The embedded estimate of a p(p−1) pair is O(h^p): halving h divides it by ≈ 2^p.
-    for method in [Method::Rodas4, Method::Rodas5P] {
-        let p = method.order() as f64;
+    // The embedded estimate of a p(p−1) pair is O(h^p): halving h divides it by ≈ 2^p;
+    // DOP853's 5th-order estimate is O(h^6).
+    for (method, p) in [
+        (Method::Rodas4, 4.0),
+        (Method::Rodas5P, 5.0),
+        (Method::Dop853, 6.0),
+    ] {
         let est = |h: f64| {
             let s = fixed_step(method, &Smooth, 0.3, &smooth_exact(0.3), h).expect("step");
             s.error_estimate.iter().map(|e| e.abs()).fold(0.0, f64::max)
@@ -101,7 +110,7 @@ fn adaptive_error(method: Method, rtol: f64) -> f64 {
 
 #[test]
 fn tightening_rtol_by_100_shrinks_the_global_error_by_at_least_30() {
-    for method in [Method::Rodas4, Method::Rodas5P] {
+    for method in [Method::Rodas4, Method::Rodas5P, Method::Auto] {
         for rtol in [1e-4, 1e-6, 1e-8] {
             let loose = adaptive_error(method, rtol);
             let tight = adaptive_error(method, rtol / 100.0);

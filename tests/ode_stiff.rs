@@ -37,7 +37,7 @@ const ROBER_REF_1E11: [f64; 3] = [
 
 #[test]
 fn robertson_to_1e11_matches_the_test_set_reference() {
-    for method in [Method::Rodas5P, Method::Rodas4] {
+    for method in [Method::Rodas5P, Method::Rodas4, Method::Auto] {
         let settings = Settings {
             method,
             ..Settings::default()
@@ -105,7 +105,7 @@ const VDPOL_REF_T2: [f64; 2] = [0.1706167732170483e+01, -0.8928097010247975e+00]
 
 #[test]
 fn van_der_pol_eps_1e_minus_6_matches_the_test_set_reference() {
-    for method in [Method::Rodas5P, Method::Rodas4] {
+    for method in [Method::Rodas5P, Method::Rodas4, Method::Auto] {
         let settings = Settings {
             method,
             ..Settings::default()

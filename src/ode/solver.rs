@@ -846,12 +846,12 @@ impl<const N: usize> Integrator<N> {
     ) -> Option<Extension<N>> {
         match dense {
             StepDense::Rosenbrock(p) => p.map(Extension::Rosenbrock),
-            StepDense::Dop853(step) => {
-                Some(match step.dense(sys, f_end, &mut self.state.stats.rhs_evals) {
+            StepDense::Dop853(step) => Some(
+                match step.dense(sys, f_end, &mut self.state.stats.rhs_evals) {
                     Ok(p) => Extension::Dop853(p),
                     Err(_) => Extension::Hermite(step.hermite(f_end)),
-                })
-            }
+                },
+            ),
         }
     }
 
@@ -1008,12 +1008,12 @@ impl<const N: usize> Integrator<N> {
                         },
                     )
                 }
-                None => dop853::step(sys, st.t, &st.y, f, h_step, &mut st.stats.rhs_evals).map(
-                    |step| {
+                None => {
+                    dop853::step(sys, st.t, &st.y, f, h_step, &mut st.stats.rhs_evals).map(|step| {
                         let norm = step.error_norm(&st.tolerances);
                         (step.y, norm, StepDense::Dop853(step))
-                    },
-                ),
+                    })
+                }
             };
             let t_new = if lands { t_end } else { st.t + h_step };
             let failure = match attempt {
@@ -1227,7 +1227,12 @@ impl<const N: usize> Extension<N> {
 }
 
 /// The weight of component i in the error norm: atol_i + rtol·max(|y_i|, |y_new,i|).
-pub(super) fn error_scale<const N: usize>(tol: &Tolerances<N>, i: usize, y: f64, y_new: f64) -> f64 {
+pub(super) fn error_scale<const N: usize>(
+    tol: &Tolerances<N>,
+    i: usize,
+    y: f64,
+    y_new: f64,
+) -> f64 {
     tol.atol[i] + tol.rtol * y.abs().max(y_new.abs())
 }
 
