@@ -200,7 +200,6 @@ fn main() {
             (Method::Rodas5P, false, "rodas5p"),
             (Method::Rodas5P, true, "rodas5p-dense"),
             (Method::Rodas4, false, "rodas4"),
-            (Method::Dop853, false, "dop853"),
         ] {
             for rtol in RTOLS.into_iter().filter(|&r| r >= spec.tightest_rtol) {
                 let run = run_method(scene, method, rtol, interpolated);

@@ -77,6 +77,12 @@
         <Item name="off" value="3" description="instantaneous collisions"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="Integrator">
+      <Enumeration>
+        <Item name="auto" value="1" description="DOP853 while not stiff, Rodas5P while stiff"/>
+        <Item name="rodas5p" value="2" description="Rodas5P throughout (as before auto)"/>
+      </Enumeration>
+    </SimpleType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
@@ -230,6 +236,9 @@
     </ScalarVariable>
     <ScalarVariable name="contact_duration" valueReference="47" description="Finite duration of the Hertz contacts on the collision rates (a pair in contact starts no new collision); on is not available with variant = table" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="ContactDuration" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="integrator" valueReference="48" description="Method of the co-simulation integrator (not used in Model Exchange)" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="Integrator" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

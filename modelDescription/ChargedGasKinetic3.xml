@@ -69,6 +69,10 @@
       <Item name="on" value="2" description="Collision rates reduced by the soft contacts&apos; duration, 1/(1 + nu_E tau_c/2)"/>
       <Item name="off" value="3" description="instantaneous collisions"/>
     </EnumerationType>
+    <EnumerationType name="Integrator">
+      <Item name="auto" value="1" description="DOP853 while not stiff, Rodas5P while stiff"/>
+      <Item name="rodas5p" value="2" description="Rodas5P throughout (as before auto)"/>
+    </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
@@ -128,6 +132,7 @@
     <Float64 name="dq2_finite_star" valueReference="45" description="Charge variance in q_ref^2 over the aggregates that do not span the box (MD; kinetic: dq2_star)" causality="output" variability="continuous" initial="calculated" declaredType="ReducedChargeVariance" quantity="ReducedChargeVariance" unit="1"/>
     <Boolean name="n_above_monomer_density" valueReference="46" description="True while n_star exceeds the monomer density (m_star &lt; 1: aggregates lighter than a monomer), which Table I&apos;s printed g1 &lt; 0 below B = 0.978 causes in the table variant; not aggregation. Never true in integrals" causality="output" variability="discrete" initial="calculated"/>
     <Enumeration name="contact_duration" valueReference="47" description="Finite duration of the Hertz contacts on the collision rates (a pair in contact starts no new collision); on is not available with variant = table" causality="parameter" variability="fixed" initial="exact" declaredType="ContactDuration" start="1"/>
+    <Enumeration name="integrator" valueReference="48" description="Method of the co-simulation integrator (not used in Model Exchange)" causality="parameter" variability="fixed" initial="exact" declaredType="Integrator" start="1"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="17" dependencies="23"/>

@@ -4,8 +4,8 @@
 //! (off restores the numbers of the model without it bit for bit) and its refusal with `table`.
 
 use chargedgas::kinetic::{
-    carnahan_starling_contact, ContactDuration, Enskog, KineticParams, KineticRhs, KineticSim,
-    Variant,
+    carnahan_starling_contact, ContactDuration, Enskog, KineticIntegrator, KineticParams,
+    KineticRhs, KineticSim, Variant,
 };
 use chargedgas::md::hertz_contact_duration;
 use chargedgas::ode::OdeSystem;
@@ -139,7 +139,8 @@ fn auto_resolves_per_variant_and_on_is_refused_with_table() {
 /// n, T, ⟨δq²⟩ at t* = 0.5, 2, 10 of `examples/kinetic_trajectory` built from commit 8fd2239
 /// (branch kinspeed2: today's evaluation of the rates, before the factor was merged with it;
 /// first taken at aa1c3f2, regenerated when kinspeed2's cheaper evaluations moved the last
-/// digits), `--times` 0.5 2 10 with the options in the comments.
+/// digits), `--times` 0.5 2 10 with the options in the comments. Those builds integrated with
+/// Rodas5P, so the comparison runs with `integrator: Rodas5P`.
 const BEFORE: [(&str, [[f64; 3]; 3]); 4] = [
     (
         "defaults",
@@ -241,6 +242,10 @@ fn off_restores_the_model_without_the_factor_bit_for_bit() {
                 variant: Variant::Table,
                 ..base
             },
+        };
+        let p = KineticParams {
+            integrator: KineticIntegrator::Rodas5P,
+            ..p
         };
         let mut sim = KineticSim::new(&p, 0.0).unwrap();
         for (t, want) in [0.5, 2.0, 10.0].into_iter().zip(expected) {

@@ -202,6 +202,7 @@ fn the_zero_drive_integrates_exactly_the_undriven_system() {
     )
     .unwrap();
     let settings = Settings {
+        method: p.integrator.method(),
         max_steps_per_call: chargedgas::kinetic::sim::MAX_STEPS_PER_CALL,
         ..Settings::default()
     };

@@ -55,10 +55,7 @@ fn fixed_step_global_error_converges_at_the_classical_order() {
         (Method::Dop853, [4, 8, 16]),
     ] {
         let p = method.order() as f64;
-        let errors: Vec<f64> = steps
-            .iter()
-            .map(|&n| fixed_step_error(method, n))
-            .collect();
+        let errors: Vec<f64> = steps.iter().map(|&n| fixed_step_error(method, n)).collect();
         for w in errors.windows(2) {
             let observed = (w[0] / w[1]).log2();
             // Pre-asymptotic ratios approach p from above (Rodas5P: 5.8, 5.5, 5.4, 5.3 for

@@ -9,7 +9,8 @@ use crate::fmi::{
 };
 use crate::kinetic::rhs::N_SLACK_FOR_IMPORTERS;
 use crate::kinetic::{
-    ContactDuration, Drive, Enskog, KineticError, KineticParams, KineticSim, Restitution, Variant,
+    ContactDuration, Drive, Enskog, KineticError, KineticIntegrator, KineticParams, KineticSim,
+    Restitution, Variant,
 };
 use crate::params::num;
 use crate::units::ReferenceScales;
@@ -64,6 +65,14 @@ pub static CONTACT_DURATION_TYPE: EnumType = EnumType {
             "Collision rates reduced by the soft contacts' duration, 1/(1 + nu_E tau_c/2)",
         ),
         ("off", "instantaneous collisions"),
+    ],
+};
+
+pub static INTEGRATOR_TYPE: EnumType = EnumType {
+    name: "Integrator",
+    items: &[
+        ("auto", "DOP853 while not stiff, Rodas5P while stiff"),
+        ("rodas5p", "Rodas5P throughout (as before auto)"),
     ],
 };
 
@@ -271,6 +280,13 @@ crate::variable_table! {
             "Finite duration of the Hertz contacts on the collision rates (a pair in contact \
              starts no new collision); on is not available with variant = table",
         ),
+        // Appended: the co-simulation integrator's method (docs/kinetic-integration.md).
+        Integrator => Variable::enum_parameter(
+            "integrator",
+            &INTEGRATOR_TYPE,
+            1,
+            "Method of the co-simulation integrator (not used in Model Exchange)",
+        ),
     }
 }
 
@@ -310,6 +326,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         &RESTITUTION_TYPE,
         &ENSKOG_TYPE,
         &CONTACT_DURATION_TYPE,
+        &INTEGRATOR_TYPE,
     ],
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,
@@ -327,8 +344,9 @@ pub const DOCUMENTATION: &str = "\
 temperature T and charge variance &lt;dq^2&gt; of a quasi-monodisperse population of aggregates, \
 with the Bjerrum number B = k_e&lt;dq^2&gt;/(T d) and the aggregate size d from mass conservation \
 (Eq. 8). It starts from neutral monomers at the filling fraction phi and temperature T0_star and is \
-integrated by a stiff Rosenbrock method (Rodas5P) with the relative tolerance rtol; every \
-communication point is hit exactly.</p>\
+integrated with the relative tolerance rtol by DOP853 while the gas is not stiff and Rodas5P where \
+it is (integrator = auto; rodas5p: Rodas5P throughout); every communication point is hit \
+exactly.</p>\
 <h2>Variants</h2>\
 <ul>\
 <li><b>integrals</b> (default): the rates re-derived from the paper's appendix with its defects \
@@ -450,6 +468,10 @@ fn kinetic_params(p: &ParameterValues) -> KineticParams {
             _ => ContactDuration::Auto,
         },
         rtol: p.real(Var::Rtol),
+        integrator: match p.integer(Var::Integrator) {
+            2 => KineticIntegrator::Rodas5P,
+            _ => KineticIntegrator::Auto,
+        },
     }
 }
 

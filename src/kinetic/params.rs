@@ -53,6 +53,27 @@ pub enum ContactDuration {
     Off,
 }
 
+/// Which method integrates the kinetic model (docs/kinetic-integration.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum KineticIntegrator {
+    /// DOP853 while the gas is not stiff, Rodas5P while it is (`ode::Method::Auto`).
+    #[default]
+    Auto,
+    /// Rodas5P throughout, as every release before the automatic choice: reproduces their
+    /// results bit for bit.
+    Rodas5P,
+}
+
+impl KineticIntegrator {
+    /// The integrator's method.
+    pub fn method(self) -> crate::ode::Method {
+        match self {
+            KineticIntegrator::Auto => crate::ode::Method::Auto,
+            KineticIntegrator::Rodas5P => crate::ode::Method::Rodas5P,
+        }
+    }
+}
+
 /// Carnahan–Starling contact value of the hard-sphere pair correlation,
 /// χ(φ) = (1 − φ/2)/(1 − φ)³ (Enskog's factor on the collision frequency; 1.219 at φ = 0.076).
 pub fn carnahan_starling_contact(phi: f64) -> f64 {
@@ -89,6 +110,9 @@ pub struct KineticParams {
     pub contact_duration: ContactDuration,
     /// Relative tolerance of the integrator.
     pub rtol: f64,
+    /// The integrator's method.
+    #[serde(default)]
+    pub integrator: KineticIntegrator,
 }
 
 pub use crate::params::ranges::DEFAULT_CHARGE_EXCHANGE;
@@ -109,6 +133,7 @@ impl Default for KineticParams {
             enskog: Enskog::Auto,
             contact_duration: ContactDuration::Auto,
             rtol: 1e-8,
+            integrator: KineticIntegrator::Auto,
         }
     }
 }

@@ -18,8 +18,8 @@ use super::restitution::series_coefficient;
 use super::rhs::{KineticRhs, VolumeRates};
 use super::{KineticParams, ParamError};
 use crate::ode::{
-    check_time_grid, Integrator, IntegratorState, OdeSystem, OutOfDomain, Settings, SolveError,
-    Tolerances,
+    check_time_grid, Integrator, IntegratorState, Method, OdeSystem, OutOfDomain, Settings,
+    SolveError, Tolerances,
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -296,7 +296,10 @@ impl KineticSim {
         let z0 = LogCoordinates::to_z(&y0);
         let rtol = params.rtol;
         let tolerances = Tolerances::new(rtol, [rtol, rtol, rtol * DQ2_ATOL_PER_RTOL])?;
+        // Auto: DOP853 while the gas is not stiff (the default scene throughout), Rodas5P where
+        // the charge relaxation makes it stiff (large C_Δq): docs/kinetic-integration.md.
         let settings = Settings {
+            method: params.integrator.method(),
             max_steps_per_call: MAX_STEPS_PER_CALL,
             ..Settings::default()
         };
