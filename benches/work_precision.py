@@ -5,11 +5,15 @@
 
 1. builds the C ABI of the benchmark scenes (`cargo build --release --example work_precision_ffi`),
 2. runs the Rust bench (`cargo bench --bench work_precision`, with `--features bench-diffsol`
-   under --diffsol): Rodas5P landing on every output time (`rodas5p`, as KineticSim's FMU),
-   Rodas5P interpolating them with its continuous extension (`rodas5p-dense`, as SciPy's
-   t_eval) and Rodas4 (and diffsol) at rtol 1e-3 … 1e-12, CSV to target/work_precision/,
-3. runs SciPy's solve_ivp (Radau, BDF, LSODA) on the *same compiled* right-hand side and
-   Jacobian through ctypes, at the same tolerances and output times,
+   under --diffsol): Method::Auto (DOP853 while not stiff, Rodas5P while stiff: what
+   KineticSim and its FMU use) landing on every output time (`auto`, as the FMU) and
+   interpolating them with the continuous extensions (`auto-dense`, as SciPy's t_eval),
+   Rodas5P the same two ways (`rodas5p`, `rodas5p-dense`: the kinetic model's method before
+   Auto, `integrator = rodas5p`) and Rodas4 (and diffsol) at rtol 1e-3 … 1e-12, CSV to
+   target/work_precision/,
+3. runs SciPy's solve_ivp (Radau, BDF, LSODA; DOP853 too on the scenes that are not stiff) on
+   the *same compiled* right-hand side and Jacobian through ctypes, at the same tolerances and
+   output times,
 4. prints the tables and writes, per group of scenes, a table and a plot:
    generic (haff, robertson, chain) → docs/solver-work-precision-table.md / .png,
    kinetic (kinetic_haff, table_stiff, integrals_default: the kinetic model exactly as
@@ -48,6 +52,11 @@ LIB = ROOT / "target" / "release" / "examples" / "libwork_precision_ffi.so"
 DOCS = ROOT / "docs"
 RTOLS = [10.0**-k for k in range(3, 13)]
 SCIPY_METHODS = ["Radau", "BDF", "LSODA"]
+# SciPy's explicit DOP853 where the scene is not stiff (on table_stiff, robertson and chain its
+# steps are bounded by stability: minutes per run through ctypes, and never the fastest).
+NONSTIFF_SCENES = {"kinetic_haff", "integrals_default", "haff"}
+# Speed-up tables for these of our solvers (the shipped method, landing and interpolating).
+OWN_SOLVERS = ("auto", "auto-dense")
 N = 3
 GROUPS = {
     "generic": ["haff", "robertson", "chain"],
@@ -166,10 +175,14 @@ def min_cpu_time(fn, budget=0.3):
     return best
 
 
+def scipy_methods(scene):
+    return SCIPY_METHODS + (["DOP853"] if scene.name in NONSTIFF_SCENES else [])
+
+
 def scipy_rows(scenes):
     rows = []
     for scene in scenes:
-        for method in SCIPY_METHODS:
+        for method in scipy_methods(scene):
             for rtol in scene.rtols:
                 ys, sol = run_scipy(scene, method, rtol)
                 err = scene.error(ys) if ys is not None else math.inf
@@ -207,6 +220,20 @@ def time_at_error(points, error):
     return None
 
 
+def accuracy_bound(points, own):
+    """Where `own` is more accurate than every run of a family: a lower bound on the family's
+    time at own's error, the cheapest of its members' most accurate runs (a member reaches a
+    smaller error only at a tighter rtol, assumed to cost no less). Returns (solver, its best
+    error, CPU time), or None if some run of the family reaches own's error."""
+    runs = [p for p in points if math.isfinite(p["error"]) and math.isfinite(p["cpu_s"])]
+    if not runs or min(p["error"] for p in runs) <= own["error"]:
+        return None
+    most_accurate = [min((p for p in runs if p["solver"] == m), key=lambda p: p["error"])
+                     for m in dict.fromkeys(p["solver"] for p in runs)]
+    best = min(most_accurate, key=lambda p: p["cpu_s"])
+    return best["solver"], best["error"], best["cpu_s"]
+
+
 def report(scenes, rows):
     solvers = list(dict.fromkeys(r["solver"] for r in rows))
     lines = []
@@ -227,14 +254,16 @@ def report(scenes, rows):
                     cells.append(f"{r['error']:.1e} / {r['cpu_s'] * 1e6:.0f}")
             lines.append(f"| {rtol:.0e} | " + " | ".join(cells) + " |")
         # Speed-up at equal error against the fastest method of each competing family.
-        families = [("SciPy", [f"scipy-{m}" for m in SCIPY_METHODS])]
+        families = [("SciPy", [f"scipy-{m}" for m in scipy_methods(scene)])]
         diffsol = [s for s in solvers if s.startswith("diffsol")]
         if diffsol:
             families.append(("diffsol", diffsol))
-        for own in (s for s in ("rodas5p", "rodas5p-dense") if s in solvers):
+        for own in (s for s in OWN_SOLVERS if s in solvers):
             lines.append(f"\nSpeed-up of {own} over the fastest method of each family at equal error "
-                         f"(the other solver's CPU time interpolated log-log at {own}'s error; – "
-                         "where that error is outside its measured range):\n")
+                         f"(the other solver's CPU time interpolated log-log at {own}'s error; "
+                         "\"> N×\" where that error is below every run of the family: N is the "
+                         "ratio to the family's most accurate run, a lower bound as long as a "
+                         "tighter rtol never costs less; – where it is above them):\n")
             head = f"| rtol | {own} error | {own} µs |"
             for fam, _ in families:
                 head += f" fastest {fam} | µs | speed-up |"
@@ -250,7 +279,10 @@ def report(scenes, rows):
                         if t is not None and (best is None or t < best[1]):
                             best = (m, t)
                     if best is None:
-                        line += " – | – | – |"
+                        bound = accuracy_bound([p for p in rows if p["solver"] in members
+                                                and p["scene"] == scene.name], r)
+                        line += " – | – | – |" if bound is None else \
+                            f" {bound[0]} (best {bound[1]:.1e}) | > {bound[2] * 1e6:.0f} | > {bound[2] / r['cpu_s']:.0f}× |"
                     else:
                         ratio = best[1] / r["cpu_s"]
                         line += f" {best[0]} | {best[1] * 1e6:.0f} | {ratio:.{1 if ratio < 10 else 0}f}× |"
@@ -271,7 +303,7 @@ def plot(scenes, rows, path):
                    and math.isfinite(r["error"]) and r["error"] > 0 and math.isfinite(r["cpu_s"])]
             if pts:
                 e, t = zip(*pts)
-                style = "o-" if s.startswith("rodas") else ("s--" if s.startswith("scipy") else "^:")
+                style = "o-" if s.startswith(("auto", "rodas")) else ("s--" if s.startswith("scipy") else "^:")
                 ax.loglog(e, t, style, label=s, ms=4)
         spacing = "log-spaced" if scene.name in GROUPS["kinetic"] else "equidistant"
         ax.set_title(f"{scene.name}: t = 0 → {scene.t_end:g}, 100 {spacing} outputs\n"

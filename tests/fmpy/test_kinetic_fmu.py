@@ -382,3 +382,25 @@ def test_finite_aggregate_outputs_equal_the_full_ones():
     assert np.array_equal(res["B"], res["B_finite"])
     assert np.array_equal(res["dq2_star"], res["dq2_finite_star"])
     assert res["B"][-1] > 0.0
+
+
+INTEGRATOR = {"auto": 1, "rodas5p": 2}
+
+
+def test_integrator_choice_through_the_fmu(kinetic):
+    """docs/kinetic-integration.md: integrator (appended) auto = DOP853 while not stiff, Rodas5P
+    while stiff; rodas5p = Rodas5P throughout. Both integrate the same model at rtol 1e-8: the
+    default scene to t* = 1e4 and the stiff table scene at C_dq = 30 agree within 1e-6 (the
+    Rodas5P runs' own error is ≈ 6e-9, docs/kinetic-work-precision-table.md); other values are
+    refused."""
+    assert kinetic.vr["integrator"] == 48
+    for scene in [{}, {"variant": VARIANTS["table"], "C_dq": 30.0}]:
+        auto = simulate(scene, points=100)
+        rodas = simulate(dict(scene, integrator=INTEGRATOR["rodas5p"]), points=100)
+        assert not np.array_equal(auto["T_star"], rodas["T_star"]), scene
+        for name in ["n_star", "T_star", "dq2_star", "B"]:
+            np.testing.assert_allclose(auto[name], rodas[name], rtol=1e-6, atol=1e-300,
+                                       err_msg=f"{scene} {name}")
+    s = kinetic.instantiate()
+    expect_error(kinetic, lambda: s.setInteger([kinetic.vr["integrator"]], [3]),
+                 "not an item of Integrator")
