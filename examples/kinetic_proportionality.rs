@@ -1,14 +1,15 @@
 //! Tolerance proportionality of the kinetic integration (docs/kinetic-integration.md): the max
 //! relative error over the output times and over n, T, ⟨δq²⟩ of `KineticSim` at rtol
 //! 1e-4 … 1e-12 against an rtol 1e-13 run, on the default scene (integrals variant), with the
-//! ratio per 100× rtol. `--physical-time` repeats it for the former scheme (the same system and
-//! tolerances stepped in t instead of KineticSim's log time).
+//! ratio per 100× rtol. `--integrator rodas5p` runs KineticSim with Rodas5P instead of its
+//! default (Auto); `--physical-time` repeats it for the former scheme (the same system and
+//! tolerances stepped in t with Rodas5P instead of KineticSim's log time).
 //!
-//! Run: `cargo run --release --example kinetic_proportionality -- [--outputs N] [--physical-time]`
-//! (N log-spaced outputs 1e-2 … 1e4, default 40).
+//! Run: `cargo run --release --example kinetic_proportionality -- [--outputs N]
+//! [--integrator auto|rodas5p] [--physical-time]` (N log-spaced outputs 1e-2 … 1e4, default 40).
 
 use chargedgas::kinetic::sim::{LogCoordinates, DQ2_ATOL_PER_RTOL};
-use chargedgas::kinetic::{KineticParams, KineticRhs, KineticSim};
+use chargedgas::kinetic::{KineticIntegrator, KineticParams, KineticRhs, KineticSim};
 use chargedgas::ode::{Integrator, Tolerances};
 
 fn log_times(count: usize) -> Vec<f64> {
@@ -19,9 +20,15 @@ fn log_times(count: usize) -> Vec<f64> {
 }
 
 /// (n, T, ⟨δq²⟩) at each time, and the number of accepted steps.
-fn run(rtol: f64, times: &[f64], physical_time: bool) -> (Vec<[f64; 3]>, u64) {
+fn run(
+    rtol: f64,
+    times: &[f64],
+    physical_time: bool,
+    integrator: KineticIntegrator,
+) -> (Vec<[f64; 3]>, u64) {
     let params = KineticParams {
         rtol,
+        integrator,
         ..Default::default()
     };
     if physical_time {
@@ -53,6 +60,7 @@ fn run(rtol: f64, times: &[f64], physical_time: bool) -> (Vec<[f64; 3]>, u64) {
 fn main() {
     let mut outputs = 40;
     let mut physical_time = false;
+    let mut integrator = KineticIntegrator::Auto;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
@@ -64,14 +72,25 @@ fn main() {
                     .expect("--outputs N (N >= 2)")
             }
             "--physical-time" => physical_time = true,
+            "--integrator" => {
+                integrator = match args.next().as_deref() {
+                    Some("auto") => KineticIntegrator::Auto,
+                    Some("rodas5p") => KineticIntegrator::Rodas5P,
+                    _ => panic!("--integrator auto|rodas5p"),
+                }
+            }
             other => panic!("unknown argument {other}"),
         }
     }
     let times = log_times(outputs);
-    let (reference, _) = run(1e-13, &times, physical_time);
+    let (reference, _) = run(1e-13, &times, physical_time, integrator);
     println!(
         "default scene, {outputs} log-spaced outputs 1e-2 … 1e4, stepping in {}; reference rtol 1e-13",
-        if physical_time { "t" } else { "log time (KineticSim)" }
+        if physical_time {
+            "t (Rodas5P)".to_string()
+        } else {
+            format!("log time (KineticSim, {integrator:?})")
+        }
     );
     println!(
         "{:>7} {:>9} {:>9} {:>9} {:>9} {:>12} {:>6}",
@@ -80,7 +99,7 @@ fn main() {
     let rtols = [1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12];
     let mut maxima = Vec::new();
     for (i, &rtol) in rtols.iter().enumerate() {
-        let (ys, steps) = run(rtol, &times, physical_time);
+        let (ys, steps) = run(rtol, &times, physical_time, integrator);
         let mut err = [0.0f64; 3];
         for (y, r) in ys.iter().zip(&reference) {
             for k in 0..3 {
