@@ -1,6 +1,7 @@
 """Wall time of a 400-point kinetic sweep on a 2-worker LocalCluster, and what it is made of.
 
     taskset -c 1 .venv/bin/python benches/sweep_wall.py [--side 20] [--workers 2] [--repeat 2]
+        [--integrator auto rodas5p]
 
 The grid is examples/sweep_kinetic.py's (phi 0.005 … 0.5 × K 0.05 … 20, log-spaced, side² points,
 other parameters at their defaults); each run t* = 0 → 1e4 with 100 output times log-spaced from
@@ -64,6 +65,8 @@ def main():
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--variants", nargs="+", default=["integrals", "table"])
+    ap.add_argument("--integrator", nargs="+", default=["auto"], choices=["auto", "rodas5p"],
+                    help="the kinetic FMU's integrator parameter; several: each in turn")
     args = ap.parse_args()
     t_star = np.logspace(-2, 4, 100).tolist()
     phis = np.geomspace(0.005, 0.5, args.side).tolist()
@@ -71,7 +74,8 @@ def main():
     cpus = sorted(os.sched_getaffinity(0))
     print(f"{os.cpu_count()} CPUs, this process on {cpus}; {load()}")
 
-    grids = {v: cs.grid(phi=phis, K=ks, variant=v) for v in args.variants}
+    grids = {f"{v}, {i}": cs.grid(phi=phis, K=ks, variant=v, integrator=[i])
+             for v in args.variants for i in args.integrator}
     for v, runs in grids.items():
         c = sequential(runs, t_star)
         print(f"sequential {v}: {len(runs)} runs {sum(c):.2f} s, per run mean {1e3 * statistics.mean(c):.1f} ms, "

@@ -18,8 +18,8 @@ use super::restitution::series_coefficient;
 use super::rhs::{KineticRhs, VolumeRates};
 use super::{KineticParams, ParamError};
 use crate::ode::{
-    check_time_grid, Integrator, IntegratorState, Method, OdeSystem, OutOfDomain, Settings,
-    SolveError, Tolerances,
+    check_time_grid, Integrator, IntegratorState, OdeSystem, OutOfDomain, Settings, SolveError,
+    Tolerances,
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;
