@@ -1,6 +1,7 @@
-//! Accuracy of the Rosenbrock integrator on problems with closed-form solutions: order of the
-//! fixed-step methods, proportionality of the global error to rtol, the viscoelastic Haff law,
-//! and a linear decay chain whose time scales span 1e-2 … 1e4.
+//! Accuracy of the integrator on problems with closed-form solutions: order of the fixed-step
+//! methods (Rodas4, Rodas5P, DOP853), proportionality of the global error to rtol, the
+//! viscoelastic Haff law, a linear decay chain whose time scales span 1e-2 … 1e4, and Auto and
+//! DOP853 on a non-stiff problem (no switch, no Jacobian; interpolated outputs).
 
 use chargedgas::ode::{
     fixed_step, Integrator, Method, OdeSystem, OutOfDomain, Settings, Tolerances,
@@ -222,5 +223,72 @@ fn time_scales_from_1e_minus_2_to_1e4_are_followed_cheaply() {
     for (&t, y) in [0.01, 0.1, 1.0, 10.0].iter().zip(&early) {
         let rel = max_rel_diff(&[y[1], y[2]], &[chain_exact(t)[1], chain_exact(t)[2]]);
         assert!(rel < 1e-6, "t = {t}: relative error {rel:.3e}");
+    }
+}
+
+fn integrator<const N: usize>(method: Method, y0: [f64; N], rtol: f64) -> Integrator<N> {
+    let settings = Settings {
+        method,
+        ..Settings::default()
+    };
+    let tol = Tolerances::uniform(rtol, rtol).expect("valid");
+    Integrator::with_settings(0.0, y0, tol, settings).expect("valid")
+}
+
+#[test]
+fn auto_never_leaves_dop853_on_a_non_stiff_problem_and_takes_no_jacobian() {
+    for rtol in [1e-4, 1e-8, 1e-12] {
+        let mut ig = integrator(Method::Auto, smooth_exact(0.0), rtol);
+        ig.advance_to(&Smooth, 20.0).expect("runs");
+        let stats = ig.stats();
+        assert_eq!(stats.switches, 0, "rtol {rtol:e}: {stats:?}");
+        assert_eq!(
+            stats.explicit_steps, stats.steps,
+            "rtol {rtol:e}: {stats:?}"
+        );
+        assert_eq!(stats.jac_evals, 0, "rtol {rtol:e}: {stats:?}");
+        let exact = smooth_exact(20.0);
+        let err = (0..3)
+            .map(|i| (ig.y()[i] - exact[i]).abs())
+            .fold(0.0, f64::max);
+        assert!(err < 1e3 * rtol, "rtol {rtol:e}: error {err:e}");
+    }
+}
+
+#[test]
+fn dop853_interpolated_outputs_stay_within_100_rtol_with_half_the_steps() {
+    let times: Vec<f64> = (1..=200).map(|k| k as f64 * 0.1).collect();
+    for method in [Method::Dop853, Method::Auto] {
+        let mut landed = integrator(method, smooth_exact(0.0), 1e-10);
+        let ys_landed = landed.solve_at(&Smooth, &times).expect("runs");
+        let mut dense = integrator(method, smooth_exact(0.0), 1e-10);
+        let ys_dense = dense.solve_at_interpolated(&Smooth, &times).expect("runs");
+        let worst = |ys: &[[f64; 3]]| {
+            times
+                .iter()
+                .zip(ys)
+                .map(|(&t, y)| {
+                    let e = smooth_exact(t);
+                    (0..3).map(|i| (y[i] - e[i]).abs()).fold(0.0, f64::max)
+                })
+                .fold(0.0, f64::max)
+        };
+        let (err_landed, err_dense) = (worst(&ys_landed), worst(&ys_dense));
+        // Landing on 200 times forces short steps (error ≈ 1e-14); interpolating, the steps
+        // follow the error control alone, and the 7th-order extension between them is a little
+        // less accurate than their 8th-order ends (measured 2.0e-9 against 9.5e-11 at t = 20;
+        // SciPy's DOP853 on the same problem: 5.0e-9 and 5.3e-10).
+        assert!(
+            err_dense < 1e-8,
+            "{method:?}: interpolated error {err_dense:e} (landed {err_landed:e})"
+        );
+        assert!(
+            dense.stats().steps * 2 < landed.stats().steps,
+            "{method:?}: {:?} vs {:?}",
+            dense.stats(),
+            landed.stats()
+        );
+        assert_eq!(dense.t(), 20.0);
+        assert_eq!(dense.y(), ys_dense[ys_dense.len() - 1]);
     }
 }

@@ -1,5 +1,8 @@
 //! Stiff test problems with reference solutions from the literature: Robertson's chemical
-//! kinetics to t = 1e11 and the Van der Pol oscillator with ε = 1e-6 (μ = 1e3).
+//! kinetics to t = 1e11 and the Van der Pol oscillator with ε = 1e-6 (μ = 1e3); and
+//! `Method::Auto` (DOP853 while not stiff, Rodas5P while stiff) on a problem stiff only in the
+//! middle of its interval: it switches there and back, and a saved state continues
+//! bit-identically across a switch.
 //!
 //! Reference values: F. Mazzia, F. Iavernaro, C. Magherini, "Test Set for IVP Solvers",
 //! University of Bari (release 2.4, 2008), problems ROBER (§ "Problem ROBER", t = 1e11) and
@@ -209,4 +212,80 @@ fn the_finite_difference_jacobian_costs_few_extra_steps_at_tight_tolerance() {
         (fd as f64) < 1.1 * exact as f64,
         "FD {fd} vs exact {exact} steps"
     );
+}
+
+/// y' = −λ(t)(y − sin t) + cos t with λ = 1 + 1e5·exp(−((t − 5)/1.5)⁸): y = sin t for y(0) = 0,
+/// stiff (h·λ ≫ 6 for any step the accuracy allows) only for t ≈ 3.5 … 6.5.
+struct StiffInTheMiddle;
+
+impl StiffInTheMiddle {
+    fn lambda(t: f64) -> f64 {
+        1.0 + 1e5 * (-((t - 5.0) / 1.5).powi(8)).exp()
+    }
+}
+
+impl OdeSystem<1> for StiffInTheMiddle {
+    fn rhs(&self, t: f64, y: &[f64; 1]) -> Result<[f64; 1], OutOfDomain> {
+        Ok([-Self::lambda(t) * (y[0] - t.sin()) + t.cos()])
+    }
+}
+
+/// An integrator for StiffInTheMiddle from y(0) = 0, atol = rtol.
+fn from_zero(method: Method, rtol: f64) -> Integrator<1> {
+    let tol = Tolerances::uniform(rtol, rtol).expect("valid");
+    let settings = Settings {
+        method,
+        ..Settings::default()
+    };
+    Integrator::with_settings(0.0, [0.0], tol, settings).expect("valid")
+}
+
+#[test]
+fn auto_switches_to_rodas5p_where_the_problem_is_stiff_and_back_after() {
+    let mut ig = from_zero(Method::Auto, 1e-8);
+    ig.advance_to(&StiffInTheMiddle, 3.0).expect("runs");
+    assert!(
+        !ig.state().auto.stiff,
+        "not stiff yet at t = 3: {:?}",
+        ig.stats()
+    );
+    assert_eq!(ig.stats().switches, 0);
+    ig.advance_to(&StiffInTheMiddle, 5.0).expect("runs");
+    assert!(ig.state().auto.stiff, "stiff at t = 5: {:?}", ig.stats());
+    assert_eq!(ig.stats().switches, 1);
+    ig.advance_to(&StiffInTheMiddle, 10.0).expect("runs");
+    let stats = ig.stats();
+    assert!(!ig.state().auto.stiff, "not stiff at t = 10: {stats:?}");
+    assert_eq!(stats.switches, 2, "{stats:?}");
+    assert!(
+        stats.explicit_steps > 0 && stats.explicit_steps < stats.steps,
+        "{stats:?}"
+    );
+    assert!(
+        (ig.y()[0] - 10f64.sin()).abs() < 1e-6,
+        "y(10) = {}",
+        ig.y()[0]
+    );
+    // DOP853 alone crawls through the stiff part at its stability limit (h ≤ 6.1/λ).
+    let mut explicit = from_zero(Method::Dop853, 1e-8);
+    explicit.advance_to(&StiffInTheMiddle, 10.0).expect("runs");
+    assert!(
+        explicit.stats().steps > 20 * stats.steps,
+        "DOP853 {:?} vs Auto {stats:?}",
+        explicit.stats()
+    );
+}
+
+#[test]
+fn a_state_saved_across_a_switch_continues_bit_identically() {
+    let mut through = from_zero(Method::Auto, 1e-9);
+    through.advance_to(&StiffInTheMiddle, 4.5).expect("runs");
+    let saved = through.state();
+    assert!(saved.auto.stiff || saved.auto.stiff_steps > 0, "{saved:?}");
+    let json = serde_json::to_string(&saved).expect("serializes");
+    let mut restored =
+        Integrator::from_state(serde_json::from_str(&json).expect("parses")).expect("valid");
+    through.advance_to(&StiffInTheMiddle, 10.0).expect("runs");
+    restored.advance_to(&StiffInTheMiddle, 10.0).expect("runs");
+    assert_eq!(restored.state(), through.state());
 }

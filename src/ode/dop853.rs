@@ -314,21 +314,16 @@ const A: [[f64; 16]; 16] = [
         0.0,
     ],
 ];
-/// Weights of the 8th-order solution.
-const B: [f64; 12] = [
-    0.054293734116568765,
-    0.0,
-    0.0,
-    0.0,
-    0.0,
-    4.450312892752409,
-    1.8915178993145003,
-    -5.801203960010585,
-    0.3111643669578199,
-    -0.1521609496625161,
-    0.20136540080403034,
-    0.04471061572777259,
-];
+/// Weights of the 8th-order solution: row 12 of `A` (stage 12 is f at the solution).
+const B: [f64; STAGES] = {
+    let mut b = [0.0; STAGES];
+    let mut i = 0;
+    while i < STAGES {
+        b[i] = A[STAGES][i];
+        i += 1;
+    }
+    b
+};
 /// Weights of the 3rd-order error estimate.
 const E3: [f64; 12] = [
     -0.18980075407240762,
@@ -672,14 +667,20 @@ mod tests {
         t.sin().exp()
     }
 
+    /// One step of Smooth from its exact solution at t0, and f at the step's end.
+    fn exact_step(t0: f64, h: f64) -> (Step<1>, [f64; 1]) {
+        let y0 = [exact(t0)];
+        let f0 = Smooth.rhs(t0, &y0).expect("rhs");
+        let step = step(&Smooth, t0, &y0, &f0, h, &mut 0).expect("step");
+        let f_end = Smooth.rhs(t0 + h, &step.y).expect("rhs");
+        (step, f_end)
+    }
+
     #[test]
     fn one_step_has_local_error_of_order_9_and_its_extension_of_order_8() {
         let t0 = 0.3;
         let local = |h: f64| {
-            let y0 = [exact(t0)];
-            let f0 = Smooth.rhs(t0, &y0).expect("rhs");
-            let step = step(&Smooth, t0, &y0, &f0, h, &mut 0).expect("step");
-            let f_end = Smooth.rhs(t0 + h, &step.y).expect("rhs");
+            let (step, f_end) = exact_step(t0, h);
             let dense = step.dense(&Smooth, &f_end, &mut 0).expect("extension");
             let mid = t0 + 0.37 * h;
             (
@@ -708,12 +709,9 @@ mod tests {
     fn hermite_fallback_is_exact_at_the_ends_and_third_order_inside() {
         let t0 = 0.3;
         let err = |h: f64| {
-            let y0 = [exact(t0)];
-            let f0 = Smooth.rhs(t0, &y0).expect("rhs");
-            let step = step(&Smooth, t0, &y0, &f0, h, &mut 0).expect("step");
-            let f_end = Smooth.rhs(t0 + h, &step.y).expect("rhs");
+            let (step, f_end) = exact_step(t0, h);
             let p = step.hermite(&f_end);
-            assert_eq!(p.at(t0)[0], y0[0]);
+            assert_eq!(p.at(t0)[0], exact(t0));
             assert!((p.at(t0 + h)[0] - step.y[0]).abs() < 1e-15);
             (p.at(t0 + 0.5 * h)[0] - exact(t0 + 0.5 * h)).abs()
         };
