@@ -30,8 +30,9 @@ pub enum Method {
     /// non-stiff problem at tight tolerances; on a stiff one its steps are bounded by stability.
     Dop853,
     /// DOP853 while the problem is not stiff, Rodas5P while it is. Starts with DOP853; switches
-    /// to Rodas5P when DOP853's stiffness test (h·|λ| > 6.1 along the step) fires on 15 accepted
-    /// steps without 6 calm ones in a row between them (Hairer's rule in DOP853), and back when
+    /// to Rodas5P when DOP853's stiffness test (h·|λ| > 4.5 along the step) fires on 15 accepted
+    /// steps without 6 calm ones in a row between them (Hairer's rule in DOP853, there with 6.1),
+    /// and back when
     /// h·ρ ≤ 3 on 15 Rodas5P steps in a row, ρ bounding the Jacobian's spectral radius (row sums
     /// of |J| in the error weights' scaling). See `docs/solver.md`.
     Auto,
@@ -102,7 +103,8 @@ pub struct AutoSwitch {
     pub calm_steps: u32,
 }
 
-/// DOP853 → Rodas5P after this many accepted steps with h·|λ| > 6.1 (Hairer's DOP853).
+/// DOP853 → Rodas5P after this many accepted steps with h·|λ| > `dop853::STIFF_H_LAMBDA`
+/// (Hairer's DOP853).
 const STIFF_STEPS_TO_SWITCH: u32 = 15;
 /// This many calm DOP853 steps in a row clear the count of stiff ones (Hairer's DOP853).
 const CALM_STEPS_TO_CLEAR: u32 = 6;
