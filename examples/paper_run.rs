@@ -6,7 +6,9 @@
 //! - `--resume FILE`: continues bit for bit (same trajectory as an uninterrupted run) and appends to
 //!   the CSV without duplicating rows,
 //! - the MD FMU's outputs (computed by the same `analysis::Analyzer` with the FMU's default analysis
-//!   parameters) as CSV every Δt* = 1,
+//!   parameters) as CSV every Δt* = 1, and beside them the same observables under other
+//!   analysis choices (T without the local flow removed, finer flow cells, the distance rule,
+//!   over finite aggregates, free monomers, single monomers: [`CSV_HEADER`]),
 //! - `--clusters-at T1,T2,..`: the per-cluster mass, R_g and charge at those output times into a
 //!   second CSV (the scatter m vs R_g of the paper's Fig. 5a–c).
 //!
@@ -18,7 +20,7 @@
 //! ```
 //! See docs/md-paper-run.md.
 
-use chargedgas::analysis::{AnalysisParams, Analyzer, Request, Snapshot};
+use chargedgas::analysis::{AggregateRule, AnalysisParams, Analyzer, Request, Snapshot};
 use chargedgas::md::{MdParams, MdState, Simulation};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -54,9 +56,41 @@ paper_run: a paper-scale MD run with progress, checkpoints and CSV outputs
   --help                this text
 ";
 
-/// CSV columns (reduced units, the MD FMU's outputs).
-pub const CSV_HEADER: &str = "t_star,n,T,dq2,B,d,N_agg,largest_cluster,D_f,Ma,collisions,\
-                              dt_used,wall_s";
+/// The first columns (reduced units, the MD FMU's outputs), in every layout.
+macro_rules! fmu_columns {
+    () => {
+        "t_star,n,T,dq2,B,d,N_agg,largest_cluster,D_f,Ma,collisions,dt_used,"
+    };
+}
+
+/// The analysis-variant columns, between `dt_used` and `wall_s` (the causes of the MD's B > 1,
+/// docs/study-kinetic-vs-md.md), each the FMU's default analysis with one choice changed:
+/// - `T_global, B_global`: T with only the system's mean velocity removed (the local flow counted
+///   as heat); `T_cell5, B_cell5`: flow cells of 5 d0 instead of 10 (more flow removed);
+///   `T_uncorr, B_uncorr`: the paper's normalisation 1/N_agg read literally
+///   (docs/analysis-flow.md);
+/// - `dq2_finite, B_finite`: over the aggregates that do not percolate (the FMU's `B_finite`);
+/// - `N_agg_distance, dq2_distance, T_distance, B_distance`: aggregates by the paper's distance
+///   rule (every pair in contact, docs/analysis-bound-aggregates.md);
+/// - `dq2_free, B_free`: the free monomers (bound aggregates of mass 1) with the population's T,
+///   d = 1; `dq2_monomers, T_monomers, B_monomers`: every monomer on its own (no aggregates),
+///   d = 1.
+///
+/// B = K⟨δq²⟩/(T d) throughout, as `B`; 0 where undefined (as the FMU reports it).
+macro_rules! variant_columns {
+    () => {
+        "T_global,B_global,T_cell5,B_cell5,T_uncorr,B_uncorr,dq2_finite,B_finite,\
+         N_agg_distance,dq2_distance,T_distance,B_distance,dq2_free,B_free,dq2_monomers,\
+         T_monomers,B_monomers,"
+    };
+}
+
+/// CSV columns: the MD FMU's outputs, the analysis variants, the accumulated wall time.
+pub const CSV_HEADER: &str = concat!(fmu_columns!(), variant_columns!(), "wall_s");
+
+/// The layout of runs started before the variant columns: a CSV with this header is continued
+/// in it (its rows would not fit the new header).
+pub const CSV_HEADER_LEGACY: &str = concat!(fmu_columns!(), "wall_s");
 
 /// Per-cluster CSV columns: output time, mass m (monomers), radius of gyration R_g (NaN for a
 /// cluster spanning the periodic box) and net charge q (reduced units).
@@ -253,24 +287,91 @@ pub fn snapshot(sim: &Simulation) -> Snapshot<'_> {
     }
 }
 
-/// The MD FMU's outputs at the current step, as one CSV row.
-fn output_row(sim: &Simulation, analyzer: &mut Analyzer, wall_s: f64) -> Result<String, String> {
+/// The analyses behind one CSV row: the FMU's default and the variants of [`variant_columns`].
+pub struct RowAnalyzers {
+    /// The MD FMU's default analysis (its last result feeds the per-cluster table).
+    pub default: Analyzer,
+    global_flow: Analyzer,
+    fine_flow: Analyzer,
+    distance: Analyzer,
+    monomers: Analyzer,
+    coulomb_strength: f64,
+}
+
+impl RowAnalyzers {
+    pub fn new(elastic_strength: f64, coulomb_strength: f64) -> Result<Self, String> {
+        // The FMU's defaults: bound aggregates (docs/analysis-bound-aggregates.md), ln R_g on ln m.
+        let bound = AnalysisParams::bound(elastic_strength, coulomb_strength);
+        let make =
+            |p: AnalysisParams| Analyzer::new(p).map_err(|e| format!("analysis parameters: {e}"));
+        Ok(Self {
+            default: make(bound)?,
+            global_flow: make(bound)?,
+            fine_flow: make(AnalysisParams {
+                flow_cell: 5.0,
+                ..bound
+            })?,
+            distance: make(AnalysisParams {
+                aggregate_rule: AggregateRule::Distance,
+                ..bound
+            })?,
+            // Without Coulomb attraction no pair is bound: every monomer is its own aggregate.
+            monomers: make(AnalysisParams::bound(elastic_strength, 0.0))?,
+            coulomb_strength,
+        })
+    }
+}
+
+/// K⟨δq²⟩/(T d), 0 where T is undefined or not positive (the FMU's convention for B).
+fn bjerrum(k: f64, dq2: f64, t: Option<f64>, d: f64) -> f64 {
+    t.filter(|&t| t > 0.0).map_or(0.0, |t| k * dq2 / (t * d))
+}
+
+/// ⟨δq²⟩ about their own mean of the charges of the free monomers (aggregates of mass 1) of the
+/// last analysis; 0 when there are none.
+fn free_monomer_charge_variance(analyzer: &Analyzer) -> f64 {
+    let agg = analyzer.aggregates();
+    let free = || {
+        (0..agg.len())
+            .filter(|&k| agg.mass[k] == 1)
+            .map(|k| agg.charge[k])
+    };
+    let count = free().count();
+    if count == 0 {
+        return 0.0;
+    }
+    let mean = free().sum::<f64>() / count as f64;
+    free().map(|q| (q - mean) * (q - mean)).sum::<f64>() / count as f64
+}
+
+/// The MD FMU's outputs at the current step and (unless `legacy`) the analysis variants, as one
+/// CSV row.
+fn output_row(
+    sim: &Simulation,
+    analyzers: &mut RowAnalyzers,
+    legacy: bool,
+    wall_s: f64,
+) -> Result<String, String> {
     let snapshot = snapshot(sim);
+    let failed = |e: chargedgas::analysis::AnalysisError| {
+        format!("analysis failed at t* = {}: {e}", sim.time())
+    };
     // The FMU's deepest analysis (local flow for T, B, Ma; geometry and fit for D_f).
     let request = Request {
         size_distribution: false,
         ..Request::ALL
     };
-    let o = analyzer
+    let o = analyzers
+        .default
         .analyze(&snapshot, &request)
-        .map_err(|e| format!("analysis failed at t* = {}: {e}", sim.time()))?;
+        .map_err(failed)?;
     let d_f = o
         .fractal_dimension
         .as_ref()
         .and_then(|f| f.fit())
         .map_or(0.0, |f| f.dimension);
-    Ok(format!(
-        "{:.6},{:e},{:e},{:e},{:e},{:e},{},{},{:.6},{:e},{},{:e},{:.1}",
+    let mut row = format!(
+        "{:.6},{:e},{:e},{:e},{:e},{:e},{},{},{:.6},{:e},{},{:e},",
         sim.time(),
         o.number_density,
         o.flow.temperature.unwrap_or(0.0),
@@ -283,8 +384,68 @@ fn output_row(sim: &Simulation, analyzer: &mut Analyzer, wall_s: f64) -> Result<
         o.flow.mach.unwrap_or(0.0),
         sim.collisions(),
         sim.time_step(),
-        wall_s
-    ))
+    );
+    if !legacy {
+        let k = analyzers.coulomb_strength;
+        let flow_only = Request {
+            fractal_dimension: false,
+            size_distribution: false,
+            ..Request::ALL
+        };
+        let global = analyzers
+            .global_flow
+            .analyze(&snapshot, &Request::POPULATION)
+            .map_err(failed)?;
+        let fine = analyzers
+            .fine_flow
+            .analyze(&snapshot, &flow_only)
+            .map_err(failed)?;
+        let distance = analyzers
+            .distance
+            .analyze(&snapshot, &flow_only)
+            .map_err(failed)?;
+        let monomers = analyzers
+            .monomers
+            .analyze(&snapshot, &flow_only)
+            .map_err(failed)?;
+        let finite = o.finite.ok_or("the default analysis computes geometry")?;
+        let t_uncorr = Some(o.flow.temperature_uncorrected);
+        let dq2_free = free_monomer_charge_variance(&analyzers.default);
+        let columns = [
+            global.flow.temperature.unwrap_or(0.0),
+            global.bjerrum.unwrap_or(0.0),
+            fine.flow.temperature.unwrap_or(0.0),
+            fine.bjerrum.unwrap_or(0.0),
+            o.flow.temperature_uncorrected,
+            bjerrum(k, o.charge_variance, t_uncorr, o.size),
+            finite.charge_variance,
+            finite.bjerrum.unwrap_or(0.0),
+        ];
+        for x in columns {
+            let _ = write!(row, "{x:e},");
+        }
+        let _ = write!(row, "{},", distance.aggregates);
+        let columns = [
+            distance.charge_variance,
+            distance.flow.temperature.unwrap_or(0.0),
+            distance.bjerrum.unwrap_or(0.0),
+            dq2_free,
+            bjerrum(k, dq2_free, o.flow.temperature, 1.0),
+            monomers.charge_variance,
+            monomers.flow.temperature.unwrap_or(0.0),
+            bjerrum(
+                k,
+                monomers.charge_variance,
+                monomers.flow.temperature,
+                monomers.size,
+            ),
+        ];
+        for x in columns {
+            let _ = write!(row, "{x:e},");
+        }
+    }
+    let _ = write!(row, "{wall_s:.1}");
+    Ok(row)
 }
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, synced, then renamed.
@@ -351,9 +512,17 @@ fn write_rows(path: &Path, header: &str, rows: &[String]) -> Result<(), String> 
 }
 
 /// Keeps the header and the first `rows` data rows of the CSV (rows written after the checkpoint
-/// was taken are dropped: they are computed again), rewritten atomically.
-fn truncate_csv(path: &Path, rows: u64) -> Result<(), String> {
-    let mut kept = read_rows(path, CSV_HEADER)?;
+/// was taken are dropped: they are computed again), rewritten atomically. Returns whether the
+/// CSV has the legacy layout ([`CSV_HEADER_LEGACY`]), in which the run then continues.
+fn truncate_csv(path: &Path, rows: u64) -> Result<bool, String> {
+    let legacy = std::fs::read_to_string(path)
+        .is_ok_and(|text| text.lines().next() == Some(CSV_HEADER_LEGACY));
+    let header = if legacy {
+        CSV_HEADER_LEGACY
+    } else {
+        CSV_HEADER
+    };
+    let mut kept = read_rows(path, header)?;
     if (kept.len() as u64) < rows {
         return Err(format!(
             "{} has {} rows but the checkpoint says {rows} were written",
@@ -362,7 +531,8 @@ fn truncate_csv(path: &Path, rows: u64) -> Result<(), String> {
         ));
     }
     kept.truncate(rows as usize);
-    write_rows(path, CSV_HEADER, &kept)
+    write_rows(path, header, &kept)?;
+    Ok(legacy)
 }
 
 /// Keeps the per-cluster rows of output times before `t_resume` (the later ones are computed
@@ -438,7 +608,7 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
         Some(file) if !given("--checkpoint") => file.clone(),
         _ => cfg.checkpoint.clone(),
     };
-    let (mut sim, mut next_output, wall0, csv_path, out_dt, t_end) = match &cfg.resume {
+    let (mut sim, mut next_output, wall0, csv_path, out_dt, t_end, legacy) = match &cfg.resume {
         Some(file) => {
             let ck = load_checkpoint(file)?;
             let csv = if given("--csv") {
@@ -462,10 +632,10 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
             } else {
                 ck.t_end
             };
-            truncate_csv(&csv, ck.next_output)?;
+            let legacy = truncate_csv(&csv, ck.next_output)?;
             let sim = Simulation::from_state(ck.state)
                 .map_err(|e| format!("cannot restore the checkpoint: {e}"))?;
-            (sim, ck.next_output, ck.wall_s, csv, out_dt, t_end)
+            (sim, ck.next_output, ck.wall_s, csv, out_dt, t_end, legacy)
         }
         None => {
             cluster_output_indices(&cfg.clusters_at, cfg.out_dt, cfg.t_end)?;
@@ -500,7 +670,7 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
             if let Some(path) = &clusters {
                 write_rows(path, CLUSTERS_HEADER, &[])?;
             }
-            (sim, 0, 0.0, cfg.csv.clone(), cfg.out_dt, cfg.t_end)
+            (sim, 0, 0.0, cfg.csv.clone(), cfg.out_dt, cfg.t_end, false)
         }
     };
     let cluster_outputs = cluster_output_indices(&cfg.clusters_at, out_dt, t_end)?;
@@ -509,12 +679,7 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
         truncate_clusters_csv(&clusters_csv, (next_output as f64 - 0.5) * out_dt)?;
     }
     let p = *sim.params();
-    // The FMU's defaults: bound aggregates (docs/analysis-bound-aggregates.md), ln R_g on ln m.
-    let mut analyzer = Analyzer::new(AnalysisParams::bound(
-        p.elastic_strength,
-        p.coulomb_strength,
-    ))
-    .map_err(|e| format!("analysis parameters: {e}"))?;
+    let mut analyzers = RowAnalyzers::new(p.elastic_strength, p.coulomb_strength)?;
     let mut csv = std::fs::OpenOptions::new()
         .append(true)
         .open(&csv_path)
@@ -549,13 +714,13 @@ pub fn run(cfg: &Config) -> Result<Summary, String> {
         let t_out = next_output as f64 * out_dt;
         // An output row when the clock is at its grid point (advance_to's rounding).
         if t_out <= t_end + 0.5 * h && sim.time() >= t_out - 0.5 * h {
-            let mut row = output_row(&sim, &mut analyzer, wall(&session))?;
+            let mut row = output_row(&sim, &mut analyzers, legacy, wall(&session))?;
             row.push('\n');
             csv.write_all(row.as_bytes())
                 .and_then(|_| csv.flush())
                 .map_err(|e| format!("cannot write {}: {e}", csv_path.display()))?;
             if cluster_outputs.contains(&next_output) {
-                let rows = cluster_rows(sim.time(), &analyzer, cfg.clusters_min_mass);
+                let rows = cluster_rows(sim.time(), &analyzers.default, cfg.clusters_min_mass);
                 std::fs::OpenOptions::new()
                     .append(true)
                     .open(&clusters_csv)
@@ -752,6 +917,162 @@ mod clusters_tests {
         // dt = 0.005136: the clock ends on the step nearest to 0.03 (6 steps), a row per 0.01.
         assert_eq!(summary.steps, 6);
         assert_eq!(summary.rows_written, 4);
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
+
+#[cfg(test)]
+mod variant_columns_tests {
+    //! The analysis-variant columns and the legacy layout (run from tests/paper_run.rs).
+    use super::*;
+
+    fn args(list: &[&str]) -> Config {
+        let v: Vec<String> = list.iter().map(|s| s.to_string()).collect();
+        parse_args(&v).unwrap().unwrap()
+    }
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("chargedgas-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// The CSV's header and its rows as columns by name.
+    fn table(path: &Path) -> (String, Vec<std::collections::HashMap<String, f64>>) {
+        let text = std::fs::read_to_string(path).unwrap();
+        let mut lines = text.lines();
+        let header = lines.next().unwrap().to_string();
+        let names: Vec<&str> = header.split(',').collect();
+        let rows = lines
+            .map(|l| {
+                let cells: Vec<&str> = l.split(',').collect();
+                assert_eq!(cells.len(), names.len(), "row {l}");
+                names
+                    .iter()
+                    .zip(cells)
+                    .map(|(n, c)| (n.to_string(), c.parse::<f64>().unwrap()))
+                    .collect()
+            })
+            .collect();
+        (header, rows)
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+    }
+
+    #[test]
+    fn variant_columns_agree_with_the_default_analysis_where_they_must() {
+        let d = temp_dir("variants");
+        let (csv, ck) = (d.join("v.csv"), d.join("v.ckpt"));
+        // φ = 0.01: L = 25.0, two flow cells of 10 per edge (four of 5), so the local flow and
+        // the mean velocity differ.
+        run(&args(&[
+            "--n",
+            "300",
+            "--phi",
+            "0.01",
+            "--t-end",
+            "3",
+            "--out-dt",
+            "0.5",
+            "--threads",
+            "1",
+            "--csv",
+            csv.to_str().unwrap(),
+            "--checkpoint",
+            ck.to_str().unwrap(),
+            "--quiet",
+        ]))
+        .unwrap();
+        let (header, rows) = table(&csv);
+        assert_eq!(header, CSV_HEADER);
+        assert_eq!(rows.len(), 7);
+        let k = 1.0;
+        for r in &rows {
+            let (n_agg, t, dq2, d_agg) = (r["N_agg"], r["T"], r["dq2"], r["d"]);
+            // The distance rule joins every bound pair and the colliding ones too.
+            assert!(r["N_agg_distance"] <= n_agg, "{r:?}");
+            // The cell means remove more kinetic energy than the system's mean velocity alone:
+            // Σ m|v − V_c|² = 3 N_agg T_uncorr ≤ Σ m|v − V̄|² = 3 (N_agg − 1) T_global.
+            assert!(n_agg * r["T_uncorr"] <= (n_agg - 1.0) * r["T_global"] * (1.0 + 1e-12));
+            assert!(r["T_uncorr"] < t, "{r:?}");
+            // No cluster spans the box of so small and young a gas.
+            assert_eq!((r["dq2_finite"], r["B_finite"]), (dq2, r["B"]));
+            if t > 0.0 && dq2 > 0.0 {
+                assert!(close(r["B_global"], k * dq2 / (r["T_global"] * d_agg)));
+                assert!(close(r["B_uncorr"], k * dq2 / (r["T_uncorr"] * d_agg)));
+                assert!(close(r["B_free"], k * r["dq2_free"] / t));
+                assert!(close(
+                    r["B_monomers"],
+                    k * r["dq2_monomers"] / r["T_monomers"]
+                ));
+            }
+            if n_agg == 300.0 {
+                // No aggregate yet: monomers, free monomers and aggregates are one population.
+                assert!(close(r["dq2_free"], dq2) && close(r["dq2_monomers"], dq2));
+                assert!(close(r["T_monomers"], t));
+            }
+        }
+        assert!(
+            rows.iter().any(|r| r["N_agg_distance"] < r["N_agg"]),
+            "colliding pairs"
+        );
+        assert!(rows.iter().any(|r| r["T_global"] != r["T"]), "a local flow");
+        // The monomers' column is the variance of the particles' charges.
+        let sim = Simulation::from_state(load_checkpoint(&ck).unwrap().state).unwrap();
+        let q = sim.charges();
+        let mean = q.iter().sum::<f64>() / q.len() as f64;
+        let var = q.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / q.len() as f64;
+        assert!(close(rows[6]["dq2_monomers"], var), "{var}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn a_legacy_csv_is_continued_in_its_own_layout() {
+        let d = temp_dir("legacy");
+        let scene = ["--n", "300", "--out-dt", "0.5", "--threads", "1", "--quiet"];
+        let (straight, straight_ck) = (d.join("s.csv"), d.join("s.ckpt"));
+        let (cut, cut_ck) = (d.join("c.csv"), d.join("c.ckpt"));
+        let mut a = scene.to_vec();
+        a.extend(["--t-end", "2.5", "--csv", straight.to_str().unwrap()]);
+        a.extend(["--checkpoint", straight_ck.to_str().unwrap()]);
+        run(&args(&a)).unwrap();
+        let mut a = scene.to_vec();
+        a.extend(["--t-end", "1.3", "--csv", cut.to_str().unwrap()]);
+        a.extend(["--checkpoint", cut_ck.to_str().unwrap()]);
+        run(&args(&a)).unwrap();
+        // The cut run as a run started before the variant columns wrote it.
+        let legacy_row = |l: &str| {
+            let cells: Vec<&str> = l.split(',').collect();
+            let mut kept = cells[..12].to_vec();
+            kept.push(cells[cells.len() - 1]);
+            kept.join(",")
+        };
+        let text = std::fs::read_to_string(&cut).unwrap();
+        let rows: Vec<String> = text.lines().skip(1).map(legacy_row).collect();
+        write_rows(&cut, CSV_HEADER_LEGACY, &rows).unwrap();
+        run(&args(&[
+            "--resume",
+            cut_ck.to_str().unwrap(),
+            "--t-end",
+            "2.5",
+            "--quiet",
+        ]))
+        .unwrap();
+        let without_wall = |l: &str| l.rsplit_once(',').unwrap().0.to_string();
+        let resumed = read_rows(&cut, CSV_HEADER_LEGACY).unwrap();
+        let expected: Vec<String> = read_rows(&straight, CSV_HEADER)
+            .unwrap()
+            .iter()
+            .map(|l| without_wall(&legacy_row(l)))
+            .collect();
+        assert_eq!(expected.len(), 6);
+        assert_eq!(
+            resumed.iter().map(|l| without_wall(l)).collect::<Vec<_>>(),
+            expected
+        );
         let _ = std::fs::remove_dir_all(&d);
     }
 }

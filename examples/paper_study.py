@@ -67,6 +67,9 @@ class Run:
     t_end: float = 120.0
     out_dt: float = 1.0
     clusters_at: tuple = ()
+    # A second run of a grid point for the analysis-variant columns only (its name ends in
+    # _<tag>); it is left out of every table but the causes' (a repeat, not another seed).
+    tag: str = ""
 
     @property
     def scene(self):
@@ -80,6 +83,8 @@ class Run:
             if value != PAPER_SCENE[key]:
                 parts.append(f"{label}{value:g}")
         parts.append(f"seed{self.seed}")
+        if self.tag:
+            parts.append(self.tag)
         return "_".join(parts)
 
 
@@ -95,7 +100,8 @@ def scene_title(scene):
 
 def _grid_smoke():
     base = dict(n=300, t_end=3.0, out_dt=0.5, clusters_at=(1.0, 2.0, 3.0))
-    return [Run(seed=1, **base), Run(seed=2, **base), Run(phi=0.137, seed=1, **base)]
+    return [Run(seed=1, **base), Run(seed=2, **base), Run(phi=0.137, seed=1, **base),
+            Run(seed=1, tag="variants", **base)]
 
 
 def _grid_subset():
@@ -118,6 +124,9 @@ def _grid_subset():
     # (c) the paper's default charge exchange C_dq = 0.01 at the paper's scene
     runs += [Run(n=5000, C_dq=0.01, seed=s, t_end=60.0, clusters_at=(20.0, 40.0, 60.0))
              for s in (1, 2)]
+    # (d) the paper's scene at N = 5000 again to t* = 60, for the analysis-variant columns the
+    # runs of earlier sessions lack (the causes of B > 1)
+    runs += [Run(n=5000, seed=s, t_end=60.0, tag="variants") for s in (1, 2)]
     return runs
 
 
@@ -299,9 +308,16 @@ def kinetic_by_scene(md_runs):
     return out
 
 
+def _se(values):
+    """The standard error of the mean of `values` (two values: half their spread); None for
+    one value."""
+    return values.std(ddof=1) / math.sqrt(len(values)) if len(values) > 1 else None
+
+
 def agreement_rows(md_runs, kinetic):
-    """Per scene, N, t*, observable, variant: MD seed mean and sd, kinetic value, relative
-    deviation (kinetic/MD - 1) as seed mean and sd."""
+    """Per scene, N, t*, observable, variant: MD seed mean and its standard error, kinetic
+    value, relative deviation (kinetic/MD - 1) as seed mean and standard error (with two seeds
+    the s.e. is half their spread)."""
     rows = []
     groups = {}
     for r, md in md_runs.items():
@@ -327,9 +343,8 @@ def agreement_rows(md_runs, kinetic):
                     dev = k_val / vals - 1
                     rows.append([
                         *scene, n, len(vals), target, key, _fmt(vals.mean()),
-                        _fmt(vals.std(ddof=1) if len(vals) > 1 else None), variant,
-                        _fmt(k_val), _fmt(dev.mean()),
-                        _fmt(dev.std(ddof=1) if len(vals) > 1 else None),
+                        _fmt(_se(vals)), variant, _fmt(k_val), _fmt(dev.mean()),
+                        _fmt(_se(dev)),
                     ])
     return rows
 
@@ -381,20 +396,62 @@ def instability_rows(md_runs):
     return rows
 
 
+def b_summary(t, b, share_of_largest, share=0.1):
+    """(index of the largest B while the largest cluster holds < `share` of the monomers, first
+    t* with B > 1 or None, first t* when a cluster holds `share` or None)."""
+    finite = share_of_largest < share
+    i = int(np.argmax(np.where(finite, b, -np.inf)))
+    above = np.nonzero(b > 1)[0]
+    return (i, t[above[0]] if len(above) else None,
+            t[np.nonzero(~finite)[0][0]] if (~finite).any() else None)
+
+
 def bjerrum_rows(md_runs, kinetic, share=0.1):
     """Per run: the largest B (and its t*) while the largest cluster holds < `share` of the
     monomers, the first t* with B > 1, and the largest kinetic B of each variant."""
     rows = []
     for r, md in md_runs.items():
-        t, b, big = md["t_star"], md["B"], md["largest_cluster"] / r.n
-        finite = big < share
-        i = int(np.argmax(np.where(finite, b, -np.inf)))
-        above = np.nonzero(b > 1)[0]
+        t, b = md["t_star"], md["B"]
+        i, above, big = b_summary(t, b, md["largest_cluster"] / r.n, share)
         _, kin = kinetic[r.scene]
         rows.append([r.name, r.n, *r.scene, r.seed, _fmt(t[-1]), _fmt(b[i]), _fmt(t[i]),
-                     _fmt(t[above[0]]) if len(above) else "",
-                     _fmt(t[np.nonzero(~finite)[0][0]]) if (~finite).any() else "",
+                     _fmt(above) if above is not None else "",
+                     _fmt(big) if big is not None else "",
                      *[_fmt(np.max(res["B"])) for res in kin.values()]])
+    return rows
+
+
+# The analysis variants of B (examples/paper_run.rs, variant columns) against the default `B`:
+# the two causes of the MD's B > 1 the study checks, the temperature and the aggregate rule.
+B_DEFINITIONS = {
+    "B": "default: bound aggregates, T without the local flow (cells of 10 d0)",
+    "B_global": "T with the local flow in it (only the mean velocity removed)",
+    "B_cell5": "T without the local flow on cells of 5 d0",
+    "B_uncorr": "T normalised by 1/N_agg (the paper's text read literally)",
+    "B_finite": "aggregates that do not percolate",
+    "B_distance": "the paper's distance rule (every pair in contact)",
+    "B_free": "free monomers (mass 1) only, population T, d = 1",
+    "B_monomers": "every monomer on its own, d = 1",
+}
+CAUSE_TIMES = (5, 10, 20, 30, 50)
+
+
+def cause_rows(md_runs, share=0.1):
+    """Per run with the variant columns and per B definition: B at CAUSE_TIMES, the largest B
+    while no cluster (bound rule) holds `share` of the monomers and its t*, the first t* with
+    B > 1."""
+    rows = []
+    for r, md in md_runs.items():
+        if "B_global" not in md:
+            continue
+        t = md["t_star"]
+        for col in B_DEFINITIONS:
+            b = md[col]
+            at = [nearest_index(t, x, 0.6) for x in CAUSE_TIMES]
+            i, above, _ = b_summary(t, b, md["largest_cluster"] / r.n, share)
+            rows.append([r.name, r.n, *r.scene, r.seed, col,
+                         *[_fmt(b[j]) if j is not None else "" for j in at],
+                         _fmt(b[i]), _fmt(t[i]), _fmt(above) if above is not None else ""])
     return rows
 
 
@@ -415,21 +472,36 @@ def df_window_rows(md_runs):
     return rows
 
 
-def print_tables(agreement, bjerrum, instability, df_rows=()):
+def _dev_cell(dev, se):
+    if dev == "":
+        return ""
+    return f"{float(dev):+.3f}" if se == "" else f"{float(dev):+.3f} ± {float(se):.3f}"
+
+
+def print_tables(agreement, bjerrum, instability, df_rows=(), run_rows=(), causes=()):
     """The study's tables in Markdown on stdout (docs/study-kinetic-vs-md.md quotes them)."""
-    print("\n(kinetic - MD)/MD, seed mean ± sd (one seed: no sd)")
-    print("| scene | N | seeds | t* | variant | n* | T* | ⟨δq²⟩* | B |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("\nruns (wall s: one thread, from the CSV)")
+    print("| run | t_end | state | t* reached | wall s |")
+    print("|---|---|---|---|---|")
+    for row in run_rows:
+        reached = f"{float(row[8]):.0f}" if row[8] else "–"
+        wall = f"{float(row[9]):.0f}" if row[9] else "–"
+        print(f"| {row[0]} | {row[6]:g} | {row[7]} | {reached} | {wall} |")
     cells = {}
     for row in agreement:
-        phi, k, c, n, seeds, t, key, _, _, variant, _, dev, sd = row
-        cell = dev if sd == "" else f"{float(dev):+.3f} ± {float(sd):.3f}"
-        if sd == "" and dev != "":
-            cell = f"{float(dev):+.3f}"
-        cells.setdefault((phi, k, c, n, seeds, t, variant), {})[key] = cell
-    for (phi, k, c, n, seeds, t, variant), by_key in cells.items():
-        print(f"| {scene_title((phi, k, c))} | {n} | {seeds} | {t} | {variant} | "
-              + " | ".join(by_key.get(key, "") for key in MD_KEYS) + " |")
+        phi, k, c, n, seeds, t, key, _, _, variant, _, dev, se = row
+        cells.setdefault(variant, {}).setdefault((phi, k, c, n, seeds, t), {})[key] = (
+            _dev_cell(dev, se))
+    for variant, by_point in cells.items():
+        print(f"\n(kinetic {variant} - MD)/MD, seed mean ± s.e. (two seeds: ± half their "
+              "spread; one seed: no ±)")
+        print("| scene | N | seeds | t* | n* | T* | ⟨δq²⟩* | B |")
+        print("|---|---|---|---|---|---|---|---|")
+        for (phi, k, c, n, seeds, t), by_key in by_point.items():
+            scene = "paper" if (phi, k, c) == tuple(PAPER_SCENE.values()) else scene_title(
+                (phi, k, c))
+            print(f"| {scene} | {n} | {seeds} | {t} | "
+                  + " | ".join(by_key.get(key, "") for key in MD_KEYS) + " |")
     print("\nB: largest while no cluster holds 10 % of N (t*), first t* with B > 1, "
           "t* when a cluster first holds 10 %, kinetic largest B (integrals, Enskog on)")
     print("| run | t* reached | B max (t*) | B > 1 from | 10 % cluster at "
@@ -448,6 +520,15 @@ def print_tables(agreement, bjerrum, instability, df_rows=()):
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for row in instability:
         print("| " + " | ".join(str(x) for x in [row[0]] + row[5:]) + " |")
+    if causes:
+        print("\nB by definition (the causes of B > 1): B at t*, the largest B while no cluster "
+              "holds 10 % of N (t*), first t* with B > 1")
+        print("| run | B | " + " | ".join(f"t* = {x}" for x in CAUSE_TIMES)
+              + " | max (t*) | > 1 from |")
+        print("|---|---|" + "---|" * len(CAUSE_TIMES) + "---|---|")
+        for row in causes:
+            print(f"| {row[0]} | {row[6]} | " + " | ".join(row[7:7 + len(CAUSE_TIMES)])
+                  + f" | {row[-3]} ({row[-2]}) | {row[-1] or '–'} |")
 
 
 def _plt():
@@ -527,6 +608,45 @@ def plot_b(md_runs, kinetic, png):
     plt.close(fig)
 
 
+def plot_b_causes(md_runs, png):
+    """B of every definition in B_DEFINITIONS against t* (top) and over the default B
+    (bottom), one column per scene, of the runs with the variant columns (seed 1 solid, seed 2
+    dashed)."""
+    plt = _plt()
+    scenes = sorted({r.scene for r in md_runs})
+    colours = COLOURS + ["tab:olive"]
+    fig, axes = plt.subplots(2, len(scenes), figsize=(5.5 * len(scenes), 8), squeeze=False,
+                             sharex="col")
+    for c, scene in enumerate(scenes):
+        top, bottom = axes[0][c], axes[1][c]
+        members = sorted(((r, md) for r, md in md_runs.items() if r.scene == scene),
+                         key=lambda x: (x[0].n, x[0].seed))
+        for k, col in enumerate(B_DEFINITIONS):
+            for j, (r, md) in enumerate(members):
+                keep = md["t_star"] > 0
+                t, b, b0 = md["t_star"][keep], md[col][keep], md["B"][keep]
+                style = dict(ls="-" if j == 0 else "--", lw=0.8,
+                             color=colours[k % len(colours)])
+                top.plot(t, b, label=f"{col}: {B_DEFINITIONS[col]}" if j == 0 else None,
+                         **style)
+                bottom.plot(t, np.where(b0 > 0, b / np.where(b0 > 0, b0, 1), np.nan),
+                            **style)
+        top.axhline(1.0, color="tab:red", lw=0.8)
+        bottom.axhline(1.0, color="tab:gray", lw=0.8)
+        bottom.set_ylim(0.5, 2.0)
+        for ax in (top, bottom):
+            ax.set_xscale("log")
+        bottom.set_xlabel("t*")
+        runs = ", ".join(f"N = {r.n} s{r.seed}" for r, _ in members)
+        top.set_title(f"{scene_title(scene)} ({runs})", fontsize=8)
+    axes[0][0].set_ylabel("B = K⟨δq²⟩/(T d)")
+    axes[1][0].set_ylabel("B / default B")
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+
+
 def plot_series(md_runs, column, ylabel, png, scale=None, references=()):
     """One curve per run (colour per scene, line style per N) of `column` against t*, with
     horizontal reference lines (value, label)."""
@@ -597,7 +717,9 @@ def plot_m_rg(run, clusters, png, min_mass=10):
 
 
 def report(runs, paths, prefix):
-    md_runs = load_runs(runs, paths)
+    all_runs = load_runs(runs, paths)
+    # Repeats for the variant columns only enter the causes' table (they are no new seeds).
+    md_runs = {r: md for r, md in all_runs.items() if not r.tag}
     run_rows = []
     for r in runs:
         row = last_row(paths.csv(r))
@@ -623,8 +745,8 @@ def report(runs, paths, prefix):
               ["phi", "K", "C_dq", "variant", "t_star", "n", "T", "dq2", "B", "d"], kin_rows)
     agreement = agreement_rows(md_runs, kinetic)
     write_csv(paths.data / f"{prefix}_agreement.csv",
-              ["phi", "K", "C_dq", "N", "seeds", "t_star", "observable", "md_mean", "md_sd",
-               "variant", "kinetic", "rel_dev_mean", "rel_dev_sd"], agreement)
+              ["phi", "K", "C_dq", "N", "seeds", "t_star", "observable", "md_mean", "md_se",
+               "variant", "kinetic", "rel_dev_mean", "rel_dev_se"], agreement)
     bjerrum = bjerrum_rows(md_runs, kinetic)
     instability = instability_rows(md_runs)
     write_csv(paths.data / f"{prefix}_B.csv",
@@ -635,7 +757,12 @@ def report(runs, paths, prefix):
     write_csv(paths.data / f"{prefix}_instability.csv",
               ["run", "N", "phi", "K", "C_dq", "t_star", "T", "zeta", "L_c", "L", "L_over_L_c",
                "Ma", "Ma_floor", "Ma_flow", "largest_share"], instability)
-    print_tables(agreement, bjerrum, instability, df_window_rows(md_runs))
+    causes = cause_rows(all_runs)
+    write_csv(paths.data / f"{prefix}_causes.csv",
+              ["run", "N", "phi", "K", "C_dq", "seed", "definition"]
+              + [f"B_t{x}" for x in CAUSE_TIMES] + ["B_max_finite", "t_B_max_finite",
+                                                    "t_first_B_above_1"], causes)
+    print_tables(agreement, bjerrum, instability, df_window_rows(md_runs), run_rows, causes)
     pngs = []
     for scene in kinetic:
         png = paths.png / f"{prefix}_fig3_{scene_label(scene)}.png"
@@ -643,6 +770,10 @@ def report(runs, paths, prefix):
         pngs.append(png)
     pngs.append(paths.png / f"{prefix}_B.png")
     plot_b(md_runs, kinetic, pngs[-1])
+    with_variants = {r: md for r, md in all_runs.items() if "B_global" in md}
+    if with_variants:
+        pngs.append(paths.png / f"{prefix}_B_causes.png")
+        plot_b_causes(with_variants, pngs[-1])
     pngs.append(paths.png / f"{prefix}_fig5_Df.png")
     # The paper's Fig. 5d reference values: ballistic cluster-cluster and diffusion-limited
     # particle-cluster aggregation.

@@ -9,13 +9,15 @@ import sys
 
 from conftest import ROOT, fmu_path
 
-SMOKE_RUNS = ["paper_run_N300_seed1", "paper_run_N300_seed2", "paper_run_N300_phi0.137_seed1"]
+SMOKE_RUNS = ["paper_run_N300_seed1", "paper_run_N300_seed2", "paper_run_N300_phi0.137_seed1",
+              "paper_run_N300_seed1_variants"]
 STUDY_CSVS = ["study_smoke_runs.csv", "study_smoke_kinetic.csv", "study_smoke_agreement.csv",
-              "study_smoke_B.csv", "study_smoke_instability.csv"]
+              "study_smoke_B.csv", "study_smoke_instability.csv", "study_smoke_causes.csv"]
 PNGS = [
     "study_smoke_fig3_phi0.076_K1_cdq0.1.png",
     "study_smoke_fig3_phi0.137_K1_cdq0.1.png",
     "study_smoke_B.png",
+    "study_smoke_B_causes.png",
     "study_smoke_fig5_Df.png",
     "study_smoke_fig5_m_Rg.png",
     "study_smoke_largest.png",
@@ -64,14 +66,26 @@ def test_smoke_grid_writes_finite_csvs_and_pngs_and_resumes(tmp_path):
         assert times and set(times) <= {1, 2, 3}, times
         assert all(int(r["mass"]) >= 2 for r in clusters)
     for name in STUDY_CSVS:
-        text_cols = {"run", "state", "variant", "observable"}
+        text_cols = {"run", "state", "variant", "observable", "definition"}
         values = numbers(tmp_path / name, skip=text_cols)
         assert values and all(math.isfinite(v) for v in values), name
     agreement = rows(tmp_path / "study_smoke_agreement.csv")
     variants = {r["variant"] for r in agreement}
     assert variants == {"integrals (Enskog on)", "integrals, Enskog off", "table"}
+    # Two seeds: the tagged repeat of seed 1 is no third one.
     two_seeds = [r for r in agreement if r["phi"] == "0.076"]
-    assert two_seeds and all(r["seeds"] == "2" and r["rel_dev_sd"] != "" for r in two_seeds)
+    assert two_seeds and all(r["seeds"] == "2" and r["rel_dev_se"] != "" for r in two_seeds)
+    # The repeat is the same trajectory (reproducible): equal in every column but wall_s.
+    seed1, repeat = ([{k: v for k, v in row.items() if k != "wall_s"}
+                      for row in rows(tmp_path / f"{name}.csv")]
+                     for name in (SMOKE_RUNS[0], SMOKE_RUNS[3]))
+    assert seed1 == repeat
+    # The B definitions of paper_run's variant columns, for every smoke run (all carry them).
+    causes = rows(tmp_path / "study_smoke_causes.csv")
+    definitions = {"B", "B_global", "B_cell5", "B_uncorr", "B_finite", "B_distance", "B_free",
+                   "B_monomers"}
+    for name in SMOKE_RUNS:
+        assert {r["definition"] for r in causes if r["run"] == name} == definitions, name
     assert {r["state"] for r in rows(tmp_path / "study_smoke_runs.csv")} == {"done"}
     for name in PNGS:
         head = (tmp_path / name).read_bytes()[:8]
