@@ -121,12 +121,16 @@ def _grid_subset():
         for phi, k in ((0.030, 1.0), (0.137, 1.0), (0.076, 0.4), (0.076, 5.0)):
             runs.append(Run(n=5000, phi=phi, K=k, seed=seed, t_end=60.0,
                             clusters_at=(20.0, 40.0, 60.0)))
-    # (c) the paper's default charge exchange C_dq = 0.01 at the paper's scene
-    runs += [Run(n=5000, C_dq=0.01, seed=s, t_end=60.0, clusters_at=(20.0, 40.0, 60.0))
-             for s in (1, 2)]
+    # (c) the paper's default charge exchange C_dq = 0.01 at the paper's scene, to t* = 150:
+    # charging ten times slower, B passes 1 only at t* ~ 105-127 (N = 2000, issue 11)
+    runs += [Run(n=5000, C_dq=0.01, seed=s, t_end=150.0,
+                 clusters_at=(20.0, 40.0, 60.0, 100.0, 150.0)) for s in (1, 2)]
     # (d) the paper's scene at N = 5000 again to t* = 60, for the analysis-variant columns the
     # runs of earlier sessions lack (the causes of B > 1)
     runs += [Run(n=5000, seed=s, t_end=60.0, tag="variants") for s in (1, 2)]
+    # (e) C_dq = 0.01 at N = 20 000: as far as about 40 min of one core reach per session
+    # (checkpointed: the next call continues it)
+    runs.append(Run(n=20000, C_dq=0.01, seed=1, t_end=120.0, clusters_at=(30.0, 60.0, 90.0)))
     return runs
 
 
