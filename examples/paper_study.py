@@ -443,19 +443,25 @@ CAUSE_TIMES = (5, 10, 20, 30, 50)
 def cause_rows(md_runs, share=0.1):
     """Per run with the variant columns and per B definition: B at CAUSE_TIMES, the largest B
     while no cluster (bound rule) holds `share` of the monomers and its t*, the first t* with
-    B > 1."""
+    B > 1, and the least and largest ratio to the default B over the rows with default
+    B > 0.5 while no cluster holds `share` (the range that decides B > 1)."""
     rows = []
     for r, md in md_runs.items():
         if "B_global" not in md:
             continue
-        t = md["t_star"]
+        t, b0 = md["t_star"], md["B"]
+        share_of_largest = md["largest_cluster"] / r.n
+        window = (b0 > 0.5) & (share_of_largest < share)
         for col in B_DEFINITIONS:
             b = md[col]
             at = [nearest_index(t, x, 0.6) for x in CAUSE_TIMES]
-            i, above, _ = b_summary(t, b, md["largest_cluster"] / r.n, share)
+            i, above, _ = b_summary(t, b, share_of_largest, share)
+            ratio = b[window] / b0[window]
             rows.append([r.name, r.n, *r.scene, r.seed, col,
                          *[_fmt(b[j]) if j is not None else "" for j in at],
-                         _fmt(b[i]), _fmt(t[i]), _fmt(above) if above is not None else ""])
+                         _fmt(b[i]), _fmt(t[i]), _fmt(above) if above is not None else "",
+                         _fmt(ratio.min()) if window.any() else "",
+                         _fmt(ratio.max()) if window.any() else ""])
     return rows
 
 
@@ -528,11 +534,50 @@ def print_tables(agreement, bjerrum, instability, df_rows=(), run_rows=(), cause
         print("\nB by definition (the causes of B > 1): B at t*, the largest B while no cluster "
               "holds 10 % of N (t*), first t* with B > 1")
         print("| run | B | " + " | ".join(f"t* = {x}" for x in CAUSE_TIMES)
-              + " | max (t*) | > 1 from |")
-        print("|---|---|" + "---|" * len(CAUSE_TIMES) + "---|---|")
+              + " | max (t*) | > 1 from | / B (B > 0.5, no 10 % cluster) |")
+        print("|---|---|" + "---|" * len(CAUSE_TIMES) + "---|---|---|")
         for row in causes:
+            lo, hi = row[-2:]
             print(f"| {row[0]} | {row[6]} | " + " | ".join(row[7:7 + len(CAUSE_TIMES)])
-                  + f" | {row[-3]} ({row[-2]}) | {row[-1] or '–'} |")
+                  + f" | {row[-5]} ({row[-4]}) | {row[-3] or '–'} | "
+                  + (f"{float(lo):.3f}–{float(hi):.3f}" if lo else "–") + " |")
+        print_cause_summary(causes)
+
+
+def _span(values, fmt):
+    """'a–b' of the non-empty `values` (one value or all equal: 'a'), '–' when none."""
+    v = sorted(float(x) for x in values if x != "")
+    if not v:
+        return "–"
+    lo, hi = fmt.format(v[0]), fmt.format(v[-1])
+    return lo if lo == hi else f"{lo}–{hi}"
+
+
+def _seeds(count):
+    return "1 seed" if count == 1 else f"{count} seeds"
+
+
+def print_cause_summary(causes):
+    """The causes table per scene and N over its runs (seeds): first t* with B > 1, and the
+    ratio to the default B while default B > 0.5 and no cluster holds 10 %."""
+    groups = {}
+    for row in causes:
+        groups.setdefault(tuple(row[2:5]) + (row[1],), []).append(row)
+    keys = sorted(groups)
+    print("\nB by definition, per scene (runs with the variant columns; ranges over the seeds): "
+          "first t* with B > 1; B / default B while default B > 0.5 and no cluster holds 10 %")
+    print("| definition | " + " | ".join(
+        f"{scene_title(k[:3])}, N = {k[3]} ({_seeds(len({r[5] for r in groups[k]}))})"
+        for k in keys) + " |")
+    print("|---|" + "---|" * len(keys))
+    for col in B_DEFINITIONS:
+        cells = []
+        for k in keys:
+            rows = [r for r in groups[k] if r[6] == col]
+            first = _span([r[-3] for r in rows], "{:.0f}")
+            ratio = _span([r[-2] for r in rows] + [r[-1] for r in rows], "{:.2f}")
+            cells.append(f"{first}; {ratio}")
+        print(f"| `{col}` | " + " | ".join(cells) + " |")
 
 
 def _plt():
@@ -640,6 +685,7 @@ def plot_b_causes(md_runs, png):
         bottom.set_ylim(0.5, 2.0)
         for ax in (top, bottom):
             ax.set_xscale("log")
+        top.set_yscale("log")
         bottom.set_xlabel("t*")
         runs = ", ".join(f"N = {r.n} s{r.seed}" for r, _ in members)
         top.set_title(f"{scene_title(scene)} ({runs})", fontsize=8)
@@ -764,8 +810,9 @@ def report(runs, paths, prefix):
     causes = cause_rows(all_runs)
     write_csv(paths.data / f"{prefix}_causes.csv",
               ["run", "N", "phi", "K", "C_dq", "seed", "definition"]
-              + [f"B_t{x}" for x in CAUSE_TIMES] + ["B_max_finite", "t_B_max_finite",
-                                                    "t_first_B_above_1"], causes)
+              + [f"B_t{x}" for x in CAUSE_TIMES]
+              + ["B_max_finite", "t_B_max_finite", "t_first_B_above_1", "ratio_to_B_min",
+                 "ratio_to_B_max"], causes)
     print_tables(agreement, bjerrum, instability, df_window_rows(md_runs), run_rows, causes)
     pngs = []
     for scene in kinetic:
