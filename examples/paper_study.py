@@ -13,7 +13,8 @@ Without --out the MD CSVs and the study's CSVs go to docs/data/, the PNGs to exa
 checkpoints and run logs to examples/out/paper_study/; with --out DIR all go to DIR (checkpoints
 and logs to DIR/ckpt). A run is named paper_run_N<N>[_phi<phi>][_K<K>][_cdq<C>]_seed<S> (the
 parts in brackets only where they differ from the paper's scene phi = 0.076, K = 1,
-C_dq = 0.1), so the CSVs of earlier sessions in docs/data/ count as done runs. Each run holds a
+C_dq = 0.1; a repeat for the analysis-variant columns ends in _<tag>), so the CSVs of earlier
+sessions in docs/data/ count as done runs. Each run holds a
 lock file (its pid) beside its checkpoint, so two calls never run the same one twice.
 
 Outputs (PREFIX = study, or study_<grid> for a grid other than subset):
@@ -25,8 +26,12 @@ Outputs (PREFIX = study, or study_<grid> for a grid other than subset):
                         B first exceeds 1, and the kinetic model's largest B
   PREFIX_instability.csv  per run and t*: the homogeneous cooling state's shear-instability
                         length L_c = 2 pi / k_c from the MD's own cooling rate, against the box L
+  PREFIX_causes.csv     per run with paper_run's analysis-variant columns and per definition of
+                        B (temperature with/without the local flow, aggregate rule, ...): B at
+                        chosen t*, its largest value, first t* above 1, ratio to the default B
   PREFIX_fig3_<scene>.png   T, <dq^2>, n, B against t* (paper Fig. 3), MD per N and seed
   PREFIX_B.png              B against t* of every scene with the kinetic B (the B <= 1 verdict)
+  PREFIX_B_causes.png       B of every definition and its ratio to the default B
   PREFIX_fig5_Df.png        D_f against t* (Fig. 5d)
   PREFIX_fig5_m_Rg.png      m against R_g at three times (Fig. 5a-c) of the first run with a
                             per-cluster table
