@@ -220,18 +220,30 @@ def time_at_error(points, error):
     return None
 
 
-def accuracy_bound(points, own):
-    """Where `own` is more accurate than every run of a family: a lower bound on the family's
-    time at own's error, the cheapest of its members' most accurate runs (a member reaches a
-    smaller error only at a tighter rtol, assumed to cost no less). Returns (solver, its best
-    error, CPU time), or None if some run of the family reaches own's error."""
+def ratio_text(ratio):
+    """A speed-up, rounded down (so that "10×" is never a 9.6× rounded up): one decimal below 10."""
+    if ratio < 10:
+        return f"{math.floor(ratio * 10) / 10:.1f}×"
+    return f"{math.floor(ratio):.0f}×"
+
+
+def accuracy_bound(points, own, own_runs):
+    """Where `own` is more accurate than every run of a family: the comparison at each member's
+    most accurate run instead, that run's time against the cheapest of our runs that is at least
+    as accurate (`own_runs`: the same solver and scene; `own` is one of them; its time bounds ours
+    at that error from above). Returns the member with the smallest such ratio (solver, its best
+    error, its CPU time, ours) — a lower bound on the speed-up at equal error — or None if some
+    run of the family reaches own's error."""
     runs = [p for p in points if math.isfinite(p["error"]) and math.isfinite(p["cpu_s"])]
     if not runs or min(p["error"] for p in runs) <= own["error"]:
         return None
-    most_accurate = [min((p for p in runs if p["solver"] == m), key=lambda p: p["error"])
-                     for m in dict.fromkeys(p["solver"] for p in runs)]
-    best = min(most_accurate, key=lambda p: p["cpu_s"])
-    return best["solver"], best["error"], best["cpu_s"]
+    candidates = []
+    for member in dict.fromkeys(p["solver"] for p in runs):
+        best = min((p for p in runs if p["solver"] == member), key=lambda p: (p["error"], p["cpu_s"]))
+        ours = min(p["cpu_s"] for p in own_runs
+                   if math.isfinite(p["error"]) and p["error"] <= best["error"])
+        candidates.append((best["solver"], best["error"], best["cpu_s"], ours))
+    return min(candidates, key=lambda c: c[2] / c[3])
 
 
 def report(scenes, rows):
@@ -261,9 +273,10 @@ def report(scenes, rows):
         for own in (s for s in OWN_SOLVERS if s in solvers):
             lines.append(f"\nSpeed-up of {own} over the fastest method of each family at equal error "
                          f"(the other solver's CPU time interpolated log-log at {own}'s error; "
-                         "\"> N×\" where that error is below every run of the family: N is the "
-                         "ratio to the family's most accurate run, a lower bound as long as a "
-                         "tighter rtol never costs less; – where it is above them):\n")
+                         f"\"≥ N×\" where that error is below every run of the family: then at "
+                         f"each method's most accurate run's error instead, against the cheapest "
+                         f"{own} run at least as accurate, the smallest of these ratios — a lower "
+                         "bound on the speed-up there; – where it is above them):\n")
             head = f"| rtol | {own} error | {own} µs |"
             for fam, _ in families:
                 head += f" fastest {fam} | µs | speed-up |"
@@ -279,13 +292,14 @@ def report(scenes, rows):
                         if t is not None and (best is None or t < best[1]):
                             best = (m, t)
                     if best is None:
+                        own_runs = [p for p in rows if p["solver"] == own and p["scene"] == scene.name]
                         bound = accuracy_bound([p for p in rows if p["solver"] in members
-                                                and p["scene"] == scene.name], r)
+                                                and p["scene"] == scene.name], r, own_runs)
                         line += " – | – | – |" if bound is None else \
-                            f" {bound[0]} (best {bound[1]:.1e}) | > {bound[2] * 1e6:.0f} | > {bound[2] / r['cpu_s']:.0f}× |"
+                            (f" {bound[0]} at its best, {bound[1]:.1e} | {bound[2] * 1e6:.0f} | "
+                             f"≥ {ratio_text(bound[2] / bound[3])} |")
                     else:
-                        ratio = best[1] / r["cpu_s"]
-                        line += f" {best[0]} | {best[1] * 1e6:.0f} | {ratio:.{1 if ratio < 10 else 0}f}× |"
+                        line += f" {best[0]} | {best[1] * 1e6:.0f} | {ratio_text(best[1] / r['cpu_s'])} |"
                 lines.append(line)
     return "\n".join(lines) + "\n"
 
