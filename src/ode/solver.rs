@@ -32,9 +32,8 @@ pub enum Method {
     /// DOP853 while the problem is not stiff, Rodas5P while it is. Starts with DOP853; switches
     /// to Rodas5P when DOP853's stiffness test (h·|λ| > 4.5 along the step) fires on 15 accepted
     /// steps without 6 calm ones in a row between them (Hairer's rule in DOP853, there with 6.1),
-    /// and back when
-    /// h·ρ ≤ 3 on 15 Rodas5P steps in a row, ρ bounding the Jacobian's spectral radius (row sums
-    /// of |J| in the error weights' scaling). See `docs/solver.md`.
+    /// and back when h·ρ ≤ 3 on 15 Rodas5P steps in a row, ρ bounding the Jacobian's spectral
+    /// radius (row sums of |J| in the error weights' scaling). See `docs/solver.md`.
     Auto,
 }
 
