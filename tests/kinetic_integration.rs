@@ -372,7 +372,7 @@ fn random_scenes(count: usize) -> Vec<KineticParams> {
             .wrapping_add(1_442_695_040_888_963_407);
         (state >> 11) as f64 / (1u64 << 53) as f64
     };
-    let mut log_uniform = |lo: f64, hi: f64, u: f64| (lo.ln() + u * (hi / lo).ln()).exp();
+    let log_uniform = |lo: f64, hi: f64, u: f64| (lo.ln() + u * (hi / lo).ln()).exp();
     (0..count)
         .map(|i| KineticParams {
             phi: log_uniform(0.005, 0.45, uniform()),
