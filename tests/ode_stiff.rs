@@ -289,3 +289,27 @@ fn a_state_saved_across_a_switch_continues_bit_identically() {
     restored.advance_to(&StiffInTheMiddle, 10.0).expect("runs");
     assert_eq!(restored.state(), through.state());
 }
+
+#[test]
+fn a_restored_state_with_any_switch_counts_runs_on() {
+    // The counts come back from a saved (possibly foreign) state: extreme values must neither
+    // overflow nor stall the switch.
+    let mut ig = from_zero(Method::Auto, 1e-8);
+    ig.advance_to(&StiffInTheMiddle, 4.0).expect("runs");
+    for (stiff, count) in [(false, u32::MAX), (true, u32::MAX), (false, 1000)] {
+        let mut state = ig.state();
+        state.auto.stiff = stiff;
+        state.auto.stiff_steps = count;
+        state.auto.calm_steps = count;
+        let mut restored = Integrator::from_state(state).expect("valid");
+        restored.advance_to(&StiffInTheMiddle, 10.0).expect("runs");
+        assert!(
+            (restored.y()[0] - 10f64.sin()).abs() < 1e-6,
+            "{:?}",
+            restored.stats()
+        );
+        // Past the stiff stretch it is back on DOP853 (with `==` tests a count restored above
+        // the threshold never switched back).
+        assert!(!restored.state().auto.stiff, "{:?}", restored.state());
+    }
+}

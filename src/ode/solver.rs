@@ -1160,14 +1160,14 @@ impl AutoSwitch {
             } else {
                 0
             };
-            if self.calm_steps == CALM_STEPS_TO_SWITCH {
+            if self.calm_steps >= CALM_STEPS_TO_SWITCH {
                 *self = AutoSwitch::default();
                 return true;
             }
         } else if h_lambda > dop853::STIFF_H_LAMBDA {
             self.calm_steps = 0;
-            self.stiff_steps += 1;
-            if self.stiff_steps == STIFF_STEPS_TO_SWITCH {
+            self.stiff_steps = self.stiff_steps.saturating_add(1);
+            if self.stiff_steps >= STIFF_STEPS_TO_SWITCH {
                 *self = AutoSwitch {
                     stiff: true,
                     ..AutoSwitch::default()
@@ -1176,7 +1176,8 @@ impl AutoSwitch {
             }
         } else {
             self.calm_steps = self.calm_steps.saturating_add(1);
-            if self.calm_steps == CALM_STEPS_TO_CLEAR {
+            // ≥, not ==: a restored state may carry any counts.
+            if self.calm_steps >= CALM_STEPS_TO_CLEAR {
                 self.stiff_steps = 0;
             }
         }
