@@ -294,8 +294,9 @@ fn a_state_saved_across_a_switch_continues_bit_identically() {
 fn a_restored_state_with_any_switch_counts_runs_on() {
     // The counts come back from a saved (possibly foreign) state: extreme values must neither
     // overflow nor stall the switch.
+    // Restored at t = 7.5, past the stiff stretch: every step there is calm.
     let mut ig = from_zero(Method::Auto, 1e-8);
-    ig.advance_to(&StiffInTheMiddle, 4.0).expect("runs");
+    ig.advance_to(&StiffInTheMiddle, 7.5).expect("runs");
     for (stiff, count) in [(false, u32::MAX), (true, u32::MAX), (false, 1000)] {
         let mut state = ig.state();
         state.auto.stiff = stiff;
