@@ -6,6 +6,10 @@
 use chargedgas::kinetic::{KineticError, KineticIntegrator, KineticParams, KineticSim, Variant};
 use std::f64::consts::PI;
 
+#[allow(dead_code)]
+#[path = "../examples/kinetic_integrator_scan.rs"]
+mod scan;
+
 /// `count` log-spaced times from 1e-2 to `t_end` (the dynamics span decades).
 fn log_times(count: usize, t_end: f64) -> Vec<f64> {
     (0..count)
@@ -361,83 +365,31 @@ fn trajectory_interpolates_between_steps_and_lands_on_the_last_time() {
     }
 }
 
-/// Scenes drawn across the valid parameter space (a fixed linear congruential sequence): φ
-/// 0.005 … 0.45, K 0 or 0.05 … 20, C_Δq 1e-3 … 30, η 0.5 … 1.2, E 10 … 3000, D 1 … 300 (log-uniform
-/// where it spans decades), both variants, one in seven without aggregation.
-fn random_scenes(count: usize) -> Vec<KineticParams> {
-    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-    let mut uniform = move || {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    let log_uniform = |lo: f64, hi: f64, u: f64| (lo.ln() + u * (hi / lo).ln()).exp();
-    (0..count)
-        .map(|i| KineticParams {
-            phi: log_uniform(0.005, 0.45, uniform()),
-            coulomb_strength: if i % 10 == 3 {
-                0.0
-            } else {
-                log_uniform(0.05, 20.0, uniform())
-            },
-            charge_exchange: log_uniform(1e-3, 30.0, uniform()),
-            charge_exchange_exponent: 0.5 + 0.7 * uniform(),
-            elastic_strength: log_uniform(10.0, 3000.0, uniform()),
-            dissipative_strength: log_uniform(1.0, 300.0, uniform()),
-            variant: if i % 2 == 0 {
-                Variant::Integrals
-            } else {
-                Variant::Table
-            },
-            aggregation: i % 7 != 5,
-            ..Default::default()
-        })
-        .collect()
-}
-
 #[test]
 fn auto_agrees_with_rodas5p_across_the_parameter_space_for_less_work() {
     // docs/kinetic-integration.md ("Why Auto"): Auto (DOP853 while not stiff, Rodas5P while
-    // stiff) and Rodas5P integrate the same model at rtol 1e-8; on every scene both run (none
-    // fails with one and not the other), they agree to far better than 1e-6, and over all scenes
-    // Auto evaluates the right-hand side less often (counting the 3 evaluations of each
-    // finite-difference Jacobian).
-    let times = log_times(30, 1e4);
+    // stiff) and Rodas5P integrate the same model at rtol 1e-8; on the first 60 scenes of
+    // examples/kinetic_integrator_scan both run (none fails with one and not the other), they
+    // agree to far better than 1e-6, and over all scenes Auto evaluates the right-hand side less
+    // often (counting the 3 evaluations of each finite-difference Jacobian).
+    let times = scan::output_times(30);
     let (mut work_auto, mut work_rodas) = (0u64, 0u64);
-    for p in random_scenes(60) {
-        let mut outcomes = Vec::new();
-        for integrator in [KineticIntegrator::Auto, KineticIntegrator::Rodas5P] {
-            let mut sim = KineticSim::new(&KineticParams { integrator, ..p }, 0.0)
-                .unwrap_or_else(|e| panic!("{p:?}: {e}"));
-            let states: Vec<[f64; 3]> = times
-                .iter()
-                .map(|&t| {
-                    sim.advance_to(t)
-                        .unwrap_or_else(|e| panic!("{integrator:?} {p:?} at t = {t}: {e}"));
-                    sim.state()
-                })
-                .collect();
-            let stats = sim.stats();
-            outcomes.push((states, stats.rhs_evals + 3 * stats.jac_evals));
-        }
-        let (auto, rodas) = (&outcomes[0], &outcomes[1]);
-        let deviation = auto
-            .0
-            .iter()
-            .zip(&rodas.0)
-            .flat_map(|(a, r)| (0..3).map(move |k| (a[k] - r[k]).abs() / r[k].abs().max(1e-300)))
-            .fold(0.0, f64::max);
+    for p in scan::random_scenes(60) {
+        let run = |integrator| {
+            scan::run_scene(&p, integrator, &times).unwrap_or_else(|e| panic!("{p:?}: {e}"))
+        };
+        let (auto, auto_stats) = run(KineticIntegrator::Auto);
+        let (rodas, rodas_stats) = run(KineticIntegrator::Rodas5P);
+        let deviation = scan::max_deviation(&auto, &rodas);
         assert!(
             deviation < 1e-6,
             "{p:?}: Auto and Rodas5P differ by {deviation:e}"
         );
-        work_auto += auto.1;
-        work_rodas += rodas.1;
+        work_auto += scan::evaluations(&auto_stats);
+        work_rodas += scan::evaluations(&rodas_stats);
     }
     assert!(
         work_auto < work_rodas,
         "f evaluations over the scenes: Auto {work_auto}, Rodas5P {work_rodas}"
     );
-    eprintln!("f evaluations over the scenes: Auto {work_auto}, Rodas5P {work_rodas}");
 }

@@ -19,8 +19,8 @@ pub(super) const STAGES: usize = 12;
 /// Stiffness test: an accepted step with h·|λ| above this sits within ≈ 25 % of DOP853's
 /// stability limit on the negative real axis (≈ 6), i.e. stability, not accuracy, sets its
 /// size. Hairer's code uses 6.1; on stiff kinetic scenes the accepted steps sit at h·|λ| ≈ 5–6.1
-/// and that test rarely fires (measured: 2146 DOP853 steps before the switch on `table` at
-/// C_Δq = 22, against 1117 Rodas5P steps for the whole run; docs/solver.md).
+/// and that test rarely fires (examples/kinetic_integrator_scan: with 6.1 Auto needs 13 % more f
+/// evaluations than Rodas5P over 200 random scenes, with 4.5 24 % fewer; docs/solver.md).
 pub(super) const STIFF_H_LAMBDA: f64 = 4.5;
 
 /// Stage times c_i (12 stages, then the 4 of the continuous extension: 12 = the end point).
