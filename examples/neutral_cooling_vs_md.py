@@ -1,25 +1,30 @@
 """Neutral cooling (K = 0) through both FMUs: the MD against the kinetic `integrals` variant as
-shipped (Enskog χ and the contact-duration factor, docs/kinetic-contact-duration.md), without the
-factor (χ only) and dilute (neither); prints T* and the time to T0/2, mean ± standard error over
+shipped (Enskog χ, the contact-duration factor of docs/kinetic-contact-duration.md and the
+oblique-contact restitution of docs/kinetic-oblique-contacts.md), with the head-on restitution
+law instead, with χ only, and dilute (none of them); prints T* and the time to T0/2, mean ± standard error over
 the MD seeds, and each kinetic variant's deviation from the MD mean (issue 11 item 2's target).
 
     .venv/bin/python examples/neutral_cooling_vs_md.py [--N 5000] [--seeds 1 2 3] [--stop 10]
 
-Needs fmu/*.fmu (./examples/build_fmus.sh). The MD runs one thread per seed, in turn.
+Needs fmu/*.fmu (./examples/build_fmus.sh). The MD runs one thread per seed, in turn, and its
+T*(t*) is kept in docs/data/neutral_md_N{N}_seed{S}.csv: a later call with the same N, seed and
+a stop inside the file reuses it (the kinetic side is milliseconds), `--rerun-md` runs it again.
 """
 
 import argparse
+import csv
 import os
 
 import numpy as np
 
 from kinetic_demo import ROOT, run
 
-# Kinetic variants: enskog (2 on, 3 off) and contact_duration (2 on, 3 off).
+# Kinetic variants: enskog, contact_duration and oblique_contacts (2 on, 3 off).
 VARIANTS = {
-    "shipped": {"enskog": 2, "contact_duration": 2},
-    "no factor": {"enskog": 2, "contact_duration": 3},
-    "dilute": {"enskog": 3, "contact_duration": 3},
+    "shipped": {"enskog": 2, "contact_duration": 2, "oblique_contacts": 2},
+    "head-on": {"enskog": 2, "contact_duration": 2, "oblique_contacts": 3},
+    "chi only": {"enskog": 2, "contact_duration": 3, "oblique_contacts": 3},
+    "dilute": {"enskog": 3, "contact_duration": 3, "oblique_contacts": 3},
 }
 
 
@@ -31,6 +36,27 @@ def half_time(t, temp):
     if ln[k] > target:
         return np.nan
     return t[k - 1] + (t[k] - t[k - 1]) * (ln[k - 1] - target) / (ln[k - 1] - ln[k])
+
+
+def md_trace(n, seed, t_star, rerun):
+    """The MD's T* at t = 0 and at `t_star` for N = n and `seed`, from its CSV when it covers
+    `t_star` on the same output grid, otherwise run through the FMU and written there."""
+    path = ROOT / "docs" / "data" / f"neutral_md_N{n}_seed{seed}.csv"
+    if path.exists() and not rerun:
+        with open(path) as f:
+            rows = [(float(r["t_star"]), float(r["T_star"])) for r in csv.DictReader(f)]
+        t_file = np.array([r[0] for r in rows])
+        k = len(t_star) + 1
+        if len(t_file) >= k and np.allclose(t_file[1:k], t_star, rtol=0, atol=1e-9):
+            return np.array([r[1] for r in rows[:k]])
+    temp = run(str(ROOT / "fmu" / "ChargedGasMD.fmu"),
+               {"phi": 0.076, "K": 0.0, "N": n, "seed": seed, "threads": 1}, t_star)["T_star"]
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["t_star", "T_star"])
+        for t, v in zip(np.concatenate([[0.0], t_star]), temp):
+            w.writerow([f"{t:.4f}", repr(float(v))])
+    return temp
 
 
 def mean_sem(x):
@@ -46,6 +72,8 @@ def main():
     ap.add_argument("--stop", type=float, default=10.0, help="final reduced time t*")
     ap.add_argument("--counts", action="store_true",
                     help="also the MD's collision counts against Enskog's and Boltzmann's rate")
+    ap.add_argument("--rerun-md", action="store_true",
+                    help="run the MD even where docs/data holds its trace")
     args = ap.parse_args()
     shared = {"phi": 0.076, "K": 0.0}
     # Output every t* = 0.05: the half time is interpolated between these points.
@@ -55,11 +83,7 @@ def main():
         name: run(str(ROOT / "fmu" / "ChargedGasKinetic.fmu"), dict(shared, **sv), t_star)["T_star"]
         for name, sv in VARIANTS.items()
     }
-    md = [
-        run(str(ROOT / "fmu" / "ChargedGasMD.fmu"),
-            dict(shared, N=args.N, seed=s, threads=1), t_star)["T_star"]
-        for s in args.seeds
-    ]
+    md = [md_trace(args.N, s, t_star, args.rerun_md) for s in args.seeds]
     t_mean, t_sem = mean_sem(md)
     h_mean, h_sem = mean_sem([half_time(t_all, m) for m in md])
     print(f"N = {args.N}, seeds {args.seeds}, load average {os.getloadavg()}")

@@ -83,6 +83,13 @@
         <Item name="rodas5p" value="2" description="Rodas5P throughout (as before auto)"/>
       </Enumeration>
     </SimpleType>
+    <SimpleType name="ObliqueContacts">
+      <Enumeration>
+        <Item name="auto" value="1" description="on for integrals with the exact law, off otherwise"/>
+        <Item name="on" value="2" description="Restitutive loss with the centrifugal force of oblique impacts (they lose less)"/>
+        <Item name="off" value="3" description="head-on restitution law e(g_n) at every impact angle"/>
+      </Enumeration>
+    </SimpleType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
@@ -239,6 +246,9 @@
     </ScalarVariable>
     <ScalarVariable name="integrator" valueReference="48" description="Method of the co-simulation integrator (not used in Model Exchange)" causality="parameter" variability="fixed" initial="exact">
       <Enumeration declaredType="Integrator" start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="oblique_contacts" valueReference="49" description="Centrifugal force of oblique impacts in the restitutive loss (soft oblique contacts lose less than the head-on law); on is not available with variant = table or restitution = series" causality="parameter" variability="fixed" initial="exact">
+      <Enumeration declaredType="ObliqueContacts" start="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

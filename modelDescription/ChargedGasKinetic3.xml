@@ -73,6 +73,11 @@
       <Item name="auto" value="1" description="DOP853 while not stiff, Rodas5P while stiff"/>
       <Item name="rodas5p" value="2" description="Rodas5P throughout (as before auto)"/>
     </EnumerationType>
+    <EnumerationType name="ObliqueContacts">
+      <Item name="auto" value="1" description="on for integrals with the exact law, off otherwise"/>
+      <Item name="on" value="2" description="Restitutive loss with the centrifugal force of oblique impacts (they lose less)"/>
+      <Item name="off" value="3" description="head-on restitution law e(g_n) at every impact angle"/>
+    </EnumerationType>
   </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Calls into the FMU and their arguments (debug logging)"/>
@@ -133,6 +138,7 @@
     <Boolean name="n_above_monomer_density" valueReference="46" description="True while n_star exceeds the monomer density (m_star &lt; 1: aggregates lighter than a monomer), which Table I&apos;s printed g1 &lt; 0 below B = 0.978 causes in the table variant; not aggregation. Never true in integrals" causality="output" variability="discrete" initial="calculated"/>
     <Enumeration name="contact_duration" valueReference="47" description="Finite duration of the Hertz contacts on the collision rates (a pair in contact starts no new collision); on is not available with variant = table" causality="parameter" variability="fixed" initial="exact" declaredType="ContactDuration" start="1"/>
     <Enumeration name="integrator" valueReference="48" description="Method of the co-simulation integrator (not used in Model Exchange)" causality="parameter" variability="fixed" initial="exact" declaredType="Integrator" start="1"/>
+    <Enumeration name="oblique_contacts" valueReference="49" description="Centrifugal force of oblique impacts in the restitutive loss (soft oblique contacts lose less than the head-on law); on is not available with variant = table or restitution = series" causality="parameter" variability="fixed" initial="exact" declaredType="ObliqueContacts" start="1"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="17" dependencies="23"/>

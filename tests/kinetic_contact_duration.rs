@@ -5,7 +5,7 @@
 
 use chargedgas::kinetic::{
     carnahan_starling_contact, ContactDuration, Enskog, KineticIntegrator, KineticParams,
-    KineticRhs, KineticSim, Variant,
+    KineticRhs, KineticSim, ObliqueContacts, Variant,
 };
 use chargedgas::md::hertz_contact_duration;
 use chargedgas::ode::OdeSystem;
@@ -243,8 +243,10 @@ fn off_restores_the_model_without_the_factor_bit_for_bit() {
                 ..base
             },
         };
+        // Rodas5P and the head-on restitution law, as the model of that commit.
         let p = KineticParams {
             integrator: KineticIntegrator::Rodas5P,
+            oblique_contacts: ObliqueContacts::Off,
             ..p
         };
         let mut sim = KineticSim::new(&p, 0.0).unwrap();

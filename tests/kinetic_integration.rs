@@ -190,7 +190,7 @@ fn restitution_only_table_crosses_b_equal_2() {
 }
 
 #[test]
-fn tightening_rtol_by_100_shrinks_the_global_error_by_30() {
+fn tightening_rtol_by_100_shrinks_the_global_error_by_30_on_average() {
     // Default scene (integrals), 40 log-spaced outputs 1e-2 … 1e4, reference rtol 1e-13. The
     // measured table (and why 1e-4 → 1e-6 is excluded) is in docs/kinetic-integration.md.
     let times = log_times(40, 1e4);
@@ -209,10 +209,18 @@ fn tightening_rtol_by_100_shrinks_the_global_error_by_30() {
         })
         .collect();
     eprintln!("default scene, 40 outputs: (rtol, max relative error) = {errors:?}");
+    // DOP853's error at one rtol depends on where its step-size control happens to land (the
+    // 100× ratios of docs/kinetic-integration.md run from 8× to 714×), so each pair is held to
+    // ≥ 10× and the four decades 1e-6 → 1e-10 to ≥ 1000×, i.e. 30× per 100× on average.
+    let (first, last) = (errors[0].1, errors[4].1);
+    assert!(
+        first / last >= 1000.0,
+        "rtol 1e-6 → 1e-10: error {first:e} → {last:e} (all: {errors:?})"
+    );
     for pair in [(0, 2), (1, 3), (2, 4)] {
         let ((loose, e_loose), (tight, e_tight)) = (errors[pair.0], errors[pair.1]);
         assert!(
-            e_loose / e_tight >= 30.0,
+            e_loose / e_tight >= 10.0,
             "rtol {loose:e} → {tight:e}: error {e_loose:e} → {e_tight:e} (all: {errors:?})"
         );
         // And the error stays within a small multiple of rtol (it is controlled, not lucky).

@@ -9,7 +9,7 @@
 
 use chargedgas::kinetic::restitution::{delta_per_g15, RestitutionTable};
 use chargedgas::kinetic::{
-    ContactDuration, Enskog, KineticParams, KineticRhs, Restitution, Variant,
+    ContactDuration, Enskog, KineticParams, KineticRhs, ObliqueContacts, Restitution, Variant,
 };
 use chargedgas::ode::OdeSystem;
 use std::f64::consts::PI;
@@ -188,9 +188,11 @@ fn params(aggregation: bool, restitution: Restitution) -> KineticParams {
         restitution,
         // The Monte Carlo samples the dilute (Boltzmann) collision integral: no contact value
         // (χ is pinned in tests/kinetic_enskog.rs), of instantaneous collisions (the contact
-        // duration in tests/kinetic_contact_duration.rs).
+        // duration in tests/kinetic_contact_duration.rs), applying the head-on law ε(g·n) at
+        // every angle (the oblique-contact correction in tests/kinetic_oblique_contacts.rs).
         enskog: Enskog::Off,
         contact_duration: ContactDuration::Off,
+        oblique_contacts: ObliqueContacts::Off,
         ..Default::default()
     }
 }

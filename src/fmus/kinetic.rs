@@ -9,8 +9,8 @@ use crate::fmi::{
 };
 use crate::kinetic::rhs::N_SLACK_FOR_IMPORTERS;
 use crate::kinetic::{
-    ContactDuration, Drive, Enskog, KineticError, KineticIntegrator, KineticParams, KineticSim,
-    Restitution, Variant,
+    Correction, Drive, KineticError, KineticIntegrator, KineticParams, KineticSim, Restitution,
+    Variant,
 };
 use crate::params::num;
 use crate::units::ReferenceScales;
@@ -65,6 +65,21 @@ pub static CONTACT_DURATION_TYPE: EnumType = EnumType {
             "Collision rates reduced by the soft contacts' duration, 1/(1 + nu_E tau_c/2)",
         ),
         ("off", "instantaneous collisions"),
+    ],
+};
+
+pub static OBLIQUE_CONTACTS_TYPE: EnumType = EnumType {
+    name: "ObliqueContacts",
+    items: &[
+        ("auto", "on for integrals with the exact law, off otherwise"),
+        (
+            "on",
+            "Restitutive loss with the centrifugal force of oblique impacts (they lose less)",
+        ),
+        (
+            "off",
+            "head-on restitution law e(g_n) at every impact angle",
+        ),
     ],
 };
 
@@ -287,6 +302,15 @@ crate::variable_table! {
             1,
             "Method of the co-simulation integrator (not used in Model Exchange)",
         ),
+        // Appended: oblique impacts in the restitutive loss (docs/kinetic-oblique-contacts.md).
+        ObliqueContacts => Variable::enum_parameter(
+            "oblique_contacts",
+            &OBLIQUE_CONTACTS_TYPE,
+            1,
+            "Centrifugal force of oblique impacts in the restitutive loss (soft oblique contacts \
+             lose less than the head-on law); on is not available with variant = table or \
+             restitution = series",
+        ),
     }
 }
 
@@ -327,6 +351,7 @@ pub static DESCRIPTION: ModelDescription = ModelDescription {
         &ENSKOG_TYPE,
         &CONTACT_DURATION_TYPE,
         &INTEGRATOR_TYPE,
+        &OBLIQUE_CONTACTS_TYPE,
     ],
     variables: &VARIABLES,
     can_get_and_set_fmu_state: true,
@@ -369,6 +394,11 @@ model).</p>\
 rate by 1/(1 + nu_E tau_c/2), nu_E the collision frequency of an aggregate and tau_c the Hertz \
 contact duration averaged over Maxwellian impacts (a pair in contact starts no new collision; \
 0.91 at the defaults' start, nearer 1 as the gas cools); on is refused with table.</p>\
+<p><b>oblique_contacts</b>: auto = on for integrals with the exact restitution law, off \
+otherwise; on takes the centrifugal force of the relative motion into the restitutive loss of \
+oblique impacts (frictionless soft spheres: an oblique contact is compressed less and loses less \
+than the head-on law e(g_n) says; about 6 % less at the defaults' start, 4 % at T0/4), to first \
+order in the force; on is refused with table and with restitution = series.</p>\
 <h2>Interfaces</h2>\
 <p>Co-simulation (the FMU integrates with its own solver and tolerance rtol) and Model Exchange \
 (the importer's solver integrates; rtol is not used), both in FMI 2.0 (ChargedGasKinetic.fmu) and \
@@ -457,21 +487,23 @@ fn kinetic_params(p: &ParameterValues) -> KineticParams {
             3 => Restitution::Series,
             _ => Restitution::Auto,
         },
-        enskog: match p.integer(Var::Enskog) {
-            2 => Enskog::On,
-            3 => Enskog::Off,
-            _ => Enskog::Auto,
-        },
-        contact_duration: match p.integer(Var::ContactDuration) {
-            2 => ContactDuration::On,
-            3 => ContactDuration::Off,
-            _ => ContactDuration::Auto,
-        },
+        enskog: correction(p.integer(Var::Enskog)),
+        contact_duration: correction(p.integer(Var::ContactDuration)),
+        oblique_contacts: correction(p.integer(Var::ObliqueContacts)),
         rtol: p.real(Var::Rtol),
         integrator: match p.integer(Var::Integrator) {
             2 => KineticIntegrator::Rodas5P,
             _ => KineticIntegrator::Auto,
         },
+    }
+}
+
+/// A correction's enumeration value (1 auto, 2 on, 3 off; the table rejects others).
+fn correction(value: i32) -> Correction {
+    match value {
+        2 => Correction::On,
+        3 => Correction::Off,
+        _ => Correction::Auto,
     }
 }
 

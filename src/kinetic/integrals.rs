@@ -25,7 +25,7 @@
 //! (L(a) and P(z) of [`super::special`]).
 
 use super::quad::GaussLegendre;
-use super::restitution::RestitutionTable;
+use super::restitution::{RestitutionTable, CENTRIFUGAL_TERMS};
 use super::special::{abs_diff_barrier, prob_product_below};
 use super::tables::LogTable;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -308,6 +308,65 @@ impl IntegralRates {
         self.dissipation_with(b, delta_th, |d| table.loss_moment(d))
     }
 
+    /// The oblique-contact deficit of D_T, term by term of the centrifugal series
+    /// (docs/kinetic-oblique-contacts.md): C_k = E[u³ u^{4(k+1)/5} M_k(δ_th u^{1/5})(1 − a/u²) 1_res],
+    /// M_k from [`RestitutionTable::centrifugal_moments`], so that D_T − Σ_k ξ_th^{k+1} C_k is
+    /// D_T with the centrifugal force of oblique impacts to first order, ξ_th = (g²/E)^{2/5} at
+    /// g = 2√(T/m).
+    pub fn centrifugal_deficit(
+        &self,
+        b: f64,
+        delta_th: f64,
+        table: &RestitutionTable,
+    ) -> [f64; CENTRIFUGAL_TERMS] {
+        let mut out = [0.0; CENTRIFUGAL_TERMS];
+        if delta_th == 0.0 {
+            return out;
+        }
+        let mut nodes = [(0.0, 0.0); MAX_SPEED_NODES];
+        let n = self.speed_nodes(b, 5.0, &mut nodes);
+        for &(u, w) in &nodes[..n] {
+            let wp = if b == 0.0 {
+                w
+            } else {
+                w * self.prob(u * u / b)
+            };
+            let u15 = u.powf(SERIES_EXPONENT);
+            let m = table.centrifugal_moments(delta_th * u15);
+            for (k, o) in out.iter_mut().enumerate() {
+                *o += wp * centrifugal_weight(u15, k) * m[k];
+            }
+        }
+        out
+    }
+
+    /// Term k of [`Self::centrifugal_deficit`] at one B for several δ_th at once (`out[i]` for
+    /// `deltas[i]`, all > 0). Used to build the right-hand side's tables.
+    pub fn centrifugal_deficit_many(
+        &self,
+        b: f64,
+        k: usize,
+        deltas: &[f64],
+        table: &RestitutionTable,
+        out: &mut [f64],
+    ) {
+        let mut nodes = [(0.0, 0.0); MAX_SPEED_NODES];
+        let n = self.speed_nodes(b, 5.0, &mut nodes);
+        out.iter_mut().for_each(|o| *o = 0.0);
+        for &(u, w) in &nodes[..n] {
+            let wp = if b == 0.0 {
+                w
+            } else {
+                w * self.prob(u * u / b)
+            };
+            let u15 = u.powf(SERIES_EXPONENT);
+            let weight = wp * centrifugal_weight(u15, k);
+            for (o, d) in out.iter_mut().zip(deltas) {
+                *o += weight * table.centrifugal_moment(d * u15, k);
+            }
+        }
+    }
+
     /// D_T for any moment function J(δ) (the reduction is the same; used to cross-check it
     /// against the closed-form angular route with J linear, which gives S_T).
     pub fn dissipation_with(&self, b: f64, delta_th: f64, moment: impl Fn(f64) -> f64) -> f64 {
@@ -320,4 +379,11 @@ impl IntegralRates {
             }
         })
     }
+}
+
+/// u^{4(k+1)/5} from u^{1/5}: the speed dependence of ξ^{k+1} (ξ ∝ g^{4/5}) in
+/// [`IntegralRates::centrifugal_deficit`].
+#[inline]
+fn centrifugal_weight(u15: f64, k: usize) -> f64 {
+    u15.powi(4 * (k as i32 + 1))
 }

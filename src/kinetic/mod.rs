@@ -25,8 +25,8 @@ mod tables;
 pub use drive::{Drive, MonomerPath};
 pub use integrals::IntegralRates;
 pub use params::{
-    carnahan_starling_contact, ContactDuration, Enskog, KineticIntegrator, KineticParams,
-    ParamError, Restitution, Variant,
+    carnahan_starling_contact, ContactDuration, Correction, Enskog, KineticIntegrator,
+    KineticParams, ObliqueContacts, ParamError, Restitution, Variant,
 };
 pub use rhs::{KineticRhs, VolumeRates};
 pub use sim::{KineticError, KineticSim, Observables};

@@ -26,32 +26,42 @@ pub enum Restitution {
     Series,
 }
 
-/// Whether the collision rates carry the Enskog contact value χ(φ_agg) of the pair correlation
-/// (docs/kinetic-enskog.md).
+/// A correction of `integrals` to the paper's model that `table` (the paper's model itself)
+/// leaves out: Enskog's contact value, the contact duration, the oblique-contact restitution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-pub enum Enskog {
-    /// On for the `integrals` variant, off for `table` (the paper's dilute Boltzmann model).
+pub enum Correction {
+    /// On for the `integrals` variant, off for `table`.
     #[default]
     Auto,
-    /// χ(φ_agg) on every collision rate; refused with `table`.
+    /// On; refused with `table`.
     On,
-    /// The dilute (Boltzmann) rates, χ = 1.
+    /// Off: the model without it, bit for bit.
     Off,
 }
 
+impl Correction {
+    /// Whether it applies once `Auto` is resolved for the variant.
+    pub fn applies(self, variant: Variant) -> bool {
+        match (self, variant) {
+            (Correction::Auto, Variant::Integrals) | (Correction::On, _) => true,
+            (Correction::Auto, Variant::Table) | (Correction::Off, _) => false,
+        }
+    }
+}
+
+/// Whether the collision rates carry the Enskog contact value χ(φ_agg) of the pair correlation
+/// (docs/kinetic-enskog.md); off is the dilute (Boltzmann) model, χ = 1.
+pub type Enskog = Correction;
+
 /// Whether the collision rates carry the finite contact duration of the soft Hertz contacts:
 /// a pair in contact starts no new collision, so the rate is ν = ν_E/(1 + ν_E τ̄_c/2)
-/// (docs/kinetic-contact-duration.md).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-pub enum ContactDuration {
-    /// On for the `integrals` variant, off for `table` (the paper's instantaneous collisions).
-    #[default]
-    Auto,
-    /// The factor 1/(1 + ν_E τ̄_c/2) on every collision rate; refused with `table`.
-    On,
-    /// Instantaneous collisions (factor 1).
-    Off,
-}
+/// (docs/kinetic-contact-duration.md); off counts collisions as instantaneous.
+pub type ContactDuration = Correction;
+
+/// Whether the restitutive loss carries the centrifugal force of oblique impacts, which makes
+/// a soft oblique contact lose less than the head-on law ε(g_n) says
+/// (docs/kinetic-oblique-contacts.md); off uses ε(g_n) at every impact angle.
+pub type ObliqueContacts = Correction;
 
 /// Which method integrates the kinetic model (docs/kinetic-integration.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -108,6 +118,10 @@ pub struct KineticParams {
     /// `table`).
     #[serde(default)]
     pub contact_duration: ContactDuration,
+    /// Centrifugal force of oblique impacts in the restitutive loss (`Auto`: on for
+    /// `integrals`, off for `table`).
+    #[serde(default)]
+    pub oblique_contacts: ObliqueContacts,
     /// Relative tolerance of the integrator.
     pub rtol: f64,
     /// The integrator's method.
@@ -132,6 +146,7 @@ impl Default for KineticParams {
             restitution: Restitution::Auto,
             enskog: Enskog::Auto,
             contact_duration: ContactDuration::Auto,
+            oblique_contacts: ObliqueContacts::Auto,
             rtol: 1e-8,
             integrator: KineticIntegrator::Auto,
         }
@@ -170,21 +185,41 @@ impl KineticParams {
                     .into(),
             });
         }
-        if self.variant == Variant::Table && self.enskog == Enskog::On {
-            return Err(ParamError {
-                name: "enskog",
-                value: "on".into(),
-                valid: "auto or off with variant = table (Table I is the paper's dilute \
-                        Boltzmann model, without the Enskog contact value)"
-                    .into(),
-            });
+        if self.variant == Variant::Table {
+            for (name, switch, why) in [
+                (
+                    "enskog",
+                    self.enskog,
+                    "the paper's dilute Boltzmann model, without the Enskog contact value",
+                ),
+                (
+                    "contact_duration",
+                    self.contact_duration,
+                    "the paper's model of instantaneous collisions",
+                ),
+                (
+                    "oblique_contacts",
+                    self.oblique_contacts,
+                    "the paper's model with the head-on restitution law at every angle",
+                ),
+            ] {
+                if switch == Correction::On {
+                    return Err(ParamError {
+                        name,
+                        value: "on".into(),
+                        valid: format!("auto or off with variant = table (Table I is {why})"),
+                    });
+                }
+            }
         }
-        if self.variant == Variant::Table && self.contact_duration == ContactDuration::On {
+        if self.oblique_contacts == Correction::On
+            && self.effective_restitution() == Restitution::Series
+        {
             return Err(ParamError {
-                name: "contact_duration",
+                name: "oblique_contacts",
                 value: "on".into(),
-                valid: "auto or off with variant = table (Table I is the paper's model of \
-                        instantaneous collisions)"
+                valid: "auto or off with restitution = series (the series law has no contact \
+                        dynamics to take the centrifugal force into)"
                     .into(),
             });
         }
@@ -193,18 +228,19 @@ impl KineticParams {
 
     /// Whether the contact-duration factor is applied once `Auto` is resolved for the variant.
     pub fn effective_contact_duration(&self) -> bool {
-        match (self.contact_duration, self.variant) {
-            (ContactDuration::Auto, Variant::Integrals) | (ContactDuration::On, _) => true,
-            (ContactDuration::Auto, Variant::Table) | (ContactDuration::Off, _) => false,
-        }
+        self.contact_duration.applies(self.variant)
     }
 
     /// Whether the Enskog contact value is applied once `Auto` is resolved for the variant.
     pub fn effective_enskog(&self) -> bool {
-        match (self.enskog, self.variant) {
-            (Enskog::Auto, Variant::Integrals) | (Enskog::On, _) => true,
-            (Enskog::Auto, Variant::Table) | (Enskog::Off, _) => false,
-        }
+        self.enskog.applies(self.variant)
+    }
+
+    /// Whether the oblique-contact restitution is applied once `Auto` is resolved for the
+    /// variant (it needs the exact restitution law: the series law has no contact dynamics).
+    pub fn effective_oblique_contacts(&self) -> bool {
+        self.oblique_contacts.applies(self.variant)
+            && self.effective_restitution() == Restitution::Exact
     }
 
     /// The factor on every collision rate of Eqs. 5–7: χ(φ_agg) with the Enskog correction,
@@ -279,6 +315,22 @@ pub fn invalid_examples() -> Vec<(KineticParams, &'static str)> {
             ..Default::default()
         },
         "contact_duration",
+    ));
+    out.push((
+        KineticParams {
+            variant: Variant::Table,
+            oblique_contacts: ObliqueContacts::On,
+            ..Default::default()
+        },
+        "oblique_contacts",
+    ));
+    out.push((
+        KineticParams {
+            restitution: Restitution::Series,
+            oblique_contacts: ObliqueContacts::On,
+            ..Default::default()
+        },
+        "oblique_contacts",
     ));
     out
 }

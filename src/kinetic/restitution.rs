@@ -60,20 +60,27 @@ pub struct ScaledCollision {
 
 type State = [f64; 3]; // X (or w), V, K = ∫ √X V² dt
 
-fn rk4_step(f: &impl Fn(f64, &State) -> State, x: f64, y: &State, h: f64) -> State {
-    let add = |a: &State, b: &State, s: f64| [a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2]];
+fn rk4_step<const N: usize>(
+    f: &impl Fn(f64, &[f64; N]) -> [f64; N],
+    x: f64,
+    y: &[f64; N],
+    h: f64,
+) -> [f64; N] {
+    let add = |a: &[f64; N], b: &[f64; N], s: f64| std::array::from_fn(|i| a[i] + s * b[i]);
     let k1 = f(x, y);
     let k2 = f(x + 0.5 * h, &add(y, &k1, 0.5 * h));
     let k3 = f(x + 0.5 * h, &add(y, &k2, 0.5 * h));
     let k4 = f(x + h, &add(y, &k3, h));
-    [
-        y[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
-        y[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
-        y[2] + h / 6.0 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
-    ]
+    std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
 }
 
-fn rk4(f: &impl Fn(f64, &State) -> State, x0: f64, x1: f64, y0: State, n: usize) -> State {
+fn rk4<const N: usize>(
+    f: &impl Fn(f64, &[f64; N]) -> [f64; N],
+    x0: f64,
+    x1: f64,
+    y0: [f64; N],
+    n: usize,
+) -> [f64; N] {
     let h = (x1 - x0) / n as f64;
     let mut y = y0;
     for i in 0..n {
@@ -83,20 +90,16 @@ fn rk4(f: &impl Fn(f64, &State) -> State, x0: f64, x1: f64, y0: State, n: usize)
 }
 
 /// RK4 with n and 2n steps, Richardson-extrapolated (error O(h⁵) for smooth problems).
-fn rk4_richardson(
-    f: &impl Fn(f64, &State) -> State,
+fn rk4_richardson<const N: usize>(
+    f: &impl Fn(f64, &[f64; N]) -> [f64; N],
     x0: f64,
     x1: f64,
-    y0: State,
+    y0: [f64; N],
     n: usize,
-) -> State {
+) -> [f64; N] {
     let a = rk4(f, x0, x1, y0, n);
     let b = rk4(f, x0, x1, y0, 2 * n);
-    [
-        b[0] + (b[0] - a[0]) / 15.0,
-        b[1] + (b[1] - a[1]) / 15.0,
-        b[2] + (b[2] - a[2]) / 15.0,
-    ]
+    std::array::from_fn(|i| b[i] + (b[i] - a[i]) / 15.0)
 }
 
 /// Integrates one scaled collision X'' = −2X^{3/2} − 2δX^{1/2}X', X(0) = 0, X'(0) = 1.
@@ -111,51 +114,99 @@ fn rk4_richardson(
 /// pass. K = ∫ √X V² dt is carried along: ½(1 − ε²) = 2δK. If the separation velocity reaches 0
 /// before contact ends (a sticking pair, δ ≫ 1) the result is ε = 0.
 pub fn scaled_collision(delta: f64, steps: usize) -> ScaledCollision {
+    collision_with(delta, steps, |_| 0.0, None).0
+}
+
+/// Where the phases of [`collision_with`] meet: the end w_A of phase A and the duration t_B
+/// of phase B.
+#[derive(Clone, Copy, Debug)]
+struct PhaseSwitches {
+    w_a: f64,
+    t_b: f64,
+}
+
+/// [`scaled_collision`] with a conservative extra acceleration `extra`(X) added to
+/// X'' = −2X^{3/2} − 2δX^{1/2}X'. A force with a potential leaves ½(1 − ε²) = 2δK intact (the
+/// potential is the same at both ends of the contact), so ε comes from the dissipated energy as
+/// before.
+///
+/// The switch points come from coarse passes unless `given`; the ones used are returned (`None`
+/// for a sticking pair). Difference quotients in a parameter of `extra` reuse them, so that the
+/// discretisation does not jump between the perturbed collisions.
+fn collision_with(
+    delta: f64,
+    steps: usize,
+    extra: impl Fn(f64) -> f64,
+    given: Option<PhaseSwitches>,
+) -> (ScaledCollision, Option<PhaseSwitches>) {
+    // dV/dw = (dV/dt)/(dw/dt) with dw/dt = V/(2w).
     let in_w = |w: f64, y: &State| -> State {
         let v = y[1];
-        [0.0, -4.0 * w * w * (w * w / v + delta), 2.0 * w * w * v]
+        [
+            0.0,
+            -4.0 * w * w * (w * w / v + delta) + 2.0 * w * extra(w * w) / v,
+            2.0 * w * w * v,
+        ]
     };
     let in_t = |_t: f64, y: &State| -> State {
         let (x, v) = (y[0].max(0.0), y[1]);
         let sx = x.sqrt();
-        [v, -2.0 * sx * (x + delta * v), sx * v * v]
+        [v, -2.0 * sx * (x + delta * v) + extra(x), sx * v * v]
     };
-    let stuck = || ScaledCollision {
-        epsilon: 0.0,
-        loss_per_delta: if delta > 0.0 {
-            1.0 / delta
-        } else {
-            f64::INFINITY
+    let stuck = (
+        ScaledCollision {
+            epsilon: 0.0,
+            loss_per_delta: if delta > 0.0 {
+                1.0 / delta
+            } else {
+                f64::INFINITY
+            },
         },
-    };
-    // Coarse pass: w_A where V falls below ½ (the elastic w_max is (5/8)^{1/5} ≈ 0.91).
-    let hw = 1.0 / steps as f64;
-    let (mut w_a, mut y) = (0.0, [0.0, 1.0, 0.0]);
-    loop {
-        let next = rk4_step(&in_w, w_a, &y, hw);
-        if next[1] < 0.5 || w_a > 10.0 {
-            break;
+        None,
+    );
+    let w_a = match given {
+        Some(sw) => sw.w_a,
+        None => {
+            // Coarse pass: w_A where V falls below ½ (the elastic w_max is (5/8)^{1/5} ≈ 0.91).
+            let hw = 1.0 / steps as f64;
+            let (mut w_a, mut y) = (0.0, [0.0, 1.0, 0.0]);
+            loop {
+                let next = rk4_step(&in_w, w_a, &y, hw);
+                if next[1] < 0.5 || w_a > 10.0 {
+                    break;
+                }
+                y = next;
+                w_a += hw;
+            }
+            w_a
         }
-        y = next;
-        w_a += hw;
-    }
+    };
     let a = rk4_richardson(&in_w, 0.0, w_a, [0.0, 1.0, 0.0], steps);
     let x_a = w_a * w_a;
-    // Coarse pass for t_B: X back below X_A with V < 0.
-    let ht = 4.0 / steps as f64;
-    let (mut t_b, mut y) = (0.0, [x_a, a[1], a[2]]);
-    loop {
-        let next = rk4_step(&in_t, t_b, &y, ht);
-        if (next[1] < 0.0 && next[0] < x_a) || next[0] <= 0.0 || t_b > 1e3 {
-            break;
+    let t_b = match given {
+        Some(sw) => sw.t_b,
+        None => {
+            // Coarse pass for t_B: X back below X_A with V < 0.
+            let ht = 4.0 / steps as f64;
+            let (mut t_b, mut y) = (0.0, [x_a, a[1], a[2]]);
+            loop {
+                let next = rk4_step(&in_t, t_b, &y, ht);
+                if (next[1] < 0.0 && next[0] < x_a) || next[0] <= 0.0 || t_b > 1e3 {
+                    break;
+                }
+                y = next;
+                t_b += ht;
+            }
+            if y[1] >= 0.0 {
+                return stuck;
+            }
+            t_b
         }
-        y = next;
-        t_b += ht;
-    }
-    if y[1] >= 0.0 {
-        return stuck();
-    }
+    };
     let b = rk4_richardson(&in_t, 0.0, t_b, [x_a, a[1], a[2]], steps);
+    if b[1] >= 0.0 {
+        return stuck;
+    }
     let w_b = b[0].max(0.0).sqrt();
     // Phase C, guarding against a sticking pair (V → 0⁻).
     let mut probe = [0.0, b[1], b[2]];
@@ -163,16 +214,133 @@ pub fn scaled_collision(delta: f64, steps: usize) -> ScaledCollision {
     for i in 0..steps {
         probe = rk4_step(&in_w, w_b - i as f64 * hc, &probe, -hc);
         if probe[1] >= -1e-12 {
-            return stuck();
+            return stuck;
         }
     }
     let end = rk4_richardson(&in_w, w_b, 0.0, [0.0, b[1], b[2]], steps);
     let epsilon = -end[1];
     // ½(1 − ε²) = 2δK  ⇒  (1 − ε)/δ = 4K/(1 + ε)
-    ScaledCollision {
-        epsilon,
-        loss_per_delta: 4.0 * end[2] / (1.0 + epsilon),
+    (
+        ScaledCollision {
+            epsilon,
+            loss_per_delta: 4.0 * end[2] / (1.0 + epsilon),
+        },
+        Some(PhaseSwitches { w_a, t_b }),
+    )
+}
+
+/// One oblique collision (docs/kinetic-oblique-contacts.md): the relative motion of two
+/// frictionless spheres in contact is planar with conserved angular momentum, and its radial
+/// part carries the centrifugal acceleration g_t²/r³. Scaled as [`scaled_collision`] with the
+/// normal speed g_n, it is X'' = −2X^{3/2} − 2δX^{1/2}X' − λ(1 − ξX)^{−3}, with
+/// λ = (g_t/g_n)² ξ and ξ = (g_n²/E)^{2/5} (the overlap scale over the diameter). ε is the ratio
+/// of the normal speeds at separation and at contact (the tangential speed is the same at both,
+/// r being the same).
+pub fn oblique_collision(delta: f64, lambda: f64, overlap: f64, steps: usize) -> ScaledCollision {
+    collision_with(
+        delta,
+        steps,
+        |x| -lambda / (1.0 - overlap * x).powi(3),
+        None,
+    )
+    .0
+}
+
+/// Terms kept of the centrifugal series (1 − ξX)^{−3} = Σ_k c_k (ξX)^k, c_k = (k+1)(k+2)/2,
+/// in the oblique-contact correction: k = 0, 1, 2 (the first left out, 10 ξ³X³, is ≤ 0.7 % of
+/// the centrifugal force at ξX ≤ 0.09, a head-on contact at g_n = 1 and E = 278).
+pub const CENTRIFUGAL_TERMS: usize = 3;
+
+/// Where the oblique-contact correction is faded out: fully kept for δ ≤ 8 (ε(8) = 4e-5),
+/// none from δ = 16 (ε = 1.2e-6), with the smoothstep 1 − (35t⁴ − 84t⁵ + 70t⁶ − 20t⁷),
+/// t = (δ − 8)/8, in between (continuous with three derivatives at both ends, so the tables
+/// interpolate it like the rest). Such contacts nearly stick and the correction is negligible
+/// (δH_0 = 6e-4 at δ = 8, 1.6e-5 at 20, against 1 − ε² = 1), and beyond δ ≈ 12 the 600-step
+/// collisions no longer resolve H_k (rel. error 3e-7 at 12, 1e-4 at 20, 3e-2 at 32).
+const FADE_START: f64 = 8.0;
+const FADE_END: f64 = 16.0;
+
+/// The fade of [`FADE_START`] … [`FADE_END`]: 1 below, 0 above.
+fn fade(delta: f64) -> f64 {
+    if delta <= FADE_START {
+        1.0
+    } else if delta >= FADE_END {
+        0.0
+    } else {
+        let t = (delta - FADE_START) / (FADE_END - FADE_START);
+        let t4 = t * t * t * t;
+        1.0 - t4 * (35.0 - 84.0 * t + 70.0 * t * t - 20.0 * t * t * t)
     }
+}
+
+/// [`centrifugal_sensitivity`] at the table's accuracy, faded out for nearly sticking pairs
+/// ([`FADE_START`]): the H_k that the tables and their direct check use.
+fn faded_sensitivity(delta: f64, k: usize) -> f64 {
+    match fade(delta) {
+        0.0 => 0.0,
+        f => f * centrifugal_sensitivity(delta, k, TABLE_STEPS),
+    }
+}
+
+/// H_k(δ) = (∂ε²/∂λ)/δ at λ = 0 for the perturbation X'' += −λ c_k X^k (one term of the
+/// centrifugal series, see [`CENTRIFUGAL_TERMS`]): the first-order response of ε² to an oblique
+/// impact. From ε² = 1 − 4δK, H_k = −4 ∂K/∂λ, with ∂K/∂λ from the variational equations
+/// integrated alongside the head-on collision on its own phases and switch points (so as
+/// accurate as ε itself; a sticking pair gives 0).
+pub fn centrifugal_sensitivity(delta: f64, k: usize, steps: usize) -> f64 {
+    let c = ((k + 1) * (k + 2) / 2) as f64;
+    let power = k as i32;
+    let force = |x: f64| c * x.powi(power);
+    let Some(PhaseSwitches { w_a, t_b }) = collision_with(delta, steps, |_| 0.0, None).1 else {
+        return 0.0;
+    };
+    // In w (phases A and C), y = [V, K, ∂V/∂λ, ∂K/∂λ] at λ = 0, from
+    // dV/dw = −4w²(w²/V + δ) − 2wλ s(w²)/V and dK/dw = 2w²V.
+    let in_w = |w: f64, y: &[f64; 4]| -> [f64; 4] {
+        let (v, dv) = (y[0], y[2]);
+        let w2 = w * w;
+        [
+            -4.0 * w2 * (w2 / v + delta),
+            2.0 * w2 * v,
+            4.0 * w2 * w2 / (v * v) * dv - 2.0 * w * force(w2) / v,
+            2.0 * w2 * dv,
+        ]
+    };
+    // In t (phase B), y = [X, V, K, ∂X/∂λ, ∂V/∂λ, ∂K/∂λ], from V' = −2√X(X + δV) − λ s(X).
+    let in_t = |_t: f64, y: &[f64; 6]| -> [f64; 6] {
+        let (x, v, dx, dv) = (y[0].max(0.0), y[1], y[3], y[4]);
+        let sx = x.sqrt();
+        [
+            v,
+            -2.0 * sx * (x + delta * v),
+            sx * v * v,
+            dv,
+            -(3.0 * sx + delta * v / sx) * dx - 2.0 * delta * sx * dv - force(x),
+            0.5 * v * v / sx * dx + 2.0 * sx * v * dv,
+        ]
+    };
+    let a = rk4_richardson(&in_w, 0.0, w_a, [1.0, 0.0, 0.0, 0.0], steps);
+    let b = rk4_richardson(
+        &in_t,
+        0.0,
+        t_b,
+        [w_a * w_a, a[0], a[1], 0.0, a[2], a[3]],
+        steps,
+    );
+    // Phase C starts at w_B = √X_B, which moves with λ: at the fixed w_B the perturbed V and K
+    // differ by their sensitivities at t_B less their w-slopes times ∂w_B/∂λ = (∂X/∂λ)/(2w_B).
+    let w_b = b[0].max(0.0).sqrt();
+    let start = [b[1], b[2], 0.0, 0.0];
+    let slope = in_w(w_b, &start);
+    let dw_b = b[3] / (2.0 * w_b);
+    let end = rk4_richardson(
+        &in_w,
+        w_b,
+        0.0,
+        [b[1], b[2], b[4] - slope[0] * dw_b, b[5] - slope[1] * dw_b],
+        steps,
+    );
+    -4.0 * end[3]
 }
 
 /// Steps per phase of the table's collisions (RK4 + Richardson; ~1e-14 in ε).
@@ -278,6 +446,53 @@ fn build_panel(k: usize) -> Panel {
     Panel { loss, moment }
 }
 
+/// One panel of the oblique-contact tables: H_k(δ) ([`centrifugal_sensitivity`]) and the
+/// hemisphere moments M_k(δ)/δ = 5∫₀¹ v^{14+4k}(1 − v^{10}) H_k(δv) dv (c = v⁵), so that an
+/// impact at speed g loses J(δ) − Σ_k ξ^{k+1} M_k(δ) to first order in the centrifugal force
+/// (δ, ξ at g; docs/kinetic-oblique-contacts.md).
+#[derive(Debug)]
+struct CentrifugalPanel {
+    sensitivity: [[f64; PANEL_NODES]; CENTRIFUGAL_TERMS],
+    moment: [[f64; PANEL_NODES]; CENTRIFUGAL_TERMS],
+}
+
+/// Built on first use, like [`SHARED_PANELS`] (universal functions of δ: a lazily evaluated
+/// constant), and only by instances that use the oblique-contact correction.
+static CENTRIFUGAL_PANELS: [OnceLock<CentrifugalPanel>; PANELS] =
+    [const { OnceLock::new() }; PANELS];
+
+fn centrifugal_panel(k: usize) -> &'static CentrifugalPanel {
+    CENTRIFUGAL_PANELS[k].get_or_init(|| build_centrifugal_panel(k))
+}
+
+fn build_centrifugal_panel(p: usize) -> CentrifugalPanel {
+    let (a, b) = panel_edges(p);
+    let gl = GaussLegendre::new(32);
+    let mut sensitivity = [[0.0; PANEL_NODES]; CENTRIFUGAL_TERMS];
+    let mut moment = [[0.0; PANEL_NODES]; CENTRIFUGAL_TERMS];
+    for k in 0..CENTRIFUGAL_TERMS {
+        sensitivity[k] = chebyshev_fit(a, b, |d| faded_sensitivity(d, k));
+        let here = &sensitivity[k];
+        // H_k at x = δv ≤ δ: from the finished panels below p, or from this one.
+        let below = |x: f64| match panel_of(x) {
+            Some(j) if j < p => {
+                chebyshev_eval(&centrifugal_panel(j).sensitivity[k], panel_edges(j), x)
+            }
+            _ => chebyshev_eval(here, panel_edges(p), x),
+        };
+        let power = 14 + 4 * k as i32;
+        moment[k] = chebyshev_fit(a, b, |d| {
+            gl.integrate(0.0, 1.0, |v| {
+                5.0 * v.powi(power) * (1.0 - v.powi(10)) * below(d * v)
+            })
+        });
+    }
+    CentrifugalPanel {
+        sensitivity,
+        moment,
+    }
+}
+
 /// ε(δ) and the hemisphere moment of the energy loss, from universal Chebyshev panels for
 /// δ ∈ [0, [`TABLE_DELTA_CAP`]] (beyond it they are computed directly from the ODE: slow but
 /// never wrong). A handle: the panels are shared by every table in the process; `new` computes
@@ -376,6 +591,47 @@ impl RestitutionTable {
             }
             None => f64::NAN,
         }
+    }
+
+    /// M_k(δ), k < [`CENTRIFUGAL_TERMS`]: the hemisphere moments of the first-order
+    /// oblique-contact deficit (see [`CentrifugalPanel`]), with H_k faded out from δ = 8 to 16.
+    pub fn centrifugal_moments(&self, delta: f64) -> [f64; CENTRIFUGAL_TERMS] {
+        std::array::from_fn(|k| self.centrifugal_moment(delta, k))
+    }
+
+    /// M_k(δ) alone (see [`Self::centrifugal_moments`]).
+    pub fn centrifugal_moment(&self, delta: f64, k: usize) -> f64 {
+        match panel_of(delta) {
+            Some(p) => {
+                delta * chebyshev_eval(&centrifugal_panel(p).moment[k], panel_edges(p), delta)
+            }
+            // Beyond the table only impacts with δv ≤ 16 contribute (v = c^{1/5}; H_k is faded
+            // out above): the same moment integral over v ≤ 16/δ, with H_k from the panels.
+            None if delta > TABLE_DELTA_CAP => {
+                let power = 14 + 4 * k as i32;
+                delta
+                    * GaussLegendre::new(32).integrate(0.0, FADE_END / delta, |v| {
+                        let x = delta * v;
+                        let p = panel_of(x).unwrap_or(0);
+                        let h =
+                            chebyshev_eval(&centrifugal_panel(p).sensitivity[k], panel_edges(p), x);
+                        5.0 * v.powi(power) * (1.0 - v.powi(10)) * h
+                    })
+            }
+            None => f64::NAN,
+        }
+    }
+
+    /// M_k(δ) by quadrature over direct sensitivities (slow; checks the tables).
+    pub fn centrifugal_moments_direct(delta: f64) -> [f64; CENTRIFUGAL_TERMS] {
+        let gl = GaussLegendre::new(32);
+        std::array::from_fn(|k| {
+            let power = 14 + 4 * k as i32;
+            delta
+                * gl.integrate(0.0, 1.0, |v| {
+                    5.0 * v.powi(power) * (1.0 - v.powi(10)) * faded_sensitivity(delta * v, k)
+                })
+        })
     }
 
     /// J(δ) by quadrature over direct collision integrations (slow; checks the closed form).

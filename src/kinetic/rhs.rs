@@ -14,7 +14,9 @@
 //! with the pair averages of [`IntegralRates`]; each of these collision rates is multiplied by the
 //! Enskog contact value χ(φ_agg) unless `enskog` is off (docs/kinetic-enskog.md), and by the
 //! contact-duration factor 1/(1 + ν_E τ̄_c/2) unless `contact_duration` is off
-//! (docs/kinetic-contact-duration.md).
+//! (docs/kinetic-contact-duration.md). With the exact law D_T carries the centrifugal force of
+//! oblique impacts unless `oblique_contacts` is off (docs/kinetic-oblique-contacts.md):
+//! D_T → D_T²/(D_T + Σ_k ξ_th^{k+1} C_k), ξ_th = (g²/E)^{2/5} at g = 2√(T/m).
 //!
 //! `table`: Eqs. 5–7 as printed with Table I's prefactors, g4's sign reversed
 //! (docs/kinetic-g4-sign.md); g5's pole at B = 1 is the edge of the domain.
@@ -24,6 +26,7 @@ use super::integrals::IntegralRates;
 use super::params::{KineticParams, ParamError, Restitution, Variant};
 use super::restitution::{
     delta_per_g15, mean_hertz_duration_coefficient, series_coefficient, RestitutionTable,
+    CENTRIFUGAL_TERMS,
 };
 use super::table::{TableFn, TableShapes};
 use super::tables::{ln_or_nan, LazyLogDeltaGrid, LogTable, LogTableSet};
@@ -61,7 +64,22 @@ enum Law {
     Exact {
         delta_per_g15: f64,
         table: RestitutionTable,
+        /// E^{−2/5}, the overlap scale ξ = (g²/E)^{2/5} per g^{4/5}, when the oblique-contact
+        /// correction is on.
+        overlap_per_g45: Option<f64>,
     },
+}
+
+/// The restitutive loss with the first-order oblique-contact deficit Δ, resummed as
+/// D²/(D + Δ): equal to D − Δ to first order, and it stays in (0, D] whatever Δ ≥ 0 (the
+/// centrifugal force never makes a contact lose more; docs/kinetic-oblique-contacts.md).
+#[inline]
+fn oblique_loss(head_on: f64, deficit: f64) -> f64 {
+    if head_on > 0.0 {
+        head_on * head_on / (head_on + deficit)
+    } else {
+        head_on
+    }
 }
 
 /// Range in B of every table (outside, and at B = 0 for the 1-D ones, the direct quadratures).
@@ -149,6 +167,35 @@ fn exact_dissipation_nodes(b: f64, deltas: &[f64], out: &mut [f64]) {
     }
 }
 
+/// C_k(B, δ_th)/δ_th of the oblique-contact deficit, one grid per term of the centrifugal
+/// series: cells computed when an RHS call with the correction on first needs them.
+static CENTRIFUGAL_DEFICIT: [LazyLock<LazyLogDeltaGrid>; CENTRIFUGAL_TERMS] = [
+    LazyLock::new(|| centrifugal_grid(centrifugal_nodes::<0>)),
+    LazyLock::new(|| centrifugal_grid(centrifugal_nodes::<1>)),
+    LazyLock::new(|| centrifugal_grid(centrifugal_nodes::<2>)),
+];
+
+/// δ_th panels of the C_k grids: those of D_T and one more, up to [`CENTRIFUGAL_DELTA_MAX`].
+const CENTRIFUGAL_DELTA_EDGES: [f64; 7] = [0.0, 1.25, 2.5, 5.0, 10.0, 20.0, 40.0];
+
+/// Beyond δ_th = 40 the oblique-contact deficit is left out: C_0/D_T is 1.6e-7 at δ_th = 20
+/// and 1e-11 at 40 (B = 0; times ξ_th < 1), below any tolerance, and the direct quadrature
+/// would cost every right-hand side call ~0.1 ms.
+const CENTRIFUGAL_DELTA_MAX: f64 = 40.0;
+
+fn centrifugal_grid(f: fn(f64, &[f64], &mut [f64])) -> LazyLogDeltaGrid {
+    LazyLogDeltaGrid::new(B_LO, B_HI, &CENTRIFUGAL_DELTA_EDGES, f)
+}
+
+/// C_K(B, δ)/δ at the δ nodes (as [`exact_dissipation_nodes`]).
+fn centrifugal_nodes<const K: usize>(b: f64, deltas: &[f64], out: &mut [f64]) {
+    let table = RestitutionTable::new(0.0);
+    DEFAULT_RATES.centrifugal_deficit_many(b, K, deltas, &table, out);
+    for (o, d) in out.iter_mut().zip(deltas) {
+        *o /= d;
+    }
+}
+
 /// Tabulated pair averages (docs/kinetic-rhs-tables.md): 1-D in ln B for B ∈ [B_LO, B_HI],
 /// the exact-law dissipation 2-D in (ln B, δ_th); outside, and at B = 0 for the 1-D ones, the
 /// direct quadratures of [`IntegralRates`] are used.
@@ -158,6 +205,8 @@ struct FastRates {
     averages: LogTableSet<5>,
     s_t: Option<&'static LogTable>,
     d_t: Option<&'static LazyLogDeltaGrid>,
+    /// The C_k grids when the oblique-contact correction is on.
+    centrifugal: Option<[&'static LazyLogDeltaGrid; CENTRIFUGAL_TERMS]>,
 }
 
 /// The lanes of [`FastRates::averages`].
@@ -176,6 +225,14 @@ impl FastRates {
             Law::Series { .. } => (Some(&*SERIES_DISSIPATION), None),
             Law::Exact { .. } => (None, Some(&*EXACT_DISSIPATION)),
         };
+        let centrifugal = matches!(
+            law,
+            Law::Exact {
+                overlap_per_g45: Some(_),
+                ..
+            }
+        )
+        .then(|| CENTRIFUGAL_DEFICIT.each_ref().map(|g| &**g));
         // Exact comparison on purpose: only η = 0.8 itself shares the default tables; other η
         // in [0, 4] slice the η-universal grids, larger η tabulate their own quadratures.
         let eta = rates.eta();
@@ -191,7 +248,12 @@ impl FastRates {
         let a = &*AGGREGATION;
         let averages = LogTableSet::new([&a.a_n, &a.a_e, &a.a_q, &exchange.q2, &exchange.q1])
             .expect("every 1-D rate table spans [B_LO, B_HI]");
-        Self { averages, s_t, d_t }
+        Self {
+            averages,
+            s_t,
+            d_t,
+            centrifugal,
+        }
     }
 }
 
@@ -285,6 +347,7 @@ impl KineticRhs {
                         delta_per_g15: delta_per_g15(e, d),
                         // Universal panels, each computed on first use in the process.
                         table: RestitutionTable::new(0.0),
+                        overlap_per_g45: params.effective_oblique_contacts().then(|| e.powf(-0.4)),
                     },
                 };
                 let rates = IntegralRates::new(params.charge_exchange_exponent);
@@ -544,12 +607,36 @@ impl KineticRhs {
             Law::Exact {
                 delta_per_g15,
                 table,
+                overlap_per_g45,
             } => {
                 let delta_th = delta_per_g15 * g_fifth / d;
-                fast.and_then(|f| f.d_t)
+                let head_on = fast
+                    .and_then(|f| f.d_t)
                     .and_then(|t| t.eval(b, ln_b, delta_th))
                     .map(|per_delta| delta_th * per_delta)
-                    .unwrap_or_else(|| rates.dissipation_exact(b, delta_th, table))
+                    .unwrap_or_else(|| rates.dissipation_exact(b, delta_th, table));
+                match overlap_per_g45 {
+                    Some(per_g45) if delta_th > 0.0 && delta_th <= CENTRIFUGAL_DELTA_MAX => {
+                        // ξ_th = (g²/E)^{2/5}: the overlap scale over the diameter is the same
+                        // for compact aggregates at the same speed (docs/kinetic-oblique-contacts.md).
+                        let g45 = g_fifth * g_fifth * g_fifth * g_fifth;
+                        let xi = per_g45 * g45;
+                        let terms = match fast.and_then(|f| f.centrifugal) {
+                            Some(grids) => {
+                                let tab = grids.map(|g| g.eval(b, ln_b, delta_th));
+                                if tab.iter().all(Option::is_some) {
+                                    tab.map(|c| delta_th * c.unwrap_or(0.0))
+                                } else {
+                                    rates.centrifugal_deficit(b, delta_th, table)
+                                }
+                            }
+                            None => rates.centrifugal_deficit(b, delta_th, table),
+                        };
+                        let deficit = terms.iter().rev().fold(0.0, |acc, c| (acc + c) * xi);
+                        oblique_loss(head_on, deficit)
+                    }
+                    _ => head_on,
+                }
             }
         };
         let e_res = -2.0 * collision * t * d_t;

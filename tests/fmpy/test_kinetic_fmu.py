@@ -374,6 +374,39 @@ def test_contact_duration_switch_through_the_fmu(kinetic):
                  "not an item of ContactDuration")
 
 
+OBLIQUE_CONTACTS = {"auto": 1, "on": 2, "off": 3}
+
+
+def test_oblique_contacts_switch_through_the_fmu(kinetic):
+    """docs/kinetic-oblique-contacts.md: oblique_contacts (vr 49, appended) auto = on for
+    integrals with the exact law; on/off reach the library (on cools more slowly); on is refused
+    with table and with restitution = series."""
+    assert kinetic.vr["oblique_contacts"] == 49
+    base = {"K": 0.0, "aggregation": False}
+    auto = simulate(base, stop_star=5.0, points=5)
+    on = simulate(dict(base, oblique_contacts=OBLIQUE_CONTACTS["on"]), stop_star=5.0, points=5)
+    off = simulate(dict(base, oblique_contacts=OBLIQUE_CONTACTS["off"]), stop_star=5.0, points=5)
+    np.testing.assert_array_equal(auto["T_star"], on["T_star"])
+    assert np.all(on["T_star"][1:] > off["T_star"][1:])
+    # The series law has no contact dynamics: auto leaves it as it was (= off).
+    series = dict(base, restitution=3)
+    np.testing.assert_array_equal(
+        simulate(series, stop_star=5.0, points=5)["T_star"],
+        simulate(dict(series, oblique_contacts=OBLIQUE_CONTACTS["off"]), stop_star=5.0,
+                 points=5)["T_star"],
+    )
+    vr = kinetic.vr
+    for refused in ({"variant": VARIANTS["table"]}, {"restitution": 3}):
+        s = kinetic.instantiate()
+        for name, value in refused.items():
+            s.setInteger([vr[name]], [value])
+        expect_error(kinetic, lambda: s.setInteger([vr["oblique_contacts"]],
+                                                   [OBLIQUE_CONTACTS["on"]]), "oblique_contacts")
+    s = kinetic.instantiate()
+    expect_error(kinetic, lambda: s.setInteger([vr["oblique_contacts"]], [4]),
+                 "not an item of ObliqueContacts")
+
+
 def test_finite_aggregate_outputs_equal_the_full_ones():
     # The kinetic model's gas never percolates: B_finite and dq2_finite_star (the MD's outputs
     # without a spanning cluster, docs/analysis-percolation.md) are B and dq2_star.
