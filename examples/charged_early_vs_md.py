@@ -1,5 +1,6 @@
-"""The paper's charged scene at early times, MD against the kinetic `integrals` variant with and
-without the contact-duration factor (docs/kinetic-contact-duration.md): reads `paper_run` CSVs
+"""The paper's charged scene at early times, MD against the kinetic `integrals` variant as shipped
+(χ, the contact-duration factor of docs/kinetic-contact-duration.md and the oblique-contact
+restitution of docs/kinetic-oblique-contacts.md) and without each of them: reads `paper_run` CSVs
 (examples/paper_run.rs; default the committed N = 5000 seeds 1, 2) and prints
 (kinetic − MD)/MD of n*, T*, <dq^2>*, B at t* = 1, 2, 5 per variant, mean over the CSVs and
 their half spread.
@@ -17,10 +18,12 @@ from kinetic_demo import ROOT, run
 from paper_run_vs_kinetic import read_md
 
 VARIANTS = {
-    "shipped (chi, f)": {"variant": 1},
-    "chi, no factor": {"variant": 1, "contact_duration": 3},
-    "dilute, f": {"variant": 1, "enskog": 3},
-    "dilute, no factor": {"variant": 1, "enskog": 3, "contact_duration": 3},
+    "shipped (chi, f, oblique)": {"variant": 1},
+    "head-on (chi, f)": {"variant": 1, "oblique_contacts": 3},
+    "chi, no factor": {"variant": 1, "contact_duration": 3, "oblique_contacts": 3},
+    "dilute, f, oblique": {"variant": 1, "enskog": 3},
+    "dilute, no factor": {"variant": 1, "enskog": 3, "contact_duration": 3,
+                          "oblique_contacts": 3},
 }
 KEYS = {"n_star": "n", "T_star": "T", "dq2_star": "dq2", "B": "B"}
 TIMES = (1.0, 2.0, 5.0)

@@ -9,8 +9,9 @@
 //! collision onsets per time ν_MD, the damping power P_MD (energy dissipated per time) and the
 //! mean kinetic temperature T; the kinetic model gives, at (n0, T, ⟨δq²⟩ = 0), its collision
 //! rate and dissipation per volume times the box volume (`KineticRhs::volume_rates`, Eqs. 5–6
-//! with the exact ε(g) of docs/kinetic-restitution-law.md), with the Enskog factor on and the
-//! contact-duration factor off (docs/kinetic-contact-duration.md), so that the factor can be
+//! with the exact head-on ε(g) of docs/kinetic-restitution-law.md), with the Enskog factor on
+//! and the contact-duration factor and the oblique-contact restitution off
+//! (docs/kinetic-contact-duration.md, docs/kinetic-oblique-contacts.md), so that both can be
 //! judged here. Every pair contact is followed step by step (a pair is in contact while its
 //! centres are closer than one diameter): its relative normal speed g at onset (from the
 //! velocities of the step before, when the pair was still free), at separation (the step
@@ -24,7 +25,9 @@
 //!   (`KineticRhs::contact_duration_factor`: τ̄_c the elastic Hertz duration averaged over
 //!   Maxwellian impacts), and with τ̄_c the mean duration of the window's MD contacts;
 //! - `nu/fmod`, `P/fmod`: rate and dissipation over the kinetic ones times `f_mod` (what is left
-//!   once `integrals` carries the factor, its default);
+//!   once `integrals` carries the factor);
+//! - `P/ship`: dissipation over the model as shipped (the factor and the oblique-contact
+//!   restitution of docs/kinetic-oblique-contacts.md);
 //! - `<g>`, `<g2>`: ⟨g⟩ and ⟨g²⟩ at onset over the Maxwellian flux-weighted values √(πT), 4T
 //!   (density ∝ g e^{−g²/4T}: the impact speeds of uncorrelated Maxwellian partners);
 //! - `lossG`: the loss per collision (1 − ε(g)²) g²/4 of the model's ε(g), averaged over the
@@ -45,7 +48,7 @@
 use chargedgas::analysis::{AnalysisParams, Analyzer, Request, Snapshot};
 use chargedgas::geometry::min_image;
 use chargedgas::kinetic::restitution::{delta_per_g15, RestitutionTable};
-use chargedgas::kinetic::{ContactDuration, KineticParams, KineticRhs};
+use chargedgas::kinetic::{ContactDuration, KineticParams, KineticRhs, ObliqueContacts};
 use chargedgas::md::neighbours::VerletList;
 use chargedgas::md::{default_time_step, MdParams, Simulation};
 use std::collections::HashMap;
@@ -119,9 +122,17 @@ fn run() -> Result<(), String> {
         elastic_strength: e,
         dissipative_strength: d,
         contact_duration: ContactDuration::Off,
+        oblique_contacts: ObliqueContacts::Off,
         ..Default::default()
     };
     let rhs = KineticRhs::new(&kinetic).map_err(|e| e.to_string())?;
+    // The model as shipped: the factor and the oblique-contact restitution.
+    let shipped = KineticRhs::new(&KineticParams {
+        contact_duration: ContactDuration::On,
+        oblique_contacts: ObliqueContacts::On,
+        ..kinetic
+    })
+    .map_err(|e| e.to_string())?;
     // The model's factor, as `integrals` applies it by default.
     let with_duration = KineticRhs::new(&KineticParams {
         contact_duration: ContactDuration::On,
@@ -177,6 +188,7 @@ fn run() -> Result<(), String> {
         "f_md",
         "nu/fmod",
         "P/fmod",
+        "P/ship",
         "<g>",
         "<g2>",
         "lossG",
@@ -193,7 +205,7 @@ fn run() -> Result<(), String> {
     let mut open: HashMap<(u32, u32), Open> = HashMap::new();
     let mut v_prev: [Vec<f64>; 3] = Default::default();
     let mut partners_now = vec![0u8; n];
-    let mut rows: Vec<[f64; 19]> = Vec::new();
+    let mut rows: Vec<[f64; 20]> = Vec::new();
     let samples = 10;
     for w in 0..windows {
         let (t, t_next) = (sim.time(), (dt * (w + 1) as f64).min(t_end));
@@ -300,6 +312,9 @@ fn run() -> Result<(), String> {
             .volume_rates(&[n0, temp, 0.0], n0)
             .map_err(|e| e.reason)?;
         let (nu_kin, p_kin) = (rates.collisions * volume, rates.dissipation * volume);
+        let shipped_rates = shipped
+            .volume_rates(&[n0, temp, 0.0], n0)
+            .map_err(|e| e.reason)?;
         let loss_kin = p_kin / nu_kin;
         let g = (PI * temp).sqrt();
         let nu_e = 4.0 * n0 * chi * g;
@@ -320,6 +335,7 @@ fn run() -> Result<(), String> {
             f_md,
             nu_md / (nu_kin * f_mod),
             p_md / (p_kin * f_mod),
+            p_md / (shipped_rates.dissipation * volume),
             s.g / c / g,
             s.g2 / c / (4.0 * temp),
             s.loss_model / c / loss_kin,
@@ -343,7 +359,7 @@ fn run() -> Result<(), String> {
         }
     }
     if !rows.is_empty() {
-        let mut mean = [0.0; 19];
+        let mut mean = [0.0; 20];
         for r in &rows {
             for (m, x) in mean.iter_mut().zip(r) {
                 *m += x / rows.len() as f64;
@@ -355,7 +371,7 @@ fn run() -> Result<(), String> {
     Ok(())
 }
 
-fn print_row(row: &[f64; 19]) {
+fn print_row(row: &[f64; 20]) {
     let cells: Vec<String> = row
         .iter()
         .enumerate()
