@@ -397,7 +397,7 @@ pub struct Instance<M: Model> {
 /// Magic bytes and layout version of serialized FMU states. Bump the version whenever the
 /// layout of the FMI part or of any model's blob changes.
 const STATE_MAGIC: &[u8; 8] = b"CGASFMU\0";
-const STATE_FORMAT_VERSION: u32 = 5;
+const STATE_FORMAT_VERSION: u32 = 6;
 
 /// 64-bit FNV-1a of `bytes`: the checksum that ends every serialized FMU state (it catches
 /// corruption in storage or transport, not a deliberate forgery; the cross-checks of
@@ -1253,7 +1253,8 @@ impl<M: Model> FmuInstance for Instance<M> {
         if version != STATE_FORMAT_VERSION {
             return Err(Failure::error(format!(
                 "serialized FMU state has format version {version}; this build reads version \
-                 {STATE_FORMAT_VERSION} only (version 5 added the MD's structural parameter \
+                 {STATE_FORMAT_VERSION} only (version 6 added the kinetic parameter \
+                 oblique_contacts, version 5 the MD's structural parameter \
                  size_bins and configuration mode, version 4 the input values; save the state \
                  again with this build)"
             )));
