@@ -353,6 +353,8 @@ impl IntegralRates {
         let mut nodes = [(0.0, 0.0); MAX_SPEED_NODES];
         let n = self.speed_nodes(b, 5.0, &mut nodes);
         out.iter_mut().for_each(|o| *o = 0.0);
+        let mut args = vec![0.0; deltas.len()];
+        let mut moments = vec![0.0; deltas.len()];
         for &(u, w) in &nodes[..n] {
             let wp = if b == 0.0 {
                 w
@@ -361,8 +363,12 @@ impl IntegralRates {
             };
             let u15 = u.powf(SERIES_EXPONENT);
             let weight = wp * centrifugal_weight(u15, k);
-            for (o, d) in out.iter_mut().zip(deltas) {
-                *o += weight * table.centrifugal_moment(d * u15, k);
+            for (a, d) in args.iter_mut().zip(deltas) {
+                *a = d * u15;
+            }
+            table.centrifugal_moment_many(&args, k, &mut moments);
+            for (o, m) in out.iter_mut().zip(&moments) {
+                *o += weight * m;
             }
         }
     }

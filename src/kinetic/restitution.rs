@@ -273,74 +273,92 @@ fn fade(delta: f64) -> f64 {
     }
 }
 
-/// [`centrifugal_sensitivity`] at the table's accuracy, faded out for nearly sticking pairs
+/// [`centrifugal_sensitivities`] at the table's accuracy, faded out for nearly sticking pairs
 /// ([`FADE_START`]): the H_k that the tables and their direct check use.
-fn faded_sensitivity(delta: f64, k: usize) -> f64 {
+fn faded_sensitivities(delta: f64) -> [f64; CENTRIFUGAL_TERMS] {
     match fade(delta) {
-        0.0 => 0.0,
-        f => f * centrifugal_sensitivity(delta, k, TABLE_STEPS),
+        0.0 => [0.0; CENTRIFUGAL_TERMS],
+        f => centrifugal_sensitivities(delta, TABLE_STEPS).map(|h| f * h),
     }
 }
 
 /// H_k(δ) = (∂ε²/∂λ)/δ at λ = 0 for the perturbation X'' += −λ c_k X^k (one term of the
 /// centrifugal series, see [`CENTRIFUGAL_TERMS`]): the first-order response of ε² to an oblique
-/// impact. From ε² = 1 − 4δK, H_k = −4 ∂K/∂λ, with ∂K/∂λ from the variational equations
-/// integrated alongside the head-on collision on its own phases and switch points (so as
-/// accurate as ε itself; a sticking pair gives 0).
+/// impact. See [`centrifugal_sensitivities`], which gives all k at once.
 pub fn centrifugal_sensitivity(delta: f64, k: usize, steps: usize) -> f64 {
-    let c = ((k + 1) * (k + 2) / 2) as f64;
-    let power = k as i32;
-    let force = |x: f64| c * x.powi(power);
+    centrifugal_sensitivities(delta, steps)[k]
+}
+
+/// Forcing c_k X^k of term k of the centrifugal series, c_k = (k+1)(k+2)/2.
+fn centrifugal_force(k: usize, x: f64) -> f64 {
+    ((k + 1) * (k + 2) / 2) as f64 * x.powi(k as i32)
+}
+
+/// H_k(δ) for every k < [`CENTRIFUGAL_TERMS`]. From ε² = 1 − 4δK, H_k = −4 ∂K/∂λ_k, with the
+/// ∂K/∂λ_k from the variational equations integrated alongside the head-on collision on its own
+/// phases and switch points (so as accurate as ε itself; a sticking pair gives 0).
+pub fn centrifugal_sensitivities(delta: f64, steps: usize) -> [f64; CENTRIFUGAL_TERMS] {
+    const M: usize = CENTRIFUGAL_TERMS;
     let Some(PhaseSwitches { w_a, t_b }) = collision_with(delta, steps, |_| 0.0, None).1 else {
-        return 0.0;
+        return [0.0; M];
     };
-    // In w (phases A and C), y = [V, K, ∂V/∂λ, ∂K/∂λ] at λ = 0, from
-    // dV/dw = −4w²(w²/V + δ) − 2wλ s(w²)/V and dK/dw = 2w²V.
-    let in_w = |w: f64, y: &[f64; 4]| -> [f64; 4] {
-        let (v, dv) = (y[0], y[2]);
+    // In w (phases A and C), y = [V, K, ∂V/∂λ_k…, ∂K/∂λ_k…] at λ = 0, from
+    // dV/dw = −4w²(w²/V + δ) − 2wλ s_k(w²)/V and dK/dw = 2w²V.
+    let in_w = |w: f64, y: &[f64; 2 + 2 * M]| -> [f64; 2 + 2 * M] {
+        let v = y[0];
         let w2 = w * w;
-        [
-            -4.0 * w2 * (w2 / v + delta),
-            2.0 * w2 * v,
-            4.0 * w2 * w2 / (v * v) * dv - 2.0 * w * force(w2) / v,
-            2.0 * w2 * dv,
-        ]
+        let mut out = [0.0; 2 + 2 * M];
+        out[0] = -4.0 * w2 * (w2 / v + delta);
+        out[1] = 2.0 * w2 * v;
+        for k in 0..M {
+            let dv = y[2 + k];
+            out[2 + k] = 4.0 * w2 * w2 / (v * v) * dv - 2.0 * w * centrifugal_force(k, w2) / v;
+            out[2 + M + k] = 2.0 * w2 * dv;
+        }
+        out
     };
-    // In t (phase B), y = [X, V, K, ∂X/∂λ, ∂V/∂λ, ∂K/∂λ], from V' = −2√X(X + δV) − λ s(X).
-    let in_t = |_t: f64, y: &[f64; 6]| -> [f64; 6] {
-        let (x, v, dx, dv) = (y[0].max(0.0), y[1], y[3], y[4]);
+    // In t (phase B), y = [X, V, K, ∂X/∂λ_k…, ∂V/∂λ_k…, ∂K/∂λ_k…], from
+    // V' = −2√X(X + δV) − λ s_k(X).
+    let in_t = |_t: f64, y: &[f64; 3 + 3 * M]| -> [f64; 3 + 3 * M] {
+        let (x, v) = (y[0].max(0.0), y[1]);
         let sx = x.sqrt();
-        [
-            v,
-            -2.0 * sx * (x + delta * v),
-            sx * v * v,
-            dv,
-            -(3.0 * sx + delta * v / sx) * dx - 2.0 * delta * sx * dv - force(x),
-            0.5 * v * v / sx * dx + 2.0 * sx * v * dv,
-        ]
+        let mut out = [0.0; 3 + 3 * M];
+        out[0] = v;
+        out[1] = -2.0 * sx * (x + delta * v);
+        out[2] = sx * v * v;
+        for k in 0..M {
+            let (dx, dv) = (y[3 + k], y[3 + M + k]);
+            out[3 + k] = dv;
+            out[3 + M + k] =
+                -(3.0 * sx + delta * v / sx) * dx - 2.0 * delta * sx * dv - centrifugal_force(k, x);
+            out[3 + 2 * M + k] = 0.5 * v * v / sx * dx + 2.0 * sx * v * dv;
+        }
+        out
     };
-    let a = rk4_richardson(&in_w, 0.0, w_a, [1.0, 0.0, 0.0, 0.0], steps);
-    let b = rk4_richardson(
-        &in_t,
-        0.0,
-        t_b,
-        [w_a * w_a, a[0], a[1], 0.0, a[2], a[3]],
-        steps,
-    );
+    let mut start_a = [0.0; 2 + 2 * M];
+    start_a[0] = 1.0;
+    let a = rk4_richardson(&in_w, 0.0, w_a, start_a, steps);
+    let mut start_b = [0.0; 3 + 3 * M];
+    start_b[0] = w_a * w_a;
+    start_b[1] = a[0];
+    start_b[2] = a[1];
+    start_b[3 + M..3 + 2 * M].copy_from_slice(&a[2..2 + M]);
+    start_b[3 + 2 * M..].copy_from_slice(&a[2 + M..]);
+    let b = rk4_richardson(&in_t, 0.0, t_b, start_b, steps);
     // Phase C starts at w_B = √X_B, which moves with λ: at the fixed w_B the perturbed V and K
     // differ by their sensitivities at t_B less their w-slopes times ∂w_B/∂λ = (∂X/∂λ)/(2w_B).
     let w_b = b[0].max(0.0).sqrt();
-    let start = [b[1], b[2], 0.0, 0.0];
-    let slope = in_w(w_b, &start);
-    let dw_b = b[3] / (2.0 * w_b);
-    let end = rk4_richardson(
-        &in_w,
-        w_b,
-        0.0,
-        [b[1], b[2], b[4] - slope[0] * dw_b, b[5] - slope[1] * dw_b],
-        steps,
-    );
-    -4.0 * end[3]
+    let mut start_c = [0.0; 2 + 2 * M];
+    start_c[0] = b[1];
+    start_c[1] = b[2];
+    let slope = in_w(w_b, &start_c);
+    for k in 0..M {
+        let dw_b = b[3 + k] / (2.0 * w_b);
+        start_c[2 + k] = b[3 + M + k] - slope[0] * dw_b;
+        start_c[2 + M + k] = b[3 + 2 * M + k] - slope[1] * dw_b;
+    }
+    let end = rk4_richardson(&in_w, w_b, 0.0, start_c, steps);
+    std::array::from_fn(|k| -4.0 * end[2 + M + k])
 }
 
 /// Steps per phase of the table's collisions (RK4 + Richardson; ~1e-14 in ε).
@@ -373,15 +391,20 @@ fn panel_of(x: f64) -> Option<usize> {
     })
 }
 
-/// Chebyshev coefficients on [a, b] of f at the PANEL_NODES Chebyshev points.
-fn chebyshev_fit(a: f64, b: f64, f: impl Fn(f64) -> f64) -> [f64; PANEL_NODES] {
+/// The PANEL_NODES Chebyshev points on [a, b], in the order [`chebyshev_coefficients`] takes.
+fn chebyshev_nodes(a: f64, b: f64) -> Vec<f64> {
     let n = PANEL_NODES;
-    let vals: Vec<f64> = (0..n)
+    (0..n)
         .map(|k| {
             let t = (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).cos();
-            f(0.5 * (a + b) + 0.5 * (b - a) * t)
+            0.5 * (a + b) + 0.5 * (b - a) * t
         })
-        .collect();
+        .collect()
+}
+
+/// Chebyshev coefficients from the values at [`chebyshev_nodes`].
+fn chebyshev_coefficients(vals: &[f64]) -> [f64; PANEL_NODES] {
+    let n = PANEL_NODES;
     let mut c = [0.0; PANEL_NODES];
     for (j, cj) in c.iter_mut().enumerate() {
         let mut s = 0.0;
@@ -392,6 +415,12 @@ fn chebyshev_fit(a: f64, b: f64, f: impl Fn(f64) -> f64) -> [f64; PANEL_NODES] {
     }
     c[0] *= 0.5;
     c
+}
+
+/// Chebyshev coefficients on [a, b] of f at the PANEL_NODES Chebyshev points.
+fn chebyshev_fit(a: f64, b: f64, f: impl Fn(f64) -> f64) -> [f64; PANEL_NODES] {
+    let vals: Vec<f64> = chebyshev_nodes(a, b).into_iter().map(f).collect();
+    chebyshev_coefficients(&vals)
 }
 
 /// Clenshaw sum of `c` at x ∈ [a, b].
@@ -468,10 +497,16 @@ fn centrifugal_panel(k: usize) -> &'static CentrifugalPanel {
 fn build_centrifugal_panel(p: usize) -> CentrifugalPanel {
     let (a, b) = panel_edges(p);
     let gl = GaussLegendre::new(32);
+    // H_k at the panel's Chebyshev nodes, every k from one integration per node.
+    let at_nodes: Vec<[f64; CENTRIFUGAL_TERMS]> = chebyshev_nodes(a, b)
+        .into_iter()
+        .map(faded_sensitivities)
+        .collect();
     let mut sensitivity = [[0.0; PANEL_NODES]; CENTRIFUGAL_TERMS];
     let mut moment = [[0.0; PANEL_NODES]; CENTRIFUGAL_TERMS];
     for k in 0..CENTRIFUGAL_TERMS {
-        sensitivity[k] = chebyshev_fit(a, b, |d| faded_sensitivity(d, k));
+        let values: Vec<f64> = at_nodes.iter().map(|h| h[k]).collect();
+        sensitivity[k] = chebyshev_coefficients(&values);
         let here = &sensitivity[k];
         // H_k at x = δv ≤ δ: from the finished panels below p, or from this one.
         let below = |x: f64| match panel_of(x) {
@@ -490,6 +525,47 @@ fn build_centrifugal_panel(p: usize) -> CentrifugalPanel {
     CentrifugalPanel {
         sensitivity,
         moment,
+    }
+}
+
+/// δ × (the panel's Chebyshev sum at δ) for several δ at once, `coefficients(k)` being panel
+/// k's, and `beyond(δ)` outside the panels: the Clenshaw sums of up to 8 arguments run in
+/// lockstep, so that their latency-bound chains overlap; each is bit-identical to
+/// [`chebyshev_eval`] of its own.
+fn lockstep_moments<'a>(
+    deltas: &[f64],
+    out: &mut [f64],
+    coefficients: impl Fn(usize) -> &'a [f64; PANEL_NODES],
+    beyond: impl Fn(f64) -> f64,
+) {
+    const LANES: usize = 8;
+    for (ds, os) in deltas.chunks(LANES).zip(out.chunks_mut(LANES)) {
+        let mut coeffs: [&[f64; PANEL_NODES]; LANES] = [&[0.0; PANEL_NODES]; LANES];
+        let mut t = [0.0; LANES];
+        let mut tabulated = [false; LANES];
+        for (l, &d) in ds.iter().enumerate() {
+            if let Some(k) = panel_of(d) {
+                let (a, b) = panel_edges(k);
+                coeffs[l] = coefficients(k);
+                t[l] = (2.0 * d - a - b) / (b - a);
+                tabulated[l] = true;
+            }
+        }
+        let (mut b1, mut b2) = ([0.0; LANES], [0.0; LANES]);
+        for j in (1..PANEL_NODES).rev() {
+            for l in 0..LANES {
+                let b0 = 2.0 * t[l] * b1[l] - b2[l] + coeffs[l][j];
+                b2[l] = b1[l];
+                b1[l] = b0;
+            }
+        }
+        for (l, (o, &d)) in os.iter_mut().zip(ds).enumerate() {
+            *o = if tabulated[l] {
+                d * (t[l] * b1[l] - b2[l] + coeffs[l][0])
+            } else {
+                beyond(d)
+            };
+        }
     }
 }
 
@@ -540,38 +616,9 @@ impl RestitutionTable {
     }
 
     /// [`Self::loss_moment`] at several δ at once (`out[i]` for `deltas[i]`), bit-identical to
-    /// it: the Clenshaw sums of up to 8 arguments run in lockstep, so that their latency-bound
-    /// chains overlap (this is the inner loop of the D_T tables' construction).
+    /// it (see [`lockstep_moments`]; this is the inner loop of the D_T tables' construction).
     pub fn loss_moment_many(&self, deltas: &[f64], out: &mut [f64]) {
-        const LANES: usize = 8;
-        for (ds, os) in deltas.chunks(LANES).zip(out.chunks_mut(LANES)) {
-            let mut coeffs: [&[f64; PANEL_NODES]; LANES] = [&[0.0; PANEL_NODES]; LANES];
-            let mut t = [0.0; LANES];
-            let mut tabulated = [false; LANES];
-            for (l, &d) in ds.iter().enumerate() {
-                if let Some(k) = panel_of(d) {
-                    let (a, b) = panel_edges(k);
-                    coeffs[l] = &panel(k).moment;
-                    t[l] = (2.0 * d - a - b) / (b - a);
-                    tabulated[l] = true;
-                }
-            }
-            let (mut b1, mut b2) = ([0.0; LANES], [0.0; LANES]);
-            for j in (1..PANEL_NODES).rev() {
-                for l in 0..LANES {
-                    let b0 = 2.0 * t[l] * b1[l] - b2[l] + coeffs[l][j];
-                    b2[l] = b1[l];
-                    b1[l] = b0;
-                }
-            }
-            for (l, (o, &d)) in os.iter_mut().zip(ds).enumerate() {
-                *o = if tabulated[l] {
-                    d * (t[l] * b1[l] - b2[l] + coeffs[l][0])
-                } else {
-                    self.loss_moment(d)
-                };
-            }
-        }
+        lockstep_moments(deltas, out, |k| &panel(k).moment, |d| self.loss_moment(d));
     }
 
     /// J(δ) = ∫₀¹ c³ (1 − ε(δ c^{1/5})²) dc: the normal-impact moment of the energy loss.
@@ -597,6 +644,17 @@ impl RestitutionTable {
     /// oblique-contact deficit (see [`CentrifugalPanel`]), with H_k faded out from δ = 8 to 16.
     pub fn centrifugal_moments(&self, delta: f64) -> [f64; CENTRIFUGAL_TERMS] {
         std::array::from_fn(|k| self.centrifugal_moment(delta, k))
+    }
+
+    /// [`Self::centrifugal_moment`] at several δ at once, bit-identical to it (the inner loop
+    /// of the C_k tables' construction).
+    pub fn centrifugal_moment_many(&self, deltas: &[f64], k: usize, out: &mut [f64]) {
+        lockstep_moments(
+            deltas,
+            out,
+            |p| &centrifugal_panel(p).moment[k],
+            |d| self.centrifugal_moment(d, k),
+        );
     }
 
     /// M_k(δ) alone (see [`Self::centrifugal_moments`]).
@@ -629,7 +687,7 @@ impl RestitutionTable {
             let power = 14 + 4 * k as i32;
             delta
                 * gl.integrate(0.0, 1.0, |v| {
-                    5.0 * v.powi(power) * (1.0 - v.powi(10)) * faded_sensitivity(delta * v, k)
+                    5.0 * v.powi(power) * (1.0 - v.powi(10)) * faded_sensitivities(delta * v)[k]
                 })
         })
     }
