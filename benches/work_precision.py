@@ -343,6 +343,19 @@ def cpu_model():
     return platform.processor() or "cpu n/a"
 
 
+def git_commit() -> str:
+    """Short hash of HEAD, with "+changes" where the code (not the docs this writes) differs."""
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, check=True,
+                              capture_output=True, text=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", "src",
+                                "benches", "examples", "Cargo.toml", "Cargo.lock"], cwd=ROOT,
+                               check=True, capture_output=True, text=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "n/a"
+    return head + ("+changes" if dirty else "")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--diffsol", action="store_true", help="include diffsol (cargo feature bench-diffsol)")
@@ -368,7 +381,8 @@ def main():
                   + (f" --group {args.group}" if args.group != "all" else "") + "`; do not edit. -->\n"
                   f"Machine: {platform.machine()}, {cpu_model()}, {os.cpu_count()} cores, "
                   f"Python {platform.python_version()}, NumPy {np.__version__}, SciPy {scipy.__version__}; "
-                  "Rust: `cargo bench` (release profile). "
+                  "Rust: `cargo bench` (release profile), "
+                  f"commit {git_commit()}; finished {time.strftime('%Y-%m-%d %H:%M', time.gmtime())} UTC. "
                   f"Load average (1 min) {load_before[0]:.1f} before, {load_after[0]:.1f} after.\n")
         stem = DOC_STEM[group]
         (DOCS / f"{stem}-table.md").write_text(header + text)
