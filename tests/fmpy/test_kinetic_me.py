@@ -16,7 +16,7 @@ NAME = "ChargedGasKinetic"
 OUTPUTS = ["n", "T", "dq2", "B", "d", "t_star", "n_star", "T_star", "dq2_star", "d_star", "m_star"]
 STOP, INTERVAL = 47.8, 0.0478  # the default experiment: t* = 1e4 in 1000 output points
 # CVode's relative tolerance, and the co-simulation reference's own rtol (tighter, so the
-# comparison measures CVode): with these the largest deviation measured is 9e-8 (docs/fmi.md).
+# comparison measures CVode): with these the largest deviation measured is 1.2e-7 (docs/fmi.md).
 CVODE_RTOL, CS_RTOL = 1e-12, 1e-12
 AGREEMENT = 1e-6
 SCENES = {"integrals": {}, "restitution_only": {"aggregation": False}}
