@@ -1,7 +1,8 @@
 """MD against the kinetic model, the pieces shared by examples/paper_run_vs_kinetic.py and
 examples/paper_study.py: reading a `paper_run` CSV (examples/paper_run.rs), stepping
 ChargedGasKinetic.fmu through the MD's output times for `integrals` (Enskog on, its default, and
-off) and `table`, and the relative deviation (kinetic - MD)/MD at chosen times.
+off; with head-on contacts, oblique_contacts = off) and `table`, and the relative deviation
+(kinetic - MD)/MD at chosen times.
 """
 
 import csv
@@ -12,11 +13,14 @@ from kinetic_demo import ROOT, run
 
 KINETIC_FMU = ROOT / "fmu" / "ChargedGasKinetic.fmu"
 
-# The kinetic variants overlaid on the MD (start values of ChargedGasKinetic.fmu).
+# The kinetic variants overlaid on the MD (start values of ChargedGasKinetic.fmu). The last is
+# `integrals` with the head-on restitutive loss (oblique_contacts = off), the default model
+# before docs/kinetic-oblique-contacts.md, kept for the comparison.
 VARIANTS = {
     "integrals (Enskog on)": {"variant": 1},
     "integrals, Enskog off": {"variant": 1, "enskog": 3},
     "table": {"variant": 2},
+    "integrals, head-on contacts": {"variant": 1, "oblique_contacts": 3},
 }
 
 # Kinetic FMU output -> paper_run CSV column, the observables compared.

@@ -1,6 +1,6 @@
 """The paper's scene, MD against the kinetic model: reads a `paper_run` CSV (examples/paper_run.rs)
 and steps ChargedGasKinetic.fmu through the same t* for `integrals` (Enskog on, its default, and
-off) and `table`; writes a four-panel plot (n*, T*, <dq^2>*, B against t*) and prints the relative
+off; with head-on contacts) and `table`; writes a four-panel plot (n*, T*, <dq^2>*, B against t*) and prints the relative
 deviations of the kinetic model from the MD at a few times.
 
     .venv/bin/python examples/paper_run_vs_kinetic.py [CSV] [--out DIR]

@@ -1,7 +1,8 @@
 """The kinetic-vs-MD study as one command (issue 11, item 5): a declared grid of MD runs of
 examples/paper_run.rs (each keeps its checkpoint and CSV, resumes where it stopped, is skipped
 when done), the kinetic model overlaid through ChargedGasKinetic.fmu (`integrals` with Enskog on
-and off, `table`), small CSVs and the paper's panels as PNG.
+and off, `table`, and `integrals` with head-on contacts: oblique_contacts = off, the default
+before docs/kinetic-oblique-contacts.md), small CSVs and the paper's panels as PNG.
 
     .venv/bin/python examples/paper_study.py --grid smoke --out /tmp/study   # seconds (CI)
     .venv/bin/python examples/paper_study.py --grid subset                   # what was run
@@ -136,6 +137,11 @@ def _grid_subset():
     # (e) C_dq = 0.01 at N = 20 000: as far as about 40 min of one core reach per session
     # (checkpointed: the next call continues it)
     runs.append(Run(n=20000, C_dq=0.01, seed=1, t_end=120.0, clusters_at=(30.0, 60.0, 90.0)))
+    # (f) its second seed, for the N-dependence of the C_dq = 0.01 crossing
+    runs.append(Run(n=20000, C_dq=0.01, seed=2, t_end=120.0, clusters_at=(30.0, 60.0, 90.0)))
+    # (g) phi = 0.030 and 0.137 at N = 5000 again to t* = 60, for the analysis-variant columns
+    # the runs of (b) lack (the causes of B > 1 away from the paper's phi)
+    runs += [Run(n=5000, phi=phi, seed=1, t_end=60.0, tag="variants") for phi in (0.030, 0.137)]
     return runs
 
 
@@ -620,7 +626,7 @@ def plot_fig3(scene, md_runs, kinetic, png):
             ax.plot(md["t_star"][keep], _positive(md[mkey][keep]), ".-", ms=2, lw=0.5,
                     color=colour[r.n], alpha=1.0 if r.seed == 1 else 0.55,
                     label=f"MD N = {r.n}, seed {r.seed}")
-        for (variant, res), style in zip(kin.items(), ("-", "--", ":")):
+        for (variant, res), style in zip(kin.items(), ("-", "--", ":", "-.")):
             ax.plot(t_kin, _positive(res[kkey][1:]), style, color="tab:gray", lw=1.5,
                     label=f"kinetic {variant}")
         if mkey == "B":
@@ -649,7 +655,7 @@ def plot_b(md_runs, kinetic, png):
             ax.plot(md["t_star"][keep], md["B"][keep], "-", lw=0.8, color=colour[r.n],
                     alpha=1.0 if r.seed == 1 else 0.55, label=f"MD N = {r.n}, seed {r.seed}")
         t_kin, kin = kinetic[scene]
-        for (variant, res), style in zip(kin.items(), ("-", "--", ":")):
+        for (variant, res), style in zip(kin.items(), ("-", "--", ":", "-.")):
             ax.plot(t_kin, res["B"][1:], style, color="tab:gray", label=f"kinetic {variant}")
         ax.axhline(1.0, color="tab:red", lw=0.8)
         ax.set_xscale("log")

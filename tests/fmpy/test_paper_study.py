@@ -71,7 +71,8 @@ def test_smoke_grid_writes_finite_csvs_and_pngs_and_resumes(tmp_path):
         assert values and all(math.isfinite(v) for v in values), name
     agreement = rows(tmp_path / "study_smoke_agreement.csv")
     variants = {r["variant"] for r in agreement}
-    assert variants == {"integrals (Enskog on)", "integrals, Enskog off", "table"}
+    assert variants == {"integrals (Enskog on)", "integrals, Enskog off", "table",
+                        "integrals, head-on contacts"}
     # Two seeds: the tagged repeat of seed 1 is no third one.
     two_seeds = [r for r in agreement if r["phi"] == "0.076"]
     assert two_seeds and all(r["seeds"] == "2" and r["rel_dev_se"] != "" for r in two_seeds)
