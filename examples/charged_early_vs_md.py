@@ -1,5 +1,7 @@
-"""The paper's charged scene at early times, MD against the kinetic `integrals` variant with and
-without the contact-duration factor (docs/kinetic-contact-duration.md): reads `paper_run` CSVs
+"""The paper's charged scene at early times, MD against the kinetic `integrals` variant as shipped
+(Enskog chi, the contact-duration factor f of docs/kinetic-contact-duration.md, the oblique soft
+contacts of docs/kinetic-oblique-contacts.md) and with the head-on loss (oblique_contacts = off,
+the default before), without f, and dilute: reads `paper_run` CSVs
 (examples/paper_run.rs; default the committed N = 5000 seeds 1, 2) and prints
 (kinetic − MD)/MD of n*, T*, <dq^2>*, B at t* = 1, 2, 5 per variant, mean over the CSVs and
 their half spread.
@@ -17,10 +19,12 @@ from kinetic_demo import ROOT, run
 from paper_run_vs_kinetic import read_md
 
 VARIANTS = {
-    "shipped (chi, f)": {"variant": 1},
-    "chi, no factor": {"variant": 1, "contact_duration": 3},
-    "dilute, f": {"variant": 1, "enskog": 3},
-    "dilute, no factor": {"variant": 1, "enskog": 3, "contact_duration": 3},
+    "shipped (chi, f, obl.)": {"variant": 1},
+    "chi, f, head-on": {"variant": 1, "oblique_contacts": 3},
+    "chi, head-on": {"variant": 1, "contact_duration": 3, "oblique_contacts": 3},
+    "dilute, f, obl.": {"variant": 1, "enskog": 3},
+    "dilute, head-on": {"variant": 1, "enskog": 3, "contact_duration": 3,
+                        "oblique_contacts": 3},
 }
 KEYS = {"n_star": "n", "T_star": "T", "dq2_star": "dq2", "B": "B"}
 TIMES = (1.0, 2.0, 5.0)
@@ -42,13 +46,13 @@ def main():
             deviations[name].append([[kin[k][1 + i] / md[m][r] - 1 for k, m in KEYS.items()]
                                      for i, r in enumerate(rows)])
     print(f"{len(args.csv)} MD runs: {', '.join(p.split('/')[-1] for p in args.csv)}")
-    print(f"{'variant':>18s} {'t*':>4s} " + " ".join(f"{k:>16s}" for k in KEYS))
+    print(f"{'variant':>22s} {'t*':>4s} " + " ".join(f"{k:>16s}" for k in KEYS))
     for name, d in deviations.items():
         d = np.array(d)  # [run, time, key]
         mean, half = d.mean(axis=0), (d.max(axis=0) - d.min(axis=0)) / 2
         for i, t in enumerate(TIMES):
             cells = " ".join(f"{mean[i, j]:+8.3f} ±{half[i, j]:.3f}" for j in range(len(KEYS)))
-            print(f"{name:>18s} {t:4g} {cells}")
+            print(f"{name:>22s} {t:4g} {cells}")
 
 
 if __name__ == "__main__":
