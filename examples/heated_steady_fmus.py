@@ -5,8 +5,8 @@ both (a script that swaps FMUs).
 
 Scene `stiff` (docs/md-coupling-drive.md, "Heating against cooling"): E = 27 800, D = 15.24
 (C_eps ~ 0.05), phi = 0.076, heating 0.012265 v_ref^3/d0, which puts the kinetic steady state
-near T* = 1/3 (0.3365 with the default contact-duration factor, 0.3333 with contact_duration = off;
-docs/coupling.md). The kinetic FMU runs to its steady state; each MD run starts at that temperature
+near T* = 1/3 (0.3410 with the default contact-duration factor and oblique contacts, 0.3365 with
+oblique_contacts = off, 0.3333 with contact_duration = off as well; docs/coupling.md). The kinetic FMU runs to its steady state; each MD run starts at that temperature
 with the heating on and T_star is averaged over the second half of the run. The MD's T_star is
 read with one flow cell (flow_cell = 1e6 d0), i.e. the kinetic energy about the box's mean
 velocity: with the default cells of 10 d0 the local-flow estimate would also remove ~1 % of
