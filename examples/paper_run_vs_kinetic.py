@@ -49,11 +49,11 @@ def main():
     fig.savefig(out / "paper_run_vs_kinetic.png", dpi=110)
 
     print("relative deviation (kinetic - MD)/MD")
-    header = f"{'t*':>6s} {'variant':>22s}" + "".join(f" {k:>9s}" for k in md_keys)
+    header = f"{'t*':>6s} {'variant':>28s}" + "".join(f" {k:>9s}" for k in md_keys)
     print(header)
     for t, name, dev in relative_deviations(md, kinetic, (1, 2, 5, 10, 20, 50, 100, 150, 200)):
         cells = "".join(f" {dev[k]:+9.3f}" for k in md_keys)
-        print(f"{t:6.1f} {name:>22s}{cells}")
+        print(f"{t:6.1f} {name:>28s}{cells}")
     print(f"wrote {out / 'paper_run_vs_kinetic.png'}")
 
 
