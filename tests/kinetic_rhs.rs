@@ -3,7 +3,8 @@
 //! cooling constant for `integrals`), the domain edges, restitution-only runs and bad input.
 
 use chargedgas::kinetic::{
-    ContactDuration, Enskog, KineticParams, KineticRhs, Restitution, TableFn, TableShapes, Variant,
+    ContactDuration, Enskog, KineticParams, KineticRhs, ObliqueContacts, Restitution, TableFn,
+    TableShapes, Variant,
 };
 use chargedgas::ode::OdeSystem;
 use std::f64::consts::PI;
@@ -292,11 +293,20 @@ fn interpolation_tables_reproduce_the_direct_quadratures() {
     // docs/kinetic-rhs-tables.md: the tabulated RHS against the direct one on states spanning
     // B = 1e-12 … 3e4 (below B = 1e-6 the tables' small-B continuation), aggregated and not,
     // both restitution laws.
+    // The oblique-contact deficit's tables are truncated at 1e-10 of their largest coefficient
+    // (rhs.rs, CENTRIFUGAL_TRUNCATION): with it on the bound is 1e-10, without it 1e-12.
     let n0 = KineticParams::default().initial_number_density();
-    let mut worst = 0.0_f64;
-    for restitution in [Restitution::Exact, Restitution::Series] {
+    let mut worst = [0.0_f64; 2];
+    for (restitution, oblique_contacts) in [
+        (Restitution::Exact, ObliqueContacts::Off),
+        (Restitution::Exact, ObliqueContacts::On),
+        (Restitution::Series, ObliqueContacts::Auto),
+    ] {
+        let on = oblique_contacts == ObliqueContacts::On;
+        let bound = if on { 1e-10 } else { 1e-12 };
         let p = KineticParams {
             restitution,
+            oblique_contacts,
             charge_exchange: 0.05,
             ..Default::default()
         };
@@ -310,17 +320,21 @@ fn interpolation_tables_reproduce_the_direct_quadratures() {
                 for i in 0..3 {
                     let scale = direct[i].abs().max(1e-300);
                     let err = (fast[i] - direct[i]).abs() / scale;
-                    worst = worst.max(err);
+                    worst[usize::from(on)] = worst[usize::from(on)].max(err);
                     assert!(
-                        err < 1e-12,
-                        "B = {b}, y = {y:?}, component {i}: {fast:?} vs {direct:?}"
+                        err < bound,
+                        "{oblique_contacts:?}: B = {b}, y = {y:?}, component {i}: {fast:?} vs \
+                         {direct:?}"
                     );
                 }
             }
             b *= 2.7;
         }
     }
-    println!("worst relative difference tables vs direct: {worst:.1e}");
+    println!(
+        "worst relative difference tables vs direct: {:.1e}, with oblique contacts {:.1e}",
+        worst[0], worst[1]
+    );
 }
 
 #[test]
@@ -472,13 +486,20 @@ fn interpolation_tables_hold_on_every_delta_panel() {
     // docs/kinetic-rhs-tables.md: D_T/δ_th is tabulated on δ_th panels [0, 1.25], [1.25, 2.5],
     // …, [10, 20]; contact constants whose δ_th (monomers at T0 = 1) fall in each of them, and
     // one beyond (direct quadrature), against the direct RHS.
+    // With the oblique-contact deficit (truncated tables) the bound is 1e-10, without 1e-12.
     let n0 = KineticParams::default().initial_number_density();
-    let mut worst = 0.0_f64;
-    for d in [27.8, 55.0, 110.0, 220.0, 440.0, 1000.0] {
+    let mut worst = [0.0_f64; 2];
+    for (d, oblique_contacts) in [27.8, 55.0, 110.0, 220.0, 440.0, 1000.0]
+        .into_iter()
+        .flat_map(|d| [(d, ObliqueContacts::Off), (d, ObliqueContacts::On)])
+    {
+        let on = oblique_contacts == ObliqueContacts::On;
+        let bound = if on { 1e-10 } else { 1e-12 };
         let p = KineticParams {
             dissipative_strength: d,
             initial_temperature: 1.0,
             charge_exchange: 0.05,
+            oblique_contacts,
             ..Default::default()
         };
         let rhs = KineticRhs::new(&p).unwrap();
@@ -489,16 +510,21 @@ fn interpolation_tables_hold_on_every_delta_panel() {
                 let direct = rhs.rhs_direct(&y).unwrap();
                 for i in 0..3 {
                     let err = (fast[i] - direct[i]).abs() / direct[i].abs().max(1e-300);
-                    worst = worst.max(err);
+                    worst[usize::from(on)] = worst[usize::from(on)].max(err);
                     assert!(
-                        err < 1e-12,
-                        "D = {d}, B = {b}, y = {y:?}, component {i}: {fast:?} vs {direct:?}"
+                        err < bound,
+                        "{oblique_contacts:?}: D = {d}, B = {b}, y = {y:?}, component {i}: \
+                         {fast:?} vs {direct:?}"
                     );
                 }
             }
         }
     }
-    println!("worst relative difference tables vs direct over the δ panels: {worst:.1e}");
+    println!(
+        "worst relative difference tables vs direct over the δ panels: {:.1e}, with oblique \
+         contacts {:.1e}",
+        worst[0], worst[1]
+    );
 }
 
 #[test]

@@ -183,8 +183,21 @@ const CENTRIFUGAL_DELTA_EDGES: [f64; 7] = [0.0, 1.25, 2.5, 5.0, 10.0, 20.0, 40.0
 /// would cost every right-hand side call ~0.1 ms.
 const CENTRIFUGAL_DELTA_MAX: f64 = 40.0;
 
+/// The C_k grids' cells drop coefficients up to 1e-10 of their largest instead of D_T's
+/// 1e-14 ([`LazyLogDeltaGrid::with_truncation`]): each keeps about half as many, which is most
+/// of an evaluation's cost (RHS 1.07 → 0.85 µs, examples on this VM). The deficit is ≤ 7 % of
+/// D_T, and the right-hand side stays within 1.3e-11 of the direct quadrature (1e-10 asserted,
+/// tests/kinetic_rhs.rs; 4e-13 without the correction).
+const CENTRIFUGAL_TRUNCATION: f64 = 1e-10;
+
 fn centrifugal_grid(f: fn(f64, &[f64], &mut [f64])) -> LazyLogDeltaGrid {
-    LazyLogDeltaGrid::new(B_LO, B_HI, &CENTRIFUGAL_DELTA_EDGES, f)
+    LazyLogDeltaGrid::with_truncation(
+        B_LO,
+        B_HI,
+        &CENTRIFUGAL_DELTA_EDGES,
+        f,
+        CENTRIFUGAL_TRUNCATION,
+    )
 }
 
 /// C_K(B, δ)/δ at the δ nodes (as [`exact_dissipation_nodes`]).

@@ -260,7 +260,8 @@ const _: () = assert!(DELTA_NODES == NODES);
 /// Coefficients of one (ln-B panel, δ panel) cell: `c[i][j]` of T_i(t_B) T_j(t_δ), of which
 /// only `c[i][..len[i]]` for i < `rows` enter an evaluation: the tail (the smallest
 /// coefficients, at the quadrature's noise level) is dropped while the sum of the dropped |c_ij|
-/// stays ≤ [`TRUNCATION`]·max|c_ij| — a bound on the change of the value (|T_k| ≤ 1), below
+/// stays ≤ budget·max|c_ij| ([`TRUNCATION`] unless the grid sets its own) — a bound on the
+/// change of the value (|T_k| ≤ 1), below
 /// the table's ~3e-14 accuracy against the direct quadrature. An evaluation then costs a third
 /// of the full double sum (the coefficients fall off as a product of the B- and δ-decays).
 struct Cell {
@@ -275,10 +276,6 @@ struct Cell {
 const TRUNCATION: f64 = 1e-14;
 
 impl Cell {
-    fn new(c: [[f64; DELTA_NODES]; NODES]) -> Self {
-        Self::truncated(c, TRUNCATION)
-    }
-
     fn truncated(c: [[f64; DELTA_NODES]; NODES], budget: f64) -> Self {
         let scale = c.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
         let mut by_size: Vec<(f64, usize, usize)> = (0..NODES)
@@ -336,6 +333,8 @@ pub(crate) struct LazyLogDeltaGrid {
     delta_edges: &'static [f64],
     /// `f(B, δs, out)` fills out[j] = f(B, δs[j]) for all δ nodes at once.
     f: fn(f64, &[f64], &mut [f64]),
+    /// The cells' truncation budget (see [`Cell`]).
+    truncation: f64,
     /// Cell of B panel p, δ panel k at k·panels + p.
     cells: Vec<OnceLock<Box<Cell>>>,
     /// f(0, δ) per δ panel.
@@ -364,6 +363,18 @@ impl LazyLogDeltaGrid {
         delta_edges: &'static [f64],
         f: fn(f64, &[f64], &mut [f64]),
     ) -> Self {
+        Self::with_truncation(b_lo, b_hi, delta_edges, f, TRUNCATION)
+    }
+
+    /// [`Self::new`] whose cells drop coefficients up to `truncation` times their largest (for
+    /// a function that enters the result as a small correction, see rhs.rs).
+    pub fn with_truncation(
+        b_lo: f64,
+        b_hi: f64,
+        delta_edges: &'static [f64],
+        f: fn(f64, &[f64], &mut [f64]),
+        truncation: f64,
+    ) -> Self {
         let x_lo = b_lo.ln();
         let panels = ((b_hi.ln() - x_lo) / WIDTH).ceil().max(1.0) as usize;
         let dp = delta_edges.len().saturating_sub(1);
@@ -372,6 +383,7 @@ impl LazyLogDeltaGrid {
             panels,
             delta_edges,
             f,
+            truncation,
             cells: (0..panels * dp).map(|_| OnceLock::new()).collect(),
             zero: (0..dp).map(|_| OnceLock::new()).collect(),
             low_edge: (0..dp).map(|_| OnceLock::new()).collect(),
@@ -410,7 +422,7 @@ impl LazyLogDeltaGrid {
                 out[i][j] = c[i];
             }
         }
-        Box::new(Cell::new(out))
+        Box::new(Cell::truncated(out, self.truncation))
     }
 
     fn cell(&self, p: usize, k: usize) -> &Cell {
