@@ -246,13 +246,30 @@ impl IntegralRates {
         table: &RestitutionTable,
         out: &mut [f64],
     ) {
+        self.restitution_average_many(
+            b,
+            deltas,
+            out,
+            |_| 1.0,
+            |args, moments| table.loss_moment_many(args, moments),
+        );
+    }
+
+    /// E[u³ w(u^{1/5}) m(δ_i u^{1/5}) (1 − a/u²) 1_res] for every δ_i of `deltas`, the moments m
+    /// of all arguments filled by `moments` at once: the speed integral of D_T and of the C_k.
+    fn restitution_average_many(
+        &self,
+        b: f64,
+        deltas: &[f64],
+        out: &mut [f64],
+        weight: impl Fn(f64) -> f64,
+        moments: impl Fn(&[f64], &mut [f64]),
+    ) {
         let mut nodes = [(0.0, 0.0); MAX_SPEED_NODES];
         let n = self.speed_nodes(b, 5.0, &mut nodes);
-        for o in out.iter_mut() {
-            *o = 0.0;
-        }
+        out.iter_mut().for_each(|o| *o = 0.0);
         let mut args = vec![0.0; deltas.len()];
-        let mut moments = vec![0.0; deltas.len()];
+        let mut values = vec![0.0; deltas.len()];
         for &(u, w) in &nodes[..n] {
             let wp = if b == 0.0 {
                 w
@@ -260,12 +277,13 @@ impl IntegralRates {
                 w * self.prob(u * u / b)
             };
             let u15 = u.powf(SERIES_EXPONENT);
+            let wk = wp * weight(u15);
             for (a, d) in args.iter_mut().zip(deltas) {
                 *a = d * u15;
             }
-            table.loss_moment_many(&args, &mut moments);
-            for (o, j) in out.iter_mut().zip(&moments) {
-                *o += wp * j;
+            moments(&args, &mut values);
+            for (o, m) in out.iter_mut().zip(&values) {
+                *o += wk * m;
             }
         }
     }
@@ -350,27 +368,13 @@ impl IntegralRates {
         table: &RestitutionTable,
         out: &mut [f64],
     ) {
-        let mut nodes = [(0.0, 0.0); MAX_SPEED_NODES];
-        let n = self.speed_nodes(b, 5.0, &mut nodes);
-        out.iter_mut().for_each(|o| *o = 0.0);
-        let mut args = vec![0.0; deltas.len()];
-        let mut moments = vec![0.0; deltas.len()];
-        for &(u, w) in &nodes[..n] {
-            let wp = if b == 0.0 {
-                w
-            } else {
-                w * self.prob(u * u / b)
-            };
-            let u15 = u.powf(SERIES_EXPONENT);
-            let weight = wp * centrifugal_weight(u15, k);
-            for (a, d) in args.iter_mut().zip(deltas) {
-                *a = d * u15;
-            }
-            table.centrifugal_moment_many(&args, k, &mut moments);
-            for (o, m) in out.iter_mut().zip(&moments) {
-                *o += weight * m;
-            }
-        }
+        self.restitution_average_many(
+            b,
+            deltas,
+            out,
+            |u15| centrifugal_weight(u15, k),
+            |args, moments| table.centrifugal_moment_many(args, k, moments),
+        );
     }
 
     /// D_T for any moment function J(δ) (the reduction is the same; used to cross-check it
