@@ -185,9 +185,9 @@ const CENTRIFUGAL_DELTA_MAX: f64 = 40.0;
 
 /// The C_k grids' cells drop coefficients up to 1e-10 of their largest instead of D_T's
 /// 1e-14 ([`LazyLogDeltaGrid::with_truncation`]): each keeps about half as many, which is most
-/// of an evaluation's cost (RHS 1.07 → 0.85 µs, examples on this VM). The deficit is ≤ 7 % of
-/// D_T, and the right-hand side stays within 1.3e-11 of the direct quadrature (1e-10 asserted,
-/// tests/kinetic_rhs.rs; 4e-13 without the correction).
+/// of an evaluation's cost (RHS 1.07 → 0.85 µs on this VM). The deficit is a correction (6 % of
+/// D_T at the defaults' start), and the right-hand side stays within 1.3e-11 of the direct
+/// quadrature (1e-10 asserted, tests/kinetic_rhs.rs; 4e-13 without the correction).
 const CENTRIFUGAL_TRUNCATION: f64 = 1e-10;
 
 fn centrifugal_grid(f: fn(f64, &[f64], &mut [f64])) -> LazyLogDeltaGrid {
@@ -634,17 +634,15 @@ impl KineticRhs {
                         // for compact aggregates at the same speed (docs/kinetic-oblique-contacts.md).
                         let g45 = g_fifth * g_fifth * g_fifth * g_fifth;
                         let xi = per_g45 * g45;
-                        let terms = match fast.and_then(|f| f.centrifugal) {
-                            Some(grids) => {
-                                let tab = grids.map(|g| g.eval(b, ln_b, delta_th));
-                                if tab.iter().all(Option::is_some) {
-                                    tab.map(|c| delta_th * c.unwrap_or(0.0))
-                                } else {
-                                    rates.centrifugal_deficit(b, delta_th, table)
-                                }
-                            }
-                            None => rates.centrifugal_deficit(b, delta_th, table),
-                        };
+                        let tabulated = fast.and_then(|f| f.centrifugal).and_then(|grids| {
+                            let per_delta = grids.map(|g| g.eval(b, ln_b, delta_th));
+                            per_delta
+                                .iter()
+                                .all(Option::is_some)
+                                .then(|| per_delta.map(|c| delta_th * c.unwrap_or(0.0)))
+                        });
+                        let terms = tabulated
+                            .unwrap_or_else(|| rates.centrifugal_deficit(b, delta_th, table));
                         let deficit = terms.iter().rev().fold(0.0, |acc, c| (acc + c) * xi);
                         oblique_loss(head_on, deficit)
                     }
