@@ -10,6 +10,11 @@
 //! first use: a lazily evaluated constant); nothing depends on E or D but the factor that turns
 //! g into δ, which the callers take from the parameters.
 //!
+//! Oblique impacts (docs/kinetic-oblique-contacts.md): the centrifugal force of the pair's
+//! rotation adds −λ(1 − ξX)^{−3} to the scaled equation ([`oblique_collision`]); the model keeps
+//! it to first order through the sensitivities H_k ([`centrifugal_sensitivities`]) and their
+//! hemisphere moments M_k ([`RestitutionTable::centrifugal_moments`]), tabulated like ε.
+//!
 //! Series: ε = 1 − C₁ A κ^{2/5} g^{1/5} + …, with A = 2D/(3E), κ = (3/2)^{5/2}E/m_eff, m_eff = ½,
 //! C₁ = √π Γ(3/5)/(2^{1/5} 5^{2/5} Γ(21/10)); A κ^{2/5} = 2^{2/5} D E^{−3/5}, so the leading
 //! coefficient is C_ε = C₁ 2^{2/5} δ/g^{1/5} (1.4453 for E = 278, D = 27.8).
@@ -616,7 +621,7 @@ impl RestitutionTable {
     }
 
     /// [`Self::loss_moment`] at several δ at once (`out[i]` for `deltas[i]`), bit-identical to
-    /// it (see [`lockstep_moments`]; this is the inner loop of the D_T tables' construction).
+    /// it (Clenshaw sums in lockstep; this is the inner loop of the D_T tables' construction).
     pub fn loss_moment_many(&self, deltas: &[f64], out: &mut [f64]) {
         lockstep_moments(deltas, out, |k| &panel(k).moment, |d| self.loss_moment(d));
     }
@@ -641,7 +646,7 @@ impl RestitutionTable {
     }
 
     /// M_k(δ), k < [`CENTRIFUGAL_TERMS`]: the hemisphere moments of the first-order
-    /// oblique-contact deficit (see [`CentrifugalPanel`]), with H_k faded out from δ = 8 to 16.
+    /// oblique-contact deficit (moments of H_k over the hemisphere), with H_k faded out from δ = 8 to 16.
     pub fn centrifugal_moments(&self, delta: f64) -> [f64; CENTRIFUGAL_TERMS] {
         std::array::from_fn(|k| self.centrifugal_moment(delta, k))
     }
