@@ -4,7 +4,9 @@
 //! - "first": the first `KineticRhs::new` in a fresh process (this binary re-runs itself with
 //!   `--first <config>`; best of 3 processes), i.e. including any process-wide table build.
 //! - "1st pass": in that fresh process, one pass of `rhs` over all the states below (123 calls),
-//!   which computes the D_T cells those states need on first use (docs/kinetic-rhs-tables.md).
+//!   which computes the D_T (and, with the oblique-contact correction, C_k) cells those states
+//!   need on first use (docs/kinetic-rhs-tables.md). "integrals/head-on": the default with
+//!   `oblique_contacts = off` (docs/kinetic-oblique-contacts.md).
 //! - "next": later instances in the same process (median of repeated builds).
 //! - "sweep": instances with E, D, T0 (and K, C_dq, phi) varied over a grid, in one process after
 //!   the first (what a parameter sweep pays per instance on average).
@@ -15,7 +17,7 @@
 //! Times are CPU time of the calling thread (`CLOCK_THREAD_CPUTIME_ID`), so other load on the
 //! machine inflates them less than wall time.
 
-use chargedgas::kinetic::{KineticParams, KineticRhs, Restitution, Variant};
+use chargedgas::kinetic::{Correction, KineticParams, KineticRhs, Restitution, Variant};
 use chargedgas::ode::OdeSystem;
 use std::hint::black_box;
 use std::process::Command;
@@ -30,8 +32,9 @@ fn cpu_seconds() -> f64 {
     ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
 }
 
-const CONFIGS: [&str; 5] = [
+const CONFIGS: [&str; 6] = [
     "integrals/exact",
+    "integrals/head-on",
     "integrals/series",
     "integrals/eta=0.5",
     "integrals/eta=5",
@@ -42,6 +45,11 @@ fn params(config: &str) -> KineticParams {
     let d = KineticParams::default();
     match config {
         "integrals/exact" => d,
+        // The oblique-contact correction off (docs/kinetic-oblique-contacts.md): the model before it.
+        "integrals/head-on" => KineticParams {
+            oblique_contacts: Correction::Off,
+            ..d
+        },
         "integrals/series" => KineticParams {
             restitution: Restitution::Series,
             ..d
