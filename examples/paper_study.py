@@ -142,10 +142,11 @@ def _grid_subset():
     # (g) phi = 0.030 and 0.137 at N = 5000 again to t* = 60, for the analysis-variant columns
     # the runs of (b) lack (the causes of B > 1 away from the paper's phi)
     runs += [Run(n=5000, phi=phi, seed=1, t_end=60.0, tag="variants") for phi in (0.030, 0.137)]
-    # (h) the phi and K scenes at N = 20 000, seed 1, each to about 10 t* past its N = 5000
+    # (h) the phi and K scenes at N = 20 000, seeds 1 and 2, each to about 10 t* past its N = 5000
     # crossing of B = 1 (t* = 33-35, 6, 18, 5-6): the crossing's N-dependence away from the
     # paper's scene
-    runs += [Run(n=20000, phi=phi, K=k, seed=1, t_end=t_end, clusters_at=(t_end,))
+    runs += [Run(n=20000, phi=phi, K=k, seed=seed, t_end=t_end, clusters_at=(t_end,))
+             for seed in (1, 2)
              for phi, k, t_end in ((0.137, 1.0, 20.0), (0.076, 5.0, 20.0), (0.076, 0.4, 30.0),
                                    (0.030, 1.0, 45.0))]
     return runs
