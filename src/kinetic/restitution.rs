@@ -261,7 +261,8 @@ pub const CENTRIFUGAL_TERMS: usize = 3;
 /// t = (δ − 8)/8, in between (continuous with three derivatives at both ends, so the tables
 /// interpolate it like the rest). Such contacts nearly stick and the correction is negligible
 /// (δH_0 = 6e-4 at δ = 8, 1.6e-5 at 20, against 1 − ε² = 1), and beyond δ ≈ 12 the 600-step
-/// collisions no longer resolve H_k (rel. error 3e-7 at 12, 1e-4 at 20, 3e-2 at 32).
+/// collisions no longer resolve H_k (rel. error 3e-7 at 12, 1e-4 at 20, 3e-2 at 32; both from
+/// `cargo run --release --example oblique_first_order`).
 const FADE_START: f64 = 8.0;
 const FADE_END: f64 = 16.0;
 

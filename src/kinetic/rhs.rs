@@ -179,13 +179,13 @@ static CENTRIFUGAL_DEFICIT: [LazyLock<LazyLogDeltaGrid>; CENTRIFUGAL_TERMS] = [
 const CENTRIFUGAL_DELTA_EDGES: [f64; 7] = [0.0, 1.25, 2.5, 5.0, 10.0, 20.0, 40.0];
 
 /// Beyond δ_th = 40 the oblique-contact deficit is left out: C_0/D_T is 1.6e-7 at δ_th = 20
-/// and 1e-11 at 40 (B = 0; times ξ_th < 1), below any tolerance, and the direct quadrature
-/// would cost every right-hand side call ~0.1 ms.
+/// and 1e-11 at 40 (B = 0; times ξ_th < 1; `examples/oblique_first_order`), below any
+/// tolerance, and the direct quadrature would cost every right-hand side call ~0.1 ms.
 const CENTRIFUGAL_DELTA_MAX: f64 = 40.0;
 
 /// The C_k grids' cells drop coefficients up to 1e-10 of their largest instead of D_T's
 /// 1e-14 ([`LazyLogDeltaGrid::with_truncation`]): each keeps about half as many, which is most
-/// of an evaluation's cost (RHS 1.07 → 0.85 µs on this VM). The deficit is a correction (6 % of
+/// of an evaluation's cost (`cargo bench --bench kinetic_rhs`: 968 → 775 ns, docs/kinetic-rhs-tables.md). The deficit is a correction (6 % of
 /// D_T at the defaults' start), and the right-hand side stays within 1.3e-11 of the direct
 /// quadrature (1e-10 asserted, tests/kinetic_rhs.rs; 4e-13 without the correction).
 const CENTRIFUGAL_TRUNCATION: f64 = 1e-10;
