@@ -359,7 +359,12 @@ pub fn centrifugal_sensitivities(delta: f64, steps: usize) -> [f64; CENTRIFUGAL_
     start_c[1] = b[2];
     let slope = in_w(w_b, &start_c);
     for k in 0..M {
-        let dw_b = b[3 + k] / (2.0 * w_b);
+        // (w_B = 0: phase B ended at separation, phase C is empty and nothing moves.)
+        let dw_b = if w_b > 0.0 {
+            b[3 + k] / (2.0 * w_b)
+        } else {
+            0.0
+        };
         start_c[2 + k] = b[3 + M + k] - slope[0] * dw_b;
         start_c[2 + M + k] = b[3 + 2 * M + k] - slope[1] * dw_b;
     }
